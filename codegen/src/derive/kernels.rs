@@ -1,0 +1,314 @@
+//! The kernel set of a mechanism: every function the generated crate exposes, as named
+//! outputs over one shared expression graph.
+
+use super::dynamics::{self, Dynamics, Parameter};
+use super::kinematics::Kinematics;
+use crate::naming::identifier;
+use crate::symbolic::linalg::Mat3;
+use crate::symbolic::{Differentiator, Graph, Id, Input, Var, time_derivative};
+use parakin_model::Mechanism;
+
+/// The shape of one kernel output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Shape {
+    /// A single value, returned.
+    Scalar,
+    /// `[f64; n]`
+    Vector(usize),
+    /// `[[f64; cols]; rows]`, row-major.
+    Matrix(usize, usize),
+}
+
+impl Shape {
+    /// Number of scalars.
+    pub fn len(&self) -> usize {
+        match *self {
+            Shape::Scalar => 1,
+            Shape::Vector(n) => n,
+            Shape::Matrix(r, c) => r * c,
+        }
+    }
+
+    /// Whether the shape holds no scalars.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// One output argument of a kernel.
+#[derive(Debug, Clone)]
+pub struct Output {
+    /// Argument name in the generated function.
+    pub name: String,
+    /// Its shape.
+    pub shape: Shape,
+    /// Its expressions, row-major.
+    pub exprs: Vec<Id>,
+}
+
+/// One generated function.
+#[derive(Debug, Clone)]
+pub struct Kernel {
+    /// Function name (`actuator_jacobian`).
+    pub name: String,
+    /// Doc comment: what it computes, with dimensions, frames and units.
+    pub doc: String,
+    /// The input arrays it takes, in argument order.
+    pub inputs: Vec<Input>,
+    /// Its outputs.
+    pub outputs: Vec<Output>,
+}
+
+impl Kernel {
+    /// All output expressions in argument order.
+    pub fn exprs(&self) -> Vec<Id> {
+        self.outputs.iter().flat_map(|o| o.exprs.clone()).collect()
+    }
+}
+
+/// Everything generated for one mechanism.
+#[derive(Debug, Clone)]
+pub struct KernelSet {
+    /// The expression graph all kernels share.
+    pub graph: Graph,
+    /// The kernels.
+    pub kernels: Vec<Kernel>,
+    /// The inertial parameter vector π with its nominal values.
+    pub parameters: Vec<Parameter>,
+}
+
+impl KernelSet {
+    /// The kernel with the given name.
+    pub fn kernel(&self, name: &str) -> Option<&Kernel> {
+        self.kernels.iter().find(|k| k.name == name)
+    }
+}
+
+fn flatten_mat3(m: &Mat3) -> Vec<Id> {
+    m.iter().flatten().copied().collect()
+}
+
+fn jacobian(g: &mut Graph, diffs: &mut [Differentiator], f: &[Id]) -> Vec<Id> {
+    let mut out = Vec::with_capacity(f.len() * diffs.len());
+    for &fi in f {
+        for d in diffs.iter_mut() {
+            out.push(d.derivative(g, fi));
+        }
+    }
+    out
+}
+
+/// Builds the kernel set of a mechanism.
+pub fn kernel_set(m: &Mechanism) -> KernelSet {
+    let mut g = Graph::new();
+    let n = m.dof();
+    let na = m.actuators.len();
+    let k = Kinematics::new(&mut g, m);
+    let mut diffs: Vec<Differentiator> = (0..n)
+        .map(|i| {
+            Differentiator::new(Var {
+                input: Input::Q,
+                index: i as u16,
+            })
+        })
+        .collect();
+    let mut kernels = Vec::new();
+
+    for (b, body) in m.bodies.iter().enumerate().skip(1) {
+        kernels.push(Kernel {
+            name: format!("body_pose_{}", identifier(&body.name)),
+            doc: format!(
+                "Pose of body `{}`: `rotation` (3×3, base frame ← body frame) and `origin` \
+                 (m, base frame).",
+                body.name
+            ),
+            inputs: vec![Input::Q],
+            outputs: vec![
+                Output {
+                    name: "rotation".into(),
+                    shape: Shape::Matrix(3, 3),
+                    exprs: flatten_mat3(&k.rotation[b]),
+                },
+                Output {
+                    name: "origin".into(),
+                    shape: Shape::Vector(3),
+                    exprs: k.origin[b].to_vec(),
+                },
+            ],
+        });
+    }
+    for b in 1..m.bodies.len() {
+        let jp = jacobian(&mut g, &mut diffs, &k.origin[b]);
+        let mut rows = jp;
+        for i in 0..3 {
+            for c in 0..n {
+                rows.push(k.angular_jacobian[b][c][i]);
+            }
+        }
+        kernels.push(Kernel {
+            name: format!("body_jacobian_{}", identifier(&m.bodies[b].name)),
+            doc: format!(
+                "Jacobian of body `{}` at its origin, base frame (6×{n}): rows 0–2 map q̇ to the \
+                 origin's velocity (m/s), rows 3–5 to the angular velocity (rad/s). The \
+                 generalised force of a wrench (f, n) applied at the origin is Jᵀ·(f, n).",
+                m.bodies[b].name
+            ),
+            inputs: vec![Input::Q],
+            outputs: vec![Output {
+                name: "jacobian".into(),
+                shape: Shape::Matrix(6, n),
+                exprs: rows,
+            }],
+        });
+    }
+    for (l, limb) in m.limbs.iter().enumerate() {
+        let mut origins = k.limb_from[l].to_vec();
+        origins.extend(k.limb_to[l]);
+        kernels.push(Kernel {
+            name: format!("limb_pose_{}", identifier(&limb.name)),
+            doc: format!(
+                "Pose of limb `{}`: `ends` (2×3, m, base frame) holds the lower link's end \
+                 (`from`) and the upper link's end (`to`); `axis` is the unit vector from \
+                 `from` to `to`. Each link is spin-free and axisymmetric, so its end and the \
+                 axis are its whole pose; the centre of mass of the lower link is at \
+                 `from + d·axis`, of the upper at `to − d·axis`.",
+                limb.name
+            ),
+            inputs: vec![Input::Q],
+            outputs: vec![
+                Output {
+                    name: "ends".into(),
+                    shape: Shape::Matrix(2, 3),
+                    exprs: origins,
+                },
+                Output {
+                    name: "axis".into(),
+                    shape: Shape::Vector(3),
+                    exprs: k.limb_axis[l].to_vec(),
+                },
+            ],
+        });
+    }
+
+    kernels.push(Kernel {
+        name: "actuator_coordinates".into(),
+        doc: format!(
+            "Actuator coordinates L(q) ({na}), in actuator numbering: limb lengths in m, \
+             driven joint coordinates in rad or m."
+        ),
+        inputs: vec![Input::Q],
+        outputs: vec![Output {
+            name: "coordinates".into(),
+            shape: Shape::Vector(na),
+            exprs: k.actuators.clone(),
+        }],
+    });
+    let jr = jacobian(&mut g, &mut diffs, &k.actuators);
+    kernels.push(Kernel {
+        name: "actuator_jacobian".into(),
+        doc: format!(
+            "Actuator Jacobian J_r(q) = ∂L/∂q ({na}×{n}), row i for actuator #(i+1); the \
+             generalised force of actuator forces f is J_rᵀ·f."
+        ),
+        inputs: vec![Input::Q],
+        outputs: vec![Output {
+            name: "jacobian".into(),
+            shape: Shape::Matrix(na, n),
+            exprs: jr.clone(),
+        }],
+    });
+    let mut jdot_qd = Vec::with_capacity(na);
+    for i in 0..na {
+        let row = &jr[i * n..(i + 1) * n];
+        let rate = g.dot(row, &k.qd);
+        jdot_qd.push(time_derivative(&mut g, &mut diffs, &k.qd, rate));
+    }
+    kernels.push(Kernel {
+        name: "actuator_jacobian_rate_times_qd".into(),
+        doc: format!(
+            "Velocity-product term J̇_r(q, q̇)·q̇ ({na}): the actuator accelerations are \
+             L̈ = J_r·q̈ + J̇_r·q̇."
+        ),
+        inputs: vec![Input::Q, Input::Qd],
+        outputs: vec![Output {
+            name: "rate".into(),
+            shape: Shape::Vector(na),
+            exprs: jdot_qd,
+        }],
+    });
+
+    let dynamics = Dynamics::new(&mut g, m, &k);
+    kernels.push(Kernel {
+        name: "mass_matrix".into(),
+        doc: format!(
+            "Joint-space mass matrix M(q, π) ({n}×{n}, symmetric positive definite), SI units \
+             of q."
+        ),
+        inputs: vec![Input::Q, Input::Param],
+        outputs: vec![Output {
+            name: "mass_matrix".into(),
+            shape: Shape::Matrix(n, n),
+            exprs: dynamics.mass_matrix.iter().flatten().copied().collect(),
+        }],
+    });
+    kernels.push(Kernel {
+        name: "coriolis_forces".into(),
+        doc: format!("Coriolis and centrifugal forces c(q, q̇, π) = C(q, q̇)·q̇ ({n})."),
+        inputs: vec![Input::Q, Input::Qd, Input::Param],
+        outputs: vec![Output {
+            name: "forces".into(),
+            shape: Shape::Vector(n),
+            exprs: dynamics.coriolis.clone(),
+        }],
+    });
+    kernels.push(Kernel {
+        name: "gravity_forces".into(),
+        doc: format!("Gravity forces G(q, π) = ∂V/∂q ({n})."),
+        inputs: vec![Input::Q, Input::Param],
+        outputs: vec![Output {
+            name: "forces".into(),
+            shape: Shape::Vector(n),
+            exprs: dynamics.gravity.clone(),
+        }],
+    });
+    kernels.push(Kernel {
+        name: "inverse_dynamics".into(),
+        doc: format!(
+            "Inverse dynamics τ = M·q̈ + c + G ({n}): the generalised force the actuators must \
+             supply for the motion (q, q̇, q̈)."
+        ),
+        inputs: vec![Input::Q, Input::Qd, Input::Qdd, Input::Param],
+        outputs: vec![Output {
+            name: "forces".into(),
+            shape: Shape::Vector(n),
+            exprs: dynamics.inverse_dynamics.clone(),
+        }],
+    });
+    kernels.push(Kernel {
+        name: "potential_energy".into(),
+        doc: "Potential energy V(q, π) of gravity, J (zero where every centre of mass is at \
+              the base origin's height)."
+            .into(),
+        inputs: vec![Input::Q, Input::Param],
+        outputs: vec![Output {
+            name: "energy".into(),
+            shape: Shape::Scalar,
+            exprs: vec![dynamics.potential_energy],
+        }],
+    });
+    kernels.push(Kernel {
+        name: "kinetic_energy".into(),
+        doc: "Kinetic energy T = ½·q̇ᵀ·M·q̇, J.".into(),
+        inputs: vec![Input::Q, Input::Qd, Input::Param],
+        outputs: vec![Output {
+            name: "energy".into(),
+            shape: Shape::Scalar,
+            exprs: vec![dynamics.kinetic_energy],
+        }],
+    });
+    KernelSet {
+        graph: g,
+        kernels,
+        parameters: dynamics::parameters(m),
+    }
+}

@@ -1,0 +1,9 @@
+//! From a mechanism to symbols: kinematics, dynamics and the kernel set.
+
+pub mod dynamics;
+pub mod kernels;
+pub mod kinematics;
+
+pub use dynamics::{Dynamics, Parameter};
+pub use kernels::{Kernel, KernelSet, Output, Shape, kernel_set};
+pub use kinematics::Kinematics;

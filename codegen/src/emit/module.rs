@@ -1,0 +1,447 @@
+//! The generated module of one mechanism: header, constants, kernels and the
+//! `Mechanism` trait implementation, built as tokens and formatted with prettyplease.
+
+use super::expr::{InputNames, argument_name, kernel_body, number};
+use crate::derive::{Kernel, KernelSet, Shape, kernel_set};
+use crate::naming::{camel_case, identifier};
+use crate::symbolic::{Input, OperationCount, Schedule};
+use parakin_model::{Driven, Mechanism, Role, Transmission};
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+use std::collections::HashMap;
+
+/// The generated source of one mechanism.
+#[derive(Debug, Clone)]
+pub struct GeneratedModule {
+    /// Module name (the mechanism's name).
+    pub name: String,
+    /// One-line description, for the module doc.
+    pub description: String,
+    /// Formatted Rust source, starting with the provenance header.
+    pub source: String,
+    /// Operation count of every kernel after CSE, in emission order.
+    pub operation_counts: Vec<(String, OperationCount)>,
+}
+
+/// Why emission failed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum EmitError {
+    /// The emitted tokens did not parse as a Rust file (an emitter bug); carries the parse
+    /// error and the tokens.
+    Unparsable {
+        /// syn's message.
+        message: String,
+        /// The tokens that failed to parse.
+        tokens: String,
+    },
+}
+
+impl std::fmt::Display for EmitError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            EmitError::Unparsable { message, tokens } => write!(
+                f,
+                "generated tokens do not parse as Rust ({message}); tokens:\n{tokens}"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for EmitError {}
+
+/// FNV-1a 64-bit hash: names the spec in the header; deterministic across platforms.
+pub fn spec_hash(text: &str) -> u64 {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.as_bytes() {
+        h ^= u64::from(*b);
+        h = h.wrapping_mul(0x0100_0000_01b3);
+    }
+    h
+}
+
+fn input_names(m: &Mechanism, set: &KernelSet) -> InputNames {
+    let coords: Vec<String> = m.coordinates.iter().map(|c| identifier(&c.name)).collect();
+    let mut names = HashMap::new();
+    names.insert(Input::Q, coords.clone());
+    names.insert(
+        Input::Qd,
+        coords.iter().map(|c| format!("{c}_dot")).collect(),
+    );
+    names.insert(
+        Input::Qdd,
+        coords.iter().map(|c| format!("{c}_ddot")).collect(),
+    );
+    names.insert(
+        Input::Param,
+        set.parameters
+            .iter()
+            .map(|p| format!("p_{}", identifier(&p.name)))
+            .collect(),
+    );
+    InputNames { names }
+}
+
+fn array_type(shape: Shape) -> TokenStream {
+    match shape {
+        Shape::Scalar => quote!(f64),
+        Shape::Vector(n) => {
+            let n = Literal::usize_unsuffixed(n);
+            quote!([f64; #n])
+        }
+        Shape::Matrix(r, c) => {
+            let (r, c) = (Literal::usize_unsuffixed(r), Literal::usize_unsuffixed(c));
+            quote!([[f64; #c]; #r])
+        }
+    }
+}
+
+fn kernel_fn(set: &KernelSet, names: &InputNames, kernel: &Kernel) -> TokenStream {
+    let name = format_ident!("{}", kernel.name);
+    let doc = format!(" {}", kernel.doc);
+    let inputs = kernel.inputs.iter().map(|&i| {
+        let arg = format_ident!("{}", argument_name(i));
+        let len = match i {
+            Input::Param => quote!(PARAMETERS),
+            _ => quote!(DOF),
+        };
+        quote!(#arg: &[f64; #len])
+    });
+    let body = kernel_body(&set.graph, names, kernel);
+    let scalar = kernel.outputs.len() == 1 && kernel.outputs[0].shape == Shape::Scalar;
+    if scalar {
+        quote! {
+            #[doc = #doc]
+            #[must_use]
+            pub fn #name(#(#inputs),*) -> f64 { #body }
+        }
+    } else {
+        let outputs = kernel.outputs.iter().map(|o| {
+            let arg = format_ident!("{}", o.name);
+            let ty = array_type(o.shape);
+            quote!(#arg: &mut #ty)
+        });
+        quote! {
+            #[doc = #doc]
+            pub fn #name(#(#inputs,)* #(#outputs),*) { #body }
+        }
+    }
+}
+
+fn strings<'a>(items: impl IntoIterator<Item = &'a str>) -> TokenStream {
+    let items: Vec<_> = items.into_iter().collect();
+    quote!([#(#items),*])
+}
+
+fn numbers(items: impl IntoIterator<Item = f64>) -> TokenStream {
+    let items: Vec<_> = items.into_iter().map(number).collect();
+    quote!([#(#items),*])
+}
+
+fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
+    let dof = Literal::usize_unsuffixed(m.dof());
+    let na = Literal::usize_unsuffixed(m.actuators.len());
+    let np = Literal::usize_unsuffixed(set.parameters.len());
+    let coordinate_names = strings(m.coordinates.iter().map(|c| c.name.as_str()));
+    let home = numbers(m.coordinates.iter().map(|c| c.home));
+    let ranges = m.coordinates.iter().map(|c| numbers(c.range));
+    let actuator_names = strings(m.actuators.iter().map(|a| a.name.as_str()));
+    let roles = m.actuators.iter().map(|a| match a.role {
+        Role::Position => quote!(crate::Role::Position),
+        Role::Force => quote!(crate::Role::Force),
+    });
+    let limits = numbers(m.actuators.iter().map(|a| a.limit));
+    let drives = m.actuators.iter().map(|a| match &a.drive {
+        None => quote!(None),
+        Some(d) => {
+            let transmission = match d.transmission {
+                Transmission::BallScrew { lead } => {
+                    let lead = number(lead);
+                    quote!(crate::Transmission::BallScrew { lead: #lead })
+                }
+                Transmission::Gear { ratio } => {
+                    let ratio = number(ratio);
+                    quote!(crate::Transmission::Gear { ratio: #ratio })
+                }
+            };
+            let [e, j, b, c, k, d] = [
+                d.efficiency,
+                d.rotor_inertia,
+                d.viscous_damping,
+                d.coulomb_friction,
+                d.stiffness,
+                d.damping,
+            ]
+            .map(number);
+            quote!(Some(crate::Drive {
+                transmission: #transmission,
+                efficiency: #e,
+                rotor_inertia: #j,
+                viscous_damping: #b,
+                coulomb_friction: #c,
+                stiffness: #k,
+                damping: #d,
+            }))
+        }
+    });
+    let parameter_names = strings(set.parameters.iter().map(|p| p.name.as_str()));
+    let nominal = numbers(set.parameters.iter().map(|p| p.nominal));
+    let body_names = strings(m.bodies.iter().map(|b| b.name.as_str()));
+    let limb_names = strings(m.limbs.iter().map(|l| l.name.as_str()));
+    let gravity = numbers(m.gravity);
+    let driven_docs: Vec<String> = m
+        .actuators
+        .iter()
+        .map(|a| match a.driven {
+            Driven::Limb(l) => format!("#{}: length of limb `{}`", a.number, m.limbs[l].name),
+            Driven::Coordinate(c) => {
+                format!("#{}: coordinate `{}`", a.number, m.coordinates[c].name)
+            }
+        })
+        .collect();
+    let actuator_doc = format!(
+        " Actuator names, in numbering order: {}.",
+        driven_docs.join("; ")
+    );
+    let nb = Literal::usize_unsuffixed(m.bodies.len());
+    let nl = Literal::usize_unsuffixed(m.limbs.len());
+    quote! {
+        /// Number of generalised coordinates (degrees of freedom).
+        pub const DOF: usize = #dof;
+        /// Number of actuators.
+        pub const ACTUATORS: usize = #na;
+        /// Number of inertial parameters π.
+        pub const PARAMETERS: usize = #np;
+        /// Names of the generalised coordinates, in the order of q.
+        pub const COORDINATE_NAMES: [&str; DOF] = #coordinate_names;
+        /// The home configuration q0.
+        pub const HOME: [f64; DOF] = #home;
+        /// Workspace range of each coordinate, `[min, max]`.
+        pub const RANGES: [[f64; 2]; DOF] = [#(#ranges),*];
+        #[doc = #actuator_doc]
+        pub const ACTUATOR_NAMES: [&str; ACTUATORS] = #actuator_names;
+        /// Control role of each actuator.
+        pub const ROLES: [crate::Role; ACTUATORS] = [#(#roles),*];
+        /// Force (N) or torque (N·m) limit of each actuator.
+        pub const LIMITS: [f64; ACTUATORS] = #limits;
+        /// Drivetrain of each actuator.
+        pub const DRIVES: [Option<crate::Drive>; ACTUATORS] = [#(#drives),*];
+        /// Names of the inertial parameters π: per body m, h = m·c (body frame), Σ (second
+        /// moment about the body origin, body axes); per limb link μ₀ = m, μ₁ = m·d,
+        /// μ₂ = I⊥ + m·d².
+        pub const PARAMETER_NAMES: [&str; PARAMETERS] = #parameter_names;
+        /// The spec's inertial parameters π.
+        pub const NOMINAL_PARAMETERS: [f64; PARAMETERS] = #nominal;
+        /// Body names; body 0 is the fixed base.
+        pub const BODY_NAMES: [&str; #nb] = #body_names;
+        /// Limb names.
+        pub const LIMB_NAMES: [&str; #nl] = #limb_names;
+        /// Gravitational acceleration in the base frame, m/s².
+        pub const GRAVITY: [f64; 3] = #gravity;
+    }
+}
+
+fn trait_impl(m: &Mechanism, spec_name: &str, hash: u64) -> TokenStream {
+    let ty = format_ident!("{}", camel_case(&m.name));
+    let name = &m.name;
+    let type_doc = format!(
+        " The `{name}` mechanism as a type, for code generic over mechanisms \
+         (see `crate::Mechanism`)."
+    );
+    let pose_arms = m.bodies.iter().enumerate().skip(1).map(|(i, b)| {
+        let f = format_ident!("body_pose_{}", identifier(&b.name));
+        quote!(#i => #f(q, &mut rotation, &mut origin),)
+    });
+    let jacobian_arms = m.bodies.iter().enumerate().skip(1).map(|(i, b)| {
+        let f = format_ident!("body_jacobian_{}", identifier(&b.name));
+        quote!(#i => #f(q, &mut jacobian),)
+    });
+    let limb_arms = m.limbs.iter().enumerate().map(|(i, l)| {
+        let f = format_ident!("limb_pose_{}", identifier(&l.name));
+        quote!(#i => #f(q, &mut ends, &mut axis),)
+    });
+    quote! {
+        #[doc = #type_doc]
+        #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+        pub struct #ty;
+
+        impl crate::Mechanism<DOF, ACTUATORS, PARAMETERS> for #ty {
+            const NAME: &'static str = #name;
+            const SPEC_FILE: &'static str = #spec_name;
+            const SPEC_HASH: u64 = #hash;
+            const COORDINATE_NAMES: [&'static str; DOF] = COORDINATE_NAMES;
+            const HOME: [f64; DOF] = HOME;
+            const RANGES: [[f64; 2]; DOF] = RANGES;
+            const ACTUATOR_NAMES: [&'static str; ACTUATORS] = ACTUATOR_NAMES;
+            const ROLES: [crate::Role; ACTUATORS] = ROLES;
+            const LIMITS: [f64; ACTUATORS] = LIMITS;
+            const DRIVES: [Option<crate::Drive>; ACTUATORS] = DRIVES;
+            const PARAMETER_NAMES: [&'static str; PARAMETERS] = PARAMETER_NAMES;
+            const NOMINAL_PARAMETERS: [f64; PARAMETERS] = NOMINAL_PARAMETERS;
+            const BODY_NAMES: &'static [&'static str] = &BODY_NAMES;
+            const LIMB_NAMES: &'static [&'static str] = &LIMB_NAMES;
+            const GRAVITY: [f64; 3] = GRAVITY;
+
+            fn actuator_coordinates(q: &[f64; DOF], coordinates: &mut [f64; ACTUATORS]) {
+                actuator_coordinates(q, coordinates)
+            }
+            fn actuator_jacobian(q: &[f64; DOF], jacobian: &mut [[f64; DOF]; ACTUATORS]) {
+                actuator_jacobian(q, jacobian)
+            }
+            fn actuator_jacobian_rate_times_qd(
+                q: &[f64; DOF],
+                qd: &[f64; DOF],
+                rate: &mut [f64; ACTUATORS],
+            ) {
+                actuator_jacobian_rate_times_qd(q, qd, rate)
+            }
+            fn mass_matrix(
+                q: &[f64; DOF],
+                params: &[f64; PARAMETERS],
+                mass_matrix_out: &mut [[f64; DOF]; DOF],
+            ) {
+                mass_matrix(q, params, mass_matrix_out)
+            }
+            fn coriolis_forces(
+                q: &[f64; DOF],
+                qd: &[f64; DOF],
+                params: &[f64; PARAMETERS],
+                forces: &mut [f64; DOF],
+            ) {
+                coriolis_forces(q, qd, params, forces)
+            }
+            fn gravity_forces(q: &[f64; DOF], params: &[f64; PARAMETERS], forces: &mut [f64; DOF]) {
+                gravity_forces(q, params, forces)
+            }
+            fn inverse_dynamics(
+                q: &[f64; DOF],
+                qd: &[f64; DOF],
+                qdd: &[f64; DOF],
+                params: &[f64; PARAMETERS],
+                forces: &mut [f64; DOF],
+            ) {
+                inverse_dynamics(q, qd, qdd, params, forces)
+            }
+            fn potential_energy(q: &[f64; DOF], params: &[f64; PARAMETERS]) -> f64 {
+                potential_energy(q, params)
+            }
+            fn kinetic_energy(q: &[f64; DOF], qd: &[f64; DOF], params: &[f64; PARAMETERS]) -> f64 {
+                kinetic_energy(q, qd, params)
+            }
+            fn body_pose(q: &[f64; DOF], body: usize) -> Option<crate::Pose> {
+                let mut rotation = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+                let mut origin = [0.0; 3];
+                match body {
+                    0 => {}
+                    #(#pose_arms)*
+                    _ => return None,
+                }
+                Some((rotation, origin))
+            }
+            fn body_jacobian(q: &[f64; DOF], body: usize) -> Option<[[f64; DOF]; 6]> {
+                let mut jacobian = [[0.0; DOF]; 6];
+                match body {
+                    0 => {}
+                    #(#jacobian_arms)*
+                    _ => return None,
+                }
+                Some(jacobian)
+            }
+            fn limb_pose(q: &[f64; DOF], limb: usize) -> Option<([[f64; 3]; 2], [f64; 3])> {
+                let mut ends = [[0.0; 3]; 2];
+                let mut axis = [0.0; 3];
+                match limb {
+                    #(#limb_arms)*
+                    _ => return None,
+                }
+                Some((ends, axis))
+            }
+        }
+    }
+}
+
+/// Generates the module of mechanism `m`, read from the spec text `spec_text` that is
+/// reported as `spec_name` in the header.
+pub fn generate(
+    m: &Mechanism,
+    spec_text: &str,
+    spec_name: &str,
+) -> Result<GeneratedModule, EmitError> {
+    let set = kernel_set(m);
+    generate_from(m, &set, spec_text, spec_name)
+}
+
+/// As [`generate`], from an already derived kernel set.
+pub fn generate_from(
+    m: &Mechanism,
+    set: &KernelSet,
+    spec_text: &str,
+    spec_name: &str,
+) -> Result<GeneratedModule, EmitError> {
+    let hash = spec_hash(spec_text);
+    let names = input_names(m, set);
+    let consts = constants(m, set);
+    let kernels: Vec<TokenStream> = set
+        .kernels
+        .iter()
+        .map(|k| kernel_fn(set, &names, k))
+        .collect();
+    let imp = trait_impl(m, spec_name, hash);
+    let hash_doc =
+        format!(" FNV-1a 64 hash of the spec `{spec_name}` this module was generated from.");
+    let tokens = quote! {
+        #[doc = #hash_doc]
+        pub const SPEC_HASH: u64 = #hash;
+        #consts
+        #(#kernels)*
+        #imp
+    };
+    let file: syn::File = syn::parse2(tokens.clone()).map_err(|e| EmitError::Unparsable {
+        message: e.to_string(),
+        tokens: tokens.to_string(),
+    })?;
+    let body = prettyplease::unparse(&file);
+    let header = format!(
+        "// @generated by parakin-codegen {} — do not edit; edit the spec and rebuild.\n\
+         // Spec: {spec_name} (FNV-1a 64: {hash:#018x})\n\
+         // Mechanism: {} — {}\n\n",
+        env!("CARGO_PKG_VERSION"),
+        m.name,
+        m.description
+    );
+    let operation_counts = set
+        .kernels
+        .iter()
+        .map(|k| {
+            let schedule = Schedule::new(&set.graph, &k.exprs());
+            (k.name.clone(), schedule.operation_count(&set.graph))
+        })
+        .collect();
+    Ok(GeneratedModule {
+        name: m.name.clone(),
+        description: m.description.clone(),
+        source: header + &body,
+        operation_counts,
+    })
+}
+
+/// The index of all generated modules: `pub mod NAME { include!(FILE) }` for each, with
+/// the mechanism's description as the module doc.
+pub fn module_index(modules: &[GeneratedModule]) -> Result<String, EmitError> {
+    let items = modules.iter().map(|m| {
+        let ident = format_ident!("{}", m.name);
+        let description = format!(" {}", m.description);
+        let file = format!("/{}.rs", m.name);
+        quote! {
+            #[doc = #description]
+            pub mod #ident {
+                include!(concat!(env!("OUT_DIR"), #file));
+            }
+        }
+    });
+    let tokens = quote!(#(#items)*);
+    let file: syn::File = syn::parse2(tokens.clone()).map_err(|e| EmitError::Unparsable {
+        message: e.to_string(),
+        tokens: tokens.to_string(),
+    })?;
+    Ok(prettyplease::unparse(&file))
+}

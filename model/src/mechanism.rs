@@ -1,0 +1,267 @@
+//! The resolved mechanism: every name turned into an index, every parameter expression
+//! turned into a number. This is what the validated spec means; code generation and the
+//! runtime read only this, never the TOML.
+//!
+//! Conventions (the reference file's): SI units; every point and axis is expressed in the
+//! frame of the body it belongs to; the fixed body is index 0 and its frame is the world.
+
+/// Index of a body in [`Mechanism::bodies`]; body 0 is the fixed base.
+pub type BodyId = usize;
+/// Index of a generalised coordinate in [`Mechanism::coordinates`] (the order of q).
+pub type CoordinateId = usize;
+/// Index of a limb in [`Mechanism::limbs`].
+pub type LimbId = usize;
+
+/// A whole mechanism, ready for code generation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mechanism {
+    /// Identifier of the mechanism (`three_platform`); names the generated module.
+    pub name: String,
+    /// One line saying what the mechanism is.
+    pub description: String,
+    /// Every named parameter with its evaluated value, in declaration order.
+    pub parameters: Vec<(String, f64)>,
+    /// The generalised coordinates, in the order of q.
+    pub coordinates: Vec<Coordinate>,
+    /// Bodies; index 0 is the fixed base.
+    pub bodies: Vec<Body>,
+    /// The kinematic tree: every moving body is the child of exactly one joint. Ordered so
+    /// that a joint's parent is the base or the child of an earlier joint.
+    pub joints: Vec<Joint>,
+    /// Length elements closing the loops.
+    pub limbs: Vec<Limb>,
+    /// Actuators in their numbering order (#1 first).
+    pub actuators: Vec<Actuator>,
+    /// Gravitational acceleration in the base frame, m/s².
+    pub gravity: [f64; 3],
+}
+
+/// A generalised coordinate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Coordinate {
+    /// Name as written in the spec (`beta`).
+    pub name: String,
+    /// Value at the home configuration (rad or m).
+    pub home: f64,
+    /// Workspace range `[min, max]` used for tests and sampling.
+    pub range: [f64; 2],
+}
+
+/// A rigid body.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Body {
+    /// Name as written in the spec.
+    pub name: String,
+    /// Inertial data; `None` for the fixed base.
+    pub inertia: Option<RigidInertia>,
+}
+
+/// Mass properties of a rigid body, in its own frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RigidInertia {
+    /// Mass, kg.
+    pub mass: f64,
+    /// Centre of mass in the body frame, m.
+    pub com: [f64; 3],
+    /// Inertia tensor about the centre of mass, in body axes, kg·m² (symmetric).
+    pub inertia_com: [[f64; 3]; 3],
+}
+
+/// A joint of the kinematic tree.
+///
+/// The pose of the child relative to the parent is
+/// `T_parent_child = Trans(parent_point) · Motion(q) · Trans(−child_point)`:
+/// the joint centre is `parent_point` in the parent frame and `child_point` in the child
+/// frame, and `Motion(q)` is the joint's own rotation or translation about that centre.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    /// Name as written in the spec.
+    pub name: String,
+    /// Parent body.
+    pub parent: BodyId,
+    /// Child body.
+    pub child: BodyId,
+    /// The joint centre in the parent frame, m.
+    pub parent_point: [f64; 3],
+    /// The joint centre in the child frame, m.
+    pub child_point: [f64; 3],
+    /// What motion the joint allows.
+    pub kind: JointKind,
+}
+
+/// The motion a joint allows. Axes are unit vectors.
+#[derive(Debug, Clone, PartialEq)]
+pub enum JointKind {
+    /// Rotation by q about `axis` (parent frame).
+    Revolute {
+        /// Unit axis.
+        axis: [f64; 3],
+        /// Its coordinate.
+        coordinate: CoordinateId,
+    },
+    /// Translation by q along `axis` (parent frame).
+    Prismatic {
+        /// Unit axis.
+        axis: [f64; 3],
+        /// Its coordinate.
+        coordinate: CoordinateId,
+    },
+    /// Two revolutes in series: `Rot(axes[0], q0) · Rot(axes[1], q1)`; the second axis is
+    /// expressed in the frame after the first rotation.
+    Universal {
+        /// Unit axes.
+        axes: [[f64; 3]; 2],
+        /// Their coordinates.
+        coordinates: [CoordinateId; 2],
+    },
+    /// Six degrees of freedom: translation (x, y, z) along the parent axes, then rotations
+    /// `Rx(q3) · Ry(q4) · Rz(q5)`.
+    Free {
+        /// Coordinates in the order x, y, z, rx, ry, rz.
+        coordinates: [CoordinateId; 6],
+    },
+}
+
+/// A point fixed on a body.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Attachment {
+    /// The body.
+    pub body: BodyId,
+    /// The point in the body's frame, m.
+    pub point: [f64; 3],
+}
+
+/// The joint at one end of a limb; the model does not distinguish them dynamically (a limb
+/// is a two-force member), they are kept for export and documentation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EndJoint {
+    /// Revolute.
+    Revolute,
+    /// Universal.
+    Universal,
+    /// Spherical.
+    Spherical,
+}
+
+/// A length element between two bodies, made of two telescoping spin-free axisymmetric
+/// links. Its length is `‖to − from‖`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Limb {
+    /// Name as written in the spec.
+    pub name: String,
+    /// The end of the lower link.
+    pub from: Attachment,
+    /// The end of the upper link.
+    pub to: Attachment,
+    /// Joint types at the two ends (`from`, `to`).
+    pub end_joints: [EndJoint; 2],
+    /// The link attached at `from`.
+    pub lower_link: LimbLink,
+    /// The link attached at `to`.
+    pub upper_link: LimbLink,
+}
+
+/// One link of a limb: axisymmetric, centre of mass on the limb axis, zero axial inertia.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LimbLink {
+    /// Mass, kg.
+    pub mass: f64,
+    /// Distance of the centre of mass from the link's own end, towards the other end, m.
+    pub com_distance: f64,
+    /// Inertia about any axis through the centre of mass perpendicular to the limb, kg·m².
+    pub inertia_perpendicular: f64,
+}
+
+/// What an actuator drives.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Driven {
+    /// The length of a limb.
+    Limb(LimbId),
+    /// A generalised coordinate directly (a motor in a tree joint).
+    Coordinate(CoordinateId),
+}
+
+/// How the controller treats an actuator.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Role {
+    /// Position-controlled (non-redundant).
+    Position,
+    /// Force-controlled (redundant).
+    Force,
+}
+
+/// An actuator.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Actuator {
+    /// Its number (#1 is the first).
+    pub number: u32,
+    /// Name as written in the spec.
+    pub name: String,
+    /// The limb or coordinate it drives.
+    pub driven: Driven,
+    /// Control role.
+    pub role: Role,
+    /// Force (N) or torque (N·m) limit, symmetric: |f| ≤ limit.
+    pub limit: f64,
+    /// Drivetrain, where the spec gives one.
+    pub drive: Option<Drive>,
+}
+
+/// The transmission between motor and joint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Transmission {
+    /// Ball screw of the given lead, m per motor turn.
+    BallScrew {
+        /// Lead, m.
+        lead: f64,
+    },
+    /// Gear of the given ratio (motor turns per joint turn).
+    Gear {
+        /// Ratio.
+        ratio: f64,
+    },
+}
+
+/// A servo drive: motor, transmission and a series elastic drivetrain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Drive {
+    /// Transmission kind and ratio.
+    pub transmission: Transmission,
+    /// Transmission efficiency (0, 1].
+    pub efficiency: f64,
+    /// Rotor plus screw/gear inertia on the motor shaft, kg·m².
+    pub rotor_inertia: f64,
+    /// Viscous damping on the motor shaft, N·m·s/rad.
+    pub viscous_damping: f64,
+    /// Coulomb friction torque on the motor shaft, N·m.
+    pub coulomb_friction: f64,
+    /// Series stiffness between transmission output and joint (N/m or N·m/rad).
+    pub stiffness: f64,
+    /// Series damping between transmission output and joint (N·s/m or N·m·s/rad).
+    pub damping: f64,
+}
+
+impl Mechanism {
+    /// Number of generalised coordinates (degrees of freedom of the tree).
+    pub fn dof(&self) -> usize {
+        self.coordinates.len()
+    }
+
+    /// The home configuration q0.
+    pub fn home(&self) -> Vec<f64> {
+        self.coordinates.iter().map(|c| c.home).collect()
+    }
+
+    /// Index of a body by name.
+    pub fn body_index(&self, name: &str) -> Option<BodyId> {
+        self.bodies.iter().position(|b| b.name == name)
+    }
+
+    /// The value of a named parameter.
+    pub fn parameter(&self, name: &str) -> Option<f64> {
+        self.parameters
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, v)| *v)
+    }
+}

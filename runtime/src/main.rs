@@ -1,0 +1,5 @@
+//! The `parakin` command line.
+
+fn main() -> std::process::ExitCode {
+    parakin::cli::run()
+}
