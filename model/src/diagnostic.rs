@@ -34,21 +34,31 @@ pub struct Diagnostic {
     source: Arc<NamedSource<String>>,
 }
 
-impl fmt::Display for Diagnostic {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        if self.located {
-            write!(
-                f,
+impl Diagnostic {
+    /// The one-line form `file:line:column: error: message — hint: hint`, as
+    /// [`SpecError`]'s `Display` prints it.
+    pub fn to_line(&self) -> String {
+        let mut line = if self.located {
+            format!(
                 "{}:{}:{}: error: {}",
                 self.file, self.line, self.column, self.message
-            )?;
+            )
         } else {
-            write!(f, "{}: error: {}", self.file, self.message)?;
-        }
+            format!("{}: error: {}", self.file, self.message)
+        };
         if let Some(hint) = &self.hint {
-            write!(f, " — hint: {hint}")?;
+            line.push_str(" — hint: ");
+            line.push_str(hint);
         }
-        Ok(())
+        line
+    }
+}
+
+/// Only the message: the location and the hint are the source snippet and the help of the
+/// `miette` rendering; [`Diagnostic::to_line`] gives the one-line form.
+impl fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.message)
     }
 }
 
@@ -119,7 +129,7 @@ impl fmt::Display for SpecError {
             if i > 0 {
                 writeln!(f)?;
             }
-            write!(f, "{d}")?;
+            f.write_str(&d.to_line())?;
         }
         Ok(())
     }

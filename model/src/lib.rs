@@ -4,6 +4,36 @@
 //! parse → resolve names and parameters → validate → [`Mechanism`]. The first phase that
 //! finds a problem stops there and reports every problem it found as a [`SpecError`].
 //!
+//! # The spec format
+//!
+//! - `[mechanism]`: `name` (a snake_case Rust identifier: it names the generated module),
+//!   optional `description`, `gravity = [x, y, z]`.
+//! - Wherever a number is expected, a TOML number or a string holding an expression of
+//!   parameters: `+ - * / ^`, parentheses, `sqrt sin cos tan atan atan2(y, x) abs`, `pi`.
+//!   A non-finite result (`1/0`) is an error.
+//! - `[parameters]`: `name = value`, in any order; cycles are errors.
+//! - `[[coordinate]]`: `name`, `home`, optional `range = [min, max]` (default home ± 0.2).
+//! - `[[body]]`: `name` and either `fixed = true` (exactly one; it becomes body 0) or `mass`,
+//!   `com` and `inertia` (`[Ixx, Iyy, Izz]` or `[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]`, about the
+//!   centre of mass, body axes).
+//! - `[[joint]]`: `name`, `type` (`revolute`, `prismatic`: `axis` + `coordinate`;
+//!   `universal`: `axes` + 2 `coordinates`; `free`: 6 `coordinates`), `parent`, `child`,
+//!   optional `parent_point` and `child_point` (default the origin). The joints must form a
+//!   tree rooted at the fixed body, each coordinate used by exactly one joint.
+//! - `[points]`: `name = { body, at = [x, y, z] }`.
+//! - `[limb_links]`: optional default `lower` and `upper` links
+//!   (`{ mass, com, inertia_perpendicular }`); `[[limb]]`: `name`, `from`, `to` (points on two
+//!   different bodies), `joints` (two of `revolute`, `universal`, `spherical`), optional
+//!   `lower_link` and `upper_link`.
+//! - `[drives.NAME]`: `transmission` (`ball_screw` with `lead`, or `gear` with `ratio`),
+//!   `efficiency`, `rotor_inertia`, `viscous_damping`, `coulomb_friction`, `stiffness`,
+//!   `damping`.
+//! - `[[actuator]]`: `number` (1..=n, each once), optional `name` (default: what it drives),
+//!   `limb` or `coordinate`, `role` (`position` or `force`), `limit`, optional `drive`. At
+//!   least one actuator per coordinate.
+//!
+//! Every name is an identifier (`[A-Za-z_][A-Za-z0-9_]*`), unique within its kind.
+//!
 //! ```
 //! let m = parakin_model::reference();
 //! assert_eq!(m.name, "three_platform");

@@ -251,7 +251,13 @@ pub(crate) fn parse(source: &str, diags: &mut Diags) -> Option<Spec> {
         Ok(spec) => Some(spec),
         Err(error) => {
             let span: Span = error.span().unwrap_or(0..0);
-            let (message, hint) = split_message(error.message());
+            let (mut message, mut hint) = split_message(error.message());
+            if message == "duplicate key" {
+                if let Some(key) = source.get(span.clone()).filter(|k| !k.contains('\n')) {
+                    message = format!("duplicate key `{}`", key.trim());
+                }
+                hint = Some("a key may appear only once in a table".to_string());
+            }
             diags.push(span, message, hint);
             None
         }

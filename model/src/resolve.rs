@@ -562,6 +562,10 @@ impl Resolver<'_, '_> {
                                 .map(|&p| format!("`{}`", entries[p].0.get_ref()))
                                 .collect();
                             path.push(format!("`{}`", entries[d].0.get_ref()));
+                            if path.len() > 12 {
+                                let last = path.len() - 1;
+                                path.splice(10..last, ["...".to_string()]);
+                            }
                             self.diags.error_hint(
                                 at.clone(),
                                 format!("parameters form a cycle: {}", path.join(" -> ")),

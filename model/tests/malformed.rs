@@ -64,7 +64,7 @@ fn expect(src: &str, count: usize, message: &str, position: (usize, usize)) -> O
 #[test]
 fn toml_syntax_error() {
     let src = edit("a1 = 0.306", "a1 = = 0.306");
-    expect(&src, 1, "", at(&src, "= 0.306", 0));
+    expect(&src, 1, "extra `=`", at(&src, "= 0.306", 0));
 }
 
 #[test]

@@ -4,4 +4,6 @@
 #![deny(missing_docs)]
 
 pub mod cli;
+pub mod distribution;
 pub mod evaluator;
+pub mod linalg;

@@ -1,0 +1,276 @@
+use super::*;
+use parakin_generated::Mechanism;
+use parakin_generated::three_platform::{self as robot, ThreePlatform};
+
+const N: usize = robot::DOF;
+const A: usize = robot::ACTUATORS;
+const R: usize = A - N;
+
+fn partition() -> Partition<N, R> {
+    let roles: Vec<bool> = ThreePlatform::ROLES
+        .iter()
+        .map(|r| *r == parakin_generated::Role::Force)
+        .collect();
+    Partition::from_roles(&roles).unwrap()
+}
+
+/// A state off home, the required force of a swing-like motion there.
+fn state() -> ([[f64; N]; A], [f64; N]) {
+    let q = [0.05, -0.1, 0.31, 0.08, 0.12];
+    let qd = [0.1, -0.2, 0.05, 0.2, -0.1];
+    let qdd = [0.5, -0.3, 0.2, 0.4, 0.6];
+    let mut jr = [[0.0; N]; A];
+    ThreePlatform::actuator_jacobian(&q, &mut jr);
+    let mut tau = [0.0; N];
+    ThreePlatform::inverse_dynamics(&q, &qd, &qdd, &ThreePlatform::NOMINAL_PARAMETERS, &mut tau);
+    (jr, tau)
+}
+
+fn jt_times(jr: &[[f64; N]; A], f: &[f64; A]) -> [f64; N] {
+    let mut out = [0.0; N];
+    for (row, fi) in jr.iter().zip(f) {
+        for j in 0..N {
+            out[j] += row[j] * fi;
+        }
+    }
+    out
+}
+
+fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).fold(0.0, |m, (x, y)| m.max((x - y).abs()))
+}
+
+#[test]
+fn minimum_norm_forces_reproduce_the_required_force() {
+    let (jr, tau) = state();
+    let f = minimum_norm_forces(&jr, &tau, &DistributionSettings::default()).unwrap();
+    // J_rᵀ·f_r = τ_req to 1e-9 relative to |τ|.
+    let scale = tau.iter().fold(1.0f64, |m, t| m.max(t.abs()));
+    assert!(max_abs_diff(&jt_times(&jr, &f), &tau) < 1e-9 * scale);
+}
+
+#[test]
+fn minimum_norm_forces_have_the_least_norm() {
+    // Any null-space change of f_r keeps the equality and increases the norm.
+    let (jr, tau) = state();
+    let settings = DistributionSettings::default();
+    let f = minimum_norm_forces(&jr, &tau, &settings).unwrap();
+    let z = null_space_basis::<N, A, R>(&jr, &settings).unwrap();
+    for zi in &z {
+        let residual = jt_times(&jr, &core::array::from_fn(|i| z[i][0]));
+        assert!(residual.iter().all(|r| r.abs() < 1e-12), "{zi:?}");
+    }
+    let norm = |v: &[f64; A]| v.iter().map(|x| x * x).sum::<f64>();
+    for k in 0..R {
+        let mut g = f;
+        for i in 0..A {
+            g[i] += 0.5 * z[i][k];
+        }
+        assert!(norm(&g) > norm(&f));
+        assert!(max_abs_diff(&jt_times(&jr, &g), &tau) < 1e-9);
+    }
+}
+
+#[test]
+fn non_redundant_forces_are_the_unique_position_solution() {
+    let (jr, tau) = state();
+    let p = partition();
+    let f = non_redundant_forces(&jr, &p, &tau, &DistributionSettings::default()).unwrap();
+    let mut full = [0.0; A];
+    for (k, &i) in p.position.iter().enumerate() {
+        full[i] = f[k];
+    }
+    assert!(max_abs_diff(&jt_times(&jr, &full), &tau) < 1e-9);
+}
+
+#[test]
+fn coordination_matrix_keeps_the_generalised_force() {
+    // f_d − K_c·Δτ_R together with f_R + Δτ_R produces the same τ.
+    let (jr, tau) = state();
+    let p = partition();
+    let s = DistributionSettings::default();
+    let f = minimum_norm_forces(&jr, &tau, &s).unwrap();
+    let kc = coordination_matrix(&jr, &p, &s).unwrap();
+    let delta = [3.0, -2.0];
+    let mut g = f;
+    for (c, &j) in p.force.iter().enumerate() {
+        g[j] += delta[c];
+    }
+    for (k, &i) in p.position.iter().enumerate() {
+        g[i] -= (0..R).map(|c| kc[k][c] * delta[c]).sum::<f64>();
+    }
+    assert!(max_abs_diff(&jt_times(&jr, &g), &tau) < 1e-9);
+}
+
+/// The sign of the coordination, proved on a static case: drive errors e_d that the
+/// redundant drives can take over are lowered by Δτ_R = K_sync·e_d (error e_d − K_c·Δτ_R),
+/// while the opposite sign makes them worse — for an error in the range of K_c, it doubles.
+#[test]
+fn synchronous_correction_lowers_the_weighted_drive_error() {
+    let (jr, _) = state();
+    let p = partition();
+    let s = DistributionSettings::default();
+    let kc = coordination_matrix(&jr, &p, &s).unwrap();
+    let we = [1.0; N];
+    let wu = [1e-3; R];
+    let ksync = synchronous_gain(&kc, &we, &wu).unwrap();
+    // A drive error the redundant drives can absorb: e_d = K_c·(4, −1).
+    let e_d: [f64; N] = core::array::from_fn(|i| kc[i][0] * 4.0 - kc[i][1]);
+    let correction: [f64; R] = core::array::from_fn(|a| (0..N).map(|i| ksync[a][i] * e_d[i]).sum());
+    let after = |sign: f64| -> f64 {
+        (0..N)
+            .map(|i| {
+                let e = e_d[i] - sign * (0..R).map(|a| kc[i][a] * correction[a]).sum::<f64>();
+                we[i] * e * e
+            })
+            .sum()
+    };
+    let before: f64 = e_d.iter().zip(&we).map(|(e, w)| w * e * e).sum();
+    assert!(after(1.0) < 1e-3 * before, "{} vs {before}", after(1.0));
+    let doubled = after(-1.0);
+    assert!(
+        (doubled / before - 4.0).abs() < 1e-2,
+        "opposite sign: {doubled} vs {before}"
+    );
+}
+
+#[test]
+fn synchronous_gain_is_the_minimiser_of_the_index() {
+    // ∂J/∂Δτ_R = −K_cᵀ·We·(e − K_c·Δ) + Wu·Δ = 0 at Δ = K_sync·e.
+    let (jr, _) = state();
+    let p = partition();
+    let kc = coordination_matrix(&jr, &p, &DistributionSettings::default()).unwrap();
+    let we = [1.0, 2.0, 0.5, 1.5, 3.0];
+    let wu = [0.1, 0.2];
+    let k = synchronous_gain(&kc, &we, &wu).unwrap();
+    let e = [0.3, -0.2, 0.5, 0.1, -0.4];
+    let delta: [f64; R] = core::array::from_fn(|a| (0..N).map(|i| k[a][i] * e[i]).sum());
+    for a in 0..R {
+        let grad: f64 = -(0..N)
+            .map(|i| kc[i][a] * we[i] * (e[i] - (0..R).map(|b| kc[i][b] * delta[b]).sum::<f64>()))
+            .sum::<f64>()
+            + wu[a] * delta[a];
+        assert!(grad.abs() < 1e-12, "{grad}");
+    }
+}
+
+#[test]
+fn bounded_forces_meet_the_limits_and_the_equality() {
+    let (jr, tau) = state();
+    let s = DistributionSettings::default();
+    let f0 = minimum_norm_forces(&jr, &tau, &s).unwrap();
+    // Generous limits except on the most loaded actuator, cut to 90 % of its
+    // minimum-norm force: the null space can carry the difference.
+    let mut limits: [f64; A] = core::array::from_fn(|i| 1.5 * f0[i].abs());
+    let heaviest = (0..A)
+        .max_by(|&a, &b| f0[a].abs().total_cmp(&f0[b].abs()))
+        .unwrap();
+    limits[heaviest] = 0.9 * f0[heaviest].abs();
+    let f = bounded_forces::<N, A, R>(&jr, &tau, &limits, &s).unwrap();
+    assert!(
+        f.iter()
+            .zip(&limits)
+            .all(|(f, l)| f.abs() <= l * (1.0 + 1e-9))
+    );
+    assert!(max_abs_diff(&jt_times(&jr, &f), &tau) < 1e-9);
+    // Clipping the minimum-norm solution breaks the equality at the same limits.
+    let clipped = clip_to_limits(&f0, &limits);
+    assert!(max_abs_diff(&jt_times(&jr, &clipped), &tau) > 1e-3);
+}
+
+#[test]
+fn bounded_forces_report_infeasibility() {
+    let (jr, tau) = state();
+    let s = DistributionSettings::default();
+    let limits = [1e-3; A];
+    assert_eq!(
+        bounded_forces::<N, A, R>(&jr, &tau, &limits, &s),
+        Err(DistributionError::Infeasible)
+    );
+}
+
+#[test]
+fn bounded_forces_equal_minimum_norm_when_inside_the_limits() {
+    let (jr, tau) = state();
+    let s = DistributionSettings::default();
+    let f0 = minimum_norm_forces(&jr, &tau, &s).unwrap();
+    let f = bounded_forces::<N, A, R>(&jr, &tau, &[1e6; A], &s).unwrap();
+    assert_eq!(f, f0);
+}
+
+#[test]
+fn singular_jacobians_are_typed_errors() {
+    let (mut jr, tau) = state();
+    let p = partition();
+    let s = DistributionSettings::default();
+    // Make two position rows equal: J_nr singular.
+    jr[1] = jr[0];
+    match non_redundant_forces(&jr, &p, &tau, &s) {
+        Err(DistributionError::SingularNonRedundant { sigma_min }) => assert!(sigma_min < 1e-6),
+        other => panic!("expected a singularity, got {other:?}"),
+    }
+    // Zero column: J_r loses rank.
+    for row in jr.iter_mut() {
+        row[2] = 0.0;
+    }
+    assert!(matches!(
+        minimum_norm_forces(&jr, &tau, &s),
+        Err(DistributionError::SingularRedundant { .. })
+    ));
+}
+
+#[test]
+fn bad_weights_are_rejected() {
+    let (jr, _) = state();
+    let kc = coordination_matrix(&jr, &partition(), &DistributionSettings::default()).unwrap();
+    assert_eq!(
+        synchronous_gain(&kc, &[1.0, 1.0, 0.0, 1.0, 1.0], &[1e-3; R]),
+        Err(DistributionError::BadWeight)
+    );
+}
+
+#[test]
+fn bounded_forces_agree_with_a_brute_force_search() {
+    // The enumeration's optimum against a fine grid over the null-space coordinates λ:
+    // no feasible grid point has a smaller norm, and the grid finds feasible points
+    // exactly when the enumeration does.
+    let (jr, tau) = state();
+    let s = DistributionSettings::default();
+    let f0 = minimum_norm_forces(&jr, &tau, &s).unwrap();
+    let z = null_space_basis::<N, A, R>(&jr, &s).unwrap();
+    let largest = f0.iter().fold(0.0f64, |m, f| m.max(f.abs()));
+    for frac in [0.999, 0.99, 0.97] {
+        let limits = [frac * largest; A];
+        let result = bounded_forces::<N, A, R>(&jr, &tau, &limits, &s);
+        let mut best = f64::INFINITY;
+        let steps = 400;
+        let span = 20.0;
+        for a in 0..=steps {
+            for b in 0..=steps {
+                let l = [
+                    -span + 2.0 * span * a as f64 / steps as f64,
+                    -span + 2.0 * span * b as f64 / steps as f64,
+                ];
+                let ok =
+                    (0..A).all(|i| (f0[i] + z[i][0] * l[0] + z[i][1] * l[1]).abs() <= limits[i]);
+                if ok {
+                    best = best.min(l[0] * l[0] + l[1] * l[1]);
+                }
+            }
+        }
+        match result {
+            Ok(f) => {
+                let lambda_norm: f64 = f.iter().zip(&f0).map(|(a, b)| (a - b) * (a - b)).sum();
+                // Grid spacing 0.1: the grid optimum is within one cell of the true one.
+                assert!(
+                    lambda_norm <= best + 1e-9,
+                    "{frac}: {lambda_norm} > grid {best}"
+                );
+            }
+            Err(DistributionError::Infeasible) => {
+                assert!(best.is_infinite(), "{frac}: grid found a feasible point");
+            }
+            Err(e) => panic!("{e}"),
+        }
+    }
+}

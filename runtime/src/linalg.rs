@@ -1,0 +1,302 @@
+//! Small dense linear algebra on row-major slices, allocation-free, for the control cycle.
+//!
+//! The matrices of a mechanism are tiny (5×5, 7×5), their sizes known only per mechanism;
+//! these routines work on caller-owned storage of any size up to [`MAX_DIM`], so the same
+//! code serves the compiled kernels (fixed-size arrays, flattened) and the interpreter
+//! (vectors). Failures are typed and carry where they happened.
+
+/// The largest dimension the stack-allocated scratch of these routines supports.
+pub const MAX_DIM: usize = 16;
+
+/// A numerical failure.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LinalgError {
+    /// The matrix is not positive definite: pivot `index` was `pivot` ≤ 0.
+    NotPositiveDefinite {
+        /// Row of the failing pivot.
+        index: usize,
+        /// Its value.
+        pivot: f64,
+    },
+    /// The matrix is singular to working precision: no usable pivot in column `index`.
+    Singular {
+        /// Column without a usable pivot.
+        index: usize,
+    },
+    /// A dimension exceeds [`MAX_DIM`].
+    TooLarge {
+        /// The dimension.
+        dim: usize,
+    },
+}
+
+impl std::fmt::Display for LinalgError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LinalgError::NotPositiveDefinite { index, pivot } => {
+                write!(
+                    f,
+                    "matrix not positive definite (pivot {index} = {pivot:e})"
+                )
+            }
+            LinalgError::Singular { index } => write!(f, "matrix singular at column {index}"),
+            LinalgError::TooLarge { dim } => {
+                write!(f, "dimension {dim} exceeds the supported {MAX_DIM}")
+            }
+        }
+    }
+}
+
+impl std::error::Error for LinalgError {}
+
+fn check_dim(n: usize) -> Result<(), LinalgError> {
+    if n > MAX_DIM {
+        Err(LinalgError::TooLarge { dim: n })
+    } else {
+        Ok(())
+    }
+}
+
+/// Overwrites the lower triangle of the symmetric positive definite n×n matrix `a` with
+/// its Cholesky factor L (A = L·Lᵀ); the strict upper triangle is left untouched.
+pub fn cholesky_in_place(a: &mut [f64], n: usize) -> Result<(), LinalgError> {
+    check_dim(n)?;
+    for j in 0..n {
+        let mut d = a[j * n + j];
+        for k in 0..j {
+            d -= a[j * n + k] * a[j * n + k];
+        }
+        if d <= 0.0 || !d.is_finite() {
+            return Err(LinalgError::NotPositiveDefinite { index: j, pivot: d });
+        }
+        let d = d.sqrt();
+        a[j * n + j] = d;
+        for i in (j + 1)..n {
+            let mut s = a[i * n + j];
+            for k in 0..j {
+                s -= a[i * n + k] * a[j * n + k];
+            }
+            a[i * n + j] = s / d;
+        }
+    }
+    Ok(())
+}
+
+/// Solves L·Lᵀ·x = b in place (`b` becomes x), with L from [`cholesky_in_place`].
+pub fn cholesky_solve_in_place(l: &[f64], n: usize, b: &mut [f64]) {
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= l[i * n + k] * b[k];
+        }
+        b[i] = s / l[i * n + i];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in (i + 1)..n {
+            s -= l[k * n + i] * b[k];
+        }
+        b[i] = s / l[i * n + i];
+    }
+}
+
+/// Estimates the smallest eigenvalue of the SPD matrix L·Lᵀ by inverse iteration with the
+/// Cholesky factor: xₖ₊₁ = (L·Lᵀ)⁻¹·xₖ / ‖·‖, λ_min ≈ 1/‖(L·Lᵀ)⁻¹·xₖ‖ for unit xₖ.
+/// `iterations` solves from a fixed start (deterministic). The estimate converges from
+/// above at the rate λ_min/λ₂, fastest exactly when λ_min is small, which is when the
+/// estimate is used (singularity checks).
+pub fn smallest_eigenvalue_spd(l: &[f64], n: usize, iterations: usize) -> f64 {
+    let mut x = [0.0; MAX_DIM];
+    // A fixed start with no symmetry, so that it is not orthogonal to any eigenvector of
+    // the structured matrices mechanisms produce.
+    for (i, xi) in x.iter_mut().enumerate().take(n) {
+        *xi = 1.0 + 0.1 * i as f64;
+    }
+    let mut lambda = f64::INFINITY;
+    for _ in 0..iterations.max(1) {
+        let norm = x[..n].iter().map(|v| v * v).sum::<f64>().sqrt();
+        for v in &mut x[..n] {
+            *v /= norm;
+        }
+        cholesky_solve_in_place(l, n, &mut x[..n]);
+        let grown = x[..n].iter().map(|v| v * v).sum::<f64>().sqrt();
+        lambda = 1.0 / grown;
+    }
+    lambda
+}
+
+/// LU factorisation with partial pivoting in place: `a` (n×n) becomes L (unit lower,
+/// below the diagonal) and U; `pivots[i]` is the row swapped into row i.
+pub fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> Result<(), LinalgError> {
+    check_dim(n)?;
+    let scale = a[..n * n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let tiny = scale * f64::EPSILON * n as f64;
+    for k in 0..n {
+        let mut p = k;
+        for i in (k + 1)..n {
+            if a[i * n + k].abs() > a[p * n + k].abs() {
+                p = i;
+            }
+        }
+        pivots[k] = p;
+        if a[p * n + k].abs() <= tiny || !a[p * n + k].is_finite() {
+            return Err(LinalgError::Singular { index: k });
+        }
+        if p != k {
+            for j in 0..n {
+                a.swap(k * n + j, p * n + j);
+            }
+        }
+        let d = a[k * n + k];
+        for i in (k + 1)..n {
+            let f = a[i * n + k] / d;
+            a[i * n + k] = f;
+            for j in (k + 1)..n {
+                a[i * n + j] -= f * a[k * n + j];
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Solves A·x = b in place with the factors of [`lu_in_place`].
+pub fn lu_solve_in_place(lu: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) {
+    for k in 0..n {
+        b.swap(k, pivots[k]);
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= lu[i * n + k] * b[k];
+        }
+        b[i] = s;
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in (i + 1)..n {
+            s -= lu[i * n + k] * b[k];
+        }
+        b[i] = s / lu[i * n + i];
+    }
+}
+
+/// Solves Aᵀ·x = b in place with the factors of A from [`lu_in_place`]
+/// (Aᵀ = Uᵀ·Lᵀ·P).
+pub fn lu_solve_transpose_in_place(lu: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) {
+    // Uᵀ·y = b
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= lu[k * n + i] * b[k];
+        }
+        b[i] = s / lu[i * n + i];
+    }
+    // Lᵀ·z = y
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in (i + 1)..n {
+            s -= lu[k * n + i] * b[k];
+        }
+        b[i] = s;
+    }
+    // x = Pᵀ·z
+    for k in (0..n).rev() {
+        b.swap(k, pivots[k]);
+    }
+}
+
+/// Estimates the smallest singular value of A from its LU factors by inverse iteration on
+/// (Aᵀ·A)⁻¹ = A⁻¹·A⁻ᵀ (see [`smallest_eigenvalue_spd`] for the convergence remark).
+pub fn smallest_singular_value_lu(
+    lu: &[f64],
+    n: usize,
+    pivots: &[usize],
+    iterations: usize,
+) -> f64 {
+    let mut x = [0.0; MAX_DIM];
+    for (i, xi) in x.iter_mut().enumerate().take(n) {
+        *xi = 1.0 + 0.1 * i as f64;
+    }
+    let mut sigma = f64::INFINITY;
+    for _ in 0..iterations.max(1) {
+        let norm = x[..n].iter().map(|v| v * v).sum::<f64>().sqrt();
+        for v in &mut x[..n] {
+            *v /= norm;
+        }
+        lu_solve_transpose_in_place(lu, n, pivots, &mut x[..n]);
+        lu_solve_in_place(lu, n, pivots, &mut x[..n]);
+        let grown = x[..n].iter().map(|v| v * v).sum::<f64>().sqrt();
+        sigma = (1.0 / grown).sqrt();
+    }
+    sigma
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cholesky_solves_an_spd_system() {
+        let a = [4.0, 2.0, 0.4, 2.0, 3.0, 0.5, 0.4, 0.5, 2.0];
+        let mut l = a;
+        cholesky_in_place(&mut l, 3).unwrap();
+        let mut x = [1.0, 2.0, 3.0];
+        cholesky_solve_in_place(&l, 3, &mut x);
+        for i in 0..3 {
+            let r: f64 = (0..3).map(|j| a[i * 3 + j] * x[j]).sum();
+            assert!((r - [1.0, 2.0, 3.0][i]).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn cholesky_rejects_an_indefinite_matrix() {
+        let mut a = [1.0, 2.0, 2.0, 1.0];
+        assert!(matches!(
+            cholesky_in_place(&mut a, 2),
+            Err(LinalgError::NotPositiveDefinite { index: 1, .. })
+        ));
+    }
+
+    #[test]
+    fn lu_solves_both_a_and_its_transpose() {
+        let a = [0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.5, 4.0];
+        let mut lu = a;
+        let mut piv = [0; 3];
+        lu_in_place(&mut lu, 3, &mut piv).unwrap();
+        let b = [1.0, -2.0, 0.5];
+        let mut x = b;
+        lu_solve_in_place(&lu, 3, &piv, &mut x);
+        let mut y = b;
+        lu_solve_transpose_in_place(&lu, 3, &piv, &mut y);
+        for i in 0..3 {
+            let r: f64 = (0..3).map(|j| a[i * 3 + j] * x[j]).sum();
+            let rt: f64 = (0..3).map(|j| a[j * 3 + i] * y[j]).sum();
+            assert!((r - b[i]).abs() < 1e-14 && (rt - b[i]).abs() < 1e-14);
+        }
+    }
+
+    #[test]
+    fn smallest_singular_values_match_a_diagonal_case() {
+        let a = [3.0, 0.0, 0.0, 0.0, 1e-4, 0.0, 0.0, 0.0, 2.0];
+        let mut lu = a;
+        let mut piv = [0; 3];
+        lu_in_place(&mut lu, 3, &mut piv).unwrap();
+        let s = smallest_singular_value_lu(&lu, 3, &piv, 8);
+        assert!((s - 1e-4).abs() < 1e-12, "{s}");
+        let g = [9.0, 0.0, 0.0, 0.0, 1e-8, 0.0, 0.0, 0.0, 4.0];
+        let mut l = g;
+        cholesky_in_place(&mut l, 3).unwrap();
+        let e = smallest_eigenvalue_spd(&l, 3, 8);
+        assert!((e - 1e-8).abs() < 1e-16, "{e}");
+    }
+
+    #[test]
+    fn singular_matrices_are_typed_errors() {
+        let mut a = [1.0, 2.0, 2.0, 4.0];
+        let mut piv = [0; 2];
+        assert_eq!(
+            lu_in_place(&mut a, 2, &mut piv),
+            Err(LinalgError::Singular { index: 1 })
+        );
+    }
+}
