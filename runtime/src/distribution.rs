@@ -142,133 +142,193 @@ impl Default for DistributionSettings {
     }
 }
 
-/// f_nr = J_nr⁻ᵀ·τ_req: the unique forces of the position actuators alone.
-pub fn non_redundant_forces<const N: usize, const A: usize, const R: usize>(
-    jr: &[[f64; N]; A],
-    partition: &Partition<N, R>,
-    tau: &[f64; N],
-    settings: &DistributionSettings,
-) -> Result<[f64; N], DistributionError> {
-    let mut lu = [[0.0; N]; N];
-    for (row, &i) in lu.iter_mut().zip(&partition.position) {
-        *row = jr[i];
+/// The dimensions of one distribution problem: A actuators, N coordinates, the position
+/// and force actuators' indices. Row-major J_r is A×N.
+#[derive(Debug, Clone, Copy)]
+pub struct Dims<'a> {
+    /// Number of actuators.
+    pub actuators: usize,
+    /// Number of coordinates.
+    pub dof: usize,
+    /// Indices of the position actuators (N of them).
+    pub position: &'a [usize],
+    /// Indices of the force actuators (A − N of them).
+    pub force: &'a [usize],
+}
+
+fn check(dims: &Dims<'_>) -> Result<(), DistributionError> {
+    if dims.actuators > MAX_DIM || dims.dof > MAX_DIM {
+        return Err(DistributionError::Numerical(LinalgError::TooLarge {
+            dim: dims.actuators.max(dims.dof),
+        }));
     }
-    let lu = lu.as_flattened_mut();
-    let mut pivots = [0; MAX_DIM];
-    let sigma_guard = |e| match e {
-        LinalgError::Singular { .. } => DistributionError::SingularNonRedundant { sigma_min: 0.0 },
-        other => DistributionError::Numerical(other),
-    };
-    lu_in_place(lu, N, &mut pivots).map_err(sigma_guard)?;
-    let sigma = smallest_singular_value_lu(lu, N, &pivots, SINGULARITY_ITERATIONS);
+    Ok(())
+}
+
+/// LU factors of J_nr (the position rows of `jr`), checked for singularity.
+fn factor_non_redundant(
+    jr: &[f64],
+    dims: &Dims<'_>,
+    settings: &DistributionSettings,
+    lu: &mut [f64; MAX_DIM * MAX_DIM],
+    pivots: &mut [usize; MAX_DIM],
+) -> Result<(), DistributionError> {
+    check(dims)?;
+    let n = dims.dof;
+    if dims.position.len() != n {
+        return Err(DistributionError::Partition {
+            position: dims.position.len(),
+            dof: n,
+        });
+    }
+    for (r, &i) in dims.position.iter().enumerate() {
+        lu[r * n..(r + 1) * n].copy_from_slice(&jr[i * n..(i + 1) * n]);
+    }
+    lu_in_place(&mut lu[..n * n], n, pivots)
+        .map_err(|_| DistributionError::SingularNonRedundant { sigma_min: 0.0 })?;
+    let sigma = smallest_singular_value_lu(&lu[..n * n], n, pivots, SINGULARITY_ITERATIONS);
     if !(sigma >= settings.singular_threshold) {
         return Err(DistributionError::SingularNonRedundant { sigma_min: sigma });
     }
-    let mut f = *tau;
-    lu_solve_transpose_in_place(lu, N, &pivots, &mut f);
-    Ok(f)
+    Ok(())
 }
 
-/// f_r = J_r·(J_rᵀ·J_r)⁻¹·τ_req: the minimum-norm forces of all actuators.
-pub fn minimum_norm_forces<const N: usize, const A: usize>(
-    jr: &[[f64; N]; A],
-    tau: &[f64; N],
+/// Cholesky factor of J_rᵀ·J_r, checked for rank loss of J_r.
+fn factor_gram(
+    jr: &[f64],
+    dims: &Dims<'_>,
     settings: &DistributionSettings,
-) -> Result<[f64; A], DistributionError> {
-    let mut gram = [[0.0; N]; N];
-    for row in jr {
-        for i in 0..N {
+    l: &mut [f64; MAX_DIM * MAX_DIM],
+) -> Result<(), DistributionError> {
+    check(dims)?;
+    let n = dims.dof;
+    l[..n * n].fill(0.0);
+    for row in jr.chunks_exact(n).take(dims.actuators) {
+        for i in 0..n {
             for j in 0..=i {
-                gram[i][j] += row[i] * row[j];
+                l[i * n + j] += row[i] * row[j];
             }
         }
     }
-    let l = gram.as_flattened_mut();
-    cholesky_in_place(l, N).map_err(|_| DistributionError::SingularRedundant { sigma_min: 0.0 })?;
-    let lambda = smallest_eigenvalue_spd(l, N, SINGULARITY_ITERATIONS);
+    cholesky_in_place(&mut l[..n * n], n)
+        .map_err(|_| DistributionError::SingularRedundant { sigma_min: 0.0 })?;
+    let lambda = smallest_eigenvalue_spd(&l[..n * n], n, SINGULARITY_ITERATIONS);
     let sigma = lambda.max(0.0).sqrt();
     if !(sigma >= settings.singular_threshold) {
         return Err(DistributionError::SingularRedundant { sigma_min: sigma });
     }
-    let mut y = *tau;
-    cholesky_solve_in_place(l, N, &mut y);
-    let mut f = [0.0; A];
-    for (fi, row) in f.iter_mut().zip(jr) {
-        *fi = row.iter().zip(&y).map(|(a, b)| a * b).sum();
+    Ok(())
+}
+
+/// f_nr = J_nr⁻ᵀ·τ_req (N): the unique forces of the position actuators alone.
+pub fn non_redundant_forces(
+    jr: &[f64],
+    dims: &Dims<'_>,
+    tau: &[f64],
+    settings: &DistributionSettings,
+    f_nr: &mut [f64],
+) -> Result<(), DistributionError> {
+    let mut lu = [0.0; MAX_DIM * MAX_DIM];
+    let mut pivots = [0; MAX_DIM];
+    factor_non_redundant(jr, dims, settings, &mut lu, &mut pivots)?;
+    let n = dims.dof;
+    f_nr[..n].copy_from_slice(&tau[..n]);
+    lu_solve_transpose_in_place(&lu[..n * n], n, &pivots, &mut f_nr[..n]);
+    Ok(())
+}
+
+/// f_r = J_r·(J_rᵀ·J_r)⁻¹·τ_req (A): the minimum-norm forces of all actuators.
+pub fn minimum_norm_forces(
+    jr: &[f64],
+    dims: &Dims<'_>,
+    tau: &[f64],
+    settings: &DistributionSettings,
+    f_r: &mut [f64],
+) -> Result<(), DistributionError> {
+    let mut l = [0.0; MAX_DIM * MAX_DIM];
+    factor_gram(jr, dims, settings, &mut l)?;
+    let n = dims.dof;
+    let mut y = [0.0; MAX_DIM];
+    y[..n].copy_from_slice(&tau[..n]);
+    cholesky_solve_in_place(&l[..n * n], n, &mut y[..n]);
+    for (fi, row) in f_r.iter_mut().zip(jr.chunks_exact(n)).take(dims.actuators) {
+        *fi = row.iter().zip(&y[..n]).map(|(a, b)| a * b).sum();
     }
-    Ok(f)
+    Ok(())
 }
 
 /// The paper's force protection: each force clipped to ±limit. Breaks J_rᵀ·f = τ_req
 /// wherever it clips.
-pub fn clip_to_limits<const A: usize>(f: &[f64; A], limits: &[f64; A]) -> [f64; A] {
-    let mut out = *f;
-    for (o, l) in out.iter_mut().zip(limits) {
+pub fn clip_to_limits(f: &mut [f64], limits: &[f64]) {
+    for (o, l) in f.iter_mut().zip(limits) {
         *o = o.clamp(-l, *l);
     }
-    out
 }
 
-/// K_c = J_d⁻ᵀ·J_Rᵀ (N×R): Δτ_d = −K_c·Δτ_R keeps J_rᵀ·f unchanged.
-pub fn coordination_matrix<const N: usize, const A: usize, const R: usize>(
-    jr: &[[f64; N]; A],
-    partition: &Partition<N, R>,
+/// K_c = J_d⁻ᵀ·J_Rᵀ (N×R, row-major): Δτ_d = −K_c·Δτ_R keeps J_rᵀ·f unchanged.
+pub fn coordination_matrix(
+    jr: &[f64],
+    dims: &Dims<'_>,
     settings: &DistributionSettings,
-) -> Result<[[f64; R]; N], DistributionError> {
-    let mut lu = [[0.0; N]; N];
-    for (row, &i) in lu.iter_mut().zip(&partition.position) {
-        *row = jr[i];
-    }
-    let lu = lu.as_flattened_mut();
+    kc: &mut [f64],
+) -> Result<(), DistributionError> {
+    let mut lu = [0.0; MAX_DIM * MAX_DIM];
     let mut pivots = [0; MAX_DIM];
-    lu_in_place(lu, N, &mut pivots)
-        .map_err(|_| DistributionError::SingularNonRedundant { sigma_min: 0.0 })?;
-    let sigma = smallest_singular_value_lu(lu, N, &pivots, SINGULARITY_ITERATIONS);
-    if !(sigma >= settings.singular_threshold) {
-        return Err(DistributionError::SingularNonRedundant { sigma_min: sigma });
-    }
-    let mut kc = [[0.0; R]; N];
-    for (c, &j) in partition.force.iter().enumerate() {
-        let mut column = jr[j];
-        lu_solve_transpose_in_place(lu, N, &pivots, &mut column);
-        for i in 0..N {
-            kc[i][c] = column[i];
+    factor_non_redundant(jr, dims, settings, &mut lu, &mut pivots)?;
+    let (n, r) = (dims.dof, dims.force.len());
+    for (c, &j) in dims.force.iter().enumerate() {
+        let mut column = [0.0; MAX_DIM];
+        column[..n].copy_from_slice(&jr[j * n..(j + 1) * n]);
+        lu_solve_transpose_in_place(&lu[..n * n], n, &pivots, &mut column[..n]);
+        for i in 0..n {
+            kc[i * r + c] = column[i];
         }
     }
-    Ok(kc)
+    Ok(())
 }
 
-/// K_sync = (K_cᵀ·We·K_c + Wu)⁻¹·K_cᵀ·We (R×N), with We = diag(`we`), Wu = diag(`wu`).
-pub fn synchronous_gain<const N: usize, const R: usize>(
-    kc: &[[f64; R]; N],
-    we: &[f64; N],
-    wu: &[f64; R],
-) -> Result<[[f64; N]; R], DistributionError> {
+/// K_sync = (K_cᵀ·We·K_c + Wu)⁻¹·K_cᵀ·We (R×N, row-major), We = diag(`we`) (N),
+/// Wu = diag(`wu`) (R), from K_c (N×R).
+pub fn synchronous_gain(
+    kc: &[f64],
+    we: &[f64],
+    wu: &[f64],
+    ksync: &mut [f64],
+) -> Result<(), DistributionError> {
+    let (n, r) = (we.len(), wu.len());
+    if n > MAX_DIM || r > MAX_DIM {
+        return Err(DistributionError::Numerical(LinalgError::TooLarge {
+            dim: n.max(r),
+        }));
+    }
     if we.iter().chain(wu).any(|w| !(*w > 0.0 && w.is_finite())) {
         return Err(DistributionError::BadWeight);
     }
-    let mut h = [[0.0; R]; R];
-    for a in 0..R {
-        for b in 0..R {
-            h[a][b] = (0..N).map(|i| kc[i][a] * we[i] * kc[i][b]).sum::<f64>();
+    let mut h = [0.0; MAX_DIM * MAX_DIM];
+    for a in 0..r {
+        for b in 0..r {
+            h[a * r + b] = (0..n)
+                .map(|i| kc[i * r + a] * we[i] * kc[i * r + b])
+                .sum::<f64>();
         }
-        h[a][a] += wu[a];
+        h[a * r + a] += wu[a];
     }
-    let l = h.as_flattened_mut();
-    cholesky_in_place(l, R)?;
-    let mut k = [[0.0; N]; R];
-    for i in 0..N {
-        let mut column = [0.0; R];
-        for a in 0..R {
-            column[a] = kc[i][a] * we[i];
+    cholesky_in_place(&mut h[..r * r], r)?;
+    for i in 0..n {
+        let mut column = [0.0; MAX_DIM];
+        for a in 0..r {
+            column[a] = kc[i * r + a] * we[i];
         }
-        cholesky_solve_in_place(l, R, &mut column);
-        for a in 0..R {
-            k[a][i] = column[a];
+        cholesky_solve_in_place(&h[..r * r], r, &mut column[..r]);
+        for a in 0..r {
+            ksync[a * n + i] = column[a];
         }
     }
-    Ok(k)
+    Ok(())
 }
+
+/// The largest degree of redundancy the bounded distribution supports.
+pub const MAX_REDUNDANCY: usize = 4;
 
 /// Forces within ±limits that satisfy J_rᵀ·f = τ_req exactly and have the least norm
 /// among those that do; [`DistributionError::Infeasible`] when none exists.
@@ -280,22 +340,39 @@ pub fn synchronous_gain<const N: usize, const R: usize>(
 /// independent constraints are active and λ is the least-norm point of their affine set,
 /// so enumerating the active sets of size ≤ R (R = 2 for the reference robot: 1 + 14 + 91
 /// candidates) finds the exact optimum, or proves that the polytope is empty.
-pub fn bounded_forces<const N: usize, const A: usize, const R: usize>(
-    jr: &[[f64; N]; A],
-    tau: &[f64; N],
-    limits: &[f64; A],
+pub fn bounded_forces(
+    jr: &[f64],
+    dims: &Dims<'_>,
+    tau: &[f64],
+    limits: &[f64],
     settings: &DistributionSettings,
-) -> Result<[f64; A], DistributionError> {
-    let f0 = minimum_norm_forces(jr, tau, settings)?;
-    if f0.iter().zip(limits).all(|(f, l)| f.abs() <= *l) {
-        return Ok(f0);
+    f: &mut [f64],
+) -> Result<(), DistributionError> {
+    let (a_count, n) = (dims.actuators, dims.dof);
+    let r = a_count.saturating_sub(n);
+    if r > MAX_REDUNDANCY {
+        return Err(DistributionError::Numerical(LinalgError::TooLarge {
+            dim: r,
+        }));
     }
-    if R == 0 {
+    let mut f0 = [0.0; MAX_DIM];
+    minimum_norm_forces(jr, dims, tau, settings, &mut f0[..a_count])?;
+    f[..a_count].copy_from_slice(&f0[..a_count]);
+    if f0
+        .iter()
+        .zip(limits)
+        .take(a_count)
+        .all(|(f, l)| f.abs() <= *l)
+    {
+        return Ok(());
+    }
+    if r == 0 {
         return Err(DistributionError::Infeasible);
     }
-    let z = null_space_basis::<N, A, R>(jr, settings)?;
-    // Constraints cᵢ·λ ≤ dᵢ: rows Zᵢ·λ ≤ lᵢ − f₀ᵢ and −Zᵢ·λ ≤ lᵢ + f₀ᵢ.
-    let constraint = |k: usize| -> ([f64; R], f64) {
+    let mut z = [[0.0; MAX_REDUNDANCY]; MAX_DIM];
+    null_space_basis(jr, dims, r, settings, &mut z)?;
+    // Constraints cₖ·λ ≤ dₖ: rows Zᵢ·λ ≤ lᵢ − f₀ᵢ and −Zᵢ·λ ≤ lᵢ + f₀ᵢ.
+    let constraint = |k: usize| -> ([f64; MAX_REDUNDANCY], f64) {
         let i = k / 2;
         let mut c = z[i];
         if k % 2 == 0 {
@@ -307,70 +384,60 @@ pub fn bounded_forces<const N: usize, const A: usize, const R: usize>(
             (c, limits[i] + f0[i])
         }
     };
-    let tolerance = 1e-9 * limits.iter().fold(1.0f64, |m, l| m.max(*l));
-    let feasible = |lambda: &[f64; R]| {
-        (0..2 * A).all(|k| {
+    let tolerance = 1e-9 * limits.iter().take(a_count).fold(1.0f64, |m, l| m.max(*l));
+    let feasible = |lambda: &[f64; MAX_REDUNDANCY]| {
+        (0..2 * a_count).all(|k| {
             let (c, d) = constraint(k);
             c.iter().zip(lambda).map(|(a, b)| a * b).sum::<f64>() <= d + tolerance
         })
     };
-    let mut best: Option<([f64; R], f64)> = None;
-    let mut active = [0usize; R];
-    // Enumerate subsets of constraints of size 1..=R in lexicographic order.
-    for size in 1..=R {
+    let mut best: Option<([f64; MAX_REDUNDANCY], f64)> = None;
+    let total = 2 * a_count;
+    let mut active = [0usize; MAX_REDUNDANCY];
+    for size in 1..=r {
+        // Combinations of `size` constraints out of `total`, in lexicographic order.
         for (slot, a) in active.iter_mut().enumerate().take(size) {
             *a = slot;
         }
-        loop {
-            if let Some(lambda) = least_norm_on_active(&constraint, &active[..size]) {
+        'combinations: loop {
+            if let Some(lambda) = least_norm_on_active(&constraint, &active[..size], r) {
                 let norm: f64 = lambda.iter().map(|v| v * v).sum();
                 if best.is_none_or(|(_, b)| norm < b) && feasible(&lambda) {
                     best = Some((lambda, norm));
                 }
             }
-            // next combination
             let mut i = size;
-            loop {
-                if i == 0 {
-                    break;
-                }
+            while i > 0 {
                 i -= 1;
-                if active[i] < 2 * A - size + i {
+                if active[i] < total - size + i {
                     active[i] += 1;
                     for j in (i + 1)..size {
                         active[j] = active[j - 1] + 1;
                     }
-                    break;
-                }
-                if i == 0 {
-                    i = usize::MAX;
-                    break;
+                    continue 'combinations;
                 }
             }
-            if i == usize::MAX {
-                break;
-            }
+            break;
         }
     }
     let (lambda, _) = best.ok_or(DistributionError::Infeasible)?;
-    let mut f = f0;
-    for (fi, zi) in f.iter_mut().zip(&z) {
-        *fi += zi.iter().zip(&lambda).map(|(a, b)| a * b).sum::<f64>();
-        // Remove the enumeration's rounding at the bounds.
+    for (i, fi) in f.iter_mut().enumerate().take(a_count) {
+        *fi = f0[i] + z[i].iter().zip(&lambda).map(|(a, b)| a * b).sum::<f64>();
     }
-    Ok(f)
+    Ok(())
 }
 
 /// The least-norm λ with cₖ·λ = dₖ for the constraints in `active`: λ = Cᵀ·(C·Cᵀ)⁻¹·d;
 /// `None` when the active normals are linearly dependent.
-fn least_norm_on_active<const R: usize>(
-    constraint: &impl Fn(usize) -> ([f64; R], f64),
+fn least_norm_on_active(
+    constraint: &impl Fn(usize) -> ([f64; MAX_REDUNDANCY], f64),
     active: &[usize],
-) -> Option<[f64; R]> {
+    r: usize,
+) -> Option<[f64; MAX_REDUNDANCY]> {
     let m = active.len();
-    let mut gram = [0.0; MAX_DIM * MAX_DIM];
-    let mut rhs = [0.0; MAX_DIM];
-    let mut normals = [[0.0; R]; MAX_DIM];
+    let mut gram = [0.0; MAX_REDUNDANCY * MAX_REDUNDANCY];
+    let mut rhs = [0.0; MAX_REDUNDANCY];
+    let mut normals = [[0.0; MAX_REDUNDANCY]; MAX_REDUNDANCY];
     for (a, &ka) in active.iter().enumerate() {
         let (c, d) = constraint(ka);
         normals[a] = c;
@@ -378,7 +445,11 @@ fn least_norm_on_active<const R: usize>(
     }
     for a in 0..m {
         for b in 0..m {
-            gram[a * m + b] = normals[a].iter().zip(&normals[b]).map(|(x, y)| x * y).sum();
+            gram[a * m + b] = normals[a][..r]
+                .iter()
+                .zip(&normals[b][..r])
+                .map(|(x, y)| x * y)
+                .sum();
         }
     }
     // Dependent normals make the Gram matrix singular: reject rather than regularise.
@@ -388,7 +459,7 @@ fn least_norm_on_active<const R: usize>(
         return None;
     }
     cholesky_solve_in_place(&gram[..m * m], m, &mut rhs[..m]);
-    let mut lambda = [0.0; R];
+    let mut lambda = [0.0; MAX_REDUNDANCY];
     for a in 0..m {
         for (l, c) in lambda.iter_mut().zip(&normals[a]) {
             *l += c * rhs[a];
@@ -399,35 +470,32 @@ fn least_norm_on_active<const R: usize>(
 
 /// An orthonormal basis Z (A×R, row i = Zᵢ) of the null space of J_rᵀ: Gram–Schmidt with
 /// pivoting on the columns of the projector I − J_r·(J_rᵀ·J_r)⁻¹·J_rᵀ.
-fn null_space_basis<const N: usize, const A: usize, const R: usize>(
-    jr: &[[f64; N]; A],
+fn null_space_basis(
+    jr: &[f64],
+    dims: &Dims<'_>,
+    r: usize,
     settings: &DistributionSettings,
-) -> Result<[[f64; R]; A], DistributionError> {
-    let mut gram = [[0.0; N]; N];
-    for row in jr {
-        for i in 0..N {
-            for j in 0..=i {
-                gram[i][j] += row[i] * row[j];
-            }
-        }
-    }
-    let l = gram.as_flattened_mut();
-    cholesky_in_place(l, N).map_err(|_| DistributionError::SingularRedundant { sigma_min: 0.0 })?;
-    // Columns of the projector P = I − J_r·G⁻¹·J_rᵀ.
-    let mut columns = [[0.0; A]; A];
-    for (k, column) in columns.iter_mut().enumerate() {
-        let mut y = jr[k];
-        cholesky_solve_in_place(l, N, &mut y);
-        for (i, c) in column.iter_mut().enumerate() {
+    z: &mut [[f64; MAX_REDUNDANCY]; MAX_DIM],
+) -> Result<(), DistributionError> {
+    let (a_count, n) = (dims.actuators, dims.dof);
+    let mut l = [0.0; MAX_DIM * MAX_DIM];
+    factor_gram(jr, dims, settings, &mut l)?;
+    let mut columns = [[0.0; MAX_DIM]; MAX_DIM];
+    for (k, column) in columns.iter_mut().enumerate().take(a_count) {
+        let mut y = [0.0; MAX_DIM];
+        y[..n].copy_from_slice(&jr[k * n..(k + 1) * n]);
+        cholesky_solve_in_place(&l[..n * n], n, &mut y[..n]);
+        for (i, c) in column.iter_mut().enumerate().take(a_count) {
             let delta = if i == k { 1.0 } else { 0.0 };
-            *c = delta - jr[i].iter().zip(&y).map(|(a, b)| a * b).sum::<f64>();
+            let row = &jr[i * n..(i + 1) * n];
+            *c = delta - row.iter().zip(&y[..n]).map(|(a, b)| a * b).sum::<f64>();
         }
     }
-    let mut basis = [[0.0; A]; R];
-    for b in 0..R {
+    let mut basis = [[0.0; MAX_DIM]; MAX_REDUNDANCY];
+    for b in 0..r {
         // Orthogonalise every column against the basis so far, take the longest.
         let mut best = (0usize, 0.0f64);
-        for (k, column) in columns.iter_mut().enumerate() {
+        for (k, column) in columns.iter_mut().enumerate().take(a_count) {
             for prev in basis.iter().take(b) {
                 let d: f64 = column.iter().zip(prev).map(|(x, y)| x * y).sum();
                 for (c, p) in column.iter_mut().zip(prev) {
@@ -442,17 +510,113 @@ fn null_space_basis<const N: usize, const A: usize, const R: usize>(
         if best.1 < settings.singular_threshold {
             return Err(DistributionError::SingularRedundant { sigma_min: best.1 });
         }
-        for (out, c) in basis[b].iter_mut().zip(&columns[best.0]) {
+        let chosen = columns[best.0];
+        for (out, c) in basis[b].iter_mut().zip(&chosen) {
             *out = c / best.1;
         }
     }
-    let mut z = [[0.0; R]; A];
-    for i in 0..A {
-        for b in 0..R {
-            z[i][b] = basis[b][i];
+    for (i, row) in z.iter_mut().enumerate().take(a_count) {
+        for b in 0..r {
+            row[b] = basis[b][i];
         }
     }
-    Ok(z)
+    Ok(())
+}
+
+/// The distribution and coordination of one mechanism with N coordinates, A actuators
+/// and R = A − N redundant ones, on fixed-size arrays (the control cycle's form).
+#[derive(Debug, Clone, Copy)]
+pub struct Distributor<const N: usize, const A: usize, const R: usize> {
+    /// Which actuators are position and force controlled.
+    pub partition: Partition<N, R>,
+    /// Singularity threshold.
+    pub settings: DistributionSettings,
+}
+
+impl<const N: usize, const A: usize, const R: usize> Distributor<N, A, R> {
+    /// A distributor for actuators whose roles are `force_controlled`.
+    pub fn new(
+        force_controlled: &[bool; A],
+        settings: DistributionSettings,
+    ) -> Result<Self, DistributionError> {
+        Ok(Self {
+            partition: Partition::from_roles(force_controlled)?,
+            settings,
+        })
+    }
+
+    fn dims(&self) -> Dims<'_> {
+        Dims {
+            actuators: A,
+            dof: N,
+            position: &self.partition.position,
+            force: &self.partition.force,
+        }
+    }
+
+    /// f_nr = J_nr⁻ᵀ·τ_req.
+    pub fn non_redundant(
+        &self,
+        jr: &[[f64; N]; A],
+        tau: &[f64; N],
+    ) -> Result<[f64; N], DistributionError> {
+        let mut f = [0.0; N];
+        non_redundant_forces(jr.as_flattened(), &self.dims(), tau, &self.settings, &mut f)?;
+        Ok(f)
+    }
+
+    /// f_r = J_r·(J_rᵀ·J_r)⁻¹·τ_req.
+    pub fn minimum_norm(
+        &self,
+        jr: &[[f64; N]; A],
+        tau: &[f64; N],
+    ) -> Result<[f64; A], DistributionError> {
+        let mut f = [0.0; A];
+        minimum_norm_forces(jr.as_flattened(), &self.dims(), tau, &self.settings, &mut f)?;
+        Ok(f)
+    }
+
+    /// The least-norm forces within ±limits with J_rᵀ·f = τ_req.
+    pub fn bounded(
+        &self,
+        jr: &[[f64; N]; A],
+        tau: &[f64; N],
+        limits: &[f64; A],
+    ) -> Result<[f64; A], DistributionError> {
+        let mut f = [0.0; A];
+        bounded_forces(
+            jr.as_flattened(),
+            &self.dims(),
+            tau,
+            limits,
+            &self.settings,
+            &mut f,
+        )?;
+        Ok(f)
+    }
+
+    /// K_c = J_d⁻ᵀ·J_Rᵀ (N×R).
+    pub fn coordination(&self, jr: &[[f64; N]; A]) -> Result<[[f64; R]; N], DistributionError> {
+        let mut kc = [[0.0; R]; N];
+        coordination_matrix(
+            jr.as_flattened(),
+            &self.dims(),
+            &self.settings,
+            kc.as_flattened_mut(),
+        )?;
+        Ok(kc)
+    }
+
+    /// K_sync = (K_cᵀ·We·K_c + Wu)⁻¹·K_cᵀ·We (R×N).
+    pub fn synchronous(
+        kc: &[[f64; R]; N],
+        we: &[f64; N],
+        wu: &[f64; R],
+    ) -> Result<[[f64; N]; R], DistributionError> {
+        let mut k = [[0.0; N]; R];
+        synchronous_gain(kc.as_flattened(), we, wu, k.as_flattened_mut())?;
+        Ok(k)
+    }
 }
 
 #[cfg(test)]

@@ -6,12 +6,16 @@ const N: usize = robot::DOF;
 const A: usize = robot::ACTUATORS;
 const R: usize = A - N;
 
-fn partition() -> Partition<N, R> {
-    let roles: Vec<bool> = ThreePlatform::ROLES
-        .iter()
-        .map(|r| *r == parakin_generated::Role::Force)
-        .collect();
-    Partition::from_roles(&roles).unwrap()
+fn distributor() -> Distributor<N, A, R> {
+    let roles = ThreePlatform::ROLES.map(|r| r == parakin_generated::Role::Force);
+    Distributor::new(&roles, DistributionSettings::default()).unwrap()
+}
+
+fn null_space(jr: &[[f64; N]; A]) -> [[f64; MAX_REDUNDANCY]; MAX_DIM] {
+    let d = distributor();
+    let mut z = [[0.0; MAX_REDUNDANCY]; MAX_DIM];
+    null_space_basis(jr.as_flattened(), &d.dims(), R, &d.settings, &mut z).unwrap();
+    z
 }
 
 /// A state off home, the required force of a swing-like motion there.
@@ -43,7 +47,7 @@ fn max_abs_diff(a: &[f64], b: &[f64]) -> f64 {
 #[test]
 fn minimum_norm_forces_reproduce_the_required_force() {
     let (jr, tau) = state();
-    let f = minimum_norm_forces(&jr, &tau, &DistributionSettings::default()).unwrap();
+    let f = distributor().minimum_norm(&jr, &tau).unwrap();
     // J_rᵀ·f_r = τ_req to 1e-9 relative to |τ|.
     let scale = tau.iter().fold(1.0f64, |m, t| m.max(t.abs()));
     assert!(max_abs_diff(&jt_times(&jr, &f), &tau) < 1e-9 * scale);
@@ -53,12 +57,11 @@ fn minimum_norm_forces_reproduce_the_required_force() {
 fn minimum_norm_forces_have_the_least_norm() {
     // Any null-space change of f_r keeps the equality and increases the norm.
     let (jr, tau) = state();
-    let settings = DistributionSettings::default();
-    let f = minimum_norm_forces(&jr, &tau, &settings).unwrap();
-    let z = null_space_basis::<N, A, R>(&jr, &settings).unwrap();
-    for zi in &z {
-        let residual = jt_times(&jr, &core::array::from_fn(|i| z[i][0]));
-        assert!(residual.iter().all(|r| r.abs() < 1e-12), "{zi:?}");
+    let f = distributor().minimum_norm(&jr, &tau).unwrap();
+    let z = null_space(&jr);
+    for k in 0..R {
+        let residual = jt_times(&jr, &core::array::from_fn(|i| z[i][k]));
+        assert!(residual.iter().all(|r| r.abs() < 1e-12), "{residual:?}");
     }
     let norm = |v: &[f64; A]| v.iter().map(|x| x * x).sum::<f64>();
     for k in 0..R {
@@ -74,10 +77,10 @@ fn minimum_norm_forces_have_the_least_norm() {
 #[test]
 fn non_redundant_forces_are_the_unique_position_solution() {
     let (jr, tau) = state();
-    let p = partition();
-    let f = non_redundant_forces(&jr, &p, &tau, &DistributionSettings::default()).unwrap();
+    let d = distributor();
+    let f = d.non_redundant(&jr, &tau).unwrap();
     let mut full = [0.0; A];
-    for (k, &i) in p.position.iter().enumerate() {
+    for (k, &i) in d.partition.position.iter().enumerate() {
         full[i] = f[k];
     }
     assert!(max_abs_diff(&jt_times(&jr, &full), &tau) < 1e-9);
@@ -87,10 +90,10 @@ fn non_redundant_forces_are_the_unique_position_solution() {
 fn coordination_matrix_keeps_the_generalised_force() {
     // f_d − K_c·Δτ_R together with f_R + Δτ_R produces the same τ.
     let (jr, tau) = state();
-    let p = partition();
-    let s = DistributionSettings::default();
-    let f = minimum_norm_forces(&jr, &tau, &s).unwrap();
-    let kc = coordination_matrix(&jr, &p, &s).unwrap();
+    let d = distributor();
+    let p = d.partition;
+    let f = d.minimum_norm(&jr, &tau).unwrap();
+    let kc = d.coordination(&jr).unwrap();
     let delta = [3.0, -2.0];
     let mut g = f;
     for (c, &j) in p.force.iter().enumerate() {
@@ -108,12 +111,10 @@ fn coordination_matrix_keeps_the_generalised_force() {
 #[test]
 fn synchronous_correction_lowers_the_weighted_drive_error() {
     let (jr, _) = state();
-    let p = partition();
-    let s = DistributionSettings::default();
-    let kc = coordination_matrix(&jr, &p, &s).unwrap();
+    let kc = distributor().coordination(&jr).unwrap();
     let we = [1.0; N];
     let wu = [1e-3; R];
-    let ksync = synchronous_gain(&kc, &we, &wu).unwrap();
+    let ksync = Distributor::<N, A, R>::synchronous(&kc, &we, &wu).unwrap();
     // A drive error the redundant drives can absorb: e_d = K_c·(4, −1).
     let e_d: [f64; N] = core::array::from_fn(|i| kc[i][0] * 4.0 - kc[i][1]);
     let correction: [f64; R] = core::array::from_fn(|a| (0..N).map(|i| ksync[a][i] * e_d[i]).sum());
@@ -138,11 +139,10 @@ fn synchronous_correction_lowers_the_weighted_drive_error() {
 fn synchronous_gain_is_the_minimiser_of_the_index() {
     // ∂J/∂Δτ_R = −K_cᵀ·We·(e − K_c·Δ) + Wu·Δ = 0 at Δ = K_sync·e.
     let (jr, _) = state();
-    let p = partition();
-    let kc = coordination_matrix(&jr, &p, &DistributionSettings::default()).unwrap();
+    let kc = distributor().coordination(&jr).unwrap();
     let we = [1.0, 2.0, 0.5, 1.5, 3.0];
     let wu = [0.1, 0.2];
-    let k = synchronous_gain(&kc, &we, &wu).unwrap();
+    let k = Distributor::<N, A, R>::synchronous(&kc, &we, &wu).unwrap();
     let e = [0.3, -0.2, 0.5, 0.1, -0.4];
     let delta: [f64; R] = core::array::from_fn(|a| (0..N).map(|i| k[a][i] * e[i]).sum());
     for a in 0..R {
@@ -157,8 +157,8 @@ fn synchronous_gain_is_the_minimiser_of_the_index() {
 #[test]
 fn bounded_forces_meet_the_limits_and_the_equality() {
     let (jr, tau) = state();
-    let s = DistributionSettings::default();
-    let f0 = minimum_norm_forces(&jr, &tau, &s).unwrap();
+    let d = distributor();
+    let f0 = d.minimum_norm(&jr, &tau).unwrap();
     // Generous limits except on the most loaded actuator, cut to 90 % of its
     // minimum-norm force: the null space can carry the difference.
     let mut limits: [f64; A] = core::array::from_fn(|i| 1.5 * f0[i].abs());
@@ -166,7 +166,7 @@ fn bounded_forces_meet_the_limits_and_the_equality() {
         .max_by(|&a, &b| f0[a].abs().total_cmp(&f0[b].abs()))
         .unwrap();
     limits[heaviest] = 0.9 * f0[heaviest].abs();
-    let f = bounded_forces::<N, A, R>(&jr, &tau, &limits, &s).unwrap();
+    let f = d.bounded(&jr, &tau, &limits).unwrap();
     assert!(
         f.iter()
             .zip(&limits)
@@ -174,17 +174,17 @@ fn bounded_forces_meet_the_limits_and_the_equality() {
     );
     assert!(max_abs_diff(&jt_times(&jr, &f), &tau) < 1e-9);
     // Clipping the minimum-norm solution breaks the equality at the same limits.
-    let clipped = clip_to_limits(&f0, &limits);
+    let mut clipped = f0;
+    clip_to_limits(&mut clipped, &limits);
     assert!(max_abs_diff(&jt_times(&jr, &clipped), &tau) > 1e-3);
 }
 
 #[test]
 fn bounded_forces_report_infeasibility() {
     let (jr, tau) = state();
-    let s = DistributionSettings::default();
     let limits = [1e-3; A];
     assert_eq!(
-        bounded_forces::<N, A, R>(&jr, &tau, &limits, &s),
+        distributor().bounded(&jr, &tau, &limits),
         Err(DistributionError::Infeasible)
     );
 }
@@ -192,20 +192,19 @@ fn bounded_forces_report_infeasibility() {
 #[test]
 fn bounded_forces_equal_minimum_norm_when_inside_the_limits() {
     let (jr, tau) = state();
-    let s = DistributionSettings::default();
-    let f0 = minimum_norm_forces(&jr, &tau, &s).unwrap();
-    let f = bounded_forces::<N, A, R>(&jr, &tau, &[1e6; A], &s).unwrap();
+    let d = distributor();
+    let f0 = d.minimum_norm(&jr, &tau).unwrap();
+    let f = d.bounded(&jr, &tau, &[1e6; A]).unwrap();
     assert_eq!(f, f0);
 }
 
 #[test]
 fn singular_jacobians_are_typed_errors() {
     let (mut jr, tau) = state();
-    let p = partition();
-    let s = DistributionSettings::default();
+    let d = distributor();
     // Make two position rows equal: J_nr singular.
     jr[1] = jr[0];
-    match non_redundant_forces(&jr, &p, &tau, &s) {
+    match d.non_redundant(&jr, &tau) {
         Err(DistributionError::SingularNonRedundant { sigma_min }) => assert!(sigma_min < 1e-6),
         other => panic!("expected a singularity, got {other:?}"),
     }
@@ -214,7 +213,7 @@ fn singular_jacobians_are_typed_errors() {
         row[2] = 0.0;
     }
     assert!(matches!(
-        minimum_norm_forces(&jr, &tau, &s),
+        d.minimum_norm(&jr, &tau),
         Err(DistributionError::SingularRedundant { .. })
     ));
 }
@@ -222,9 +221,9 @@ fn singular_jacobians_are_typed_errors() {
 #[test]
 fn bad_weights_are_rejected() {
     let (jr, _) = state();
-    let kc = coordination_matrix(&jr, &partition(), &DistributionSettings::default()).unwrap();
+    let kc = distributor().coordination(&jr).unwrap();
     assert_eq!(
-        synchronous_gain(&kc, &[1.0, 1.0, 0.0, 1.0, 1.0], &[1e-3; R]),
+        Distributor::<N, A, R>::synchronous(&kc, &[1.0, 1.0, 0.0, 1.0, 1.0], &[1e-3; R]),
         Err(DistributionError::BadWeight)
     );
 }
@@ -235,13 +234,13 @@ fn bounded_forces_agree_with_a_brute_force_search() {
     // no feasible grid point has a smaller norm, and the grid finds feasible points
     // exactly when the enumeration does.
     let (jr, tau) = state();
-    let s = DistributionSettings::default();
-    let f0 = minimum_norm_forces(&jr, &tau, &s).unwrap();
-    let z = null_space_basis::<N, A, R>(&jr, &s).unwrap();
+    let d = distributor();
+    let f0 = d.minimum_norm(&jr, &tau).unwrap();
+    let z = null_space(&jr);
     let largest = f0.iter().fold(0.0f64, |m, f| m.max(f.abs()));
     for frac in [0.999, 0.99, 0.97] {
         let limits = [frac * largest; A];
-        let result = bounded_forces::<N, A, R>(&jr, &tau, &limits, &s);
+        let result = d.bounded(&jr, &tau, &limits);
         let mut best = f64::INFINITY;
         let steps = 400;
         let span = 20.0;
