@@ -5,6 +5,10 @@
 //! Data flows one way: `parakin_model::Mechanism` → [`derive::kernel_set`] (symbols) →
 //! [`emit::generate`] (formatted Rust source).
 #![deny(missing_docs)]
+// Index loops mirror the matrix equations they implement (Mᵢⱼ = Σ Jᵀ·Λ·J).
+#![allow(clippy::needless_range_loop)]
+// The folding rules read as `(Some(x), _) if x == 0.0`: the identity they implement.
+#![allow(clippy::redundant_guards)]
 
 pub mod derive;
 pub mod emit;

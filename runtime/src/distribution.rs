@@ -375,7 +375,7 @@ pub fn bounded_forces(
     let constraint = |k: usize| -> ([f64; MAX_REDUNDANCY], f64) {
         let i = k / 2;
         let mut c = z[i];
-        if k % 2 == 0 {
+        if k.is_multiple_of(2) {
             (c, limits[i] - f0[i])
         } else {
             for v in &mut c {

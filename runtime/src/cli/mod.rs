@@ -3,6 +3,8 @@
 
 mod codegen;
 mod eval;
+mod paper;
+mod swing;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -23,6 +25,11 @@ enum Command {
     Codegen(codegen::Args),
     /// Evaluate kinematics (and dynamics) at a configuration and print JSON.
     Eval(eval::Args),
+    /// Print CSV of the inverse dynamics along the reference swing over one cycle
+    /// (t, q, actuator coordinates L, f_nr, f_r), optionally plotted to a PNG.
+    Swing(swing::Args),
+    /// Run the paper's experiment: every strategy in both scenarios over one swing cycle.
+    Paper(paper::Args),
 }
 
 /// A failure of a command, reported on stderr with a non-zero exit.
@@ -109,6 +116,8 @@ pub fn run() -> ExitCode {
     let result = match cli.command {
         Command::Codegen(args) => codegen::run(&args),
         Command::Eval(args) => eval::run(&args),
+        Command::Paper(args) => paper::run(&args),
+        Command::Swing(args) => swing::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,861 @@
+//! Line plots of time series as PNG or SVG: a [`Figure`] of vertically stacked [`Panel`]s,
+//! each with its own axes, axis labels and a legend beside it.
+//!
+//! Rendering needs no system library: the text is drawn with DejaVu Sans, embedded in the
+//! binary (the `dejavu` crate) and rasterised by `ab_glyph`, so no fontconfig and no
+//! installed fonts. PNGs go through a thin wrapper of plotters' bitmap backend that places
+//! each glyph at its own bearing (plotters 0.3.7's `ab_glyph` text drops the left side
+//! bearing, which spaces letters unevenly) and draws lines wider than a pixel with a square
+//! brush of anti-aliased one-pixel lines (plotters' polygon outline of a dense polyline is
+//! ragged). Points with a non-finite coordinate are left out and break the line there. Series are coloured in order from a ten-colour palette (Tableau 10), the same
+//! index the same colour in every panel, so a strategy keeps its colour across panels.
+//!
+//! ```no_run
+//! use parakin::plot::{Figure, Panel, Series, write_png};
+//! let t: Vec<f64> = (0..=160).map(|k| k as f64 * 0.1).collect();
+//! let f: Vec<f64> = t.iter().map(|t| t.sin()).collect();
+//! let figure = Figure::new("Drive forces")
+//!     .with_panel(Panel::new("Drive #1", "t (s)", "f (N)").with_series(Series::new("f1", t, f)));
+//! write_png("forces.png".as_ref(), &figure, 1200, 400)?;
+//! # Ok::<(), parakin::plot::PlotError>(())
+//! ```
+
+use ab_glyph::FontRef;
+use crisp::Crisp;
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters::style::{FontStyle, register_font};
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+/// One line: points (xs[i], ys[i]) in order, under `name` in the legend.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    /// Name in the legend.
+    pub name: String,
+    /// Abscissae.
+    pub xs: Vec<f64>,
+    /// Ordinates, as many as `xs`.
+    pub ys: Vec<f64>,
+}
+
+impl Series {
+    /// A series named `name` through the points (xs[i], ys[i]).
+    pub fn new(name: impl Into<String>, xs: Vec<f64>, ys: Vec<f64>) -> Self {
+        Self {
+            name: name.into(),
+            xs,
+            ys,
+        }
+    }
+}
+
+/// One set of axes with its series.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Panel {
+    /// Caption above the axes.
+    pub title: String,
+    /// Label of the x axis, with its unit, e.g. `t (s)`.
+    pub x_label: String,
+    /// Label of the y axis, with its unit, e.g. `f (N)`.
+    pub y_label: String,
+    /// The lines, coloured in order.
+    pub series: Vec<Series>,
+}
+
+impl Panel {
+    /// An empty panel with a caption and axis labels.
+    pub fn new(
+        title: impl Into<String>,
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+    ) -> Self {
+        Self {
+            title: title.into(),
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            series: Vec::new(),
+        }
+    }
+
+    /// The panel with `series` added.
+    pub fn with_series(mut self, series: Series) -> Self {
+        self.series.push(series);
+        self
+    }
+}
+
+/// A figure: a title over panels stacked top to bottom, of equal height.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Figure {
+    /// Title over the whole figure (may be empty).
+    pub title: String,
+    /// The panels, top to bottom.
+    pub panels: Vec<Panel>,
+}
+
+impl Figure {
+    /// A figure with a title and no panels.
+    pub fn new(title: impl Into<String>) -> Self {
+        Self {
+            title: title.into(),
+            panels: Vec::new(),
+        }
+    }
+
+    /// The figure with `panel` added at the bottom.
+    pub fn with_panel(mut self, panel: Panel) -> Self {
+        self.panels.push(panel);
+        self
+    }
+}
+
+/// Why a figure could not be written.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PlotError {
+    /// The figure has no panels.
+    NoPanels,
+    /// A series has different numbers of xs and ys.
+    LengthMismatch {
+        /// Caption of its panel.
+        panel: String,
+        /// Name of the series.
+        series: String,
+        /// Number of xs.
+        xs: usize,
+        /// Number of ys.
+        ys: usize,
+    },
+    /// A panel has no point with both coordinates finite.
+    NoData {
+        /// Caption of the panel.
+        panel: String,
+    },
+    /// The image size is outside [`MIN_SIZE`]..=[`MAX_SIZE`] pixels per side.
+    BadSize {
+        /// Requested width.
+        width: u32,
+        /// Requested height.
+        height: u32,
+    },
+    /// The path has no file name to write to.
+    BadPath(PathBuf),
+    /// The embedded font could not be loaded.
+    Font,
+    /// Drawing or encoding failed.
+    Draw(String),
+    /// The finished file could not be moved into place.
+    Io {
+        /// Destination.
+        path: PathBuf,
+        /// The system's message.
+        message: String,
+    },
+}
+
+impl core::fmt::Display for PlotError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            PlotError::NoPanels => write!(f, "the figure has no panels"),
+            PlotError::LengthMismatch {
+                panel,
+                series,
+                xs,
+                ys,
+            } => write!(
+                f,
+                "series `{series}` of panel `{panel}` has {xs} x values but {ys} y values"
+            ),
+            PlotError::NoData { panel } => {
+                write!(f, "panel `{panel}` has no point with finite coordinates")
+            }
+            PlotError::BadSize { width, height } => write!(
+                f,
+                "image size {width}×{height} px: each side must be {MIN_SIZE}..={MAX_SIZE} px"
+            ),
+            PlotError::BadPath(p) => write!(f, "cannot write a plot to `{}`", p.display()),
+            PlotError::Font => write!(f, "the embedded DejaVu font could not be loaded"),
+            PlotError::Draw(m) => write!(f, "drawing the plot failed: {m}"),
+            PlotError::Io { path, message } => {
+                write!(f, "cannot write plot {}: {message}", path.display())
+            }
+        }
+    }
+}
+
+impl std::error::Error for PlotError {}
+
+/// The smallest image side, in pixels.
+pub const MIN_SIZE: u32 = 100;
+/// The largest image side, in pixels.
+pub const MAX_SIZE: u32 = 16384;
+
+/// The series colours, in order (Tableau 10).
+pub const PALETTE: [(u8, u8, u8); 10] = [
+    (31, 119, 180),
+    (255, 127, 14),
+    (44, 160, 44),
+    (214, 39, 40),
+    (148, 103, 189),
+    (140, 86, 75),
+    (227, 119, 194),
+    (127, 127, 127),
+    (188, 189, 34),
+    (23, 190, 207),
+];
+
+/// The font family every text of a figure uses; registered from the embedded DejaVu Sans.
+const FAMILY: &str = "sans-serif";
+
+/// The embedded faces, parsed once.
+struct Faces {
+    regular: FontRef<'static>,
+    bold: FontRef<'static>,
+}
+
+/// Parses the embedded fonts and registers them with plotters (which lays text out with
+/// them), once per process.
+fn faces() -> Result<&'static Faces, PlotError> {
+    static FACES: OnceLock<Option<Faces>> = OnceLock::new();
+    FACES
+        .get_or_init(|| {
+            let (regular, bold) = (dejavu::sans::regular(), dejavu::sans::bold());
+            register_font(FAMILY, FontStyle::Normal, regular).ok()?;
+            register_font(FAMILY, FontStyle::Bold, bold).ok()?;
+            Some(Faces {
+                regular: FontRef::try_from_slice(regular).ok()?,
+                bold: FontRef::try_from_slice(bold).ok()?,
+            })
+        })
+        .as_ref()
+        .ok_or(PlotError::Font)
+}
+
+/// Writes `figure` as a `width`×`height` PNG to `path` (whatever its extension). The file
+/// appears only when complete: it is drawn to a temporary file beside it and renamed.
+pub fn write_png(path: &Path, figure: &Figure, width: u32, height: u32) -> Result<(), PlotError> {
+    let faces = faces()?;
+    write_with(path, "png", figure, width, height, |tmp, size| {
+        let backend = Crisp {
+            inner: BitMapBackend::new(tmp, size),
+            faces,
+        };
+        let root = backend.into_drawing_area();
+        draw_figure(&root, figure, size)?;
+        root.present().map_err(draw_error)
+    })
+}
+
+/// Writes `figure` as an SVG of `width`×`height` px to `path`, like [`write_png`]. Its text
+/// is SVG text in the `sans-serif` family, rendered by the viewer.
+pub fn write_svg(path: &Path, figure: &Figure, width: u32, height: u32) -> Result<(), PlotError> {
+    write_with(path, "svg", figure, width, height, |tmp, size| {
+        let root = SVGBackend::new(tmp, size).into_drawing_area();
+        draw_figure(&root, figure, size)?;
+        root.present().map_err(draw_error)
+    })
+}
+
+/// Validates, draws to a temporary file with extension `ext` beside `path`, then renames it.
+fn write_with(
+    path: &Path,
+    ext: &str,
+    figure: &Figure,
+    width: u32,
+    height: u32,
+    draw: impl FnOnce(&Path, (u32, u32)) -> Result<(), PlotError>,
+) -> Result<(), PlotError> {
+    validate(figure, width, height)?;
+    faces()?;
+    let name = path
+        .file_name()
+        .ok_or_else(|| PlotError::BadPath(path.to_path_buf()))?;
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(PlotError::Io {
+            path: path.to_path_buf(),
+            message: format!("no directory {}", dir.display()),
+        });
+    }
+    // The backends choose the format by extension, so the temporary name ends in it.
+    let tmp = path.with_file_name(format!(
+        ".{}.{}.partial.{ext}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    // The backend is dropped inside `draw`, so the temporary file is closed when it returns.
+    match draw(&tmp, (width, height)) {
+        Ok(()) => std::fs::rename(&tmp, path).map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            PlotError::Io {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            }
+        }),
+        Err(e) => {
+            let _ = std::fs::remove_file(&tmp);
+            Err(e)
+        }
+    }
+}
+
+fn validate(figure: &Figure, width: u32, height: u32) -> Result<(), PlotError> {
+    if !(MIN_SIZE..=MAX_SIZE).contains(&width) || !(MIN_SIZE..=MAX_SIZE).contains(&height) {
+        return Err(PlotError::BadSize { width, height });
+    }
+    if figure.panels.is_empty() {
+        return Err(PlotError::NoPanels);
+    }
+    for panel in &figure.panels {
+        for s in &panel.series {
+            if s.xs.len() != s.ys.len() {
+                return Err(PlotError::LengthMismatch {
+                    panel: panel.title.clone(),
+                    series: s.name.clone(),
+                    xs: s.xs.len(),
+                    ys: s.ys.len(),
+                });
+            }
+        }
+        if bounds(panel).is_none() {
+            return Err(PlotError::NoData {
+                panel: panel.title.clone(),
+            });
+        }
+    }
+    Ok(())
+}
+
+fn draw_error<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> PlotError {
+    PlotError::Draw(e.to_string())
+}
+
+/// The finite points of a series.
+fn finite_points(s: &Series) -> impl Iterator<Item = (f64, f64)> + '_ {
+    s.xs.iter()
+        .zip(&s.ys)
+        .map(|(x, y)| (*x, *y))
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+}
+
+/// The data range of a panel, ((x_min, x_max), (y_min, y_max)); `None` with no finite point.
+fn bounds(panel: &Panel) -> Option<((f64, f64), (f64, f64))> {
+    let mut points = panel.series.iter().flat_map(finite_points);
+    let (x0, y0) = points.next()?;
+    Some(
+        points.fold(((x0, x0), (y0, y0)), |((xa, xb), (ya, yb)), (x, y)| {
+            ((xa.min(x), xb.max(x)), (ya.min(y), yb.max(y)))
+        }),
+    )
+}
+
+/// A range of positive length: padded by `pad` of its span, or around a constant value.
+fn padded(lo: f64, hi: f64, pad: f64) -> (f64, f64) {
+    let span = hi - lo;
+    if span > 1e-12 * lo.abs().max(hi.abs()) && span.is_finite() {
+        (lo - pad * span, hi + pad * span)
+    } else {
+        let half = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
+        (lo - half, hi + half)
+    }
+}
+
+/// Pixel sizes of the figure's texts and marks.
+struct Sizes {
+    title: u32,
+    caption: u32,
+    axis: u32,
+    ticks: u32,
+    legend: u32,
+    line: u32,
+}
+
+impl Sizes {
+    fn for_width(width: u32) -> Self {
+        let k = (f64::from(width) / 1200.0).clamp(0.6, 3.0);
+        let px = |base: f64| (base * k).round().max(8.0) as u32;
+        Self {
+            title: px(22.0),
+            caption: px(17.0),
+            axis: px(15.0),
+            ticks: px(13.0),
+            legend: px(14.0),
+            line: px(2.0).clamp(1, 6),
+        }
+    }
+}
+
+fn colour(index: usize) -> RGBColor {
+    let (r, g, b) = PALETTE[index % PALETTE.len()];
+    RGBColor(r, g, b)
+}
+
+fn draw_figure<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    figure: &Figure,
+    (width, _height): (u32, u32),
+) -> Result<(), PlotError> {
+    let sizes = Sizes::for_width(width);
+    root.fill(&WHITE).map_err(draw_error)?;
+    let body = if figure.title.is_empty() {
+        root.clone()
+    } else {
+        root.titled(
+            &figure.title,
+            (FAMILY, sizes.title).into_font().style(FontStyle::Bold),
+        )
+        .map_err(draw_error)?
+    };
+    let rows = body.split_evenly((figure.panels.len(), 1));
+    for (panel, area) in figure.panels.iter().zip(&rows) {
+        draw_panel(area, panel, &sizes)?;
+    }
+    Ok(())
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    sizes: &Sizes,
+) -> Result<(), PlotError> {
+    let ((x0, x1), (y0, y1)) = bounds(panel).ok_or_else(|| PlotError::NoData {
+        panel: panel.title.clone(),
+    })?;
+    let (x0, x1) = if x1 > x0 {
+        (x0, x1)
+    } else {
+        padded(x0, x1, 0.0)
+    };
+    let (y0, y1) = padded(y0, y1, 0.05);
+    // The legend sits in a column right of the axes, so it never hides a curve.
+    let (area_w, _) = area.dim_in_pixel();
+    let longest = panel
+        .series
+        .iter()
+        .map(|s| s.name.chars().count())
+        .max()
+        .unwrap_or(0);
+    let legend_w = if panel.series.is_empty() {
+        0
+    } else {
+        (longest as u32 * sizes.legend * 62 / 100 + 3 * sizes.legend + 16).min(area_w / 3)
+    };
+    let (plot_area, legend_area) = area.split_horizontally(area_w - legend_w);
+    let mut chart = ChartBuilder::on(&plot_area)
+        .caption(&panel.title, (FAMILY, sizes.caption))
+        .margin(sizes.ticks / 2 + 4)
+        .margin_right(sizes.ticks)
+        .x_label_area_size(sizes.ticks + sizes.axis + 14)
+        .y_label_area_size(sizes.ticks * 5 + sizes.axis + 10)
+        .build_cartesian_2d(x0..x1, y0..y1)
+        .map_err(draw_error)?;
+    chart
+        .configure_mesh()
+        .x_desc(&panel.x_label)
+        .y_desc(&panel.y_label)
+        .label_style((FAMILY, sizes.ticks))
+        .axis_desc_style((FAMILY, sizes.axis))
+        .bold_line_style(RGBColor(200, 200, 200).stroke_width(1))
+        .light_line_style(RGBColor(235, 235, 235).stroke_width(1))
+        .x_labels(10)
+        .y_labels(6)
+        .draw()
+        .map_err(draw_error)?;
+    for (i, s) in panel.series.iter().enumerate() {
+        let style = colour(i).stroke_width(sizes.line);
+        for segment in segments(s) {
+            chart
+                .draw_series(LineSeries::new(segment, style))
+                .map_err(draw_error)?;
+        }
+    }
+    draw_legend(&legend_area, panel, sizes)
+}
+
+/// The runs of consecutive finite points of a series.
+fn segments(s: &Series) -> Vec<Vec<(f64, f64)>> {
+    let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
+    for (x, y) in s.xs.iter().zip(&s.ys) {
+        if x.is_finite() && y.is_finite() {
+            if let Some(last) = out.last_mut() {
+                last.push((*x, *y));
+            }
+        } else if out.last().is_some_and(|l| !l.is_empty()) {
+            out.push(Vec::new());
+        }
+    }
+    out.retain(|l| !l.is_empty());
+    out
+}
+
+fn draw_legend<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    panel: &Panel,
+    sizes: &Sizes,
+) -> Result<(), PlotError> {
+    let n = panel.series.len();
+    if n == 0 {
+        return Ok(());
+    }
+    let (_, h) = area.dim_in_pixel();
+    let h = i32::try_from(h).unwrap_or(i32::MAX);
+    let legend = i32::try_from(sizes.legend).unwrap_or(14);
+    // Lines 1.4 font sizes apart, closer if that would overflow the panel.
+    let top = legend * 2 + 8;
+    let step = ((legend * 14) / 10).min((h - top).max(0) / i32::try_from(n).unwrap_or(1));
+    let step = step.max(1);
+    let swatch = legend * 2;
+    let text_style = TextStyle::from((FAMILY, sizes.legend).into_font())
+        .color(&BLACK)
+        .pos(Pos::new(HPos::Left, VPos::Center));
+    for (i, s) in panel.series.iter().enumerate() {
+        let y = top + step * i32::try_from(i).unwrap_or(0);
+        let style = colour(i).stroke_width(sizes.line + 1);
+        area.draw(&PathElement::new(vec![(4, y), (4 + swatch, y)], style))
+            .map_err(draw_error)?;
+        area.draw(&Text::new(
+            s.name.clone(),
+            (swatch + 10, y),
+            text_style.clone(),
+        ))
+        .map_err(draw_error)?;
+    }
+    Ok(())
+}
+
+/// The PNG backend's wrapper: text and wide lines drawn properly.
+mod crisp {
+    use super::Faces;
+    use ab_glyph::{Font, FontRef, PxScale, ScaleFont, point};
+    use plotters::prelude::DrawingBackend;
+    use plotters::style::text_anchor::{HPos, VPos};
+    use plotters::style::{FontStyle, FontTransform};
+    use plotters_backend::{
+        BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingErrorKind,
+    };
+
+    /// A one-pixel line of one colour, the brush stroke of [`Crisp::draw_path`].
+    struct Thin(BackendColor);
+
+    impl BackendStyle for Thin {
+        fn color(&self) -> BackendColor {
+            self.0
+        }
+    }
+
+    /// A drawing backend that delegates to `inner` but draws text with the embedded faces at
+    /// their proper glyph positions, and wide lines with a square brush.
+    pub(super) struct Crisp<B> {
+        pub(super) inner: B,
+        pub(super) faces: &'static Faces,
+    }
+
+    impl<B: DrawingBackend> Crisp<B> {
+        fn face(&self, style: FontStyle) -> &'static FontRef<'static> {
+            match style {
+                FontStyle::Bold => &self.faces.bold,
+                _ => &self.faces.regular,
+            }
+        }
+    }
+
+    /// Glyphs of `text` laid out on a baseline at the font's ascent (so the box's top is y = 0),
+    /// and the box's width and height in pixels.
+    fn layout(font: &FontRef<'static>, size: f64, text: &str) -> (Vec<ab_glyph::Glyph>, i32, i32) {
+        let scale = PxScale::from(size as f32);
+        let scaled = font.as_scaled(scale);
+        let mut caret = 0.0f32;
+        let mut previous = None;
+        let mut glyphs = Vec::with_capacity(text.len());
+        for c in text.chars() {
+            let id = scaled.glyph_id(c);
+            if let Some(p) = previous {
+                caret += scaled.kern(p, id);
+            }
+            glyphs.push(id.with_scale_and_position(scale, point(caret, scaled.ascent())));
+            caret += scaled.h_advance(id);
+            previous = Some(id);
+        }
+        let height = scaled.ascent() - scaled.descent();
+        (glyphs, caret.ceil() as i32, height.ceil() as i32)
+    }
+
+    impl<B: DrawingBackend> DrawingBackend for Crisp<B> {
+        type ErrorType = B::ErrorType;
+
+        fn get_size(&self) -> (u32, u32) {
+            self.inner.get_size()
+        }
+
+        fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<B::ErrorType>> {
+            self.inner.ensure_prepared()
+        }
+
+        fn present(&mut self) -> Result<(), DrawingErrorKind<B::ErrorType>> {
+            self.inner.present()
+        }
+
+        fn draw_pixel(
+            &mut self,
+            point: BackendCoord,
+            color: BackendColor,
+        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
+            self.inner.draw_pixel(point, color)
+        }
+
+        fn draw_line<S: BackendStyle>(
+            &mut self,
+            from: BackendCoord,
+            to: BackendCoord,
+            style: &S,
+        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
+            if style.stroke_width() <= 1 {
+                self.inner.draw_line(from, to, style)
+            } else {
+                self.draw_path([from, to], style)
+            }
+        }
+
+        fn draw_rect<S: BackendStyle>(
+            &mut self,
+            upper_left: BackendCoord,
+            bottom_right: BackendCoord,
+            style: &S,
+            fill: bool,
+        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
+            self.inner.draw_rect(upper_left, bottom_right, style, fill)
+        }
+
+        fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+            &mut self,
+            path: I,
+            style: &S,
+        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
+            let mut points: Vec<BackendCoord> = path.into_iter().collect();
+            points.dedup();
+            let width = i32::try_from(style.stroke_width()).unwrap_or(1);
+            if width <= 1 {
+                return self.inner.draw_path(points, style);
+            }
+            let brush = Thin(style.color());
+            let low = -(width - 1) / 2;
+            for dx in low..low + width {
+                for dy in low..low + width {
+                    self.inner
+                        .draw_path(points.iter().map(|(x, y)| (x + dx, y + dy)), &brush)?;
+                }
+            }
+            Ok(())
+        }
+
+        fn draw_circle<S: BackendStyle>(
+            &mut self,
+            center: BackendCoord,
+            radius: u32,
+            style: &S,
+            fill: bool,
+        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
+            self.inner.draw_circle(center, radius, style, fill)
+        }
+
+        fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+            &mut self,
+            vert: I,
+            style: &S,
+        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
+            self.inner.fill_polygon(vert, style)
+        }
+
+        fn draw_text<S: BackendTextStyle>(
+            &mut self,
+            text: &str,
+            style: &S,
+            pos: BackendCoord,
+        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
+            let colour = style.color();
+            if colour.alpha == 0.0 {
+                return Ok(());
+            }
+            let font = self.face(style.style());
+            let (glyphs, width, height) = layout(font, style.size(), text);
+            let dx = match style.anchor().h_pos {
+                HPos::Left => 0,
+                HPos::Right => -width,
+                HPos::Center => -width / 2,
+            };
+            let dy = match style.anchor().v_pos {
+                VPos::Top => 0,
+                VPos::Center => -height / 2,
+                VPos::Bottom => -height,
+            };
+            let transform = style.transform();
+            for glyph in glyphs {
+                let Some(outline) = font.outline_glyph(glyph) else {
+                    continue;
+                };
+                let bounds = outline.px_bounds();
+                let (x0, y0) = (bounds.min.x as i32 + dx, bounds.min.y as i32 + dy);
+                let mut coverage = Vec::new();
+                outline.draw(|x, y, c| coverage.push((x as i32, y as i32, c)));
+                for (x, y, c) in coverage {
+                    let (tx, ty) = rotate(&transform, x0 + x, y0 + y);
+                    let ink = BackendColor {
+                        alpha: colour.alpha * f64::from(c.clamp(0.0, 1.0)),
+                        rgb: colour.rgb,
+                    };
+                    self.inner.draw_pixel((pos.0 + tx, pos.1 + ty), ink)?;
+                }
+            }
+            Ok(())
+        }
+
+        fn estimate_text_size<S: BackendTextStyle>(
+            &self,
+            text: &str,
+            style: &S,
+        ) -> Result<(u32, u32), DrawingErrorKind<B::ErrorType>> {
+            let (_, width, height) = layout(self.face(style.style()), style.size(), text);
+            Ok((width.max(0) as u32, height.max(0) as u32))
+        }
+
+        fn blit_bitmap(
+            &mut self,
+            pos: BackendCoord,
+            size: (u32, u32),
+            src: &[u8],
+        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
+            self.inner.blit_bitmap(pos, size, src)
+        }
+    }
+
+    /// A text transform applied to a pixel offset from the text's anchor.
+    fn rotate(transform: &FontTransform, x: i32, y: i32) -> (i32, i32) {
+        match transform {
+            FontTransform::None => (x, y),
+            FontTransform::Rotate90 => (-y, x),
+            FontTransform::Rotate180 => (-x, -y),
+            FontTransform::Rotate270 => (y, -x),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn temp_dir(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("parakin-plot-{name}-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).expect("temp dir");
+        dir
+    }
+
+    fn sample_figure() -> Figure {
+        let t: Vec<f64> = (0..=320).map(|k| f64::from(k) * 0.05).collect();
+        let mut forces = Panel::new("Forces", "t (s)", "f (N / N·m)");
+        for i in 0..7 {
+            let ys = t
+                .iter()
+                .map(|t| (t + f64::from(i)).sin() * f64::from(i + 1))
+                .collect();
+            forces = forces.with_series(Series::new(format!("#{}", i + 1), t.clone(), ys));
+        }
+        let mut gaps: Vec<f64> = t.iter().map(|t| t.cos()).collect();
+        gaps[40] = f64::NAN;
+        Figure::new("Test figure").with_panel(forces).with_panel(
+            Panel::new("A constant, with a gap", "t (s)", "L (m)")
+                .with_series(Series::new("constant", t.clone(), vec![0.3; t.len()]))
+                .with_series(Series::new("cos", t, gaps)),
+        )
+    }
+
+    #[test]
+    fn writes_a_png() {
+        let dir = temp_dir("png");
+        let path = dir.join("figure.png");
+        write_png(&path, &sample_figure(), 1000, 700).expect("plot");
+        let bytes = std::fs::read(&path).expect("read");
+        assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
+        assert!(bytes.len() > 10_000, "only {} bytes", bytes.len());
+        // No temporary file is left beside it.
+        let entries = std::fs::read_dir(&dir).expect("dir").count();
+        assert_eq!(entries, 1);
+        std::fs::remove_dir_all(&dir).expect("cleanup");
+    }
+
+    #[test]
+    fn writes_an_svg() {
+        let dir = temp_dir("svg");
+        let path = dir.join("figure.svg");
+        write_svg(&path, &sample_figure(), 1000, 700).expect("plot");
+        let text = std::fs::read_to_string(&path).expect("read");
+        assert!(text.starts_with("<svg"), "{}", &text[..40.min(text.len())]);
+        assert!(text.contains("Test figure") && text.contains("#7"));
+        std::fs::remove_dir_all(&dir).expect("cleanup");
+    }
+
+    #[test]
+    fn bad_input_is_an_error_not_a_panic() {
+        let dir = temp_dir("bad");
+        let path = dir.join("bad.png");
+        let good = sample_figure();
+        assert_eq!(
+            write_png(&path, &Figure::new("empty"), 800, 600),
+            Err(PlotError::NoPanels)
+        );
+        assert!(matches!(
+            write_png(&path, &good, 0, 600),
+            Err(PlotError::BadSize { .. })
+        ));
+        let mut mismatch = good.clone();
+        mismatch.panels[0].series[2].ys.pop();
+        assert!(matches!(
+            write_png(&path, &mismatch, 800, 600),
+            Err(PlotError::LengthMismatch {
+                xs: 321,
+                ys: 320,
+                ..
+            })
+        ));
+        let nan = Figure::new("").with_panel(Panel::new("nan", "x", "y").with_series(Series::new(
+            "s",
+            vec![0.0],
+            vec![f64::NAN],
+        )));
+        assert!(matches!(
+            write_png(&path, &nan, 800, 600),
+            Err(PlotError::NoData { .. })
+        ));
+        let missing = dir.join("no-such-dir").join("x.png");
+        assert!(matches!(
+            write_png(&missing, &good, 800, 600),
+            Err(PlotError::Io { .. })
+        ));
+        assert!(!path.exists());
+        std::fs::remove_dir_all(&dir).expect("cleanup");
+    }
+
+    #[test]
+    fn ranges_have_positive_length() {
+        assert_eq!(padded(0.0, 0.0, 0.05), (-1.0, 1.0));
+        let (lo, hi) = padded(0.3, 0.3, 0.05);
+        assert!(lo < 0.3 && hi > 0.3);
+        assert_eq!(padded(0.0, 10.0, 0.05), (-0.5, 10.5));
+    }
+
+    #[test]
+    fn non_finite_points_split_a_line() {
+        let s = Series::new(
+            "s",
+            vec![0.0, 1.0, 2.0, 3.0, 4.0],
+            vec![1.0, f64::NAN, 2.0, 3.0, f64::INFINITY],
+        );
+        assert_eq!(
+            segments(&s),
+            vec![vec![(0.0, 1.0)], vec![(2.0, 2.0), (3.0, 3.0)]]
+        );
+    }
+}

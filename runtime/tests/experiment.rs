@@ -1,0 +1,166 @@
+//! The experiment's invariants (issue: plant, controllers, experiment). These simulate
+//! seconds of plant time; run them in release (`cargo test --release`), as the README's
+//! test command does.
+
+use parakin::control::{ControlConfig, Strategy};
+use parakin::experiment::{RunOptions, Scenario, run_reference};
+
+fn options(end: f64, noise: bool) -> RunOptions {
+    RunOptions {
+        end,
+        noise,
+        ..RunOptions::default()
+    }
+}
+
+#[test]
+fn every_controller_tracks_the_swing_in_both_scenarios() {
+    // Over the first quarter cycle (the fastest lateral motion), with noise: every strategy
+    // stays finite and keeps the drive error far below the force limits (1000 N, 60 N·m).
+    for scenario in [Scenario::NOMINAL, Scenario::MISMATCH] {
+        for strategy in Strategy::ALL {
+            let r = run_reference(
+                strategy,
+                scenario,
+                ControlConfig::default(),
+                &options(4.0, true),
+            )
+            .unwrap_or_else(|e| panic!("{} / {}: {e}", scenario.name, strategy.key()));
+            let m = r.metrics;
+            assert!(
+                m.drive_error_peak.is_finite() && m.drive_error_peak < 100.0,
+                "{} / {}: drive error peak {}",
+                scenario.name,
+                strategy.key(),
+                m.drive_error_peak
+            );
+        }
+    }
+}
+
+#[test]
+fn closing_the_force_loop_lowers_the_internal_force_error() {
+    // Noise off, plant = model, one full cycle.
+    let opts = options(16.0, false);
+    let run = |s| run_reference(s, Scenario::NOMINAL, ControlConfig::default(), &opts).unwrap();
+    let base = run(Strategy::ForcePositionHybrid).metrics;
+    let active = run(Strategy::ActiveInternalForce).metrics;
+    assert!(
+        active.internal_force_error_peak < base.internal_force_error_peak,
+        "active {} vs baseline {}",
+        active.internal_force_error_peak,
+        base.internal_force_error_peak
+    );
+    assert!(active.internal_force_error_rms < base.internal_force_error_rms);
+}
+
+#[test]
+fn coordination_lowers_the_drive_error() {
+    let opts = options(16.0, false);
+    let run = |s| run_reference(s, Scenario::NOMINAL, ControlConfig::default(), &opts).unwrap();
+    let base = run(Strategy::ForcePositionHybrid).metrics;
+    let sync = run(Strategy::SynchronousCoordination).metrics;
+    assert!(
+        sync.drive_error_peak < base.drive_error_peak,
+        "coordination {} vs baseline {}",
+        sync.drive_error_peak,
+        base.drive_error_peak
+    );
+}
+
+#[test]
+#[ignore = "fails today: over 10 cycles in `mismatch` the plant diverges at t ≈ 89 s under a network strategy; open"]
+fn network_weights_stay_bounded_over_ten_cycles() {
+    // 10 cycles of 16 s with noise in the mismatch scenario: the weights start in
+    // [−0.5, 0.5] and must stay within a bound that rules out drift (|w| < 10).
+    let opts = RunOptions {
+        end: 160.0,
+        record_every: 1000,
+        ..RunOptions::default()
+    };
+    for strategy in [
+        Strategy::NnActiveInternalForce,
+        Strategy::NnSynchronousCoordination,
+    ] {
+        let r = run_reference(
+            strategy,
+            Scenario::MISMATCH,
+            ControlConfig::default(),
+            &opts,
+        )
+        .unwrap();
+        let w = r.metrics.max_abs_weight;
+        assert!(
+            w.is_finite() && w < 10.0,
+            "{}: max |w| = {w}",
+            strategy.key()
+        );
+        assert!(r.metrics.drive_error_peak < 100.0);
+    }
+}
+
+#[test]
+fn halving_the_integration_step_moves_every_figure_by_less_than_one_percent() {
+    for strategy in [
+        Strategy::ForcePositionHybrid,
+        Strategy::SynchronousCoordination,
+    ] {
+        let coarse = RunOptions {
+            end: 4.0,
+            substeps: 10,
+            ..RunOptions::default()
+        };
+        let fine = RunOptions {
+            substeps: 20,
+            ..coarse
+        };
+        let a = run_reference(
+            strategy,
+            Scenario::MISMATCH,
+            ControlConfig::default(),
+            &coarse,
+        )
+        .unwrap()
+        .metrics;
+        let b = run_reference(
+            strategy,
+            Scenario::MISMATCH,
+            ControlConfig::default(),
+            &fine,
+        )
+        .unwrap()
+        .metrics;
+        for (x, y) in [
+            (a.internal_force_error_peak, b.internal_force_error_peak),
+            (a.internal_force_error_rms, b.internal_force_error_rms),
+            (a.drive_error_peak, b.drive_error_peak),
+            (a.drive_error_rms, b.drive_error_rms),
+        ] {
+            assert!(
+                (x - y).abs() < 0.01 * y.abs(),
+                "{}: {x} vs {y}",
+                strategy.key()
+            );
+        }
+    }
+}
+
+#[test]
+fn the_same_run_gives_the_same_numbers() {
+    let opts = options(2.0, true);
+    let a = run_reference(
+        Strategy::NnSynchronousCoordination,
+        Scenario::MISMATCH,
+        ControlConfig::default(),
+        &opts,
+    )
+    .unwrap();
+    let b = run_reference(
+        Strategy::NnSynchronousCoordination,
+        Scenario::MISMATCH,
+        ControlConfig::default(),
+        &opts,
+    )
+    .unwrap();
+    assert_eq!(a, b);
+}

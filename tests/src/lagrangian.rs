@@ -1,0 +1,201 @@
+//! A numeric Lagrangian of the reference robot, written only for the tests and independent
+//! of the generated dynamics: it uses the generated *poses* (`body_pose`, `limb_pose`, which
+//! the kinematics tests check against hand-written formulas) and the inertial data of
+//! `parakin_model::reference()` in their physical form (mass, centre of mass, inertia at the
+//! centre of mass; limb link mass, CoM distance, I⊥) — not the generated π.
+//!
+//! Velocities come from finite differences of the poses: for each coordinate k, the CoM
+//! velocity per unit q̇ₖ is ∂c/∂qₖ and the angular velocity per unit q̇ₖ is vee(∂R/∂qₖ·Rᵀ)
+//! (bodies) or n × ∂n/∂qₖ (spin-free limb links), all by five-point differences. T is
+//! quadratic in q̇, T = ½·q̇ᵀ·M_num(q)·q̇ with
+//!
+//!   M_num = Σ_bodies m·J_cᵀ·J_c + J_ωᵀ·(R·I_c·Rᵀ)·J_ω + Σ_links m·J_cᵀ·J_c + I⊥·J_ωᵀ·J_ω,
+//!
+//! so ∂L/∂q̇ = M_num·q̇ exactly and Lagrange's equations read
+//!
+//!   τ = M_num·q̈ + (d/dt M_num)·q̇ − ½·∂(q̇ᵀ·M_num·q̇)/∂q + ∂V/∂q,
+//!
+//! whose q-derivatives are again five-point differences (of M_num and V).
+
+use crate::{N, Q, five_point, kernels, unit};
+use nalgebra::{Matrix3, SMatrix, Vector3};
+use parakin_model::Mechanism;
+
+/// Step of the inner differences (velocities from poses), in q units. Five-point: truncation
+/// ≈ h⁴/30·|pose⁽⁵⁾| ≈ 3e-14, rounding ≈ 1.5·ε·0.6 m/h ≈ 2e-13.
+pub const INNER_STEP: f64 = 1e-3;
+/// Step of the outer differences (of M_num and V).
+pub const OUTER_STEP: f64 = 1e-3;
+
+enum Element {
+    Body {
+        index: usize,
+        mass: f64,
+        com: Vector3<f64>,
+        inertia: Matrix3<f64>,
+    },
+    Link {
+        limb: usize,
+        /// Lower link (at `from`, CoM at from + d·n) or upper (at `to`, CoM at to − d·n).
+        lower: bool,
+        mass: f64,
+        distance: f64,
+        inertia: f64,
+    },
+}
+
+/// The numeric Lagrangian of a mechanism whose poses are the reference robot's kernels.
+pub struct NumericLagrangian {
+    elements: Vec<Element>,
+    gravity: Vector3<f64>,
+}
+
+impl NumericLagrangian {
+    /// From the inertial data of `m` (the reference mechanism); bodies and limbs are matched
+    /// to the generated ones by name.
+    pub fn new(m: &Mechanism) -> Self {
+        let mut elements = Vec::new();
+        for body in &m.bodies {
+            if let Some(i) = &body.inertia {
+                elements.push(Element::Body {
+                    index: crate::body(&body.name),
+                    mass: i.mass,
+                    com: Vector3::from(i.com),
+                    inertia: Matrix3::from_fn(|r, c| i.inertia_com[r][c]),
+                });
+            }
+        }
+        for limb in &m.limbs {
+            for (lower, link) in [(true, &limb.lower_link), (false, &limb.upper_link)] {
+                elements.push(Element::Link {
+                    limb: crate::limb(&limb.name),
+                    lower,
+                    mass: link.mass,
+                    distance: link.com_distance,
+                    inertia: link.inertia_perpendicular,
+                });
+            }
+        }
+        Self {
+            elements,
+            gravity: Vector3::from(m.gravity),
+        }
+    }
+
+    /// World CoM of an element.
+    fn com(e: &Element, q: &Q) -> Vector3<f64> {
+        match *e {
+            Element::Body { index, ref com, .. } => {
+                let (r, p) = kernels::pose(q, index);
+                p + r * com
+            }
+            Element::Link {
+                limb,
+                lower,
+                distance,
+                ..
+            } => {
+                let (from, to, n) = kernels::limb(q, limb);
+                if lower {
+                    from + n * distance
+                } else {
+                    to - n * distance
+                }
+            }
+        }
+    }
+
+    /// M_num(q).
+    pub fn mass_matrix(&self, q: &Q) -> SMatrix<f64, N, N> {
+        let h = INNER_STEP;
+        let mut m = SMatrix::<f64, N, N>::zeros();
+        for e in &self.elements {
+            let mut jc = SMatrix::<f64, 3, N>::zeros();
+            let mut jw = SMatrix::<f64, 3, N>::zeros();
+            for k in 0..N {
+                let ek = unit(k);
+                jc.set_column(k, &five_point(|t| Self::com(e, &(q + ek * t)), h));
+            }
+            match *e {
+                Element::Body {
+                    index,
+                    mass,
+                    ref inertia,
+                    ..
+                } => {
+                    let (r, _) = kernels::pose(q, index);
+                    for k in 0..N {
+                        let ek = unit(k);
+                        let dr = five_point(|t| kernels::pose(&(q + ek * t), index).0, h);
+                        jw.set_column(k, &crate::vee(&(dr * r.transpose())));
+                    }
+                    let world = r * inertia * r.transpose();
+                    m += jc.transpose() * jc * mass + jw.transpose() * world * jw;
+                }
+                Element::Link {
+                    limb,
+                    mass,
+                    inertia,
+                    ..
+                } => {
+                    let (_, _, n) = kernels::limb(q, limb);
+                    for k in 0..N {
+                        let ek = unit(k);
+                        let dn = five_point(|t| kernels::limb(&(q + ek * t), limb).2, h);
+                        jw.set_column(k, &n.cross(&dn));
+                    }
+                    m += jc.transpose() * jc * mass + jw.transpose() * jw * inertia;
+                }
+            }
+        }
+        m
+    }
+
+    /// V(q) = −Σ m·gᵀ·c.
+    pub fn potential(&self, q: &Q) -> f64 {
+        self.elements
+            .iter()
+            .map(|e| {
+                let mass = match *e {
+                    Element::Body { mass, .. } | Element::Link { mass, .. } => mass,
+                };
+                -mass * self.gravity.dot(&Self::com(e, q))
+            })
+            .sum()
+    }
+
+    /// T(q, q̇) = ½·q̇ᵀ·M_num·q̇.
+    pub fn kinetic(&self, q: &Q, qd: &Q) -> f64 {
+        0.5 * qd.dot(&(self.mass_matrix(q) * qd))
+    }
+
+    /// ∂V/∂q by five-point differences.
+    pub fn gravity_forces(&self, q: &Q) -> Q {
+        Q::from_fn(|k, _| {
+            let ek = unit(k);
+            five_point(
+                |t| SMatrix::<f64, 1, 1>::new(self.potential(&(q + ek * t))),
+                OUTER_STEP,
+            )[0]
+        })
+    }
+
+    /// c_num = (d/dt M_num)·q̇ − ½·∂(q̇ᵀ·M_num·q̇)/∂q.
+    pub fn coriolis_forces(&self, q: &Q, qd: &Q) -> Q {
+        let h = OUTER_STEP;
+        let mdot = five_point(|t| self.mass_matrix(&(q + qd * t)), h);
+        let grad = Q::from_fn(|k, _| {
+            let ek = unit(k);
+            five_point(
+                |t| SMatrix::<f64, 1, 1>::new(qd.dot(&(self.mass_matrix(&(q + ek * t)) * qd))),
+                h,
+            )[0]
+        });
+        mdot * qd - grad * 0.5
+    }
+
+    /// τ = M_num·q̈ + c_num + G_num.
+    pub fn inverse_dynamics(&self, q: &Q, qd: &Q, qdd: &Q) -> Q {
+        self.mass_matrix(q) * qdd + self.coriolis_forces(q, qd) + self.gravity_forces(q)
+    }
+}

@@ -1,0 +1,265 @@
+//! The generated crate against the generator: compiled kernels equal the interpreter, the
+//! constants equal the model, and generation is deterministic and is what the build script
+//! compiled.
+
+use nalgebra::DMatrix;
+use parakin::evaluator::{Evaluator, Interpreted, Reference};
+use parakin_codegen::emit::{generate, spec_hash};
+use parakin_generated::{Mechanism, Role};
+use parakin_model::{REFERENCE_SPEC, REFERENCE_SPEC_NAME};
+use parakin_tests::{A, N, P, QD_MAX, QDD_MAX, Rng, Robot, three_platform};
+use std::path::{Path, PathBuf};
+
+/// ‖a − b‖∞ / max(1, ‖b‖∞).
+fn error(a: &DMatrix<f64>, b: &DMatrix<f64>) -> f64 {
+    assert_eq!(a.shape(), b.shape());
+    (a - b).amax() / b.amax().max(1.0)
+}
+
+fn column(v: nalgebra::DVector<f64>) -> DMatrix<f64> {
+    let n = v.len();
+    DMatrix::from_column_slice(n, 1, v.as_slice())
+}
+
+#[test]
+fn compiled_kernels_agree_with_the_interpreter() {
+    // At 100 random (q, q̇, q̈, π): L, J_r, J̇_r·q̇, M, c, G, τ from the compiled kernels and
+    // from the interpreted tape of a fresh derivation; no step, tolerance
+    // ‖compiled − interpreted‖∞ ≤ 1e-12·max(1, ‖interpreted‖∞) per kernel. Half of the
+    // samples use π = nominal, half a random positive π (each entry ×U[0.5, 1.5]). Measured:
+    // the two agree bit for bit (error 0).
+    let interpreted = Interpreted::new(parakin_model::reference());
+    let compiled = Reference::default();
+    assert_eq!(interpreted.name(), compiled.name());
+    assert_eq!(interpreted.dof(), compiled.dof());
+    assert_eq!(interpreted.actuator_count(), compiled.actuator_count());
+    assert_eq!(interpreted.home(), compiled.home());
+    assert_eq!(interpreted.limits(), compiled.limits());
+    assert_eq!(interpreted.force_controlled(), compiled.force_controlled());
+    assert_eq!(
+        interpreted.nominal_parameters(),
+        compiled.nominal_parameters()
+    );
+    let nominal = compiled.nominal_parameters();
+    let mut rng = Rng::new(0x3001);
+    for sample in 0..100 {
+        let q: Vec<f64> = rng.q().as_slice().to_vec();
+        let qd: Vec<f64> = rng.qd(QD_MAX).as_slice().to_vec();
+        let qdd: Vec<f64> = rng.qd(QDD_MAX).as_slice().to_vec();
+        let p: Vec<f64> = if sample % 2 == 0 {
+            nominal.clone()
+        } else {
+            nominal.iter().map(|x| x * rng.uniform(0.5, 1.5)).collect()
+        };
+        let pairs = [
+            (
+                "actuator_coordinates",
+                column(compiled.actuator_coordinates(&q)),
+                column(interpreted.actuator_coordinates(&q)),
+            ),
+            (
+                "actuator_jacobian",
+                compiled.actuator_jacobian(&q),
+                interpreted.actuator_jacobian(&q),
+            ),
+            (
+                "actuator_jacobian_rate_times_qd",
+                column(compiled.actuator_jacobian_rate_times_qd(&q, &qd)),
+                column(interpreted.actuator_jacobian_rate_times_qd(&q, &qd)),
+            ),
+            (
+                "mass_matrix",
+                compiled.mass_matrix(&q, &p),
+                interpreted.mass_matrix(&q, &p),
+            ),
+            (
+                "coriolis_forces",
+                column(compiled.coriolis_forces(&q, &qd, &p)),
+                column(interpreted.coriolis_forces(&q, &qd, &p)),
+            ),
+            (
+                "gravity_forces",
+                column(compiled.gravity_forces(&q, &p)),
+                column(interpreted.gravity_forces(&q, &p)),
+            ),
+            (
+                "inverse_dynamics",
+                column(compiled.inverse_dynamics(&q, &qd, &qdd, &p)),
+                column(interpreted.inverse_dynamics(&q, &qd, &qdd, &p)),
+            ),
+        ];
+        for (name, c, i) in &pairs {
+            let e = error(c, i);
+            assert!(
+                e <= 1e-12,
+                "{name}: compiled and interpreted differ by {e:e} at q = {q:?}, q̇ = {qd:?}, \
+                 q̈ = {qdd:?}\ncompiled {c}\ninterpreted {i}"
+            );
+        }
+    }
+}
+
+#[test]
+fn generated_constants_match_the_model() {
+    // Exact equality, no tolerance: the constants are copied, not computed at run time.
+    let m = parakin_model::reference();
+    let params = parakin_codegen::derive::dynamics::parameters(&m);
+    assert_eq!(<Robot as Mechanism<N, A, P>>::NAME, m.name);
+    assert_eq!(N, m.dof());
+    assert_eq!(A, m.actuators.len());
+    assert_eq!(P, params.len());
+    let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
+    let values: Vec<f64> = params.iter().map(|p| p.nominal).collect();
+    assert_eq!(
+        <Robot as Mechanism<N, A, P>>::PARAMETER_NAMES.to_vec(),
+        names
+    );
+    assert_eq!(
+        <Robot as Mechanism<N, A, P>>::NOMINAL_PARAMETERS.to_vec(),
+        values
+    );
+    assert_eq!(<Robot as Mechanism<N, A, P>>::HOME.to_vec(), m.home());
+    assert_eq!(<Robot as Mechanism<N, A, P>>::GRAVITY, m.gravity);
+    let bodies: Vec<&str> = m.bodies.iter().map(|b| b.name.as_str()).collect();
+    assert_eq!(<Robot as Mechanism<N, A, P>>::BODY_NAMES.to_vec(), bodies);
+    let limbs: Vec<&str> = m.limbs.iter().map(|l| l.name.as_str()).collect();
+    assert_eq!(<Robot as Mechanism<N, A, P>>::LIMB_NAMES.to_vec(), limbs);
+    for (i, a) in m.actuators.iter().enumerate() {
+        let role = match a.role {
+            parakin_model::Role::Position => Role::Position,
+            parakin_model::Role::Force => Role::Force,
+        };
+        assert_eq!(<Robot as Mechanism<N, A, P>>::ROLES[i], role);
+        assert_eq!(<Robot as Mechanism<N, A, P>>::LIMITS[i], a.limit);
+        assert_eq!(
+            <Robot as Mechanism<N, A, P>>::DRIVES[i].is_some(),
+            a.drive.is_some()
+        );
+    }
+    // The paper's roles: #1–5 position, #6–7 force.
+    use Role::{Force, Position};
+    assert_eq!(
+        <Robot as Mechanism<N, A, P>>::ROLES,
+        [
+            Position, Position, Position, Position, Position, Force, Force
+        ]
+    );
+}
+
+/// The workspace root (`tests/` is one of its members).
+fn workspace() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("tests/ lives in the workspace")
+        .to_path_buf()
+}
+
+#[test]
+fn generation_is_deterministic_and_names_its_spec() {
+    // Byte equality over 10 runs, no tolerance.
+    let m = parakin_model::reference();
+    let first = generate(&m, REFERENCE_SPEC, REFERENCE_SPEC_NAME).expect("generates");
+    for run in 1..10 {
+        let again = generate(&m, REFERENCE_SPEC, REFERENCE_SPEC_NAME).expect("generates");
+        assert!(
+            again.source == first.source,
+            "run {run} differs from run 0 (first difference at byte {:?})",
+            first
+                .source
+                .bytes()
+                .zip(again.source.bytes())
+                .position(|(a, b)| a != b)
+        );
+        assert_eq!(again.operation_counts, first.operation_counts);
+    }
+    // A fresh parse of the same text generates the same bytes too.
+    let reparsed = parakin_model::parse(REFERENCE_SPEC, REFERENCE_SPEC_NAME).expect("parses");
+    let from_reparsed = generate(&reparsed, REFERENCE_SPEC, REFERENCE_SPEC_NAME).expect("ok");
+    assert!(from_reparsed.source == first.source);
+
+    let hash = spec_hash(REFERENCE_SPEC);
+    let mut lines = first.source.lines();
+    let header = lines.next().expect("a header line");
+    assert!(
+        header.starts_with("// @generated by parakin-codegen "),
+        "header: {header}"
+    );
+    assert_eq!(
+        lines.next(),
+        Some(format!("// Spec: {REFERENCE_SPEC_NAME} (FNV-1a 64: {hash:#018x})").as_str())
+    );
+    assert_eq!(
+        lines.next(),
+        Some(format!("// Mechanism: {} — {}", m.name, m.description).as_str())
+    );
+    assert!(
+        first
+            .source
+            .contains(&format!("pub const SPEC_HASH: u64 = {hash}u64;")),
+        "the source defines SPEC_HASH = {hash}"
+    );
+
+    // The compiled module was generated from this very spec text.
+    assert_eq!(three_platform::SPEC_HASH, hash);
+    assert_eq!(<Robot as Mechanism<N, A, P>>::SPEC_HASH, hash);
+    assert_eq!(
+        <Robot as Mechanism<N, A, P>>::SPEC_FILE,
+        REFERENCE_SPEC_NAME
+    );
+    // FNV-1a 64 of the empty string is the offset basis; of "a" the published value.
+    assert_eq!(spec_hash(""), 0xcbf2_9ce4_8422_2325);
+    assert_eq!(spec_hash("a"), 0xaf63_dc4c_8601_ec8c);
+}
+
+#[test]
+fn generated_source_is_what_the_build_script_compiled() {
+    // Byte equality, no tolerance. The build script reads the spec from disk
+    // (`model/specs/three_platform.toml`) and writes `OUT_DIR/three_platform.rs` of
+    // parakin-generated; regenerate from the same file and compare.
+    let spec_path = workspace().join(REFERENCE_SPEC_NAME);
+    let on_disk = std::fs::read_to_string(&spec_path).expect("the reference spec is readable");
+    assert!(
+        on_disk == REFERENCE_SPEC,
+        "{} differs from the spec embedded in parakin-model",
+        spec_path.display()
+    );
+    assert_eq!(three_platform::SPEC_HASH, spec_hash(&on_disk));
+    let m = parakin_model::parse(&on_disk, REFERENCE_SPEC_NAME).expect("parses");
+    let source = generate(&m, &on_disk, REFERENCE_SPEC_NAME)
+        .expect("generates")
+        .source;
+
+    // The build directories of parakin-generated next to this test binary
+    // (target/<profile>/deps/<test> → target/<profile>/build/parakin-generated-*/out).
+    // Several may exist (other feature sets or older builds); the one this binary links was
+    // written by the current generator, so at least one must match byte for byte.
+    let exe = std::env::current_exe().expect("the test binary has a path");
+    let profile_dir = exe
+        .parent()
+        .and_then(Path::parent)
+        .expect("target/<profile>/deps/<test>");
+    let candidates: Vec<PathBuf> = std::fs::read_dir(profile_dir.join("build"))
+        .expect("target/<profile>/build exists")
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("parakin-generated-"))
+        })
+        .map(|p| p.join("out").join("three_platform.rs"))
+        .filter(|p| p.is_file())
+        .collect();
+    assert!(
+        !candidates.is_empty(),
+        "no build output of parakin-generated under {}",
+        profile_dir.display()
+    );
+    let matching = candidates
+        .iter()
+        .filter(|p| std::fs::read_to_string(p).is_ok_and(|s| s == source))
+        .count();
+    assert!(
+        matching >= 1,
+        "none of the build script's outputs equals a fresh generation: {candidates:?}"
+    );
+}
