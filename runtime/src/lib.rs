@@ -12,6 +12,7 @@ pub mod control;
 pub mod distribution;
 pub mod evaluator;
 pub mod experiment;
+pub mod export;
 pub mod linalg;
 pub mod plant;
 pub mod plot;

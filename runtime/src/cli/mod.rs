@@ -3,6 +3,7 @@
 
 mod codegen;
 mod eval;
+mod export;
 mod paper;
 mod swing;
 
@@ -25,6 +26,8 @@ enum Command {
     Codegen(codegen::Args),
     /// Evaluate kinematics (and dynamics) at a configuration and print JSON.
     Eval(eval::Args),
+    /// Export a spec for an independent simulator (MuJoCo MJCF).
+    Export(export::Args),
     /// Print CSV of the inverse dynamics along the reference swing over one cycle
     /// (t, q, actuator coordinates L, f_nr, f_r), optionally plotted to a PNG.
     Swing(swing::Args),
@@ -116,6 +119,7 @@ pub fn run() -> ExitCode {
     let result = match cli.command {
         Command::Codegen(args) => codegen::run(&args),
         Command::Eval(args) => eval::run(&args),
+        Command::Export(args) => export::run(&args),
         Command::Paper(args) => paper::run(&args),
         Command::Swing(args) => swing::run(&args),
     };
