@@ -69,7 +69,6 @@ fn coordination_lowers_the_drive_error() {
 }
 
 #[test]
-#[ignore = "fails today: over 10 cycles in `mismatch` the plant diverges at t ≈ 89 s under a network strategy; open"]
 fn network_weights_stay_bounded_over_ten_cycles() {
     // 10 cycles of 16 s with noise in the mismatch scenario: the weights start in
     // [−0.5, 0.5] and must stay within a bound that rules out drift (|w| < 10).

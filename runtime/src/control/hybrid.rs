@@ -24,7 +24,8 @@
 //!    (1 − κ) per period on a static error.
 //! 4. `NnActiveInternalForce`: strategy 2 with K_p, K_i, K_d given each period by a 3–4–3
 //!    network per branch (inputs F_des, F_meas, e_f scaled), trained online on ½·e_f² with
-//!    ∂e_f/∂u ≈ −sign(1) (more command, more force).
+//!    ∂e_f/∂u ≈ −sign(1) (more command, more force). The PID runs in the incremental form
+//!    (the classic BP-PID), so that changing gains never makes the command jump.
 //! 5. `NnSynchronousCoordination`: strategy 3 with Δτ_R,j scaled by λ_j ∈ (0, λ_max) from a
 //!    5–10–2 network on the scaled e_d, trained online on ½·‖e_d‖² with ∂e_d/∂Δτ_R = −K_c.
 
@@ -194,8 +195,9 @@ pub struct HybridController<const N: usize, const A: usize, const R: usize> {
     force_index: [usize; R],
     position_integral: [f64; A],
     velocity_integral: [f64; A],
-    force_integral: [f64; R],
+    force_output: [f64; R],
     previous_force_error: [f64; R],
+    older_force_error: [f64; R],
     correction: [f64; R],
     pid_networks: [Network<3, 4, 3>; R],
     pid_gradients: [[f64; 3]; R],
@@ -261,8 +263,9 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
             force_index,
             position_integral: [0.0; A],
             velocity_integral: [0.0; A],
-            force_integral: [0.0; R],
+            force_output: [0.0; R],
             previous_force_error: [0.0; R],
+            older_force_error: [0.0; R],
             correction: [0.0; R],
             pid_networks,
             pid_gradients: [[0.0; 3]; R],
@@ -324,14 +327,18 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
         }
     }
 
-    /// The force loop's output (N) on branch j for error e at set-point `set`.
+    /// The force loop's output (N) on branch j at set-point `set`, in the incremental form
+    /// u(k) = u(k−1) + K_p·(e − e₁) + K_i·dt·e + K_d·(e − 2e₁ + e₂)/dt (e₁, e₂ the errors of
+    /// the last two periods): the same as the positional PID for constant gains, and
+    /// without jumps of K_i·∫e when the network changes K_i.
     fn force_loop(&mut self, j: usize, set: f64, measured: f64, dt: f64) -> f64 {
         let e = set - measured;
-        let de = (e - self.previous_force_error[j]) / dt;
+        let (e1, e2) = (self.previous_force_error[j], self.older_force_error[j]);
+        let terms = [e - e1, e * dt, (e - 2.0 * e1 + e2) / dt];
         let (kp, ki, kd) = if self.strategy == Strategy::NnActiveInternalForce {
             let s = self.config.network_error_scale;
-            // Learn: E = ½·e², ∂e/∂u ≈ −1, ∂u/∂K = the terms that multiplied the gains last
-            // period; the outputs are gains/gain_max.
+            // Learn from the last increment: E = ½·(e/s)², ∂e/∂u ≈ −1 (more command, more
+            // force), ∂u/∂K = the terms the gains multiplied; the outputs are K/K_max.
             let g = self.pid_gradients[j];
             let grad: [f64; 3] =
                 core::array::from_fn(|k| -(e / s) * g[k] * self.config.network_gain_max[k] / s);
@@ -347,10 +354,11 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
                 self.config.force_kd,
             )
         };
-        self.force_integral[j] += e * dt;
-        self.pid_gradients[j] = [e, self.force_integral[j], de];
+        self.force_output[j] += kp * terms[0] + ki * terms[1] + kd * terms[2];
+        self.pid_gradients[j] = terms;
+        self.older_force_error[j] = e1;
         self.previous_force_error[j] = e;
-        kp * e + ki * self.force_integral[j] + kd * de
+        self.force_output[j]
     }
 }
 
