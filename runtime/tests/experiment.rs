@@ -98,37 +98,25 @@ fn network_weights_stay_bounded_over_ten_cycles() {
     }
 }
 
-#[test]
-fn halving_the_integration_step_moves_every_figure_by_less_than_one_percent() {
-    for strategy in [
-        Strategy::ForcePositionHybrid,
-        Strategy::SynchronousCoordination,
-    ] {
+/// Runs every strategy in `scenario` with 10 and 20 RK4 substeps per period and asserts
+/// that each reported figure moves by less than 1 %.
+fn assert_halving_the_step_moves_every_figure_below_one_percent(scenario: Scenario, noise: bool) {
+    for strategy in Strategy::ALL {
         let coarse = RunOptions {
-            end: 4.0,
             substeps: 10,
+            noise,
             ..RunOptions::default()
         };
         let fine = RunOptions {
             substeps: 20,
             ..coarse
         };
-        let a = run_reference(
-            strategy,
-            Scenario::MISMATCH,
-            ControlConfig::default(),
-            &coarse,
-        )
-        .unwrap()
-        .metrics;
-        let b = run_reference(
-            strategy,
-            Scenario::MISMATCH,
-            ControlConfig::default(),
-            &fine,
-        )
-        .unwrap()
-        .metrics;
+        let run = |o: &RunOptions| {
+            run_reference(strategy, scenario, ControlConfig::default(), o)
+                .unwrap()
+                .metrics
+        };
+        let (a, b) = (run(&coarse), run(&fine));
         for (x, y) in [
             (a.internal_force_error_peak, b.internal_force_error_peak),
             (a.internal_force_error_rms, b.internal_force_error_rms),
@@ -137,11 +125,30 @@ fn halving_the_integration_step_moves_every_figure_by_less_than_one_percent() {
         ] {
             assert!(
                 (x - y).abs() < 0.01 * y.abs(),
-                "{}: {x} vs {y}",
+                "{} / {}: {x} vs {y}",
+                scenario.name,
                 strategy.key()
             );
         }
     }
+}
+
+#[test]
+fn halving_the_integration_step_moves_every_figure_by_less_than_one_percent() {
+    // Every reported figure, every strategy, both scenarios, one full cycle, 0.1 ms against
+    // 0.05 ms RK4 steps, with sensor noise and encoder quantisation off: with them on, a
+    // rounding-level change of the state can flip an encoder count, and the noise-level
+    // figures of `nominal` then move by a few per cent for any change of the step (10, 20,
+    // 40 substeps alike) — sensitivity, not integration error.
+    assert_halving_the_step_moves_every_figure_below_one_percent(Scenario::NOMINAL, false);
+    assert_halving_the_step_moves_every_figure_below_one_percent(Scenario::MISMATCH, false);
+}
+
+#[test]
+fn with_noise_the_mismatch_figures_converge_too() {
+    // The mismatch figures are well above the noise level; with noise on they too move by
+    // < 1 % (measured: ≤ 0.33 %).
+    assert_halving_the_step_moves_every_figure_below_one_percent(Scenario::MISMATCH, true);
 }
 
 #[test]
