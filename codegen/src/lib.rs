@@ -1,5 +1,5 @@
 //! parakin's code generator: a symbolic engine ([`symbolic`]), the derivation of a
-//! mechanism's kinematics and dynamics as symbols ([`derive`]), and the Rust emitter
+//! mechanism's kinematics and dynamics as symbols ([`mod@derive`]), and the Rust emitter
 //! ([`emit`]).
 //!
 //! Data flows one way: `parakin_model::Mechanism` → [`derive::kernel_set`] (symbols) →

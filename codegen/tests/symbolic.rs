@@ -186,3 +186,49 @@ fn deep_graphs_differentiate_without_recursion() {
     })[0];
     assert!(v.is_finite() && v > 100_000.0);
 }
+
+#[test]
+fn cross_and_transposed_products_are_exact_and_fold_constant_zeros() {
+    use parakin_codegen::symbolic::linalg::{mat3_transpose_vec, mat3_vec, vec3_const, vec3_cross};
+    let mut g = Graph::new();
+    let a: [_; 3] = std::array::from_fn(|i| g.var(Input::Q, i));
+    let b: [_; 3] = std::array::from_fn(|i| g.var(Input::Q, 3 + i));
+    let c = vec3_cross(&mut g, a, b);
+    // A constant vector with a zero: (a × (2, 0, 0)) has no products with the zero.
+    let e = vec3_const(&mut g, [2.0, 0.0, 0.0]);
+    let ce = vec3_cross(&mut g, a, e);
+    assert_eq!(g.constant_value(ce[0]), Some(0.0));
+    let count = Schedule::new(&g, &ce).operation_count(&g);
+    assert_eq!(
+        count.multiplications, 2,
+        "a × (2, 0, 0) = (0, 2·a_z, −2·a_y)"
+    );
+    // Rᵀ·v against R·v of the transposed matrix.
+    let r: [[_; 3]; 3] =
+        std::array::from_fn(|i| std::array::from_fn(|j| g.var(Input::Qd, 3 * i + j)));
+    let rt: [[_; 3]; 3] = std::array::from_fn(|i| std::array::from_fn(|j| r[j][i]));
+    let t1 = mat3_transpose_vec(&mut g, &r, a);
+    let t2 = mat3_vec(&mut g, &rt, a);
+    assert_eq!(t1, t2, "the same expressions, hence the same nodes");
+    let mut outputs = c.to_vec();
+    outputs.extend(t1);
+    let tape = Tape::new(&g, &outputs);
+    let qv = [1.5, -2.0, 0.25, 0.5, 3.0, -1.0];
+    let qd: Vec<f64> = (0..9).map(|i| i as f64 - 4.0).collect();
+    let out = tape.eval(&Inputs {
+        q: &qv,
+        qd: &qd,
+        ..Inputs::default()
+    });
+    let (x, y) = (&qv[..3], &qv[3..]);
+    let cross = [
+        x[1] * y[2] - x[2] * y[1],
+        x[2] * y[0] - x[0] * y[2],
+        x[0] * y[1] - x[1] * y[0],
+    ];
+    assert_eq!(&out[..3], &cross);
+    for i in 0..3 {
+        let expected: f64 = (0..3).map(|j| qd[3 * j + i] * x[j]).sum();
+        assert_eq!(out[3 + i], expected);
+    }
+}

@@ -114,6 +114,22 @@ pub trait Mechanism<const N: usize, const A: usize, const P: usize> {
         params: &[f64; P],
         forces: &mut [f64; N],
     );
+    /// The kernel cycle in one call, sharing all common work: L(q) (A), J_r(q) (A×N),
+    /// M(q, π) (N×N), c(q, q̇, π) (N), G(q, π) (N) and τ = M·q̈ + c + G (N), equal to what
+    /// the separate kernels compute (τ to rounding).
+    #[allow(clippy::too_many_arguments)]
+    fn dynamics_cycle(
+        q: &[f64; N],
+        qd: &[f64; N],
+        qdd: &[f64; N],
+        params: &[f64; P],
+        coordinates: &mut [f64; A],
+        jacobian: &mut [[f64; N]; A],
+        mass_matrix: &mut [[f64; N]; N],
+        coriolis: &mut [f64; N],
+        gravity: &mut [f64; N],
+        tau: &mut [f64; N],
+    );
     /// Potential energy V(q, π), J.
     fn potential_energy(q: &[f64; N], params: &[f64; P]) -> f64;
     /// Kinetic energy T(q, q̇, π), J.
@@ -124,6 +140,21 @@ pub trait Mechanism<const N: usize, const A: usize, const P: usize> {
     fn body_jacobian(q: &[f64; N], body: usize) -> Option<[[f64; N]; 6]>;
     /// Ends (`from`, `to`) and unit axis of limb `limb`.
     fn limb_pose(q: &[f64; N], limb: usize) -> Option<([[f64; 3]; 2], [f64; 3])>;
+
+    /// The generalised force J_extᵀ·w of a wrench w = (f, n) on body `body`: force f (N)
+    /// applied at the body's origin and moment n (N·m), both in the base frame, with J_ext
+    /// the body Jacobian ([`Mechanism::body_jacobian`]). The motion (q, q̇, q̈) then needs
+    /// τ_req = M·q̈ + c + G − J_extᵀ·w from the actuators. `None` for an unknown body.
+    fn wrench_generalised_force(q: &[f64; N], body: usize, wrench: &[f64; 6]) -> Option<[f64; N]> {
+        let jacobian = Self::body_jacobian(q, body)?;
+        let mut out = [0.0; N];
+        for (row, w) in jacobian.iter().zip(wrench) {
+            for (o, j) in out.iter_mut().zip(row) {
+                *o += j * w;
+            }
+        }
+        Some(out)
+    }
 }
 
 // One module per spec in `model/specs/` (`three_platform` for the reference robot),

@@ -9,11 +9,12 @@
 
 pub mod cli;
 pub mod control;
-pub mod distribution;
+pub mod cycle;
+pub use parakin_distribution as distribution;
 pub mod evaluator;
 pub mod experiment;
 pub mod export;
-pub mod linalg;
+pub use parakin_distribution::linalg;
 pub mod plant;
 pub mod plot;
 pub mod trajectory;

@@ -327,7 +327,7 @@ fn inverse_dynamics_is_linear_in_the_parameters() {
 
 #[test]
 fn payload_on_a_adds_a_point_mass_force() {
-    // A point mass of 1.5 kg at A's origin: A.mass + 1.5, h and Σ unchanged (its offset is
+    // A point mass of 1.5 kg at A's origin: A.mass + 1.5, h and I unchanged (its offset is
     // zero). The change of τ must be J_pAᵀ·m·(a_OA − g), with J_pA the linear rows of A's
     // body Jacobian and a_OA the second derivative of O_A along q(t) = q + t·q̇ + ½t²·q̈ by
     // the five-point formula, step 2e-3 s (truncation h⁴/90·O_A⁽⁶⁾, rounding ≈

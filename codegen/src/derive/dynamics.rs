@@ -1,50 +1,81 @@
-//! The rigid-body dynamics in the tree coordinates, by Lagrange's equations in natural
-//! coordinates.
+//! The dynamics in the tree coordinates, recursively: a Newton–Euler pass over the frame
+//! chain of [`Frames`] for c, G and τ, and the composite-rigid-body algorithm for M, with
+//! the limbs as forces at their ends ([`LimbFrame`]). Nothing is differentiated
+//! symbolically; the operation count is linear in the bodies and limbs (M: quadratic in
+//! the coordinates).
 //!
-//! Every inertial element of the mechanism has a kinetic energy that is a *constant*
-//! quadratic form in the velocity of some world-frame coordinates y(q):
+//! **Rigid bodies.** Body b has the mass m, the first moment h = m·c and the inertia tensor
+//! I about its origin, in its own axes (the parameters π). At the motion (ω, v, α, a) of
+//! its frame ([`Frames::forward`]; a the acceleration of the origin) it needs the wrench
+//! f = m·a + α × h + ω × (ω × h), n = I·α + ω × (I·ω) + h × a about its origin
+//! ([`Inertia::newton_euler`]); gravity enters as the acceleration −g of the base.
 //!
-//! * a rigid body, with y = (p, R) (its origin and the nine entries of its rotation):
-//!   T = ½·m·|ṗ|² + ṗᵀ·Ṙ·h + ½·tr(Ṙ·Σ·Ṙᵀ), where h = m·c is the first and
-//!   Σ = ∫ρ·x·xᵀ dV the second moment of mass about the body origin, in body axes;
-//! * a spin-free axisymmetric limb link attached at point a of a limb with unit axis n,
-//!   its centre of mass at distance d along ±n, with y = (a, n):
-//!   T = ½·μ₀·|ȧ|² ± μ₁·ȧ·ṅ + ½·μ₂·|ṅ|², μ₀ = m, μ₁ = m·d, μ₂ = I⊥ + m·d²
-//!   (exact because the link's angular velocity is n × ṅ, |ω| = |ṅ|).
+//! **Limbs.** A limb is two spin-free axisymmetric links on the unit axis n = d/L,
+//! d = b − a, the lower at end a, the upper at end b, with
+//! T = ½μ₀ˡ|ȧ|² + μ₁ˡ ȧ·ṅ + ½μ₂ˡ|ṅ|² + ½μ₀ᵘ|ḃ|² − μ₁ᵘ ḃ·ṅ + ½μ₂ᵘ|ṅ|² and
+//! V = −g·(μ₀ˡ a + μ₀ᵘ b + (μ₁ˡ − μ₁ᵘ) n) (μ₀ = m, μ₁ = m·d, μ₂ = I⊥ + m·d²; exact because a
+//! link's angular velocity is n × ṅ). With ṅ = P·ḋ/L, P = 1 − n·nᵀ, T is the quadratic
+//! form of the end velocities with the blocks Λ_aa = μ₀ˡ + κ_a·P, Λ_bb = μ₀ᵘ + κ_b·P,
+//! Λ_ab = κ_ab·P, where, with r = 1/L and μ₂ = μ₂ˡ + μ₂ᵘ,
 //!
-//! For T = ½·ẏᵀ·Λ·ẏ with constant Λ, Lagrange's equations give the generalised inertial
-//! force Jᵀ·Λ·ÿ with J = ∂y/∂q and ÿ = J·q̈ + J̇·q̇ (the ∂T/∂q term cancels against J̇ᵀ·Λ·ẏ
-//! by the symmetry of second derivatives). Hence
+//!   κ_a = μ₂r² − 2μ₁ˡr,   κ_b = μ₂r² − 2μ₁ᵘr,   κ_ab = (μ₁ˡ + μ₁ᵘ)r − μ₂r².
 //!
-//!   M = Σ Jᵀ·Λ·J,   c = C(q, q̇)·q̇ = Σ Jᵀ·Λ·(J̇·q̇),   G = ∂V/∂q,
+//! Lagrange's equations in the natural coordinates (a, b, n), whose metric is constant, with
+//! the closed form n̈ = r·(P·d̈ − 2L̇ṅ) − |ṅ|²·n, L̇ = n·ḋ, give the forces the limb needs at
+//! its ends (ä, b̈ the accelerations less g):
 //!
-//! with V = −gᵀ·(m·p + R·h) for a body and −gᵀ·(μ₀·a ± μ₁·n) for a link. All of it is linear
-//! in the inertial parameters π, which are kernel inputs: the plant and the controller can
-//! run the same kernels with different masses.
+//!   F_a = λ_a·ä + κ_ab·b̈ + c_a·ḋ − (κ_a·n·ä + κ_ab·n·b̈ + μ₁ˡ|ṅ|² + c_a·L̇)·n,
+//!   F_b = λ_b·b̈ + κ_ab·ä − c_b·ḋ − (κ_b·n·b̈ + κ_ab·n·ä − μ₁ᵘ|ṅ|² − c_b·L̇)·n,
+//!
+//! λ_a = μ₀ˡ + κ_a, λ_b = μ₀ᵘ + κ_b, c_a = 2(μ₂r² − μ₁ˡr)·r·L̇, c_b = 2(μ₂r² − μ₁ᵘr)·r·L̇,
+//! |ṅ|² = r²(|ḋ|² − L̇²), all vectors in the axes of the `to` body. An end on the base
+//! contributes nothing; for one fixed on the base (ȧ = 0) the a-terms vanish by folding.
+//!
+//! **Generalised forces** ([`Frames::backward`]), from the body wrenches and the limb forces:
+//!
+//! * c(q, q̇) = C·q̇: the pass with q̇ at q̈ = 0, without gravity;
+//! * G(q) = ∂V/∂q: the pass at rest, the base accelerated by −g, with the static limb
+//!   forces F_a = (μ₀ˡ − γ)·ℓ + γ·(n·ℓ)·n, F_b = (μ₀ᵘ + γ)·ℓ − γ·(n·ℓ)·n, γ = (μ₁ˡ − μ₁ᵘ)/L,
+//!   ℓ = −g (the gradients of V in the ends);
+//! * τ(q, q̇, q̈) = M·q̈ + c + G: the pass with q̇, q̈ and gravity ([`Dynamics::inverse_dynamics`];
+//!   [`Dynamics::inverse_dynamics_from_parts`] forms it from M, c and G instead).
+//!
+//! **Mass matrix** ([`Frames::composite_mass_matrix`]): M_ij = s_i·(I^c_j·s_j), I^c_j the
+//! composite inertia of everything coordinate j moves, each limb end x adding a point mass
+//! λ_x at its (constant) point in its body's frame; plus the rank-one limb terms
+//! −κ_a·j_a·j_aᵀ − κ_b·j_b·j_bᵀ − κ_ab·(j_a·j_bᵀ + j_b·j_aᵀ) and the coupling
+//! κ_ab·(J_aᵀ·J_b + J_bᵀ·J_a) of limbs between two moving bodies, J_x the Jacobian of the
+//! end x and j_x = J_xᵀ·n ([`LimbFrame::projections`]; j_b − j_a is the limb's row of the
+//! actuator Jacobian).
+//!
+//! All of it is linear in the inertial parameters π, which are kernel inputs: the plant and
+//! the controller can run the same kernels with different masses.
 
+use super::frames::{FrameMotion, Frames, Inertia, Wrench};
 use super::kinematics::Kinematics;
-use crate::symbolic::linalg::{Vec3, vec3_const};
-use crate::symbolic::{Differentiator, Graph, Id, Input, Var};
+use super::limbs::{EndMotion, LimbFrame};
+use crate::symbolic::linalg::{Vec3, mat3_vec, vec3_add, vec3_const, vec3_scale, vec3_sub};
+use crate::symbolic::{Graph, Id, Input};
 use parakin_model::{LimbLink, Mechanism, RigidInertia};
 
 /// What an inertial parameter is, for documentation and for scaling at run time.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Parameter {
-    /// Name, e.g. `A.mass`, `A.h_x`, `A.sigma_xy`, `l3.lower.mu1`.
+    /// Name, e.g. `A.mass`, `A.h_x`, `A.i_xy`, `l3.lower.mu1`.
     pub name: String,
     /// Its value from the spec.
     pub nominal: f64,
 }
 
-/// The inertial parameter vector π: 10 per moving body (m, h, Σ), 3 per limb link (μ₀, μ₁,
+/// The inertial parameter vector π: 10 per moving body (m, h = m·c, and the inertia tensor
+/// I about the body origin in body axes: xx, yy, zz, xy, xz, yz), 3 per limb link (μ₀, μ₁,
 /// μ₂), in body order then limb order (lower link, then upper).
 pub fn parameters(m: &Mechanism) -> Vec<Parameter> {
     let mut out = Vec::new();
     for body in &m.bodies {
         if let Some(inertia) = &body.inertia {
             let names = [
-                "mass", "h_x", "h_y", "h_z", "sigma_xx", "sigma_yy", "sigma_zz", "sigma_xy",
-                "sigma_xz", "sigma_yz",
+                "mass", "h_x", "h_y", "h_z", "i_xx", "i_yy", "i_zz", "i_xy", "i_xz", "i_yz",
             ];
             for (n, v) in names.iter().zip(body_parameters(inertia)) {
                 out.push(Parameter {
@@ -67,26 +98,29 @@ pub fn parameters(m: &Mechanism) -> Vec<Parameter> {
     out
 }
 
-/// (m, h, Σ) of a rigid body: h = m·c, Σ = Σ_c + m·c·cᵀ with Σ_c = ½·tr(I_c)·1 − I_c.
+/// (m, h, I) of a rigid body: h = m·c and the inertia tensor about the body origin
+/// I = I_c + m·(|c|²·1 − c·cᵀ) (entries of the tensor: i_xy = −∫ρ·x·y dV), in the order
+/// m, h_x, h_y, h_z, I_xx, I_yy, I_zz, I_xy, I_xz, I_yz. Linear in the mass at fixed
+/// geometry.
 pub fn body_parameters(b: &RigidInertia) -> [f64; 10] {
     let c = b.com;
     let i = b.inertia_com;
-    let half_trace = 0.5 * (i[0][0] + i[1][1] + i[2][2]);
-    let sigma = |r: usize, s: usize| {
-        let delta = if r == s { half_trace } else { 0.0 };
-        delta - i[r][s] + b.mass * c[r] * c[s]
+    let cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
+    let inertia = |r: usize, s: usize| {
+        let delta = if r == s { cc } else { 0.0 };
+        i[r][s] + b.mass * (delta - c[r] * c[s])
     };
     [
         b.mass,
         b.mass * c[0],
         b.mass * c[1],
         b.mass * c[2],
-        sigma(0, 0),
-        sigma(1, 1),
-        sigma(2, 2),
-        sigma(0, 1),
-        sigma(0, 2),
-        sigma(1, 2),
+        inertia(0, 0),
+        inertia(1, 1),
+        inertia(2, 2),
+        inertia(0, 1),
+        inertia(0, 2),
+        inertia(1, 2),
     ]
 }
 
@@ -108,78 +142,58 @@ pub struct Dynamics {
     pub coriolis: Vec<Id>,
     /// G(q, π).
     pub gravity: Vec<Id>,
-    /// τ = M·q̈ + c + G, computed directly from ÿ (cheaper than forming M·q̈).
+    /// τ = M·q̈ + c + G by one Newton–Euler pass (the cheapest way to τ alone).
     pub inverse_dynamics: Vec<Id>,
+    /// τ = M·q̈ + c + G formed from M, c and G (the cheapest way when those are computed
+    /// anyway).
+    pub inverse_dynamics_from_parts: Vec<Id>,
     /// V(q, π).
     pub potential_energy: Id,
     /// T(q, q̇, π) = ½·q̇ᵀ·M·q̇.
     pub kinetic_energy: Id,
 }
 
-/// One inertial element: coordinates y (in groups of three), their Jacobian and bias
-/// acceleration, and the constant metric Λ as blocks `lambda[a][b]` between 3-groups
-/// a and b, each a symbolic scalar times the 3×3 identity, or a 3×3 symbolic matrix for the
-/// rotation columns of a body.
-struct Element {
-    /// Jacobian of each 3-group, per coordinate: `jac[group][k]`.
-    jac: Vec<Vec<Vec3>>,
-    /// Bias acceleration J̇·q̇ of each 3-group.
-    bias: Vec<Vec3>,
-    /// Metric blocks.
-    metric: Vec<Vec<Block>>,
+/// A body's parameters as graph inputs: (m, h, I) in its own frame, and its first moment
+/// about O in the base frame, h_O = m·p + R·h (for V).
+#[derive(Debug, Clone, Copy)]
+struct Body {
+    body: usize,
+    local: Inertia,
+    first_moment_world: Vec3,
 }
 
-#[derive(Clone, Copy)]
-enum Block {
-    Zero,
-    /// λ·I₃
-    Scalar(Id),
-}
-
-/// Jacobian and bias acceleration of a symbolic 3-vector y(q): ∂y/∂qₖ and
-/// Σₖ ∂(J·q̇)/∂qₖ·q̇ₖ.
-fn jacobian_and_bias(
-    g: &mut Graph,
-    diffs: &mut [Differentiator],
-    qd: &[Id],
-    y: Vec3,
-) -> (Vec<Vec3>, Vec3) {
-    let jac: Vec<Vec3> = diffs
-        .iter_mut()
-        .map(|d| [0, 1, 2].map(|i| d.derivative(g, y[i])))
-        .collect();
-    let mut velocity = [g.zero(); 3];
-    for (col, &rate) in jac.iter().zip(qd) {
-        for i in 0..3 {
-            let t = g.mul(col[i], rate);
-            velocity[i] = g.add(velocity[i], t);
-        }
-    }
-    let mut bias = [g.zero(); 3];
-    for (d, &rate) in diffs.iter_mut().zip(qd) {
-        for i in 0..3 {
-            let partial = d.derivative(g, velocity[i]);
-            let t = g.mul(partial, rate);
-            bias[i] = g.add(bias[i], t);
-        }
-    }
-    (jac, bias)
+/// A limb's parameters and the scalars of its kinetic energy (see the module doc).
+#[derive(Debug, Clone, Copy)]
+struct LimbInertia {
+    mu0_lower: Id,
+    mu1_lower: Id,
+    mu0_upper: Id,
+    mu1_upper: Id,
+    kappa_a: Id,
+    kappa_b: Id,
+    kappa_ab: Id,
+    lambda_a: Id,
+    lambda_b: Id,
+    /// 2·(μ₂r² − μ₁ˡr)·r
+    velocity_a: Id,
+    /// 2·(μ₂r² − μ₁ᵘr)·r
+    velocity_b: Id,
 }
 
 impl Dynamics {
-    /// Derives the dynamics of `m` from its kinematics `k`.
-    pub fn new(g: &mut Graph, m: &Mechanism, k: &Kinematics) -> Self {
+    /// Derives the dynamics of `m` from its kinematics `k`, frame chain `frames` and limbs
+    /// `limb_frames`.
+    pub fn new(
+        g: &mut Graph,
+        m: &Mechanism,
+        k: &Kinematics,
+        frames: &Frames,
+        limb_frames: &[LimbFrame],
+    ) -> Self {
         let n = m.dof();
-        let mut diffs: Vec<Differentiator> = (0..n)
-            .map(|i| {
-                Differentiator::new(Var {
-                    input: Input::Q,
-                    index: i as u16,
-                })
-            })
-            .collect();
         let qdd: Vec<Id> = (0..n).map(|i| g.var(Input::Qdd, i)).collect();
         let gravity = vec3_const(g, m.gravity);
+        let minus_g = vec3_const(g, m.gravity.map(|x| -x));
         let mut param_index = 0usize;
         let mut next_param = |g: &mut Graph| {
             let id = g.var(Input::Param, param_index);
@@ -187,9 +201,7 @@ impl Dynamics {
             id
         };
 
-        let mut elements = Vec::new();
-        let mut potential = g.zero();
-
+        let mut bodies = Vec::new();
         for (b, body) in m.bodies.iter().enumerate() {
             if body.inertia.is_none() {
                 continue;
@@ -197,144 +209,87 @@ impl Dynamics {
             let mass = next_param(g);
             let h: Vec3 = [next_param(g), next_param(g), next_param(g)];
             let s: Vec<Id> = (0..6).map(|_| next_param(g)).collect();
-            let sigma = [[s[0], s[3], s[4]], [s[3], s[1], s[5]], [s[4], s[5], s[2]]];
-            // y = (p, R·e_x, R·e_y, R·e_z): the origin and the three columns of R.
-            let r = k.rotation[b];
-            let mut groups = vec![k.origin[b]];
-            for col in 0..3 {
-                groups.push([r[0][col], r[1][col], r[2][col]]);
+            let inertia = [[s[0], s[3], s[4]], [s[3], s[1], s[5]], [s[4], s[5], s[2]]];
+            let rh = mat3_vec(g, &k.rotation[b], h);
+            let mp = vec3_scale(g, mass, k.origin[b]);
+            bodies.push(Body {
+                body: b,
+                local: Inertia {
+                    mass,
+                    first_moment: h,
+                    inertia,
+                },
+                first_moment_world: vec3_add(g, mp, rh),
+            });
+        }
+        let mut limbs = Vec::new();
+        for limb in limb_frames {
+            let p: Vec<Id> = (0..6).map(|_| next_param(g)).collect();
+            limbs.push(limb_inertia(
+                g,
+                limb.inverse_length,
+                [p[0], p[1], p[2]],
+                [p[3], p[4], p[5]],
+            ));
+        }
+        // The generalised forces of the bodies and limbs at the frame motions `motion`:
+        // inertial forces if `inertial`, else the static gravity forces (at rest, the base
+        // accelerated by −g).
+        let forces = |g: &mut Graph, motion: &[FrameMotion], inertial: bool| {
+            let mut w = vec![Wrench::zero(g); frames.frames.len()];
+            for body in &bodies {
+                let f = frames.body_frame[body.body];
+                w[f] = body.local.newton_euler(g, &motion[f]);
             }
-            let mut jac = Vec::new();
-            let mut bias = Vec::new();
-            for y in &groups {
-                let (j, a) = jacobian_and_bias(g, &mut diffs, &k.qd, *y);
-                jac.push(j);
-                bias.push(a);
+            for (limb, p) in limb_frames.iter().zip(&limbs) {
+                let e = limb.end_motion(g, frames, motion);
+                let (fa, fb) = if inertial {
+                    limb_inertial_forces(g, limb, p, &e)
+                } else {
+                    limb_gravity_forces(g, limb, p, &e)
+                };
+                limb.apply(g, &mut w, Some(fa), Some(fb));
             }
-            // T = ½m|ṗ|² + ṗ·Σ_c h_c·ṙ_c + ½ Σ_cd Σ_cd ṙ_c·ṙ_d, with ṙ_c the rate of column c.
-            let mut metric = vec![vec![Block::Zero; 4]; 4];
-            metric[0][0] = Block::Scalar(mass);
-            for c in 0..3 {
-                metric[0][c + 1] = Block::Scalar(h[c]);
-                metric[c + 1][0] = Block::Scalar(h[c]);
-                for d in 0..3 {
-                    metric[c + 1][d + 1] = Block::Scalar(sigma[c][d]);
-                }
-            }
-            elements.push(Element { jac, bias, metric });
-            // V = −g·(m·p + R·h)
-            let mut weighted = [g.zero(); 3];
-            for i in 0..3 {
-                weighted[i] = g.mul(mass, k.origin[b][i]);
-                for c in 0..3 {
-                    let t = g.mul(r[i][c], h[c]);
-                    weighted[i] = g.add(weighted[i], t);
-                }
-            }
-            let gv = g.dot(&gravity, &weighted);
-            potential = g.sub(potential, gv);
+            frames.backward(g, n, w)
+        };
+
+        // c: velocities, bias accelerations, no gravity.
+        let zero3 = [g.zero(); 3];
+        let motion = frames.forward(g, &k.qd, None, zero3);
+        let coriolis = forces(g, &motion, true);
+        // τ: velocities, bias plus q̈ accelerations, the base accelerated by −g.
+        let motion = frames.forward(g, &k.qd, Some(&qdd), minus_g);
+        let inverse_dynamics = forces(g, &motion, true);
+        // G: at rest, the base accelerated by −g.
+        let rest = vec![g.zero(); n];
+        let motion = frames.forward(g, &rest, None, minus_g);
+        let gravity_forces = forces(g, &motion, false);
+
+        let mass_matrix = mass_matrix(g, m, k, frames, &bodies, limb_frames, &limbs);
+        let mut inverse_dynamics_from_parts = Vec::with_capacity(n);
+        for i in 0..n {
+            let mq = g.dot(&mass_matrix[i], &qdd);
+            let cg = g.add(coriolis[i], gravity_forces[i]);
+            inverse_dynamics_from_parts.push(g.add(mq, cg));
         }
 
-        for (l, _) in m.limbs.iter().enumerate() {
-            let axis = k.limb_axis[l];
-            let (jn, an) = jacobian_and_bias(g, &mut diffs, &k.qd, axis);
-            for (end, sign) in [(k.limb_from[l], 1.0), (k.limb_to[l], -1.0)] {
-                let mu0 = next_param(g);
-                let mu1 = next_param(g);
-                let mu2 = next_param(g);
-                let (je, ae) = jacobian_and_bias(g, &mut diffs, &k.qd, end);
-                let cross = if sign > 0.0 { mu1 } else { g.neg(mu1) };
-                let metric = vec![
-                    vec![Block::Scalar(mu0), Block::Scalar(cross)],
-                    vec![Block::Scalar(cross), Block::Scalar(mu2)],
-                ];
-                elements.push(Element {
-                    jac: vec![je, jn.clone()],
-                    bias: vec![ae, an],
-                    metric,
-                });
-                // V = −g·(μ₀·a ± μ₁·n)
-                let mut weighted = [g.zero(); 3];
-                for i in 0..3 {
-                    let a = g.mul(mu0, end[i]);
-                    let b = g.mul(cross, axis[i]);
-                    weighted[i] = g.add(a, b);
-                }
-                let gv = g.dot(&gravity, &weighted);
-                potential = g.sub(potential, gv);
-            }
+        // V = −g·(Σ h_O + Σ_limbs (μ₀ˡ a + μ₀ᵘ b + (μ₁ˡ − μ₁ᵘ) n)), base frame.
+        let mut weighted = [g.zero(); 3];
+        for body in &bodies {
+            weighted = vec3_add(g, weighted, body.first_moment_world);
         }
+        for (l, limb) in limbs.iter().enumerate() {
+            let wa = vec3_scale(g, limb.mu0_lower, k.limb_from[l]);
+            let wb = vec3_scale(g, limb.mu0_upper, k.limb_to[l]);
+            let dmu = g.sub(limb.mu1_lower, limb.mu1_upper);
+            let wn = vec3_scale(g, dmu, k.limb_axis[l]);
+            let sum = vec3_add(g, wa, wb);
+            let sum = vec3_add(g, sum, wn);
+            weighted = vec3_add(g, weighted, sum);
+        }
+        let gv = g.dot(&gravity, &weighted);
+        let potential = g.neg(gv);
 
-        let mut mass_matrix = vec![vec![g.zero(); n]; n];
-        let mut coriolis = vec![g.zero(); n];
-        let mut inverse_dynamics = vec![g.zero(); n];
-        for e in &elements {
-            let groups = e.jac.len();
-            // Λ·J per coordinate j and group a: Σ_b Λ_ab·J_b,j ; Λ·bias; Λ·ÿ.
-            let apply = |g: &mut Graph, vectors: &[Vec3]| -> Vec<Vec3> {
-                (0..groups)
-                    .map(|a| {
-                        let mut acc = [g.zero(); 3];
-                        for (bgrp, v) in vectors.iter().enumerate() {
-                            if let Block::Scalar(lambda) = e.metric[a][bgrp] {
-                                for i in 0..3 {
-                                    let t = g.mul(lambda, v[i]);
-                                    acc[i] = g.add(acc[i], t);
-                                }
-                            }
-                        }
-                        acc
-                    })
-                    .collect()
-            };
-            let lambda_bias = apply(g, &e.bias);
-            // ÿ = J·q̈ + bias
-            let accel: Vec<Vec3> = (0..groups)
-                .map(|a| {
-                    let mut acc = e.bias[a];
-                    for (j, &rate) in qdd.iter().enumerate() {
-                        for i in 0..3 {
-                            let t = g.mul(e.jac[a][j][i], rate);
-                            acc[i] = g.add(acc[i], t);
-                        }
-                    }
-                    acc
-                })
-                .collect();
-            let lambda_accel = apply(g, &accel);
-            for j in 0..n {
-                let column: Vec<Vec3> = (0..groups).map(|a| e.jac[a][j]).collect();
-                let lambda_col = apply(g, &column);
-                for i in j..n {
-                    let mut acc = g.zero();
-                    for a in 0..groups {
-                        let d = g.dot(&e.jac[a][i], &lambda_col[a]);
-                        acc = g.add(acc, d);
-                    }
-                    mass_matrix[i][j] = g.add(mass_matrix[i][j], acc);
-                }
-            }
-            for i in 0..n {
-                for a in 0..groups {
-                    let d = g.dot(&e.jac[a][i], &lambda_bias[a]);
-                    coriolis[i] = g.add(coriolis[i], d);
-                    let t = g.dot(&e.jac[a][i], &lambda_accel[a]);
-                    inverse_dynamics[i] = g.add(inverse_dynamics[i], t);
-                }
-            }
-        }
-        for i in 0..n {
-            for j in (i + 1)..n {
-                mass_matrix[i][j] = mass_matrix[j][i];
-            }
-        }
-        let gravity_forces: Vec<Id> = diffs
-            .iter_mut()
-            .map(|d| d.derivative(g, potential))
-            .collect();
-        for i in 0..n {
-            inverse_dynamics[i] = g.add(inverse_dynamics[i], gravity_forces[i]);
-        }
         let mut kinetic = g.zero();
         for i in 0..n {
             let row = g.dot(&mass_matrix[i], &k.qd);
@@ -348,8 +303,213 @@ impl Dynamics {
             coriolis,
             gravity: gravity_forces,
             inverse_dynamics,
+            inverse_dynamics_from_parts,
             potential_energy: potential,
             kinetic_energy,
         }
     }
+}
+
+fn limb_inertia(g: &mut Graph, r: Id, lower: [Id; 3], upper: [Id; 3]) -> LimbInertia {
+    let [mu0l, mu1l, mu2l] = lower;
+    let [mu0u, mu1u, mu2u] = upper;
+    let mu2 = g.add(mu2l, mu2u);
+    let r2 = g.mul(r, r);
+    let m2 = g.mul(mu2, r2);
+    let tl = g.mul(mu1l, r);
+    let tu = g.mul(mu1u, r);
+    let rho_a = g.sub(m2, tl);
+    let rho_b = g.sub(m2, tu);
+    let kappa_a = g.sub(rho_a, tl);
+    let kappa_b = g.sub(rho_b, tu);
+    let kappa_ab = g.sub(tu, rho_a);
+    let lambda_a = g.add(mu0l, kappa_a);
+    let lambda_b = g.add(mu0u, kappa_b);
+    let two_r = g.scale(2.0, r);
+    let velocity_a = g.mul(rho_a, two_r);
+    let velocity_b = g.mul(rho_b, two_r);
+    LimbInertia {
+        mu0_lower: mu0l,
+        mu1_lower: mu1l,
+        mu0_upper: mu0u,
+        mu1_upper: mu1u,
+        kappa_a,
+        kappa_b,
+        kappa_ab,
+        lambda_a,
+        lambda_b,
+        velocity_a,
+        velocity_b,
+    }
+}
+
+/// The inertial forces (F_a, F_b) the limb needs at its ends moving with `e` (see the
+/// module doc), in the axes of its `to` body.
+fn limb_inertial_forces(
+    g: &mut Graph,
+    limb: &LimbFrame,
+    p: &LimbInertia,
+    e: &EndMotion,
+) -> (Vec3, Vec3) {
+    let n = limb.axis;
+    let r = limb.inverse_length;
+    let (add, bdd) = (e.from_acceleration, e.to_acceleration);
+    let dd = vec3_sub(g, e.to_velocity, e.from_velocity);
+    let ldot = g.dot(&n, &dd);
+    let dd2 = g.dot(&dd, &dd);
+    let ldot2 = g.mul(ldot, ldot);
+    let spin = {
+        let r2 = g.mul(r, r);
+        let diff = g.sub(dd2, ldot2);
+        g.mul(r2, diff)
+    };
+    let na = g.dot(&n, &add);
+    let nb = g.dot(&n, &bdd);
+    let ca = g.mul(p.velocity_a, ldot);
+    let cb = g.mul(p.velocity_b, ldot);
+    let cross_a = g.mul(p.kappa_ab, na);
+    let cross_b = g.mul(p.kappa_ab, nb);
+    // F_a = λ_a·ä + κ_ab·b̈ + c_a·ḋ − (κ_a·n·ä + κ_ab·n·b̈ + μ₁ˡ|ṅ|² + c_a·L̇)·n
+    let fa = {
+        let t1 = g.mul(p.kappa_a, na);
+        let t2 = g.mul(p.mu1_lower, spin);
+        let t3 = g.mul(ca, ldot);
+        let s = g.add(t1, cross_b);
+        let s = g.add(s, t2);
+        let sigma = g.add(s, t3);
+        let f1 = vec3_scale(g, p.lambda_a, add);
+        let f2 = vec3_scale(g, p.kappa_ab, bdd);
+        let f3 = vec3_scale(g, ca, dd);
+        let f4 = vec3_scale(g, sigma, n);
+        let f = vec3_add(g, f1, f2);
+        let f = vec3_add(g, f, f3);
+        vec3_sub(g, f, f4)
+    };
+    // F_b = λ_b·b̈ + κ_ab·ä − c_b·ḋ − (κ_b·n·b̈ + κ_ab·n·ä − μ₁ᵘ|ṅ|² − c_b·L̇)·n
+    let fb = {
+        let t1 = g.mul(p.kappa_b, nb);
+        let t2 = g.mul(p.mu1_upper, spin);
+        let t3 = g.mul(cb, ldot);
+        let s = g.add(t1, cross_a);
+        let s = g.sub(s, t2);
+        let sigma = g.sub(s, t3);
+        let f1 = vec3_scale(g, p.lambda_b, bdd);
+        let f2 = vec3_scale(g, p.kappa_ab, add);
+        let f3 = vec3_scale(g, cb, dd);
+        let f4 = vec3_scale(g, sigma, n);
+        let f = vec3_add(g, f1, f2);
+        let f = vec3_sub(g, f, f3);
+        vec3_sub(g, f, f4)
+    };
+    (fa, fb)
+}
+
+/// The static gravity forces (F_a, F_b) of a limb, from the gradients of V in its ends: with
+/// γ = (μ₁ˡ − μ₁ᵘ)/L and ℓ = −g (the ends' accelerations at rest with the base accelerated
+/// by −g, in the `to` body's axes), F_a = (μ₀ˡ − γ)·ℓ + γ·(n·ℓ)·n and
+/// F_b = (μ₀ᵘ + γ)·ℓ − γ·(n·ℓ)·n.
+fn limb_gravity_forces(
+    g: &mut Graph,
+    limb: &LimbFrame,
+    p: &LimbInertia,
+    e: &EndMotion,
+) -> (Vec3, Vec3) {
+    let n = limb.axis;
+    let dmu = g.sub(p.mu1_lower, p.mu1_upper);
+    let gamma = g.mul(dmu, limb.inverse_length);
+    let mut end_force = |lift: Vec3, mu0: Id, lower: bool| {
+        let nl = g.dot(&n, &lift);
+        let along = g.mul(gamma, nl);
+        let gn = vec3_scale(g, along, n);
+        if lower {
+            let c = g.sub(mu0, gamma);
+            let cl = vec3_scale(g, c, lift);
+            vec3_add(g, cl, gn)
+        } else {
+            let c = g.add(mu0, gamma);
+            let cl = vec3_scale(g, c, lift);
+            vec3_sub(g, cl, gn)
+        }
+    };
+    let fa = end_force(e.from_acceleration, p.mu0_lower, true);
+    let fb = end_force(e.to_acceleration, p.mu0_upper, false);
+    (fa, fb)
+}
+
+/// The mass matrix: the composite-rigid-body algorithm over the frames, each limb end x
+/// adding a point mass λ_x at its constant point in its body's frame, plus the limb terms
+/// −κ_a·j_a·j_aᵀ − κ_b·j_b·j_bᵀ − κ_ab·(j_a·j_bᵀ + j_b·j_aᵀ) + κ_ab·(J_aᵀ·J_b + J_bᵀ·J_a).
+fn mass_matrix(
+    g: &mut Graph,
+    m: &Mechanism,
+    k: &Kinematics,
+    frames: &Frames,
+    bodies: &[Body],
+    limb_frames: &[LimbFrame],
+    limbs: &[LimbInertia],
+) -> Vec<Vec<Id>> {
+    let n = m.dof();
+    let zero = g.zero();
+    let mut inertia = vec![Inertia::zero(g); frames.frames.len()];
+    for body in bodies {
+        let f = frames.body_frame[body.body];
+        inertia[f] = Inertia::add(g, &inertia[f], &body.local);
+    }
+    for (l, limb) in limbs.iter().enumerate() {
+        let (from, to) = (&m.limbs[l].from, &m.limbs[l].to);
+        for (end, lambda) in [(from, limb.lambda_a), (to, limb.lambda_b)] {
+            if end.body == 0 {
+                continue;
+            }
+            let f = frames.body_frame[end.body];
+            let point = Inertia::point(g, lambda, end.point);
+            inertia[f] = Inertia::add(g, &inertia[f], &point);
+        }
+    }
+    let mut mm = frames.composite_mass_matrix(g, n, inertia);
+
+    for (l, (lf, limb)) in limb_frames.iter().zip(limbs).enumerate() {
+        let (ja, jb) = lf.projections(g, frames, n);
+        let wb: Vec<Id> = jb.iter().map(|&x| g.mul(limb.kappa_b, x)).collect();
+        let mut update: Vec<Vec<Id>> = vec![vec![zero; n]; n];
+        for i in 0..n {
+            for c in 0..=i {
+                let t = g.mul(jb[i], wb[c]);
+                update[i][c] = g.neg(t);
+            }
+        }
+        if lf.relative.is_some() {
+            let wa: Vec<Id> = ja.iter().map(|&x| g.mul(limb.kappa_a, x)).collect();
+            let xa: Vec<Id> = ja.iter().map(|&x| g.mul(limb.kappa_ab, x)).collect();
+            let va = k.point_jacobian(g, lf.from_body, k.limb_from[l]);
+            let vb = k.point_jacobian(g, lf.to_body, k.limb_to[l]);
+            for i in 0..n {
+                for c in 0..=i {
+                    // −κ_a·j_a·j_aᵀ − κ_ab·(j_a·j_bᵀ + j_b·j_aᵀ) + κ_ab·(J_aᵀJ_b + J_bᵀJ_a)
+                    let t1 = g.mul(ja[i], wa[c]);
+                    let t2 = g.mul(xa[i], jb[c]);
+                    let t3 = g.mul(jb[i], xa[c]);
+                    let ab = g.dot(&va[i], &vb[c]);
+                    let ba = g.dot(&vb[i], &va[c]);
+                    let cross = g.add(ab, ba);
+                    let t4 = g.mul(limb.kappa_ab, cross);
+                    let s = g.add(t1, t2);
+                    let s = g.add(s, t3);
+                    let s = g.sub(t4, s);
+                    update[i][c] = g.add(update[i][c], s);
+                }
+            }
+        }
+        for i in 0..n {
+            for c in 0..=i {
+                mm[i][c] = g.add(mm[i][c], update[i][c]);
+            }
+        }
+    }
+    for i in 0..n {
+        for c in (i + 1)..n {
+            mm[i][c] = mm[c][i];
+        }
+    }
+    mm
 }

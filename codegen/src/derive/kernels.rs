@@ -2,11 +2,13 @@
 //! outputs over one shared expression graph.
 
 use super::dynamics::{self, Dynamics, Parameter};
+use super::frames::Frames;
 use super::kinematics::Kinematics;
+use super::limbs::LimbFrame;
 use crate::naming::identifier;
 use crate::symbolic::linalg::Mat3;
-use crate::symbolic::{Differentiator, Graph, Id, Input, Var, time_derivative};
-use parakin_model::Mechanism;
+use crate::symbolic::{Differentiator, Graph, Id, Input, Var};
+use parakin_model::{Driven, Mechanism};
 
 /// The shape of one kernel output.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -113,6 +115,16 @@ pub fn kernel_set(m: &Mechanism) -> KernelSet {
         })
         .collect();
     let mut kernels = Vec::new();
+    let frames = Frames::new(&mut g, m, &k.q);
+    let limbs = LimbFrame::all(&mut g, m, &k, &frames);
+    let actuator_coordinates: Vec<Id> = m
+        .actuators
+        .iter()
+        .map(|a| match a.driven {
+            Driven::Limb(l) => limbs[l].length,
+            Driven::Coordinate(c) => k.q[c],
+        })
+        .collect();
 
     for (b, body) in m.bodies.iter().enumerate().skip(1) {
         kernels.push(Kernel {
@@ -200,10 +212,26 @@ pub fn kernel_set(m: &Mechanism) -> KernelSet {
         outputs: vec![Output {
             name: "coordinates".into(),
             shape: Shape::Vector(na),
-            exprs: k.actuators.clone(),
+            exprs: actuator_coordinates.clone(),
         }],
     });
-    let jr = jacobian(&mut g, &mut diffs, &k.actuators);
+    let mut jr = Vec::with_capacity(na * n);
+    for a in &m.actuators {
+        match a.driven {
+            Driven::Limb(l) => {
+                let (ja, jb) = limbs[l].projections(&mut g, &frames, n);
+                for (x, y) in jb.into_iter().zip(ja) {
+                    jr.push(g.sub(x, y));
+                }
+            }
+            Driven::Coordinate(c) => {
+                for j in 0..n {
+                    jr.push(if j == c { g.one() } else { g.zero() });
+                }
+            }
+        }
+    }
+
     kernels.push(Kernel {
         name: "actuator_jacobian".into(),
         doc: format!(
@@ -217,12 +245,19 @@ pub fn kernel_set(m: &Mechanism) -> KernelSet {
             exprs: jr.clone(),
         }],
     });
-    let mut jdot_qd = Vec::with_capacity(na);
-    for i in 0..na {
-        let row = &jr[i * n..(i + 1) * n];
-        let rate = g.dot(row, &k.qd);
-        jdot_qd.push(time_derivative(&mut g, &mut diffs, &k.qd, rate));
-    }
+    let zero3 = [g.zero(); 3];
+    let bias_motion = frames.forward(&mut g, &k.qd, None, zero3);
+    let jdot_qd: Vec<Id> = m
+        .actuators
+        .iter()
+        .map(|a| match a.driven {
+            Driven::Limb(l) => {
+                let e = limbs[l].end_motion(&mut g, &frames, &bias_motion);
+                limbs[l].length_bias_acceleration(&mut g, &e)
+            }
+            Driven::Coordinate(_) => g.zero(),
+        })
+        .collect();
     kernels.push(Kernel {
         name: "actuator_jacobian_rate_times_qd".into(),
         doc: format!(
@@ -237,7 +272,7 @@ pub fn kernel_set(m: &Mechanism) -> KernelSet {
         }],
     });
 
-    let dynamics = Dynamics::new(&mut g, m, &k);
+    let dynamics = Dynamics::new(&mut g, m, &k, &frames, &limbs);
     kernels.push(Kernel {
         name: "mass_matrix".into(),
         doc: format!(
@@ -283,6 +318,48 @@ pub fn kernel_set(m: &Mechanism) -> KernelSet {
             shape: Shape::Vector(n),
             exprs: dynamics.inverse_dynamics.clone(),
         }],
+    });
+    kernels.push(Kernel {
+        name: "dynamics_cycle".into(),
+        doc: format!(
+            "The kernel cycle in one pass, sharing every common subexpression: L(q) ({na}), \
+             J_r(q) ({na}×{n}), M(q, π) ({n}×{n}), c(q, q̇, π) ({n}), G(q, π) ({n}) and \
+             τ = M·q̈ + c + G ({n}), each as the kernel of the same name computes it (τ to \
+             rounding: here it is formed from M, c and G)."
+        ),
+        inputs: vec![Input::Q, Input::Qd, Input::Qdd, Input::Param],
+        outputs: vec![
+            Output {
+                name: "coordinates".into(),
+                shape: Shape::Vector(na),
+                exprs: actuator_coordinates.clone(),
+            },
+            Output {
+                name: "jacobian".into(),
+                shape: Shape::Matrix(na, n),
+                exprs: jr.clone(),
+            },
+            Output {
+                name: "mass_matrix".into(),
+                shape: Shape::Matrix(n, n),
+                exprs: dynamics.mass_matrix.iter().flatten().copied().collect(),
+            },
+            Output {
+                name: "coriolis".into(),
+                shape: Shape::Vector(n),
+                exprs: dynamics.coriolis.clone(),
+            },
+            Output {
+                name: "gravity".into(),
+                shape: Shape::Vector(n),
+                exprs: dynamics.gravity.clone(),
+            },
+            Output {
+                name: "tau".into(),
+                shape: Shape::Vector(n),
+                exprs: dynamics.inverse_dynamics_from_parts.clone(),
+            },
+        ],
     });
     kernels.push(Kernel {
         name: "potential_energy".into(),

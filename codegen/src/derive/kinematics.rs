@@ -1,17 +1,24 @@
-//! Forward kinematics of the tree and the actuator coordinates, as symbols.
+//! Forward kinematics of the tree in the base frame, as symbols: body poses, limb ends, the
+//! angular-velocity Jacobian and the coordinates' motion axes. (The actuator kernels and the
+//! dynamics use the frame chain of [`super::frames`] and [`super::limbs`].)
 //!
 //! Each joint is a chain of elementary motions (rotations about and translations along
 //! constant axes of the current frame). Walking the tree from the base gives every body's
 //! rotation `R` and origin `p` in the base frame, and — recursively, without
 //! differentiating — the angular-velocity Jacobian: a rotation by qₖ about axis `a` of a
 //! frame with rotation `R_cur` adds `R_cur·a` to column k of every body below it.
+//!
+//! The same walk gives each coordinate's motion axis sₖ = (a, p × a) for a rotation about the
+//! unit axis a through the point p, (0, a) for a translation along a (base frame, about the
+//! base origin O; see [`Spatial`]), and with it the Jacobian of any point fixed on a body.
 
+use super::spatial::Spatial;
 use crate::symbolic::linalg::{
     Mat3, Vec3, mat3_identity, mat3_mul, mat3_vec, rotation_about_axis, vec3_add, vec3_const,
-    vec3_scale, vec3_sub,
+    vec3_cross, vec3_scale, vec3_sub,
 };
 use crate::symbolic::{Graph, Id, Input};
-use parakin_model::{Driven, JointKind, Mechanism};
+use parakin_model::{JointKind, Mechanism};
 
 /// One elementary motion of a joint.
 #[derive(Debug, Clone, Copy)]
@@ -64,8 +71,10 @@ pub struct Kinematics {
     pub limb_length: Vec<Id>,
     /// Each limb's unit axis n = (to − from)/length.
     pub limb_axis: Vec<Vec3>,
-    /// The actuator coordinates L(q) in actuator order.
-    pub actuators: Vec<Id>,
+    /// Motion axis sₖ of each coordinate (see the module doc).
+    pub motion_axis: Vec<Spatial>,
+    /// The coordinates that move each body, from the base outwards.
+    pub supporting: Vec<Vec<usize>>,
 }
 
 impl Kinematics {
@@ -79,6 +88,9 @@ impl Kinematics {
         let mut rotation = vec![mat3_identity(g); nb];
         let mut origin = vec![zero3; nb];
         let mut angular_jacobian = vec![vec![zero3; n]; nb];
+        let zero_spatial = Spatial::zero(g);
+        let mut motion_axis = vec![zero_spatial; n];
+        let mut supporting: Vec<Vec<usize>> = vec![Vec::new(); nb];
         for joint in &m.joints {
             let parent = joint.parent;
             let mut r = rotation[parent];
@@ -86,22 +98,40 @@ impl Kinematics {
             let offset = mat3_vec(g, &r, parent_point);
             let mut p = vec3_add(g, origin[parent], offset);
             let mut omega = angular_jacobian[parent].clone();
+            let mut support = supporting[parent].clone();
             for motion in motions(&joint.kind) {
-                match motion {
+                let (s, k) = match motion {
                     Motion::Rotate(axis, k) => {
                         let a = vec3_const(g, axis);
                         let world_axis = mat3_vec(g, &r, a);
                         omega[k] = vec3_add(g, omega[k], world_axis);
                         let step = rotation_about_axis(g, axis, q[k]);
                         r = mat3_mul(g, &r, &step);
+                        let moment = vec3_cross(g, p, world_axis);
+                        (
+                            Spatial {
+                                angular: world_axis,
+                                linear: moment,
+                            },
+                            k,
+                        )
                     }
                     Motion::Translate(axis, k) => {
                         let a = vec3_const(g, axis);
                         let world_axis = mat3_vec(g, &r, a);
                         let shift = vec3_scale(g, q[k], world_axis);
                         p = vec3_add(g, p, shift);
+                        (
+                            Spatial {
+                                angular: zero3,
+                                linear: world_axis,
+                            },
+                            k,
+                        )
                     }
-                }
+                };
+                motion_axis[k] = s;
+                support.push(k);
             }
             let child_point = vec3_const(g, joint.child_point);
             let back = mat3_vec(g, &r, child_point);
@@ -109,6 +139,7 @@ impl Kinematics {
             rotation[joint.child] = r;
             origin[joint.child] = p;
             angular_jacobian[joint.child] = omega;
+            supporting[joint.child] = support;
         }
 
         let point = |g: &mut Graph, body: usize, local: [f64; 3]| {
@@ -135,14 +166,6 @@ impl Kinematics {
             limb_to.push(b);
             limb_length.push(len);
         }
-        let actuators = m
-            .actuators
-            .iter()
-            .map(|a| match a.driven {
-                Driven::Limb(l) => limb_length[l],
-                Driven::Coordinate(k) => q[k],
-            })
-            .collect();
         Self {
             q,
             qd,
@@ -153,7 +176,20 @@ impl Kinematics {
             limb_to,
             limb_length,
             limb_axis,
-            actuators,
+            motion_axis,
+            supporting,
         }
+    }
+}
+
+impl Kinematics {
+    /// The Jacobian columns ∂x/∂qₖ = wₖ + aₖ × x of the point x fixed on `body`, sₖ = (aₖ, wₖ)
+    /// (zero for the coordinates that do not move it).
+    pub fn point_jacobian(&self, g: &mut Graph, body: usize, x: Vec3) -> Vec<Vec3> {
+        let mut out = vec![[g.zero(); 3]; self.q.len()];
+        for &j in &self.supporting[body] {
+            out[j] = self.motion_axis[j].point_velocity(g, x);
+        }
+        out
     }
 }

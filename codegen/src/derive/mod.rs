@@ -1,8 +1,11 @@
 //! From a mechanism to symbols: kinematics, dynamics and the kernel set.
 
 pub mod dynamics;
+pub mod frames;
 pub mod kernels;
 pub mod kinematics;
+pub mod limbs;
+pub mod spatial;
 
 pub use dynamics::{Dynamics, Parameter};
 pub use kernels::{Kernel, KernelSet, Output, Shape, kernel_set};

@@ -120,8 +120,12 @@ fn kernel_fn(set: &KernelSet, names: &InputNames, kernel: &Kernel) -> TokenStrea
             let ty = array_type(o.shape);
             quote!(#arg: &mut #ty)
         });
+        // Clippy's default limit is seven arguments; the combined kernel takes more.
+        let allow = (kernel.inputs.len() + kernel.outputs.len() > 7)
+            .then(|| quote!(#[allow(clippy::too_many_arguments)]));
         quote! {
             #[doc = #doc]
+            #allow
             pub fn #name(#(#inputs,)* #(#outputs),*) { #body }
         }
     }
@@ -225,9 +229,9 @@ fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
         pub const LIMITS: [f64; ACTUATORS] = #limits;
         /// Drivetrain of each actuator.
         pub const DRIVES: [Option<crate::Drive>; ACTUATORS] = [#(#drives),*];
-        /// Names of the inertial parameters π: per body m, h = m·c (body frame), Σ (second
-        /// moment about the body origin, body axes); per limb link μ₀ = m, μ₁ = m·d,
-        /// μ₂ = I⊥ + m·d².
+        /// Names of the inertial parameters π: per body m, h = m·c (body frame) and the
+        /// inertia tensor I about the body origin (body axes: xx, yy, zz, xy, xz, yz); per
+        /// limb link μ₀ = m, μ₁ = m·d, μ₂ = I⊥ + m·d².
         pub const PARAMETER_NAMES: [&str; PARAMETERS] = #parameter_names;
         /// The spec's inertial parameters π.
         pub const NOMINAL_PARAMETERS: [f64; PARAMETERS] = #nominal;
@@ -320,6 +324,32 @@ fn trait_impl(m: &Mechanism, spec_name: &str, hash: u64) -> TokenStream {
                 forces: &mut [f64; DOF],
             ) {
                 inverse_dynamics(q, qd, qdd, params, forces)
+            }
+            #[allow(clippy::too_many_arguments)]
+            fn dynamics_cycle(
+                q: &[f64; DOF],
+                qd: &[f64; DOF],
+                qdd: &[f64; DOF],
+                params: &[f64; PARAMETERS],
+                coordinates: &mut [f64; ACTUATORS],
+                jacobian: &mut [[f64; DOF]; ACTUATORS],
+                mass_matrix_out: &mut [[f64; DOF]; DOF],
+                coriolis: &mut [f64; DOF],
+                gravity: &mut [f64; DOF],
+                tau: &mut [f64; DOF],
+            ) {
+                dynamics_cycle(
+                    q,
+                    qd,
+                    qdd,
+                    params,
+                    coordinates,
+                    jacobian,
+                    mass_matrix_out,
+                    coriolis,
+                    gravity,
+                    tau,
+                )
             }
             fn potential_energy(q: &[f64; DOF], params: &[f64; PARAMETERS]) -> f64 {
                 potential_energy(q, params)

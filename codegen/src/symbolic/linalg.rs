@@ -33,6 +33,18 @@ pub fn vec3_scale(g: &mut Graph, s: Id, a: Vec3) -> Vec3 {
     [g.mul(s, a[0]), g.mul(s, a[1]), g.mul(s, a[2])]
 }
 
+/// a × b
+pub fn vec3_cross(g: &mut Graph, a: Vec3, b: Vec3) -> Vec3 {
+    let mut out = [g.zero(); 3];
+    for i in 0..3 {
+        let (j, k) = ((i + 1) % 3, (i + 2) % 3);
+        let l = g.mul(a[j], b[k]);
+        let r = g.mul(a[k], b[j]);
+        out[i] = g.sub(l, r);
+    }
+    out
+}
+
 /// a · b
 pub fn vec3_dot(g: &mut Graph, a: Vec3, b: Vec3) -> Id {
     g.dot(&a, &b)
@@ -41,6 +53,14 @@ pub fn vec3_dot(g: &mut Graph, a: Vec3, b: Vec3) -> Id {
 /// R · v
 pub fn mat3_vec(g: &mut Graph, r: &Mat3, v: Vec3) -> Vec3 {
     [0, 1, 2].map(|i| g.dot(&r[i], &v))
+}
+
+/// Rᵀ · v
+pub fn mat3_transpose_vec(g: &mut Graph, r: &Mat3, v: Vec3) -> Vec3 {
+    [0, 1, 2].map(|i| {
+        let col = [r[0][i], r[1][i], r[2][i]];
+        g.dot(&col, &v)
+    })
 }
 
 /// A · B
@@ -56,7 +76,7 @@ pub fn mat3_mul(g: &mut Graph, a: &Mat3, b: &Mat3) -> Mat3 {
 }
 
 /// The rotation by angle `q` about the constant unit axis `a` (Rodrigues):
-/// R = cos q·(I − a·aᵀ) + sin q·[a]× + a·aᵀ, built entry by entry so that a coordinate
+/// R = cos q·(I − a·aᵀ) + sin q·\[a\]× + a·aᵀ, built entry by entry so that a coordinate
 /// axis gives the familiar sparse matrix with no residue (`1 − (1 − cos q)`).
 pub fn rotation_about_axis(g: &mut Graph, axis: [f64; 3], q: Id) -> Mat3 {
     let c = g.cos(q);

@@ -1,6 +1,7 @@
 //! The `parakin` command line: argument parsing, spec loading and error reporting shared by
 //! the subcommands.
 
+mod bench;
 mod codegen;
 mod eval;
 mod export;
@@ -22,6 +23,8 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// Time the kernels, the kernel cycle, the controllers and the plant, with baselines.
+    Bench(bench::Args),
     /// Print the Rust source generated for a spec (the embedded reference robot by default).
     Codegen(codegen::Args),
     /// Evaluate kinematics (and dynamics) at a configuration and print JSON.
@@ -117,6 +120,7 @@ pub fn parse_vector(name: &str, text: &str, len: usize) -> Result<Vec<f64>, CliE
 pub fn run() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Bench(args) => bench::run(&args),
         Command::Codegen(args) => codegen::run(&args),
         Command::Eval(args) => eval::run(&args),
         Command::Export(args) => export::run(&args),

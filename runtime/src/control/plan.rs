@@ -3,6 +3,7 @@
 //! (nominal) inertial parameters — the plan is a feed-forward, independent of the noisy
 //! measurements.
 
+use crate::cycle::{KernelCycle, kernel_cycle};
 use crate::distribution::{DistributionError, Distributor, clip_to_limits};
 use crate::trajectory::State;
 use parakin_generated::{Mechanism, Role};
@@ -60,39 +61,29 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize, cons
         })
     }
 
-    /// The kernel cycle: L, J_r, J̇_r·q̇, τ_req, f_nr, f_r, K_c and K_sync at `state`.
+    /// The plan at `state`: the kernel cycle ([`kernel_cycle`]: L, J_r, M, c, G, τ_req,
+    /// f_nr, f_r, K_c, K_sync), plus J̇_r·q̇ for the actuator accelerations and the
+    /// clipping of f_r to the limits.
     pub fn plan(&self, state: &State<N>) -> Result<Plan<N, A, R>, DistributionError> {
-        let mut position = [0.0; A];
-        M::actuator_coordinates(&state.q, &mut position);
-        let mut jr = [[0.0; N]; A];
-        M::actuator_jacobian(&state.q, &mut jr);
+        let mut cycle = KernelCycle::zeros();
+        kernel_cycle(self, state, &mut cycle)?;
         let mut bias = [0.0; A];
         M::actuator_jacobian_rate_times_qd(&state.q, &state.qd, &mut bias);
-        let mut tau_req = [0.0; N];
-        M::inverse_dynamics(
-            &state.q,
-            &state.qd,
-            &state.qdd,
-            &self.parameters,
-            &mut tau_req,
-        );
+        let jr = &cycle.jr;
         let rate = core::array::from_fn(|i| dot(&jr[i], &state.qd));
         let acceleration = core::array::from_fn(|i| dot(&jr[i], &state.qdd) + bias[i]);
-        let non_redundant = self.distributor.non_redundant(&jr, &tau_req)?;
-        let mut forces = self.distributor.minimum_norm(&jr, &tau_req)?;
+        let mut forces = cycle.f_r;
         clip_to_limits(&mut forces, &M::LIMITS);
-        let kc = self.distributor.coordination(&jr)?;
-        let ksync = Distributor::<N, A, R>::synchronous(&kc, &self.we, &self.wu)?;
         Ok(Plan {
             state: *state,
-            position,
+            position: cycle.l,
             rate,
             acceleration,
-            tau_req,
-            non_redundant,
+            tau_req: cycle.tau_req,
+            non_redundant: cycle.f_nr,
             forces,
-            kc,
-            ksync,
+            kc: cycle.kc,
+            ksync: cycle.ksync,
         })
     }
 }

@@ -556,8 +556,33 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
         }
         let mut l = [0.0; A];
         let mut jac = [[0.0; N]; A];
-        M::actuator_coordinates(&s.q, &mut l);
-        M::actuator_jacobian(&s.q, &mut jac);
+        let fresh;
+        let rigid = match frozen {
+            Some(r) => {
+                M::actuator_coordinates(&s.q, &mut l);
+                M::actuator_jacobian(&s.q, &mut jac);
+                r
+            }
+            None => {
+                // One call for L, J_r, M, c and G: they share most of their work.
+                let mut mass = [[0.0; N]; N];
+                let (mut coriolis, mut gravity, mut tau_zero) = ([0.0; N], [0.0; N], [0.0; N]);
+                M::dynamics_cycle(
+                    &s.q,
+                    &s.qd,
+                    &[0.0; N],
+                    &self.params,
+                    &mut l,
+                    &mut jac,
+                    &mut mass,
+                    &mut coriolis,
+                    &mut gravity,
+                    &mut tau_zero,
+                );
+                fresh = rigid_terms_from(mass, &coriolis, &gravity, t)?;
+                &fresh
+            }
+        };
         let ld: [f64; A] = core::array::from_fn(|i| dot(&jac[i], &s.qd));
         let f = self.drivetrain_forces(s, tau, &l, &ld);
 
@@ -576,14 +601,6 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
         }
 
         // Rigid body: M·q̈ = J_rᵀ·F + τ_ext − (c + G).
-        let fresh;
-        let rigid = match frozen {
-            Some(r) => r,
-            None => {
-                fresh = self.rigid_terms(s, t)?;
-                &fresh
-            }
-        };
         let mut rhs: [f64; N] = core::array::from_fn(|j| self.external[j] - rigid.bias[j]);
         for (row, fi) in jac.iter().zip(&f) {
             for j in 0..N {
@@ -600,24 +617,15 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
         })
     }
 
-    /// The Cholesky factor of M(q) and c(q, q̇) + G(q) at `s`. (Two calls for c and G: on
-    /// the reference robot they cost 1.9 µs together, inverse_dynamics(q, q̇, 0) 2.2 µs.)
+    /// The Cholesky factor of M(q) and c(q, q̇) + G(q) at `s`.
     fn rigid_terms(&self, s: &PlantState<N, A>, t: f64) -> Result<RigidTerms<N>, PlantError> {
         let mut coriolis = [0.0; N];
         let mut gravity = [0.0; N];
         M::coriolis_forces(&s.q, &s.qd, &self.params, &mut coriolis);
         M::gravity_forces(&s.q, &self.params, &mut gravity);
-        let mut factor = [[0.0; N]; N];
-        M::mass_matrix(&s.q, &self.params, &mut factor);
-        cholesky_factor(&mut factor).map_err(|(index, pivot)| PlantError::MassMatrix {
-            t,
-            index,
-            pivot,
-        })?;
-        Ok(RigidTerms {
-            factor,
-            bias: core::array::from_fn(|j| coriolis[j] + gravity[j]),
-        })
+        let mut mass = [[0.0; N]; N];
+        M::mass_matrix(&s.q, &self.params, &mut mass);
+        rigid_terms_from(mass, &coriolis, &gravity, t)
     }
 
     /// Limb forces F at `s` given L and L̇: k·(x − L) + d·(ẋ − L̇) for a drive, the
@@ -866,4 +874,23 @@ fn cholesky_substitute<const N: usize>(m: &[[f64; N]; N], b: &mut [f64; N]) {
         }
         b[i] = v / m[i][i];
     }
+}
+
+/// The Cholesky factor of `mass` and the bias c + G (a failure is
+/// [`PlantError::MassMatrix`] at time `t`).
+fn rigid_terms_from<const N: usize>(
+    mut mass: [[f64; N]; N],
+    coriolis: &[f64; N],
+    gravity: &[f64; N],
+    t: f64,
+) -> Result<RigidTerms<N>, PlantError> {
+    cholesky_factor(&mut mass).map_err(|(index, pivot)| PlantError::MassMatrix {
+        t,
+        index,
+        pivot,
+    })?;
+    Ok(RigidTerms {
+        factor: mass,
+        bias: core::array::from_fn(|j| coriolis[j] + gravity[j]),
+    })
 }

@@ -1,9 +1,9 @@
 //! Plant inertial parameters π_plant: helpers to derive them from the spec's nominal π.
 //!
-//! Every inertial parameter of a body (mass m, first moments h = m·c, second moments σ) and
-//! of a limb link (μ₀ = m, μ₁, μ₂) is linear in that body's mass at fixed geometry, so
-//! scaling the whole vector by a factor scales every mass while keeping every centre of
-//! mass and radius of gyration.
+//! Every inertial parameter of a body (mass m, first moments h = m·c, the inertia tensor I
+//! about the body origin) and of a limb link (μ₀ = m, μ₁, μ₂) is linear in that body's mass
+//! at fixed geometry, so scaling the whole vector by a factor scales every mass while keeping
+//! every centre of mass and radius of gyration.
 
 /// A bad request to a parameter helper.
 #[derive(Debug, Clone, PartialEq)]
@@ -59,8 +59,8 @@ pub fn scale_masses<const P: usize>(
 
 /// π with a point mass `mass` (kg, finite, ≥ 0) added at the origin of body `body`.
 ///
-/// A point mass m at the body origin has first moment m·0 = 0 and second moments 0 about
-/// the origin, so it adds only to the parameter named `BODY.mass` in `names` (use
+/// A point mass m at the body origin has first moment m·0 = 0 and inertia 0 about the
+/// origin, so it adds only to the parameter named `BODY.mass` in `names` (use
 /// `M::PARAMETER_NAMES`); an unknown body is an error, never silently ignored.
 pub fn add_point_mass<const P: usize>(
     params: &[f64; P],

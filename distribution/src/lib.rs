@@ -17,10 +17,27 @@
 //!
 //! Singularities are typed errors carrying the smallest singular value, never NaN.
 //! Everything here works on caller-owned fixed-size arrays and allocates nothing.
+//!
+//! The crate is `#![no_std]` (square roots from `libm`), so that the distribution and
+//! coordination run on the same bare-metal targets as the generated kernels; the default
+//! `std` feature only adds the `std::error::Error` impls. The runtime re-exports it as
+//! `parakin::distribution` and `parakin::linalg`.
+#![no_std]
+#![deny(missing_docs)]
+// Index loops mirror the matrix equations they implement.
+#![allow(clippy::needless_range_loop)]
+// `!(x >= threshold)` is deliberate: it is true for NaN, which must fail the check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+#[cfg(feature = "std")]
+extern crate std;
+
+pub mod linalg;
 
 use crate::linalg::{
     LinalgError, MAX_DIM, cholesky_in_place, cholesky_solve_in_place, lu_in_place,
-    lu_solve_transpose_in_place, smallest_eigenvalue_spd, smallest_singular_value_lu,
+    lu_solve_transpose_in_place, singular_value_lower_bound_lu, smallest_eigenvalue_spd,
+    smallest_singular_value_lu, triangular_singular_value_lower_bound,
 };
 
 /// Inverse-iteration steps of the singularity estimates.
@@ -81,6 +98,7 @@ impl core::fmt::Display for DistributionError {
     }
 }
 
+#[cfg(feature = "std")]
 impl std::error::Error for DistributionError {}
 
 impl From<LinalgError> for DistributionError {
@@ -156,6 +174,7 @@ pub struct Dims<'a> {
     pub force: &'a [usize],
 }
 
+#[inline(always)]
 fn check(dims: &Dims<'_>) -> Result<(), DistributionError> {
     if dims.actuators > MAX_DIM || dims.dof > MAX_DIM {
         return Err(DistributionError::Numerical(LinalgError::TooLarge {
@@ -166,6 +185,7 @@ fn check(dims: &Dims<'_>) -> Result<(), DistributionError> {
 }
 
 /// LU factors of J_nr (the position rows of `jr`), checked for singularity.
+#[inline(always)]
 fn factor_non_redundant(
     jr: &[f64],
     dims: &Dims<'_>,
@@ -186,14 +206,20 @@ fn factor_non_redundant(
     }
     lu_in_place(&mut lu[..n * n], n, pivots)
         .map_err(|_| DistributionError::SingularNonRedundant { sigma_min: 0.0 })?;
-    let sigma = smallest_singular_value_lu(&lu[..n * n], n, pivots, SINGULARITY_ITERATIONS);
-    if !(sigma >= settings.singular_threshold) {
-        return Err(DistributionError::SingularNonRedundant { sigma_min: sigma });
+    // A cheap lower bound of σ_min settles the regular case; only below the threshold does
+    // the inverse iteration estimate σ_min (which is ≥ σ_min ≥ the bound, so the decision
+    // is the estimate's either way).
+    if !(singular_value_lower_bound_lu(&lu[..n * n], n) >= settings.singular_threshold) {
+        let sigma = smallest_singular_value_lu(&lu[..n * n], n, pivots, SINGULARITY_ITERATIONS);
+        if !(sigma >= settings.singular_threshold) {
+            return Err(DistributionError::SingularNonRedundant { sigma_min: sigma });
+        }
     }
     Ok(())
 }
 
 /// Cholesky factor of J_rᵀ·J_r, checked for rank loss of J_r.
+#[inline(always)]
 fn factor_gram(
     jr: &[f64],
     dims: &Dims<'_>,
@@ -212,15 +238,21 @@ fn factor_gram(
     }
     cholesky_in_place(&mut l[..n * n], n)
         .map_err(|_| DistributionError::SingularRedundant { sigma_min: 0.0 })?;
-    let lambda = smallest_eigenvalue_spd(&l[..n * n], n, SINGULARITY_ITERATIONS);
-    let sigma = lambda.max(0.0).sqrt();
-    if !(sigma >= settings.singular_threshold) {
-        return Err(DistributionError::SingularRedundant { sigma_min: sigma });
+    // σ_min(J_r) = σ_min(L) for J_rᵀ·J_r = L·Lᵀ: the cheap bound first, as for J_nr.
+    if !(triangular_singular_value_lower_bound(&l[..n * n], n, true, false)
+        >= settings.singular_threshold)
+    {
+        let lambda = smallest_eigenvalue_spd(&l[..n * n], n, SINGULARITY_ITERATIONS);
+        let sigma = libm::sqrt(lambda.max(0.0));
+        if !(sigma >= settings.singular_threshold) {
+            return Err(DistributionError::SingularRedundant { sigma_min: sigma });
+        }
     }
     Ok(())
 }
 
 /// f_nr = J_nr⁻ᵀ·τ_req (N): the unique forces of the position actuators alone.
+#[inline(always)]
 pub fn non_redundant_forces(
     jr: &[f64],
     dims: &Dims<'_>,
@@ -238,6 +270,7 @@ pub fn non_redundant_forces(
 }
 
 /// f_r = J_r·(J_rᵀ·J_r)⁻¹·τ_req (A): the minimum-norm forces of all actuators.
+#[inline(always)]
 pub fn minimum_norm_forces(
     jr: &[f64],
     dims: &Dims<'_>,
@@ -259,6 +292,7 @@ pub fn minimum_norm_forces(
 
 /// The paper's force protection: each force clipped to ±limit. Breaks J_rᵀ·f = τ_req
 /// wherever it clips.
+#[inline(always)]
 pub fn clip_to_limits(f: &mut [f64], limits: &[f64]) {
     for (o, l) in f.iter_mut().zip(limits) {
         *o = o.clamp(-l, *l);
@@ -266,6 +300,7 @@ pub fn clip_to_limits(f: &mut [f64], limits: &[f64]) {
 }
 
 /// K_c = J_d⁻ᵀ·J_Rᵀ (N×R, row-major): Δτ_d = −K_c·Δτ_R keeps J_rᵀ·f unchanged.
+#[inline(always)]
 pub fn coordination_matrix(
     jr: &[f64],
     dims: &Dims<'_>,
@@ -287,8 +322,38 @@ pub fn coordination_matrix(
     Ok(())
 }
 
+/// f_nr (as [`non_redundant_forces`]) and K_c (as [`coordination_matrix`]) from one LU
+/// factorisation and singularity check of J_nr — the kernel cycle's form; the results are
+/// bit-identical to the two separate calls.
+#[inline(always)]
+pub fn non_redundant_and_coordination(
+    jr: &[f64],
+    dims: &Dims<'_>,
+    tau: &[f64],
+    settings: &DistributionSettings,
+    f_nr: &mut [f64],
+    kc: &mut [f64],
+) -> Result<(), DistributionError> {
+    let mut lu = [0.0; MAX_DIM * MAX_DIM];
+    let mut pivots = [0; MAX_DIM];
+    factor_non_redundant(jr, dims, settings, &mut lu, &mut pivots)?;
+    let (n, r) = (dims.dof, dims.force.len());
+    f_nr[..n].copy_from_slice(&tau[..n]);
+    lu_solve_transpose_in_place(&lu[..n * n], n, &pivots, &mut f_nr[..n]);
+    for (c, &j) in dims.force.iter().enumerate() {
+        let mut column = [0.0; MAX_DIM];
+        column[..n].copy_from_slice(&jr[j * n..(j + 1) * n]);
+        lu_solve_transpose_in_place(&lu[..n * n], n, &pivots, &mut column[..n]);
+        for i in 0..n {
+            kc[i * r + c] = column[i];
+        }
+    }
+    Ok(())
+}
+
 /// K_sync = (K_cᵀ·We·K_c + Wu)⁻¹·K_cᵀ·We (R×N, row-major), We = diag(`we`) (N),
 /// Wu = diag(`wu`) (R), from K_c (N×R).
+#[inline(always)]
 pub fn synchronous_gain(
     kc: &[f64],
     we: &[f64],
@@ -340,6 +405,7 @@ pub const MAX_REDUNDANCY: usize = 4;
 /// independent constraints are active and λ is the least-norm point of their affine set,
 /// so enumerating the active sets of size ≤ R (R = 2 for the reference robot: 1 + 14 + 91
 /// candidates) finds the exact optimum, or proves that the polytope is empty.
+#[inline]
 pub fn bounded_forces(
     jr: &[f64],
     dims: &Dims<'_>,
@@ -429,6 +495,7 @@ pub fn bounded_forces(
 
 /// The least-norm λ with cₖ·λ = dₖ for the constraints in `active`: λ = Cᵀ·(C·Cᵀ)⁻¹·d;
 /// `None` when the active normals are linearly dependent.
+#[inline]
 fn least_norm_on_active(
     constraint: &impl Fn(usize) -> ([f64; MAX_REDUNDANCY], f64),
     active: &[usize],
@@ -470,6 +537,7 @@ fn least_norm_on_active(
 
 /// An orthonormal basis Z (A×R, row i = Zᵢ) of the null space of J_rᵀ: Gram–Schmidt with
 /// pivoting on the columns of the projector I − J_r·(J_rᵀ·J_r)⁻¹·J_rᵀ.
+#[inline]
 fn null_space_basis(
     jr: &[f64],
     dims: &Dims<'_>,
@@ -502,7 +570,7 @@ fn null_space_basis(
                     *c -= d * p;
                 }
             }
-            let norm = column.iter().map(|v| v * v).sum::<f64>().sqrt();
+            let norm = libm::sqrt(column.iter().map(|v| v * v).sum::<f64>());
             if norm > best.1 {
                 best = (k, norm);
             }
@@ -605,6 +673,27 @@ impl<const N: usize, const A: usize, const R: usize> Distributor<N, A, R> {
             kc.as_flattened_mut(),
         )?;
         Ok(kc)
+    }
+
+    /// f_nr and K_c from one factorisation of J_nr (the same values as
+    /// [`Distributor::non_redundant`] and [`Distributor::coordination`]).
+    #[allow(clippy::type_complexity)]
+    pub fn non_redundant_and_coordination(
+        &self,
+        jr: &[[f64; N]; A],
+        tau: &[f64; N],
+    ) -> Result<([f64; N], [[f64; R]; N]), DistributionError> {
+        let mut f = [0.0; N];
+        let mut kc = [[0.0; R]; N];
+        non_redundant_and_coordination(
+            jr.as_flattened(),
+            &self.dims(),
+            tau,
+            &self.settings,
+            &mut f,
+            kc.as_flattened_mut(),
+        )?;
+        Ok((f, kc))
     }
 
     /// K_sync = (K_cᵀ·We·K_c + Wu)⁻¹·K_cᵀ·We (R×N).

@@ -273,3 +273,26 @@ fn bounded_forces_agree_with_a_brute_force_search() {
         }
     }
 }
+
+#[test]
+fn one_factorisation_gives_the_same_non_redundant_forces_and_coordination() {
+    let (jr, tau) = state();
+    let d = distributor();
+    let mut f_nr = [0.0; N];
+    let mut kc = [[0.0; R]; N];
+    non_redundant_and_coordination(
+        jr.as_flattened(),
+        &d.dims(),
+        &tau,
+        &d.settings,
+        &mut f_nr,
+        kc.as_flattened_mut(),
+    )
+    .unwrap();
+    assert_eq!(f_nr, d.non_redundant(&jr, &tau).unwrap());
+    assert_eq!(kc, d.coordination(&jr).unwrap());
+    assert_eq!(
+        d.non_redundant_and_coordination(&jr, &tau).unwrap(),
+        (f_nr, kc)
+    );
+}

@@ -30,8 +30,8 @@ pub enum LinalgError {
     },
 }
 
-impl std::fmt::Display for LinalgError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+impl core::fmt::Display for LinalgError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             LinalgError::NotPositiveDefinite { index, pivot } => {
                 write!(
@@ -47,8 +47,10 @@ impl std::fmt::Display for LinalgError {
     }
 }
 
+#[cfg(feature = "std")]
 impl std::error::Error for LinalgError {}
 
+#[inline]
 fn check_dim(n: usize) -> Result<(), LinalgError> {
     if n > MAX_DIM {
         Err(LinalgError::TooLarge { dim: n })
@@ -59,6 +61,7 @@ fn check_dim(n: usize) -> Result<(), LinalgError> {
 
 /// Overwrites the lower triangle of the symmetric positive definite n×n matrix `a` with
 /// its Cholesky factor L (A = L·Lᵀ); the strict upper triangle is left untouched.
+#[inline(always)]
 pub fn cholesky_in_place(a: &mut [f64], n: usize) -> Result<(), LinalgError> {
     check_dim(n)?;
     for j in 0..n {
@@ -69,7 +72,7 @@ pub fn cholesky_in_place(a: &mut [f64], n: usize) -> Result<(), LinalgError> {
         if d <= 0.0 || !d.is_finite() {
             return Err(LinalgError::NotPositiveDefinite { index: j, pivot: d });
         }
-        let d = d.sqrt();
+        let d = libm::sqrt(d);
         a[j * n + j] = d;
         for i in (j + 1)..n {
             let mut s = a[i * n + j];
@@ -83,6 +86,7 @@ pub fn cholesky_in_place(a: &mut [f64], n: usize) -> Result<(), LinalgError> {
 }
 
 /// Solves L·Lᵀ·x = b in place (`b` becomes x), with L from [`cholesky_in_place`].
+#[inline(always)]
 pub fn cholesky_solve_in_place(l: &[f64], n: usize, b: &mut [f64]) {
     for i in 0..n {
         let mut s = b[i];
@@ -105,28 +109,64 @@ pub fn cholesky_solve_in_place(l: &[f64], n: usize, b: &mut [f64]) {
 /// `iterations` solves from a fixed start (deterministic). The estimate converges from
 /// above at the rate λ_min/λ₂, fastest exactly when λ_min is small, which is when the
 /// estimate is used (singularity checks).
+#[inline]
 pub fn smallest_eigenvalue_spd(l: &[f64], n: usize, iterations: usize) -> f64 {
+    let inverse = reciprocal_diagonal(l, n);
     let mut x = [0.0; MAX_DIM];
     // A fixed start with no symmetry, so that it is not orthogonal to any eigenvector of
     // the structured matrices mechanisms produce.
     for (i, xi) in x.iter_mut().enumerate().take(n) {
         *xi = 1.0 + 0.1 * i as f64;
     }
+    // The estimate only feeds a threshold test: the solves multiply by the reciprocal
+    // pivots (divisions dominate the cost at these sizes), and each iterate is normalised
+    // by the 1/‖·‖ of the previous step.
+    let mut scale = 1.0 / norm(&x[..n]);
     let mut lambda = f64::INFINITY;
     for _ in 0..iterations.max(1) {
-        let norm = x[..n].iter().map(|v| v * v).sum::<f64>().sqrt();
         for v in &mut x[..n] {
-            *v /= norm;
+            *v *= scale;
         }
-        cholesky_solve_in_place(l, n, &mut x[..n]);
-        let grown = x[..n].iter().map(|v| v * v).sum::<f64>().sqrt();
-        lambda = 1.0 / grown;
+        let x = &mut x[..n];
+        for i in 0..n {
+            let mut s = x[i];
+            for k in 0..i {
+                s -= l[i * n + k] * x[k];
+            }
+            x[i] = s * inverse[i];
+        }
+        for i in (0..n).rev() {
+            let mut s = x[i];
+            for k in (i + 1)..n {
+                s -= l[k * n + i] * x[k];
+            }
+            x[i] = s * inverse[i];
+        }
+        scale = 1.0 / norm(x);
+        lambda = scale;
     }
     lambda
 }
 
+/// The reciprocals of the diagonal of the n×n matrix `a` (n ≤ [`MAX_DIM`]).
+#[inline(always)]
+fn reciprocal_diagonal(a: &[f64], n: usize) -> [f64; MAX_DIM] {
+    let mut inverse = [0.0; MAX_DIM];
+    for (i, v) in inverse.iter_mut().enumerate().take(n) {
+        *v = 1.0 / a[i * n + i];
+    }
+    inverse
+}
+
+/// The Euclidean norm.
+#[inline(always)]
+fn norm(x: &[f64]) -> f64 {
+    libm::sqrt(x.iter().map(|v| v * v).sum::<f64>())
+}
+
 /// LU factorisation with partial pivoting in place: `a` (n×n) becomes L (unit lower,
 /// below the diagonal) and U; `pivots[i]` is the row swapped into row i.
+#[inline(always)]
 pub fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> Result<(), LinalgError> {
     check_dim(n)?;
     let scale = a[..n * n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -160,6 +200,7 @@ pub fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> Result<(), 
 }
 
 /// Solves A·x = b in place with the factors of [`lu_in_place`].
+#[inline(always)]
 pub fn lu_solve_in_place(lu: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) {
     for k in 0..n {
         b.swap(k, pivots[k]);
@@ -182,6 +223,7 @@ pub fn lu_solve_in_place(lu: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) 
 
 /// Solves Aᵀ·x = b in place with the factors of A from [`lu_in_place`]
 /// (Aᵀ = Uᵀ·Lᵀ·P).
+#[inline(always)]
 pub fn lu_solve_transpose_in_place(lu: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) {
     // Uᵀ·y = b
     for i in 0..n {
@@ -207,28 +249,110 @@ pub fn lu_solve_transpose_in_place(lu: &[f64], n: usize, pivots: &[usize], b: &m
 
 /// Estimates the smallest singular value of A from its LU factors by inverse iteration on
 /// (Aᵀ·A)⁻¹ = A⁻¹·A⁻ᵀ (see [`smallest_eigenvalue_spd`] for the convergence remark).
+#[inline]
 pub fn smallest_singular_value_lu(
     lu: &[f64],
     n: usize,
     pivots: &[usize],
     iterations: usize,
 ) -> f64 {
+    // σ(A) does not depend on the row order: (Aᵀ·A)⁻¹ = U⁻¹·L⁻¹·L⁻ᵀ·U⁻ᵀ.
+    let _ = pivots;
+    let inverse = reciprocal_diagonal(lu, n);
     let mut x = [0.0; MAX_DIM];
     for (i, xi) in x.iter_mut().enumerate().take(n) {
         *xi = 1.0 + 0.1 * i as f64;
     }
+    // As in `smallest_eigenvalue_spd`: reciprocal pivots, normalisation by the previous
+    // step's 1/‖·‖.
+    let mut scale = 1.0 / norm(&x[..n]);
     let mut sigma = f64::INFINITY;
     for _ in 0..iterations.max(1) {
-        let norm = x[..n].iter().map(|v| v * v).sum::<f64>().sqrt();
-        for v in &mut x[..n] {
-            *v /= norm;
+        let b = &mut x[..n];
+        for v in b.iter_mut() {
+            *v *= scale;
         }
-        lu_solve_transpose_in_place(lu, n, pivots, &mut x[..n]);
-        lu_solve_in_place(lu, n, pivots, &mut x[..n]);
-        let grown = x[..n].iter().map(|v| v * v).sum::<f64>().sqrt();
-        sigma = (1.0 / grown).sqrt();
+        // Aᵀ·y = x: Uᵀ, then Lᵀ (then Pᵀ, see below).
+        for i in 0..n {
+            let mut s = b[i];
+            for k in 0..i {
+                s -= lu[k * n + i] * b[k];
+            }
+            b[i] = s * inverse[i];
+        }
+        for i in (0..n).rev() {
+            let mut s = b[i];
+            for k in (i + 1)..n {
+                s -= lu[k * n + i] * b[k];
+            }
+            b[i] = s;
+        }
+        // (Pᵀ, then P of A·z = y, cancel.) A·z = y: L, then U.
+        for i in 0..n {
+            let mut s = b[i];
+            for k in 0..i {
+                s -= lu[i * n + k] * b[k];
+            }
+            b[i] = s;
+        }
+        for i in (0..n).rev() {
+            let mut s = b[i];
+            for k in (i + 1)..n {
+                s -= lu[i * n + k] * b[k];
+            }
+            b[i] = s * inverse[i];
+        }
+        scale = 1.0 / norm(b);
+        sigma = libm::sqrt(scale);
     }
     sigma
+}
+
+/// A lower bound of the smallest singular value of the triangular n×n matrix stored in
+/// `a` (the lower triangle if `lower`, else the upper; with a unit diagonal if `unit`):
+/// σ_min = 1/‖T⁻¹‖₂ ≥ 1/‖T⁻¹‖_F, from the explicit inverse (n³/6 multiplications, its
+/// columns independent). 0 for a zero pivot, NaN for non-finite entries.
+#[inline(always)]
+pub fn triangular_singular_value_lower_bound(a: &[f64], n: usize, lower: bool, unit: bool) -> f64 {
+    if n == 0 {
+        return f64::INFINITY;
+    }
+    if n > MAX_DIM {
+        return f64::NAN;
+    }
+    // Entry (i, j) of T, read as a lower triangle (the transpose of an upper one has the
+    // same singular values).
+    let t = |i: usize, j: usize| if lower { a[i * n + j] } else { a[j * n + i] };
+    let mut inverse = [0.0; MAX_DIM];
+    for (i, v) in inverse.iter_mut().enumerate().take(n) {
+        *v = if unit { 1.0 } else { 1.0 / t(i, i) };
+    }
+    // Column j of T⁻¹ by forward substitution of e_j; ‖T⁻¹‖_F² accumulated.
+    let mut sum = 0.0;
+    for j in 0..n {
+        let mut column = [0.0; MAX_DIM];
+        column[j] = inverse[j];
+        sum += column[j] * column[j];
+        for i in (j + 1)..n {
+            let mut s = 0.0;
+            for k in j..i {
+                s -= t(i, k) * column[k];
+            }
+            column[i] = s * inverse[i];
+            sum += column[i] * column[i];
+        }
+    }
+    1.0 / libm::sqrt(sum)
+}
+
+/// A lower bound of the smallest singular value of A from its LU factors
+/// ([`lu_in_place`]): σ_min(A) ≥ σ_min(L)·σ_min(U), each bounded by
+/// [`triangular_singular_value_lower_bound`]. A cheap certificate: when it clears a
+/// threshold, so does σ_min, and no inverse iteration is needed.
+#[inline(always)]
+pub fn singular_value_lower_bound_lu(lu: &[f64], n: usize) -> f64 {
+    triangular_singular_value_lower_bound(lu, n, true, true)
+        * triangular_singular_value_lower_bound(lu, n, false, false)
 }
 
 #[cfg(test)]
@@ -298,5 +422,37 @@ mod tests {
             lu_in_place(&mut a, 2, &mut piv),
             Err(LinalgError::Singular { index: 1 })
         );
+    }
+
+    #[test]
+    fn lower_bounds_are_below_the_singular_values() {
+        // σ_min of [[2, 0, 0], [1, 3, 0], [0.5, −1, 1e-3]] and of an LU factorisation.
+        let t = [2.0, 0.0, 0.0, 1.0, 3.0, 0.0, 0.5, -1.0, 1e-3];
+        let mut l = t;
+        // L·Lᵀ with L = t: the exact σ_min(t) is √λ_min(t·tᵀ), by inverse iteration.
+        let sigma = libm::sqrt(smallest_eigenvalue_spd(&l, 3, 50));
+        let bound = triangular_singular_value_lower_bound(&t, 3, true, false);
+        assert!(bound <= sigma && bound > 0.5 * sigma, "{bound} vs {sigma}");
+        // The same matrix as an upper triangle (its transpose).
+        for i in 0..3 {
+            for j in 0..3 {
+                l[i * 3 + j] = t[j * 3 + i];
+            }
+        }
+        assert_eq!(
+            triangular_singular_value_lower_bound(&l, 3, false, false),
+            bound
+        );
+        let a = [0.0, 2.0, 1.0, 1.0, 1.0, 0.0, 3.0, 0.5, 4.0];
+        let mut lu = a;
+        let mut piv = [0; 3];
+        lu_in_place(&mut lu, 3, &mut piv).unwrap();
+        let sigma = smallest_singular_value_lu(&lu, 3, &piv, 50);
+        let bound = singular_value_lower_bound_lu(&lu, 3);
+        assert!(bound <= sigma && bound > 0.05 * sigma, "{bound} vs {sigma}");
+        let mut singular = [1.0, 2.0, 2.0, 4.0 + 1e-13];
+        let mut piv = [0; 2];
+        lu_in_place(&mut singular, 2, &mut piv).unwrap();
+        assert!(singular_value_lower_bound_lu(&singular, 2) < 1e-12);
     }
 }

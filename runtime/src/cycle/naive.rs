@@ -1,0 +1,541 @@
+//! The straightforward baseline of the benchmarks: the kernel cycle of any mechanism with
+//! nalgebra's dynamic matrices and finite differences, without the symbolic engine.
+//!
+//! What it does, for a state (q, q̇, q̈):
+//!
+//! * **Poses** by forward kinematics of the tree, each joint
+//!   `Trans(parent_point)·Motion(q)·Trans(−child_point)` with nalgebra rotations; the limb
+//!   ends are the attachment points mapped by their bodies' poses.
+//! * **L(q)**: the limb lengths ‖to − from‖ (or the coordinate of a joint actuator).
+//! * **J_r** by central differences of L, step h = 1e-6 (2N evaluations of the kinematics).
+//! * **J̇_r·q̇** by the second difference of L along q̇, (L(q + h₂q̇) − 2L(q) + L(q − h₂q̇))/h₂²,
+//!   h₂ = 1e-4 (exact for q̈ = 0: d²L/dt² = J_r·q̈ + J̇_r·q̇).
+//! * **M, c, G** by Jacobian assembly, with the Jacobians from central differences of the
+//!   same kinematics: for every rigid body, the centre-of-mass Jacobian J_c and the angular
+//!   Jacobian J_ω,k = vee(∂R/∂q_k·Rᵀ); for every limb link (spin-free, axisymmetric) J_c and
+//!   the axis Jacobian J_n = ∂n/∂q. Then M = Σ m·J_cᵀ·J_c + J_ωᵀ·(R·I·Rᵀ)·J_ω + I⊥·J_nᵀ·J_n,
+//!   c = Σ m·J_cᵀ·a_c + J_ωᵀ·(I_w·α + ω × I_w·ω) + I⊥·J_nᵀ·n̈ with the bias accelerations
+//!   a_c, α = vee(R̈·Rᵀ), n̈ from second differences along q̇ (step h₂), and G = −Σ m·J_cᵀ·g.
+//!   One cycle evaluates the kinematics 2N + 3 times (q, q ± h·e_k, q ± h₂·q̇).
+//! * **Distribution** with nalgebra's factorisations: f_nr by LU of J_nrᵀ, f_r = J_r·y with
+//!   (J_rᵀ·J_r)·y = τ_req by Cholesky, K_c by LU, K_sync by Cholesky — singular systems are
+//!   reported when a factorisation fails (no singular-value estimate).
+//!
+//! It allocates freely (vectors of poses, dynamic matrices): that is the straightforward
+//! way, not a deliberately slow one — the finite differences reuse one set of kinematics for
+//! all of L, J_r, M, c and G.
+
+use nalgebra::{DMatrix, DVector, Matrix3, Matrix3xX, Rotation3, Unit, Vector3};
+use parakin_model::{Driven, JointKind, Mechanism, Role};
+
+/// Step of the central first differences.
+pub const STEP: f64 = 1e-6;
+/// Step of the second differences along q̇.
+pub const SECOND_STEP: f64 = 1e-4;
+
+/// Body poses (rotation, origin) and limb ends (`from`, `to`) in the base frame.
+#[derive(Debug, Clone)]
+pub struct Kinematics {
+    /// Pose of every body; body 0 is the identity.
+    pub bodies: Vec<(Matrix3<f64>, Vector3<f64>)>,
+    /// Ends of every limb.
+    pub limbs: Vec<(Vector3<f64>, Vector3<f64>)>,
+}
+
+#[derive(Debug, Clone, Copy)]
+enum Element {
+    Body {
+        index: usize,
+        mass: f64,
+        com: Vector3<f64>,
+        inertia: Matrix3<f64>,
+    },
+    Link {
+        limb: usize,
+        lower: bool,
+        mass: f64,
+        distance: f64,
+        inertia: f64,
+    },
+}
+
+/// What one element contributes at one configuration: its centre of mass and its
+/// orientation (a rotation, or a limb link's unit axis).
+#[derive(Debug, Clone, Copy)]
+enum Placement {
+    Body(Vector3<f64>, Matrix3<f64>),
+    Link(Vector3<f64>, Vector3<f64>),
+}
+
+impl Placement {
+    fn com(&self) -> Vector3<f64> {
+        match self {
+            Placement::Body(c, _) | Placement::Link(c, _) => *c,
+        }
+    }
+}
+
+/// L, J_r, M, c, G and τ_req of [`NaiveModel::dynamics`].
+#[derive(Debug, Clone)]
+pub struct NaiveDynamics {
+    /// L(q).
+    pub l: DVector<f64>,
+    /// J_r (actuators × dof).
+    pub jr: DMatrix<f64>,
+    /// M.
+    pub m: DMatrix<f64>,
+    /// c.
+    pub c: DVector<f64>,
+    /// G.
+    pub g: DVector<f64>,
+    /// τ_req = M·q̈ + c + G.
+    pub tau_req: DVector<f64>,
+}
+
+/// Everything the naive kernel cycle computes.
+#[derive(Debug, Clone)]
+pub struct NaiveCycle {
+    /// L(q).
+    pub l: DVector<f64>,
+    /// J_r (actuators × dof).
+    pub jr: DMatrix<f64>,
+    /// M.
+    pub m: DMatrix<f64>,
+    /// c.
+    pub c: DVector<f64>,
+    /// G.
+    pub g: DVector<f64>,
+    /// τ_req = M·q̈ + c + G.
+    pub tau_req: DVector<f64>,
+    /// f_nr.
+    pub f_nr: DVector<f64>,
+    /// f_r (minimum norm).
+    pub f_r: DVector<f64>,
+    /// K_c (dof × redundant).
+    pub kc: DMatrix<f64>,
+    /// K_sync (redundant × dof).
+    pub ksync: DMatrix<f64>,
+}
+
+/// A mechanism's naive model: its tree, limbs and inertial data, as the spec gives them.
+#[derive(Debug, Clone)]
+pub struct NaiveModel {
+    mechanism: Mechanism,
+    elements: Vec<Element>,
+    gravity: Vector3<f64>,
+    position: Vec<usize>,
+    force: Vec<usize>,
+}
+
+fn unit_axis(a: [f64; 3]) -> Unit<Vector3<f64>> {
+    Unit::new_normalize(Vector3::from(a))
+}
+
+fn vee(s: &Matrix3<f64>) -> Vector3<f64> {
+    Vector3::new(
+        0.5 * (s[(2, 1)] - s[(1, 2)]),
+        0.5 * (s[(0, 2)] - s[(2, 0)]),
+        0.5 * (s[(1, 0)] - s[(0, 1)]),
+    )
+}
+
+impl NaiveModel {
+    /// The model of `mechanism` (its physical inertial data: the spec's nominal ones).
+    pub fn new(mechanism: &Mechanism) -> Self {
+        let mut elements = Vec::new();
+        for (index, body) in mechanism.bodies.iter().enumerate() {
+            if let Some(i) = &body.inertia {
+                elements.push(Element::Body {
+                    index,
+                    mass: i.mass,
+                    com: Vector3::from(i.com),
+                    inertia: Matrix3::from_fn(|r, c| i.inertia_com[r][c]),
+                });
+            }
+        }
+        for (limb, l) in mechanism.limbs.iter().enumerate() {
+            for (lower, link) in [(true, &l.lower_link), (false, &l.upper_link)] {
+                elements.push(Element::Link {
+                    limb,
+                    lower,
+                    mass: link.mass,
+                    distance: link.com_distance,
+                    inertia: link.inertia_perpendicular,
+                });
+            }
+        }
+        let roles = |role| {
+            (0..mechanism.actuators.len())
+                .filter(|&i| mechanism.actuators[i].role == role)
+                .collect()
+        };
+        Self {
+            elements,
+            gravity: Vector3::from(mechanism.gravity),
+            position: roles(Role::Position),
+            force: roles(Role::Force),
+            mechanism: mechanism.clone(),
+        }
+    }
+
+    /// Number of coordinates.
+    pub fn dof(&self) -> usize {
+        self.mechanism.dof()
+    }
+
+    /// Body poses and limb ends at `q`.
+    pub fn kinematics(&self, q: &[f64]) -> Kinematics {
+        let m = &self.mechanism;
+        let mut bodies = vec![(Matrix3::identity(), Vector3::zeros()); m.bodies.len()];
+        for joint in &m.joints {
+            let motion: (Matrix3<f64>, Vector3<f64>) = match &joint.kind {
+                JointKind::Revolute { axis, coordinate } => (
+                    Rotation3::from_axis_angle(&unit_axis(*axis), q[*coordinate]).into_inner(),
+                    Vector3::zeros(),
+                ),
+                JointKind::Prismatic { axis, coordinate } => (
+                    Matrix3::identity(),
+                    unit_axis(*axis).into_inner() * q[*coordinate],
+                ),
+                JointKind::Universal { axes, coordinates } => (
+                    (Rotation3::from_axis_angle(&unit_axis(axes[0]), q[coordinates[0]])
+                        * Rotation3::from_axis_angle(&unit_axis(axes[1]), q[coordinates[1]]))
+                    .into_inner(),
+                    Vector3::zeros(),
+                ),
+                JointKind::Free { coordinates: c } => (
+                    (Rotation3::from_axis_angle(&Vector3::x_axis(), q[c[3]])
+                        * Rotation3::from_axis_angle(&Vector3::y_axis(), q[c[4]])
+                        * Rotation3::from_axis_angle(&Vector3::z_axis(), q[c[5]]))
+                    .into_inner(),
+                    Vector3::new(q[c[0]], q[c[1]], q[c[2]]),
+                ),
+            };
+            let (rp, op) = bodies[joint.parent];
+            // T = T_parent · Trans(parent_point) · Motion · Trans(−child_point)
+            let rotation = rp * motion.0;
+            let origin = op
+                + rp * (Vector3::from(joint.parent_point) + motion.1
+                    - motion.0 * Vector3::from(joint.child_point));
+            bodies[joint.child] = (rotation, origin);
+        }
+        let place = |b: usize, p: [f64; 3]| bodies[b].0 * Vector3::from(p) + bodies[b].1;
+        let limbs = m
+            .limbs
+            .iter()
+            .map(|l| {
+                (
+                    place(l.from.body, l.from.point),
+                    place(l.to.body, l.to.point),
+                )
+            })
+            .collect();
+        Kinematics { bodies, limbs }
+    }
+
+    /// L from kinematics at `q`.
+    fn coordinates_of(&self, k: &Kinematics, q: &[f64]) -> DVector<f64> {
+        DVector::from_iterator(
+            self.mechanism.actuators.len(),
+            self.mechanism.actuators.iter().map(|a| match a.driven {
+                Driven::Limb(l) => (k.limbs[l].1 - k.limbs[l].0).norm(),
+                Driven::Coordinate(c) => q[c],
+            }),
+        )
+    }
+
+    fn placements(&self, k: &Kinematics) -> Vec<Placement> {
+        self.elements
+            .iter()
+            .map(|e| match *e {
+                Element::Body { index, com, .. } => {
+                    let (r, o) = k.bodies[index];
+                    Placement::Body(o + r * com, r)
+                }
+                Element::Link {
+                    limb,
+                    lower,
+                    distance,
+                    ..
+                } => {
+                    let (from, to) = k.limbs[limb];
+                    let n = (to - from).normalize();
+                    let c = if lower {
+                        from + n * distance
+                    } else {
+                        to - n * distance
+                    };
+                    Placement::Link(c, n)
+                }
+            })
+            .collect()
+    }
+
+    /// L(q).
+    pub fn actuator_coordinates(&self, q: &[f64]) -> DVector<f64> {
+        self.coordinates_of(&self.kinematics(q), q)
+    }
+
+    /// J_r by central differences of L.
+    pub fn actuator_jacobian(&self, q: &[f64]) -> DMatrix<f64> {
+        let n = self.dof();
+        let mut j = DMatrix::zeros(self.mechanism.actuators.len(), n);
+        let mut x = q.to_vec();
+        for k in 0..n {
+            x[k] = q[k] + STEP;
+            let plus = self.actuator_coordinates(&x);
+            x[k] = q[k] - STEP;
+            let minus = self.actuator_coordinates(&x);
+            x[k] = q[k];
+            j.set_column(k, &((plus - minus) / (2.0 * STEP)));
+        }
+        j
+    }
+
+    /// J̇_r·q̇ by the second difference of L along q̇.
+    pub fn actuator_jacobian_rate_times_qd(&self, q: &[f64], qd: &[f64]) -> DVector<f64> {
+        let shifted = |s: f64| -> Vec<f64> { q.iter().zip(qd).map(|(a, b)| a + s * b).collect() };
+        let plus = self.actuator_coordinates(&shifted(SECOND_STEP));
+        let minus = self.actuator_coordinates(&shifted(-SECOND_STEP));
+        let centre = self.actuator_coordinates(q);
+        (plus + minus - centre * 2.0) / (SECOND_STEP * SECOND_STEP)
+    }
+
+    /// The element placements at q ± h·e_k, k = 0..N: (plus, minus) per coordinate.
+    fn displaced(&self, q: &[f64]) -> Vec<(Vec<Placement>, Vec<Placement>)> {
+        let mut x = q.to_vec();
+        (0..self.dof())
+            .map(|k| {
+                x[k] = q[k] + STEP;
+                let plus = self.placements(&self.kinematics(&x));
+                x[k] = q[k] - STEP;
+                let minus = self.placements(&self.kinematics(&x));
+                x[k] = q[k];
+                (plus, minus)
+            })
+            .collect()
+    }
+
+    /// Per element: J_c (3×N) and J_ω or J_n (3×N), from the displaced placements.
+    fn jacobians(
+        &self,
+        centre: &[Placement],
+        displaced: &[(Vec<Placement>, Vec<Placement>)],
+    ) -> Vec<(Matrix3xX<f64>, Matrix3xX<f64>)> {
+        let n = self.dof();
+        (0..self.elements.len())
+            .map(|e| {
+                let mut jc = Matrix3xX::zeros(n);
+                let mut jo = Matrix3xX::zeros(n);
+                for (k, (plus, minus)) in displaced.iter().enumerate() {
+                    jc.set_column(k, &((plus[e].com() - minus[e].com()) / (2.0 * STEP)));
+                    let column = match (&centre[e], &plus[e], &minus[e]) {
+                        (Placement::Body(_, r), Placement::Body(_, rp), Placement::Body(_, rm)) => {
+                            vee(&((rp - rm) / (2.0 * STEP) * r.transpose()))
+                        }
+                        (Placement::Link(..), Placement::Link(_, np), Placement::Link(_, nm)) => {
+                            (np - nm) / (2.0 * STEP)
+                        }
+                        _ => unreachable!("an element keeps its kind"),
+                    };
+                    jo.set_column(k, &column);
+                }
+                (jc, jo)
+            })
+            .collect()
+    }
+
+    fn assemble_mass(
+        &self,
+        centre: &[Placement],
+        jacobians: &[(Matrix3xX<f64>, Matrix3xX<f64>)],
+    ) -> DMatrix<f64> {
+        let n = self.dof();
+        let mut m = DMatrix::zeros(n, n);
+        for ((e, p), (jc, jo)) in self.elements.iter().zip(centre).zip(jacobians) {
+            match (e, p) {
+                (Element::Body { mass, inertia, .. }, Placement::Body(_, r)) => {
+                    let world = r * inertia * r.transpose();
+                    m += jc.transpose() * jc * *mass + jo.transpose() * world * jo;
+                }
+                (Element::Link { mass, inertia, .. }, _) => {
+                    m += jc.transpose() * jc * *mass + jo.transpose() * jo * *inertia;
+                }
+                _ => unreachable!("an element keeps its kind"),
+            }
+        }
+        m
+    }
+
+    fn assemble_gravity(&self, jacobians: &[(Matrix3xX<f64>, Matrix3xX<f64>)]) -> DVector<f64> {
+        let mut g = DVector::zeros(self.dof());
+        for (e, (jc, _)) in self.elements.iter().zip(jacobians) {
+            let mass = match e {
+                Element::Body { mass, .. } | Element::Link { mass, .. } => *mass,
+            };
+            g -= jc.transpose() * self.gravity * mass;
+        }
+        g
+    }
+
+    /// c from the bias accelerations (second differences along q̇).
+    fn assemble_coriolis(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        centre: &[Placement],
+        jacobians: &[(Matrix3xX<f64>, Matrix3xX<f64>)],
+    ) -> DVector<f64> {
+        let shifted = |s: f64| -> Vec<f64> { q.iter().zip(qd).map(|(a, b)| a + s * b).collect() };
+        let plus = self.placements(&self.kinematics(&shifted(SECOND_STEP)));
+        let minus = self.placements(&self.kinematics(&shifted(-SECOND_STEP)));
+        let h2 = SECOND_STEP * SECOND_STEP;
+        let qd = DVector::from_column_slice(qd);
+        let mut c = DVector::zeros(self.dof());
+        for (e, element) in self.elements.iter().enumerate() {
+            let (jc, jo) = &jacobians[e];
+            let ac = (plus[e].com() + minus[e].com() - centre[e].com() * 2.0) / h2;
+            match (element, &centre[e], &plus[e], &minus[e]) {
+                (
+                    Element::Body { mass, inertia, .. },
+                    Placement::Body(_, r),
+                    Placement::Body(_, rp),
+                    Placement::Body(_, rm),
+                ) => {
+                    let world = r * inertia * r.transpose();
+                    let omega = jo * &qd;
+                    let alpha = vee(&((rp + rm - r * 2.0) / h2 * r.transpose()));
+                    let moment = world * alpha + omega.cross(&(world * omega));
+                    c += jc.transpose() * ac * *mass + jo.transpose() * moment;
+                }
+                (
+                    Element::Link { mass, inertia, .. },
+                    Placement::Link(_, n),
+                    Placement::Link(_, np),
+                    Placement::Link(_, nm),
+                ) => {
+                    let an = (np + nm - n * 2.0) / h2;
+                    c += jc.transpose() * ac * *mass + jo.transpose() * an * *inertia;
+                }
+                _ => unreachable!("an element keeps its kind"),
+            }
+        }
+        c
+    }
+
+    /// M(q).
+    pub fn mass_matrix(&self, q: &[f64]) -> DMatrix<f64> {
+        let centre = self.placements(&self.kinematics(q));
+        let jacobians = self.jacobians(&centre, &self.displaced(q));
+        self.assemble_mass(&centre, &jacobians)
+    }
+
+    /// c(q, q̇).
+    pub fn coriolis_forces(&self, q: &[f64], qd: &[f64]) -> DVector<f64> {
+        let centre = self.placements(&self.kinematics(q));
+        let jacobians = self.jacobians(&centre, &self.displaced(q));
+        self.assemble_coriolis(q, qd, &centre, &jacobians)
+    }
+
+    /// G(q).
+    pub fn gravity_forces(&self, q: &[f64]) -> DVector<f64> {
+        let centre = self.placements(&self.kinematics(q));
+        let jacobians = self.jacobians(&centre, &self.displaced(q));
+        self.assemble_gravity(&jacobians)
+    }
+
+    /// M·q̈ + c + G.
+    pub fn inverse_dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> DVector<f64> {
+        let centre = self.placements(&self.kinematics(q));
+        let jacobians = self.jacobians(&centre, &self.displaced(q));
+        self.assemble_mass(&centre, &jacobians) * DVector::from_column_slice(qdd)
+            + self.assemble_coriolis(q, qd, &centre, &jacobians)
+            + self.assemble_gravity(&jacobians)
+    }
+
+    /// L, J_r, M, c, G and τ_req = M·q̈ + c + G, the kinematics evaluated 2N + 3 times and
+    /// shared by all of them (the naive counterpart of `dynamics_cycle`).
+    pub fn dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> NaiveDynamics {
+        let n = self.dof();
+        let a = self.mechanism.actuators.len();
+        let kinematics = self.kinematics(q);
+        let l = self.coordinates_of(&kinematics, q);
+        let centre = self.placements(&kinematics);
+        // The displaced kinematics serve both J_r and the element Jacobians.
+        let mut jr = DMatrix::zeros(a, n);
+        let mut displaced = Vec::with_capacity(n);
+        let mut x = q.to_vec();
+        for k in 0..n {
+            x[k] = q[k] + STEP;
+            let kp = self.kinematics(&x);
+            let lp = self.coordinates_of(&kp, &x);
+            x[k] = q[k] - STEP;
+            let km = self.kinematics(&x);
+            let lm = self.coordinates_of(&km, &x);
+            x[k] = q[k];
+            jr.set_column(k, &((lp - lm) / (2.0 * STEP)));
+            displaced.push((self.placements(&kp), self.placements(&km)));
+        }
+        let jacobians = self.jacobians(&centre, &displaced);
+        let m = self.assemble_mass(&centre, &jacobians);
+        let c = self.assemble_coriolis(q, qd, &centre, &jacobians);
+        let g = self.assemble_gravity(&jacobians);
+        let tau_req = &m * DVector::from_column_slice(qdd) + &c + &g;
+        NaiveDynamics {
+            l,
+            jr,
+            m,
+            c,
+            g,
+            tau_req,
+        }
+    }
+
+    /// The kernel cycle: [`NaiveModel::dynamics`], then f_nr, f_r, K_c, K_sync (We = I,
+    /// Wu = 1e-3·I).
+    pub fn kernel_cycle(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+    ) -> Result<NaiveCycle, &'static str> {
+        let n = self.dof();
+        let NaiveDynamics {
+            l,
+            jr,
+            m,
+            c,
+            g,
+            tau_req,
+        } = self.dynamics(q, qd, qdd);
+        let jd = jr.select_rows(&self.position);
+        let jrr = jr.select_rows(&self.force);
+        let lu = jd.transpose().lu();
+        let f_nr = lu.solve(&tau_req).ok_or("J_nr is singular")?;
+        let kc = lu.solve(&jrr.transpose()).ok_or("J_nr is singular")?;
+        let gram = (jr.transpose() * &jr)
+            .cholesky()
+            .ok_or("J_r has lost rank")?;
+        let f_r = &jr * gram.solve(&tau_req);
+        let r = self.force.len();
+        let we = DMatrix::<f64>::identity(n, n);
+        let wu = DMatrix::<f64>::identity(r, r) * 1e-3;
+        let kt_we = kc.transpose() * we;
+        let ksync = (&kt_we * &kc + wu)
+            .cholesky()
+            .ok_or("K_cᵀ·We·K_c + Wu is not positive definite")?
+            .solve(&kt_we);
+        Ok(NaiveCycle {
+            l,
+            jr,
+            m,
+            c,
+            g,
+            tau_req,
+            f_nr,
+            f_r,
+            kc,
+            ksync,
+        })
+    }
+}
