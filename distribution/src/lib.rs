@@ -310,16 +310,28 @@ pub fn coordination_matrix(
     let mut lu = [0.0; MAX_DIM * MAX_DIM];
     let mut pivots = [0; MAX_DIM];
     factor_non_redundant(jr, dims, settings, &mut lu, &mut pivots)?;
+    coordination_from_factors(jr, dims, &lu, &pivots, kc);
+    Ok(())
+}
+
+/// K_c = J_d⁻ᵀ·J_Rᵀ from the LU factors of J_d = J_nr: one transposed solve per force row.
+#[inline(always)]
+fn coordination_from_factors(
+    jr: &[f64],
+    dims: &Dims<'_>,
+    lu: &[f64; MAX_DIM * MAX_DIM],
+    pivots: &[usize; MAX_DIM],
+    kc: &mut [f64],
+) {
     let (n, r) = (dims.dof, dims.force.len());
     for (c, &j) in dims.force.iter().enumerate() {
         let mut column = [0.0; MAX_DIM];
         column[..n].copy_from_slice(&jr[j * n..(j + 1) * n]);
-        lu_solve_transpose_in_place(&lu[..n * n], n, &pivots, &mut column[..n]);
+        lu_solve_transpose_in_place(&lu[..n * n], n, pivots, &mut column[..n]);
         for i in 0..n {
             kc[i * r + c] = column[i];
         }
     }
-    Ok(())
 }
 
 /// f_nr (as [`non_redundant_forces`]) and K_c (as [`coordination_matrix`]) from one LU
@@ -337,17 +349,10 @@ pub fn non_redundant_and_coordination(
     let mut lu = [0.0; MAX_DIM * MAX_DIM];
     let mut pivots = [0; MAX_DIM];
     factor_non_redundant(jr, dims, settings, &mut lu, &mut pivots)?;
-    let (n, r) = (dims.dof, dims.force.len());
+    let n = dims.dof;
     f_nr[..n].copy_from_slice(&tau[..n]);
     lu_solve_transpose_in_place(&lu[..n * n], n, &pivots, &mut f_nr[..n]);
-    for (c, &j) in dims.force.iter().enumerate() {
-        let mut column = [0.0; MAX_DIM];
-        column[..n].copy_from_slice(&jr[j * n..(j + 1) * n]);
-        lu_solve_transpose_in_place(&lu[..n * n], n, &pivots, &mut column[..n]);
-        for i in 0..n {
-            kc[i * r + c] = column[i];
-        }
-    }
+    coordination_from_factors(jr, dims, &lu, &pivots, kc);
     Ok(())
 }
 

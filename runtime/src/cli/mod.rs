@@ -90,6 +90,14 @@ impl SpecArg {
     }
 }
 
+/// The indices of the position and of the force actuators of `e`, in actuator order.
+pub fn role_indices(e: &dyn crate::evaluator::Evaluator) -> (Vec<usize>, Vec<usize>) {
+    let roles = e.force_controlled();
+    let position = (0..roles.len()).filter(|&i| !roles[i]).collect();
+    let force = (0..roles.len()).filter(|&i| roles[i]).collect();
+    (position, force)
+}
+
 /// Parses a comma-separated vector of `len` finite numbers for option `--name`.
 pub fn parse_vector(name: &str, text: &str, len: usize) -> Result<Vec<f64>, CliError> {
     let values: Vec<&str> = text.split(',').map(str::trim).collect();

@@ -105,9 +105,7 @@ pub fn swing_table(
         )));
     }
     let params = e.nominal_parameters();
-    let roles = e.force_controlled();
-    let position: Vec<usize> = (0..a).filter(|&i| !roles[i]).collect();
-    let force: Vec<usize> = (0..a).filter(|&i| roles[i]).collect();
+    let (position, force) = super::role_indices(e);
     let dims = Dims {
         actuators: a,
         dof: n,
