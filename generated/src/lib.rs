@@ -130,6 +130,19 @@ pub trait Mechanism<const N: usize, const A: usize, const P: usize> {
         gravity: &mut [f64; N],
         tau: &mut [f64; N],
     );
+    /// What forward dynamics needs, in one call sharing all common work: L(q) (A), J_r(q)
+    /// (A×N), M(q, π) (N×N) as the separate kernels compute them, and the bias
+    /// c(q, q̇, π) + G(q, π) (N) from one Newton–Euler pass at q̈ = 0 with gravity (equal to
+    /// c + G to rounding). Then M·q̈ = J_rᵀ·f + τ_ext − bias.
+    fn forward_dynamics_terms(
+        q: &[f64; N],
+        qd: &[f64; N],
+        params: &[f64; P],
+        coordinates: &mut [f64; A],
+        jacobian: &mut [[f64; N]; A],
+        mass_matrix: &mut [[f64; N]; N],
+        bias: &mut [f64; N],
+    );
     /// Potential energy V(q, π), J.
     fn potential_energy(q: &[f64; N], params: &[f64; P]) -> f64;
     /// Kinetic energy T(q, q̇, π), J.

@@ -360,3 +360,44 @@ fn payload_on_a_adds_a_point_mass_force() {
         );
     }
 }
+
+#[test]
+fn forward_dynamics_terms_equal_the_separate_kernels() {
+    // 250 random (q, q̇) with nominal π and with π scaled entry-wise by U[0.5, 1.5]: L, J_r
+    // and M equal their kernels exactly (the same expressions); the one-pass bias equals
+    // c + G to ‖·‖∞ ≤ 1e-12·max(1, ‖c + G‖∞). Measured worst 5.4e-16.
+    use parakin_generated::Mechanism;
+    use parakin_generated::three_platform::ThreePlatform as Robot;
+    let mut rng = Rng::new(0x2010);
+    let mut worst = 0.0f64;
+    for sample in 0..SAMPLES {
+        let q = rng.q();
+        let qd = rng.qd(QD_MAX);
+        let p: Params = if sample % 2 == 0 {
+            nominal()
+        } else {
+            nominal().map(|x| x * rng.uniform(0.5, 1.5))
+        };
+        let (qa, qda): ([f64; N], [f64; N]) = (q.into(), qd.into());
+        let pa: [f64; parakin_tests::P] = p.into();
+        let mut l = [0.0; parakin_tests::A];
+        let mut jac = [[0.0; N]; parakin_tests::A];
+        let mut mass = [[0.0; N]; N];
+        let mut bias = [0.0; N];
+        Robot::forward_dynamics_terms(&qa, &qda, &pa, &mut l, &mut jac, &mut mass, &mut bias);
+        assert_eq!(parakin_tests::L::from(l), kernels::coordinates(&q));
+        assert_eq!(
+            parakin_tests::Jr::from_fn(|i, j| jac[i][j]),
+            kernels::jacobian(&q)
+        );
+        assert_eq!(Mn::from_fn(|i, j| mass[i][j]), kernels::mass(&q, &p));
+        let expected = kernels::coriolis(&q, &qd, &p) + kernels::gravity(&q, &p);
+        let err = norm_error(&Q::from(bias), &expected, 1.0);
+        assert!(
+            err <= 1e-12,
+            "bias off c + G by {err:e} at q = {q:?}, q̇ = {qd:?}"
+        );
+        worst = worst.max(err);
+    }
+    eprintln!("forward_dynamics_terms: bias − (c + G) worst {worst:e}");
+}

@@ -38,7 +38,10 @@
 //!   forces F_a = (μ₀ˡ − γ)·ℓ + γ·(n·ℓ)·n, F_b = (μ₀ᵘ + γ)·ℓ − γ·(n·ℓ)·n, γ = (μ₁ˡ − μ₁ᵘ)/L,
 //!   ℓ = −g (the gradients of V in the ends);
 //! * τ(q, q̇, q̈) = M·q̈ + c + G: the pass with q̇, q̈ and gravity ([`Dynamics::inverse_dynamics`];
-//!   [`Dynamics::inverse_dynamics_from_parts`] forms it from M, c and G instead).
+//!   [`Dynamics::inverse_dynamics_from_parts`] forms it from M, c and G instead);
+//! * the bias c + G: the same pass at q̈ = 0 ([`Dynamics::bias`]; the inertial limb forces at
+//!   rest with the base accelerated by −g are the static ones, so it is c + G exactly, to
+//!   rounding), what forward dynamics needs.
 //!
 //! **Mass matrix** ([`Frames::composite_mass_matrix`]): M_ij = s_i·(I^c_j·s_j), I^c_j the
 //! composite inertia of everything coordinate j moves, each limb end x adding a point mass
@@ -147,6 +150,9 @@ pub struct Dynamics {
     /// τ = M·q̈ + c + G formed from M, c and G (the cheapest way when those are computed
     /// anyway).
     pub inverse_dynamics_from_parts: Vec<Id>,
+    /// c(q, q̇, π) + G(q, π) by one Newton–Euler pass at q̈ = 0 with gravity (the cheapest
+    /// way to the bias alone).
+    pub bias: Vec<Id>,
     /// V(q, π).
     pub potential_energy: Id,
     /// T(q, q̇, π) = ½·q̇ᵀ·M·q̇.
@@ -298,12 +304,18 @@ impl Dynamics {
         }
         let half = g.constant(0.5);
         let kinetic_energy = g.mul(half, kinetic);
+
+        // c + G: velocities, bias accelerations, the base accelerated by −g. Built last, so
+        // the nodes of the other kernels (and their emitted names) do not depend on it.
+        let motion = frames.forward(g, &k.qd, None, minus_g);
+        let bias = forces(g, &motion, true);
         Self {
             mass_matrix,
             coriolis,
             gravity: gravity_forces,
             inverse_dynamics,
             inverse_dynamics_from_parts,
+            bias,
             potential_energy: potential,
             kinetic_energy,
         }

@@ -362,6 +362,39 @@ pub fn kernel_set(m: &Mechanism) -> KernelSet {
         ],
     });
     kernels.push(Kernel {
+        name: "forward_dynamics_terms".into(),
+        doc: format!(
+            "What forward dynamics needs, in one pass sharing every common subexpression: \
+             L(q) ({na}), J_r(q) ({na}×{n}), M(q, π) ({n}×{n}) as the kernels of the same name \
+             compute them, and the bias c(q, q̇, π) + G(q, π) ({n}) by one Newton–Euler pass at \
+             q̈ = 0 with gravity (equal to c + G to rounding). Then \
+             M·q̈ = J_rᵀ·f + τ_ext − bias."
+        ),
+        inputs: vec![Input::Q, Input::Qd, Input::Param],
+        outputs: vec![
+            Output {
+                name: "coordinates".into(),
+                shape: Shape::Vector(na),
+                exprs: actuator_coordinates.clone(),
+            },
+            Output {
+                name: "jacobian".into(),
+                shape: Shape::Matrix(na, n),
+                exprs: jr.clone(),
+            },
+            Output {
+                name: "mass_matrix".into(),
+                shape: Shape::Matrix(n, n),
+                exprs: dynamics.mass_matrix.iter().flatten().copied().collect(),
+            },
+            Output {
+                name: "bias".into(),
+                shape: Shape::Vector(n),
+                exprs: dynamics.bias.clone(),
+            },
+        ],
+    });
+    kernels.push(Kernel {
         name: "potential_energy".into(),
         doc: "Potential energy V(q, π) of gravity, J (zero where every centre of mass is at \
               the base origin's height)."

@@ -351,6 +351,17 @@ fn trait_impl(m: &Mechanism, spec_name: &str, hash: u64) -> TokenStream {
                     tau,
                 )
             }
+            fn forward_dynamics_terms(
+                q: &[f64; DOF],
+                qd: &[f64; DOF],
+                params: &[f64; PARAMETERS],
+                coordinates: &mut [f64; ACTUATORS],
+                jacobian: &mut [[f64; DOF]; ACTUATORS],
+                mass_matrix_out: &mut [[f64; DOF]; DOF],
+                bias: &mut [f64; DOF],
+            ) {
+                forward_dynamics_terms(q, qd, params, coordinates, jacobian, mass_matrix_out, bias)
+            }
             fn potential_energy(q: &[f64; DOF], params: &[f64; PARAMETERS]) -> f64 {
                 potential_energy(q, params)
             }

@@ -11,7 +11,7 @@
 //!     M(q, π)·q̈ = J_r(q)ᵀ·F + τ_ext − c(q, q̇, π) − G(q, π)
 //! ```
 //!
-//! solved with a Cholesky factorisation of M (a failure is [`PlantError::MassMatrix`]).
+//! solved with an LDLᵀ factorisation of M (a failure is [`PlantError::MassMatrix`]).
 //! F (A) are the true limb forces. For actuator i with a drive (r, K_f = r/η, see
 //! [`drive`](DriveModel)): the drive position x = r·θm + x₀ (nut position, or gear
 //! output angle), and the series drivetrain between it and the limb carries
@@ -87,7 +87,8 @@ pub enum PlantError {
         /// The period, s.
         dt: f64,
     },
-    /// The mass matrix is not positive definite (Cholesky pivot `index` = `pivot`).
+    /// The mass matrix is not positive definite (LDLᵀ pivot D_index = `pivot`, the value a
+    /// Cholesky factorisation would take the square root of).
     MassMatrix {
         /// Plant time at the start of the failing substep, s.
         t: f64,
@@ -146,7 +147,7 @@ pub enum VelocityEstimate {
 pub enum RigidUpdate {
     /// At every RK4 stage: classical RK4 of the whole state (the default).
     EveryStage,
-    /// Once per substep at its start, M's Cholesky factor and c + G then held over the
+    /// Once per substep at its start, M's LDLᵀ factor and c + G then held over the
     /// four stages; L, J_r and the drives stay per stage. About 3× cheaper; first order in
     /// the slowly varying rigid terms (they lag by about half a substep).
     EverySubstep,
@@ -323,8 +324,8 @@ impl Energy {
 pub struct Plant<M, const N: usize, const A: usize, const P: usize> {
     params: [f64; P],
     drives: DriveSet<A>,
+    stage: StageConstants<A>,
     substeps: usize,
-    coulomb_velocity: f64,
     rigid_update: RigidUpdate,
     sensors: SensorConfig<A>,
     rng: SplitMix64,
@@ -441,8 +442,8 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
         let mut plant = Self {
             params: config.parameters,
             drives,
+            stage: StageConstants::new(&drives, config.coulomb_velocity),
             substeps: config.substeps,
-            coulomb_velocity: config.coulomb_velocity,
             rigid_update: config.rigid_update,
             sensors: config.sensors,
             rng: SplitMix64::new(config.sensors.seed),
@@ -543,6 +544,7 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
     }
 
     /// The state derivative (q̇, q̈, θ̇m, θ̈m) at `s` under commands `tau`.
+    #[inline]
     fn derivative(
         &self,
         s: &PlantState<N, A>,
@@ -564,41 +566,39 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
                 r
             }
             None => {
-                // One call for L, J_r, M, c and G: they share most of their work.
+                // One call for L, J_r, M and c + G: they share most of their work.
                 let mut mass = [[0.0; N]; N];
-                let (mut coriolis, mut gravity, mut tau_zero) = ([0.0; N], [0.0; N], [0.0; N]);
-                M::dynamics_cycle(
+                let mut bias = [0.0; N];
+                M::forward_dynamics_terms(
                     &s.q,
                     &s.qd,
-                    &[0.0; N],
                     &self.params,
                     &mut l,
                     &mut jac,
                     &mut mass,
-                    &mut coriolis,
-                    &mut gravity,
-                    &mut tau_zero,
+                    &mut bias,
                 );
-                fresh = rigid_terms_from(mass, &coriolis, &gravity, t)?;
+                fresh = rigid_terms_from(mass, bias, t)?;
                 &fresh
             }
         };
         let ld: [f64; A] = core::array::from_fn(|i| dot(&jac[i], &s.qd));
-        let f = self.drivetrain_forces(s, tau, &l, &ld);
+        let f = self.stage.forces(s, tau, &l, &ld);
 
         // Motor equations: Jm·θ̈m = τm − Bm·θ̇m − τ_c(θ̇m) − K_f·F.
-        let mut motor_acc = [0.0; A];
-        for (i, acc) in motor_acc.iter_mut().enumerate() {
-            if let Some(m) = self.drives.model(i) {
+        let c = &self.stage;
+        let motor_acc: [f64; A] = core::array::from_fn(|i| {
+            if c.driven[i] {
                 let w = s.motor_velocity[i];
-                let d = &m.drive;
-                *acc = (tau[i]
-                    - d.viscous_damping * w
-                    - m.coulomb_torque(w, self.coulomb_velocity)
-                    - m.torque_per_force * f[i])
-                    / d.rotor_inertia;
+                (tau[i]
+                    - c.viscous[i] * w
+                    - c.coulomb[i] * smooth_sign(w * c.inverse_coulomb_velocity)
+                    - c.torque_per_force[i] * f[i])
+                    * c.inverse_rotor_inertia[i]
+            } else {
+                0.0
             }
-        }
+        });
 
         // Rigid body: M·q̈ = J_rᵀ·F + τ_ext − (c + G).
         let mut rhs: [f64; N] = core::array::from_fn(|j| self.external[j] - rigid.bias[j]);
@@ -607,7 +607,7 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
                 rhs[j] += row[j] * fi;
             }
         }
-        cholesky_substitute(&rigid.factor, &mut rhs);
+        ldl_substitute(&rigid.factor, &mut rhs);
 
         Ok(PlantState {
             q: s.qd,
@@ -617,15 +617,22 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
         })
     }
 
-    /// The Cholesky factor of M(q) and c(q, q̇) + G(q) at `s`.
+    /// The LDLᵀ factor of M(q) and c(q, q̇) + G(q) at `s`.
     fn rigid_terms(&self, s: &PlantState<N, A>, t: f64) -> Result<RigidTerms<N>, PlantError> {
-        let mut coriolis = [0.0; N];
-        let mut gravity = [0.0; N];
-        M::coriolis_forces(&s.q, &s.qd, &self.params, &mut coriolis);
-        M::gravity_forces(&s.q, &self.params, &mut gravity);
+        let mut l = [0.0; A];
+        let mut jac = [[0.0; N]; A];
         let mut mass = [[0.0; N]; N];
-        M::mass_matrix(&s.q, &self.params, &mut mass);
-        rigid_terms_from(mass, &coriolis, &gravity, t)
+        let mut bias = [0.0; N];
+        M::forward_dynamics_terms(
+            &s.q,
+            &s.qd,
+            &self.params,
+            &mut l,
+            &mut jac,
+            &mut mass,
+            &mut bias,
+        );
+        rigid_terms_from(mass, bias, t)
     }
 
     /// Limb forces F at `s` given L and L̇: k·(x − L) + d·(ẋ − L̇) for a drive, the
@@ -638,16 +645,7 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
         l: &[f64; A],
         ld: &[f64; A],
     ) -> [f64; A] {
-        let offsets = self.drives.offsets();
-        core::array::from_fn(|i| match self.drives.model(i) {
-            Some(m) => {
-                let r = m.output_per_motor_radian;
-                let x = r * s.motor_angle[i] + offsets[i];
-                let xd = r * s.motor_velocity[i];
-                m.drive.stiffness * (x - l[i]) + m.drive.damping * (xd - ld[i])
-            }
-            None => tau[i],
-        })
+        self.stage.forces(s, tau, l, ld)
     }
 
     /// Takes the sensor sample of the current state; `dt` is the period since the last
@@ -824,73 +822,177 @@ fn check_finite<const K: usize>(what: &'static str, v: &[f64; K]) -> Result<(), 
     }
 }
 
-/// M(q)'s Cholesky factor and the bias c + G, at one state.
+/// M(q)'s LDLᵀ factor and the bias c + G, at one state.
 #[derive(Debug, Clone, Copy)]
 struct RigidTerms<const N: usize> {
-    /// Lower Cholesky factor of M (strict upper triangle unused).
+    /// The LDLᵀ factor of M ([`ldl_factor`]).
     factor: [[f64; N]; N],
     /// c(q, q̇) + G(q).
     bias: [f64; N],
 }
 
-/// Overwrites the lower triangle of m with its Cholesky factor L (m = L·Lᵀ). Errors with
-/// the failing pivot (index, value) when m is not positive definite (a NaN pivot included).
-fn cholesky_factor<const N: usize>(m: &mut [[f64; N]; N]) -> Result<(), (usize, f64)> {
+/// The per-actuator constants of the stage equations, flattened from the [`DriveSet`] into
+/// arrays (an ideal source: `driven` false, the rest unused).
+#[derive(Debug, Clone, Copy)]
+struct StageConstants<const A: usize> {
+    driven: [bool; A],
+    /// r
+    output_per_motor_radian: [f64; A],
+    /// x₀
+    offset: [f64; A],
+    /// k
+    stiffness: [f64; A],
+    /// d
+    damping: [f64; A],
+    /// Bm
+    viscous: [f64; A],
+    /// Fc
+    coulomb: [f64; A],
+    /// K_f
+    torque_per_force: [f64; A],
+    /// 1/Jm
+    inverse_rotor_inertia: [f64; A],
+    /// 1/v_c
+    inverse_coulomb_velocity: f64,
+}
+
+impl<const A: usize> StageConstants<A> {
+    fn new(drives: &DriveSet<A>, coulomb_velocity: f64) -> Self {
+        let mut c = Self {
+            driven: [false; A],
+            output_per_motor_radian: [1.0; A],
+            offset: *drives.offsets(),
+            stiffness: [0.0; A],
+            damping: [0.0; A],
+            viscous: [0.0; A],
+            coulomb: [0.0; A],
+            torque_per_force: [1.0; A],
+            inverse_rotor_inertia: [0.0; A],
+            inverse_coulomb_velocity: 1.0 / coulomb_velocity,
+        };
+        for (i, model) in drives.models().iter().enumerate() {
+            if let Some(m) = model {
+                c.driven[i] = true;
+                c.output_per_motor_radian[i] = m.output_per_motor_radian;
+                c.stiffness[i] = m.drive.stiffness;
+                c.damping[i] = m.drive.damping;
+                c.viscous[i] = m.drive.viscous_damping;
+                c.coulomb[i] = m.drive.coulomb_friction;
+                c.torque_per_force[i] = m.torque_per_force;
+                c.inverse_rotor_inertia[i] = 1.0 / m.drive.rotor_inertia;
+            }
+        }
+        c
+    }
+
+    /// Limb forces F at `s` given L and L̇: k·(x − L) + d·(ẋ − L̇) for a drive, the
+    /// command for an ideal source.
+    #[inline]
+    fn forces<const N: usize>(
+        &self,
+        s: &PlantState<N, A>,
+        tau: &[f64; A],
+        l: &[f64; A],
+        ld: &[f64; A],
+    ) -> [f64; A] {
+        core::array::from_fn(|i| {
+            if self.driven[i] {
+                let r = self.output_per_motor_radian[i];
+                let x = r * s.motor_angle[i] + self.offset[i];
+                let xd = r * s.motor_velocity[i];
+                self.stiffness[i] * (x - l[i]) + self.damping[i] * (xd - ld[i])
+            } else {
+                tau[i]
+            }
+        })
+    }
+}
+
+/// tanh x to within 2 ulp of `f64::tanh` (measured worst relative difference 4·10⁻¹⁶), and
+/// cheaper: Cephes' rational form x + x³·P(x²)/Q(x²) up to |x| = 0.625, beyond it
+/// (1 − e)/(1 + e) with e = exp(−2|x|) ≤ 0.29 (no cancellation).
+#[inline]
+fn smooth_sign(x: f64) -> f64 {
+    const P: [f64; 3] = [
+        -0.964_399_179_425_052_3,
+        -99.287_723_100_191_85,
+        -1_614.687_684_417_084_5,
+    ];
+    const Q: [f64; 3] = [
+        112.811_678_491_632_93,
+        2_235.488_390_601_004_5,
+        4_844.063_053_251_255,
+    ];
+    let a = x.abs();
+    if a > 0.625 {
+        let e = (-2.0 * a).exp();
+        ((1.0 - e) / (1.0 + e)).copysign(x)
+    } else {
+        let s = x * x;
+        let p = (P[0] * s + P[1]) * s + P[2];
+        let q = ((s + Q[0]) * s + Q[1]) * s + Q[2];
+        x + x * s * (p / q)
+    }
+}
+
+/// Overwrites m with its LDLᵀ factorisation (m = L·D·Lᵀ, L unit lower triangular): L's
+/// strict lower triangle in m's, 1/D on the diagonal (the strict upper triangle is
+/// scratch). Errors with the failing pivot (index, value) when m is not positive definite
+/// (a NaN pivot included).
+#[inline]
+fn ldl_factor<const N: usize>(m: &mut [[f64; N]; N]) -> Result<(), (usize, f64)> {
     for j in 0..N {
-        let d = m[j][j] - m[j][..j].iter().map(|v| v * v).sum::<f64>();
-        if d.is_nan() || d <= 0.0 {
+        // m[k][j] (k < j) holds L_jk·D_k.
+        let mut d = m[j][j];
+        for k in 0..j {
+            d -= m[j][k] * m[k][j];
+        }
+        if !(d > 0.0) {
             return Err((j, d));
         }
-        let d = d.sqrt();
-        m[j][j] = d;
+        let inverse = 1.0 / d;
+        m[j][j] = inverse;
         for i in j + 1..N {
-            let v = m[i][j]
-                - m[i][..j]
-                    .iter()
-                    .zip(&m[j][..j])
-                    .map(|(a, b)| a * b)
-                    .sum::<f64>();
-            m[i][j] = v / d;
+            let mut u = m[i][j];
+            for k in 0..j {
+                u -= m[i][k] * m[k][j];
+            }
+            m[j][i] = u;
+            m[i][j] = u * inverse;
         }
     }
     Ok(())
 }
 
-/// Solves L·Lᵀ·x = b in place (b ← x) with the factor of [`cholesky_factor`].
-fn cholesky_substitute<const N: usize>(m: &[[f64; N]; N], b: &mut [f64; N]) {
+/// Solves L·D·Lᵀ·x = b in place (b ← x) with the factor of [`ldl_factor`].
+#[inline]
+fn ldl_substitute<const N: usize>(m: &[[f64; N]; N], b: &mut [f64; N]) {
     // Forward: L·y = b.
-    for i in 0..N {
+    for i in 1..N {
         let mut v = b[i];
         for k in 0..i {
             v -= m[i][k] * b[k];
         }
-        b[i] = v / m[i][i];
+        b[i] = v;
     }
-    // Back: Lᵀ·x = y.
+    // D⁻¹, then back: Lᵀ·x = D⁻¹·y.
     for i in (0..N).rev() {
-        let mut v = b[i];
+        let mut v = b[i] * m[i][i];
         for k in i + 1..N {
             v -= m[k][i] * b[k];
         }
-        b[i] = v / m[i][i];
+        b[i] = v;
     }
 }
 
-/// The Cholesky factor of `mass` and the bias c + G (a failure is
-/// [`PlantError::MassMatrix`] at time `t`).
+/// The LDLᵀ factor of `mass` and the bias c + G (a failure is [`PlantError::MassMatrix`]
+/// at time `t`).
+#[inline]
 fn rigid_terms_from<const N: usize>(
     mut mass: [[f64; N]; N],
-    coriolis: &[f64; N],
-    gravity: &[f64; N],
+    bias: [f64; N],
     t: f64,
 ) -> Result<RigidTerms<N>, PlantError> {
-    cholesky_factor(&mut mass).map_err(|(index, pivot)| PlantError::MassMatrix {
-        t,
-        index,
-        pivot,
-    })?;
-    Ok(RigidTerms {
-        factor: mass,
-        bias: core::array::from_fn(|j| coriolis[j] + gravity[j]),
-    })
+    ldl_factor(&mut mass).map_err(|(index, pivot)| PlantError::MassMatrix { t, index, pivot })?;
+    Ok(RigidTerms { factor: mass, bias })
 }

@@ -410,7 +410,7 @@ fn plant_errors_are_typed() {
 #[test]
 fn plant_noise_statistics() {
     let mut rng = SplitMix64::new(42);
-    let n = 20000;
+    let n = 200000;
     let (mut s, mut s2) = (0.0, 0.0);
     for _ in 0..n {
         let z = rng.gaussian();
@@ -533,10 +533,97 @@ fn plant_kernel_timing() {
     time("gravity_forces", &mut || {
         Robot::gravity_forces(black_box(&q), &p, black_box(&mut out5))
     });
+    let mut out5b = [0.0; 5];
+    let mut out5c = [0.0; 5];
+    time("dynamics_cycle", &mut || {
+        Robot::dynamics_cycle(
+            black_box(&q),
+            black_box(&qd),
+            &[0.0; 5],
+            &p,
+            black_box(&mut out7),
+            black_box(&mut j),
+            black_box(&mut m),
+            black_box(&mut out5),
+            black_box(&mut out5b),
+            black_box(&mut out5c),
+        )
+    });
+    time("forward_dynamics_terms", &mut || {
+        Robot::forward_dynamics_terms(
+            black_box(&q),
+            black_box(&qd),
+            &p,
+            black_box(&mut out7),
+            black_box(&mut j),
+            black_box(&mut m),
+            black_box(&mut out5),
+        )
+    });
     time("actuator_coordinates", &mut || {
         Robot::actuator_coordinates(black_box(&q), black_box(&mut out7))
     });
     time("actuator_jacobian", &mut || {
         Robot::actuator_jacobian(black_box(&q), black_box(&mut j))
     });
+}
+
+#[test]
+fn plant_smooth_sign_is_tanh() {
+    // Within 2 ulp of f64::tanh (relative 5e-16) over both branches, odd, saturating.
+    let mut worst = 0.0f64;
+    for i in 0..=200_000 {
+        let x = -25.0 + 50.0 * i as f64 / 200_000.0;
+        let t = x.tanh();
+        let e = (smooth_sign(x) - t).abs() / t.abs().max(f64::MIN_POSITIVE);
+        worst = worst.max(e);
+        assert_eq!(smooth_sign(-x), -smooth_sign(x));
+    }
+    assert!(worst <= 5e-16, "smooth_sign off tanh by {worst:e}");
+    for x in [
+        0.0,
+        1e-300,
+        1e-9,
+        0.625,
+        0.6250000001,
+        19.0,
+        40.0,
+        f64::INFINITY,
+    ] {
+        let e = (smooth_sign(x) - x.tanh()).abs();
+        assert!(e <= 5e-16 * x.tanh().abs().max(1e-300), "x = {x}");
+    }
+    assert!(smooth_sign(f64::NAN).is_nan());
+}
+
+#[test]
+fn plant_ldl_solve_matches_a_dense_solve() {
+    // The factor of forward_dynamics_terms solves M·x = b as nalgebra's Cholesky does.
+    let q = [0.01, -0.02, 0.31, 0.015, 0.03];
+    let qd = [0.05, -0.02, 0.01, 0.04, -0.1];
+    let p = Robot::NOMINAL_PARAMETERS;
+    let (mut l, mut jac, mut mass, mut bias) = ([0.0; 7], [[0.0; 5]; 7], [[0.0; 5]; 5], [0.0; 5]);
+    Robot::forward_dynamics_terms(&q, &qd, &p, &mut l, &mut jac, &mut mass, &mut bias);
+    let m = SMatrix::<f64, 5, 5>::from_fn(|r, c| mass[r][c]);
+    let b = [1.0, -2.0, 0.5, 3.0, -0.25];
+    let terms = rigid_terms_from(mass, bias, 0.0).unwrap();
+    let mut x = b;
+    ldl_substitute(&terms.factor, &mut x);
+    let reference = m.cholesky().unwrap().solve(&SVector::<f64, 5>::from(b));
+    for i in 0..5 {
+        assert!(
+            (x[i] - reference[i]).abs() <= 1e-12 * reference.amax(),
+            "{x:?} vs {reference}"
+        );
+    }
+    let mut indefinite = mass;
+    indefinite[2][2] = -1.0;
+    assert!(matches!(
+        rigid_terms_from(indefinite, bias, 0.5),
+        Err(PlantError::MassMatrix {
+            index: 2,
+            t: 0.5,
+            ..
+        })
+    ));
 }
