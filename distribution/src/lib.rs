@@ -210,7 +210,7 @@ fn factor_non_redundant(
     // the inverse iteration estimate σ_min (which is ≥ σ_min ≥ the bound, so the decision
     // is the estimate's either way).
     if !(singular_value_lower_bound_lu(&lu[..n * n], n) >= settings.singular_threshold) {
-        let sigma = smallest_singular_value_lu(&lu[..n * n], n, pivots, SINGULARITY_ITERATIONS);
+        let sigma = smallest_singular_value_lu(&lu[..n * n], n, SINGULARITY_ITERATIONS);
         if !(sigma >= settings.singular_threshold) {
             return Err(DistributionError::SingularNonRedundant { sigma_min: sigma });
         }

@@ -250,14 +250,8 @@ pub fn lu_solve_transpose_in_place(lu: &[f64], n: usize, pivots: &[usize], b: &m
 /// Estimates the smallest singular value of A from its LU factors by inverse iteration on
 /// (Aᵀ·A)⁻¹ = A⁻¹·A⁻ᵀ (see [`smallest_eigenvalue_spd`] for the convergence remark).
 #[inline]
-pub fn smallest_singular_value_lu(
-    lu: &[f64],
-    n: usize,
-    pivots: &[usize],
-    iterations: usize,
-) -> f64 {
-    // σ(A) does not depend on the row order: (Aᵀ·A)⁻¹ = U⁻¹·L⁻¹·L⁻ᵀ·U⁻ᵀ.
-    let _ = pivots;
+pub fn smallest_singular_value_lu(lu: &[f64], n: usize, iterations: usize) -> f64 {
+    // σ(A) does not depend on the row order (the pivots): (Aᵀ·A)⁻¹ = U⁻¹·L⁻¹·L⁻ᵀ·U⁻ᵀ.
     let inverse = reciprocal_diagonal(lu, n);
     let mut x = [0.0; MAX_DIM];
     for (i, xi) in x.iter_mut().enumerate().take(n) {
@@ -405,7 +399,7 @@ mod tests {
         let mut lu = a;
         let mut piv = [0; 3];
         lu_in_place(&mut lu, 3, &mut piv).unwrap();
-        let s = smallest_singular_value_lu(&lu, 3, &piv, 8);
+        let s = smallest_singular_value_lu(&lu, 3, 8);
         assert!((s - 1e-4).abs() < 1e-12, "{s}");
         let g = [9.0, 0.0, 0.0, 0.0, 1e-8, 0.0, 0.0, 0.0, 4.0];
         let mut l = g;
@@ -447,7 +441,7 @@ mod tests {
         let mut lu = a;
         let mut piv = [0; 3];
         lu_in_place(&mut lu, 3, &mut piv).unwrap();
-        let sigma = smallest_singular_value_lu(&lu, 3, &piv, 50);
+        let sigma = smallest_singular_value_lu(&lu, 3, 50);
         let bound = singular_value_lower_bound_lu(&lu, 3);
         assert!(bound <= sigma && bound > 0.05 * sigma, "{bound} vs {sigma}");
         let mut singular = [1.0, 2.0, 2.0, 4.0 + 1e-13];

@@ -183,6 +183,9 @@ struct DriveBelief {
     viscous: f64,
     coulomb: f64,
     stiffness: f64,
+    /// K_d,drive = 2·ζ·ω₀·Jm, ω₀² = K_f·k·r/Jm: the servo damping of a force drive
+    /// (0 for an ideal source).
+    servo_damping: f64,
 }
 
 /// The force–position hybrid controller of N coordinates, A actuators, R redundant.
@@ -221,6 +224,7 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
             viscous: 0.0,
             coulomb: 0.0,
             stiffness: f64::INFINITY,
+            servo_damping: 0.0,
         }; A];
         for (i, b) in beliefs.iter_mut().enumerate() {
             if let Some(m) = drives.model(i) {
@@ -235,7 +239,11 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
                         0.0
                     },
                     stiffness: m.drive.stiffness,
+                    servo_damping: 0.0,
                 };
+                let omega0 = (b.kf * b.stiffness * b.r / b.rotor_inertia).sqrt();
+                let damping = 2.0 * config.drive_damping_ratio * omega0 * b.rotor_inertia;
+                b.servo_damping = if damping.is_finite() { damping } else { 0.0 };
             }
         }
         let force_controlled = roles.map(|r| r == Role::Force);
@@ -404,11 +412,8 @@ impl<const N: usize, const A: usize, const R: usize> Controller<N, A, R>
             if self.strategy.force_loop() {
                 force += self.force_loop(j, set, measurement.force[i], dt);
             }
-            let omega0 = (d.kf * d.stiffness * d.r / d.rotor_inertia).sqrt();
-            let damping = 2.0 * c.drive_damping_ratio * omega0 * d.rotor_inertia;
-            let damping = if damping.is_finite() { damping } else { 0.0 };
             torques[i] = self.feedforward(i, plan, force)
-                + damping * (plan.rate[i] / d.r - measurement.velocity[i] / d.r);
+                + d.servo_damping * (plan.rate[i] / d.r - measurement.velocity[i] / d.r);
         }
         torques
     }

@@ -95,18 +95,8 @@ pub struct NaiveDynamics {
 /// Everything the naive kernel cycle computes.
 #[derive(Debug, Clone)]
 pub struct NaiveCycle {
-    /// L(q).
-    pub l: DVector<f64>,
-    /// J_r (actuators × dof).
-    pub jr: DMatrix<f64>,
-    /// M.
-    pub m: DMatrix<f64>,
-    /// c.
-    pub c: DVector<f64>,
-    /// G.
-    pub g: DVector<f64>,
-    /// τ_req = M·q̈ + c + G.
-    pub tau_req: DVector<f64>,
+    /// L, J_r, M, c, G and τ_req.
+    pub dynamics: NaiveDynamics,
     /// f_nr.
     pub f_nr: DVector<f64>,
     /// f_r (minimum norm).
@@ -500,23 +490,17 @@ impl NaiveModel {
         qdd: &[f64],
     ) -> Result<NaiveCycle, &'static str> {
         let n = self.dof();
-        let NaiveDynamics {
-            l,
-            jr,
-            m,
-            c,
-            g,
-            tau_req,
-        } = self.dynamics(q, qd, qdd);
+        let dynamics = self.dynamics(q, qd, qdd);
+        let (jr, tau_req) = (&dynamics.jr, &dynamics.tau_req);
         let jd = jr.select_rows(&self.position);
         let jrr = jr.select_rows(&self.force);
         let lu = jd.transpose().lu();
-        let f_nr = lu.solve(&tau_req).ok_or("J_nr is singular")?;
+        let f_nr = lu.solve(tau_req).ok_or("J_nr is singular")?;
         let kc = lu.solve(&jrr.transpose()).ok_or("J_nr is singular")?;
-        let gram = (jr.transpose() * &jr)
+        let gram = (jr.transpose() * jr)
             .cholesky()
             .ok_or("J_r has lost rank")?;
-        let f_r = &jr * gram.solve(&tau_req);
+        let f_r = jr * gram.solve(tau_req);
         let r = self.force.len();
         let we = DMatrix::<f64>::identity(n, n);
         let wu = DMatrix::<f64>::identity(r, r) * 1e-3;
@@ -526,12 +510,7 @@ impl NaiveModel {
             .ok_or("K_cᵀ·We·K_c + Wu is not positive definite")?
             .solve(&kt_we);
         Ok(NaiveCycle {
-            l,
-            jr,
-            m,
-            c,
-            g,
-            tau_req,
+            dynamics,
             f_nr,
             f_r,
             kc,

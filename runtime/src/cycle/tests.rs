@@ -89,14 +89,24 @@ fn the_naive_baseline_computes_the_same_set() {
     // Central differences of step 1e-6 (≈1e-10) and second differences of step 1e-4
     // (≈1e-8 relative): the forces agree to 1e-6 of their scale.
     let pairs: [(&str, Vec<f64>, &[f64], f64); 10] = [
-        ("L", naive.l.as_slice().to_vec(), &out.l, 1e-14),
-        ("J_r", row_major(&naive.jr), out.jr.as_flattened(), 1e-8),
-        ("M", row_major(&naive.m), out.m.as_flattened(), 1e-8),
-        ("c", naive.c.as_slice().to_vec(), &out.c, 1e-6),
-        ("G", naive.g.as_slice().to_vec(), &out.g, 1e-8),
+        ("L", naive.dynamics.l.as_slice().to_vec(), &out.l, 1e-14),
+        (
+            "J_r",
+            row_major(&naive.dynamics.jr),
+            out.jr.as_flattened(),
+            1e-8,
+        ),
+        (
+            "M",
+            row_major(&naive.dynamics.m),
+            out.m.as_flattened(),
+            1e-8,
+        ),
+        ("c", naive.dynamics.c.as_slice().to_vec(), &out.c, 1e-6),
+        ("G", naive.dynamics.g.as_slice().to_vec(), &out.g, 1e-8),
         (
             "tau_req",
-            naive.tau_req.as_slice().to_vec(),
+            naive.dynamics.tau_req.as_slice().to_vec(),
             &out.tau_req,
             1e-6,
         ),
@@ -115,23 +125,33 @@ fn the_naive_baseline_computes_the_same_set() {
         assert!(e < *tol, "{name}: error {e:e}\n{a:?}\n{b:?}");
     }
     // The single kernels agree with the cycle.
-    assert_eq!(model.actuator_coordinates(&s.q), naive.l);
+    assert_eq!(model.actuator_coordinates(&s.q), naive.dynamics.l);
     assert!(
         error(
             model.actuator_jacobian(&s.q).as_slice(),
-            naive.jr.as_slice()
+            naive.dynamics.jr.as_slice()
         ) < 1e-14
     );
-    assert!(error(model.mass_matrix(&s.q).as_slice(), naive.m.as_slice()) < 1e-14);
+    assert!(
+        error(
+            model.mass_matrix(&s.q).as_slice(),
+            naive.dynamics.m.as_slice()
+        ) < 1e-14
+    );
     assert!(
         error(
             model.coriolis_forces(&s.q, &s.qd).as_slice(),
-            naive.c.as_slice()
+            naive.dynamics.c.as_slice()
         ) < 1e-14
     );
-    assert!(error(model.gravity_forces(&s.q).as_slice(), naive.g.as_slice()) < 1e-14);
+    assert!(
+        error(
+            model.gravity_forces(&s.q).as_slice(),
+            naive.dynamics.g.as_slice()
+        ) < 1e-14
+    );
     let id = model.inverse_dynamics(&s.q, &s.qd, &s.qdd);
-    assert!(error(id.as_slice(), naive.tau_req.as_slice()) < 1e-12);
+    assert!(error(id.as_slice(), naive.dynamics.tau_req.as_slice()) < 1e-12);
     let mut rate = [0.0; 7];
     <ThreePlatform as parakin_generated::Mechanism<N, 7, { robot::PARAMETERS }>>::actuator_jacobian_rate_times_qd(
         &s.q, &s.qd, &mut rate,
