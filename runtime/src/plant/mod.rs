@@ -438,6 +438,12 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
                 state.motor_velocity[i] = ld[i] / r;
             }
         }
+        // `step` relies on a finite state at the start of every substep.
+        if !state.is_finite() {
+            return Err(PlantError::InvalidConfig {
+                reason: "the pre-loaded motor state is not finite",
+            });
+        }
         let applied = drives.saturate(&drives.torques_for_forces(forces));
         let mut plant = Self {
             params: config.parameters,
@@ -490,10 +496,8 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
         let t0 = self.time;
         for k in 0..self.substeps {
             let t = t0 + k as f64 * h;
+            // Finite: checked at construction and at the end of every substep.
             let s = self.state;
-            if !s.is_finite() {
-                return Err(PlantError::Diverged { t, substep: k });
-            }
             let held;
             let frozen = match self.rigid_update {
                 RigidUpdate::EveryStage => None,
@@ -553,35 +557,36 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
         substep: usize,
         frozen: Option<&RigidTerms<N>>,
     ) -> Result<PlantState<N, A>, PlantError> {
-        if !s.is_finite() {
-            return Err(PlantError::Diverged { t, substep });
-        }
+        // A non-finite stage state is not checked for here: it makes the factorisation fail
+        // (reported as divergence, not as an indefinite M) or the substep's result
+        // non-finite, which `step` checks.
         let mut l = [0.0; A];
         let mut jac = [[0.0; N]; A];
-        let fresh;
-        let rigid = match frozen {
+        let mut rigid = RigidTerms {
+            factor: [[0.0; N]; N],
+            bias: [0.0; N],
+        };
+        match frozen {
             Some(r) => {
                 M::actuator_coordinates(&s.q, &mut l);
                 M::actuator_jacobian(&s.q, &mut jac);
-                r
+                rigid = *r;
             }
             None => {
                 // One call for L, J_r, M and c + G: they share most of their work.
-                let mut mass = [[0.0; N]; N];
-                let mut bias = [0.0; N];
                 M::forward_dynamics_terms(
                     &s.q,
                     &s.qd,
                     &self.params,
                     &mut l,
                     &mut jac,
-                    &mut mass,
-                    &mut bias,
+                    &mut rigid.factor,
+                    &mut rigid.bias,
                 );
-                fresh = rigid_terms_from(mass, bias, t)?;
-                &fresh
+                ldl_factor(&mut rigid.factor)
+                    .map_err(|failure| rigid_failure(s, t, substep, failure))?;
             }
-        };
+        }
         let ld: [f64; A] = core::array::from_fn(|i| dot(&jac[i], &s.qd));
         let f = self.stage.forces(s, tau, &l, &ld);
 
@@ -910,9 +915,13 @@ impl<const A: usize> StageConstants<A> {
 
 /// tanh x to within 2 ulp of `f64::tanh` (measured worst relative difference 4·10⁻¹⁶), and
 /// cheaper: Cephes' rational form x + x³·P(x²)/Q(x²) up to |x| = 0.625, beyond it
-/// (1 − e)/(1 + e) with e = exp(−2|x|) ≤ 0.29 (no cancellation).
+/// (1 − e)/(1 + e) with e = exp(−2|x|) ≤ 0.29 (no cancellation), and exactly ±1 from
+/// |x| = 19.0625 on, where that quotient rounds to 1 (the drives' motor velocities sit far
+/// beyond the smoothing velocity, so this skips the exponential in most calls).
 #[inline]
 fn smooth_sign(x: f64) -> f64 {
+    /// 19.0625 ≥ 55·ln2/2 ≈ 19.0615: from here e = exp(−2|x|) ≤ 2⁻⁵⁵.
+    const SATURATED: f64 = 19.0625;
     const P: [f64; 3] = [
         -0.964_399_179_425_052_3,
         -99.287_723_100_191_85,
@@ -924,7 +933,10 @@ fn smooth_sign(x: f64) -> f64 {
         4_844.063_053_251_255,
     ];
     let a = x.abs();
-    if a > 0.625 {
+    if a >= SATURATED {
+        // e ≤ 2⁻⁵⁵: 1 − e and 1 + e both round to 1, so the quotient below is exactly 1.
+        1.0_f64.copysign(x)
+    } else if a > 0.625 {
         let e = (-2.0 * a).exp();
         ((1.0 - e) / (1.0 + e)).copysign(x)
     } else {
@@ -982,6 +994,23 @@ fn ldl_substitute<const N: usize>(m: &[[f64; N]; N], b: &mut [f64; N]) {
             v -= m[k][i] * b[k];
         }
         b[i] = v;
+    }
+}
+
+/// A failed factorisation of M at the stage state `s` of `substep` (plant time `t` at its
+/// start): [`PlantError::Diverged`] if `s` is not finite (M is then NaN), else
+/// [`PlantError::MassMatrix`] with the failing pivot.
+#[cold]
+fn rigid_failure<const N: usize, const A: usize>(
+    s: &PlantState<N, A>,
+    t: f64,
+    substep: usize,
+    (index, pivot): (usize, f64),
+) -> PlantError {
+    if s.is_finite() {
+        PlantError::MassMatrix { t, index, pivot }
+    } else {
+        PlantError::Diverged { t, substep }
     }
 }
 

@@ -594,6 +594,14 @@ fn plant_smooth_sign_is_tanh() {
         assert!(e <= 5e-16 * x.tanh().abs().max(1e-300), "x = {x}");
     }
     assert!(smooth_sign(f64::NAN).is_nan());
+    // The saturated branch returns what the exponential form would: exactly ±1.
+    for i in 0..=10_000 {
+        let x = 19.0625 + 30.0 * f64::from(i) / 10_000.0;
+        let e = (-2.0 * x).exp();
+        assert_eq!((1.0 - e) / (1.0 + e), 1.0, "x = {x}");
+        assert_eq!(smooth_sign(x), 1.0);
+        assert_eq!(smooth_sign(-x), -1.0);
+    }
 }
 
 #[test]
