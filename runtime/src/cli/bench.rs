@@ -548,18 +548,26 @@ struct Control {
     experiment: Option<(Strategy, f64)>,
 }
 
-/// One experiment run of one strategy (t = −1…16 s), timed once.
+/// Runs timed of the experiment; the figure is their median.
+const EXPERIMENT_RUNS: usize = 5;
+
+/// One experiment run of one strategy (t = −1…16 s): the median of [`EXPERIMENT_RUNS`]
+/// timed runs, in s.
 fn experiment_run() -> Result<(Strategy, f64), CliError> {
     let strategy = Strategy::ForcePositionHybrid;
-    let start = Instant::now();
-    run_reference(
-        strategy,
-        Scenario::NOMINAL,
-        ControlConfig::default(),
-        &RunOptions::default(),
-    )
-    .map_err(|e| CliError::Message(e.to_string()))?;
-    Ok((strategy, start.elapsed().as_secs_f64()))
+    let mut seconds = [0.0; EXPERIMENT_RUNS];
+    for s in &mut seconds {
+        let start = Instant::now();
+        run_reference(
+            strategy,
+            Scenario::NOMINAL,
+            ControlConfig::default(),
+            &RunOptions::default(),
+        )
+        .map_err(|e| CliError::Message(e.to_string()))?;
+        *s = start.elapsed().as_secs_f64();
+    }
+    Ok((strategy, median(&mut seconds)))
 }
 
 /// The machine: CPU model, logical CPUs, today's date (UTC).
@@ -873,7 +881,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         );
         match c.experiment {
             Some((s, secs)) => println!(
-                "| experiment run ({}, nominal, t = −1…16 s) | {secs:.2} s |",
+                "| experiment run ({}, nominal, t = −1…16 s; median of {EXPERIMENT_RUNS} runs) | {secs:.3} s |",
                 s.key()
             ),
             None => println!("| experiment run | skipped (--quick) |"),
@@ -908,7 +916,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     );
     if let Some((_, secs)) = control.as_ref().and_then(|c| c.experiment) {
         println!(
-            "| one strategy's 16 s experiment ≤ 0.2 s | {secs:.2} s | {} |",
+            "| one strategy's 16 s experiment ≤ 0.2 s | {secs:.3} s | {} |",
             met(secs <= 0.2)
         );
     }
