@@ -8,6 +8,7 @@
 
 mod oracle;
 
+use parakin_codegen::derive::dynamics::{all_parameters, parameters};
 use parakin_codegen::derive::{KernelSet, Kinematics, kernel_set};
 use parakin_codegen::symbolic::{
     Differentiator, Graph, Id, Input, Inputs, Tape, Var, time_derivative,
@@ -105,11 +106,23 @@ fn error(a: &[f64], b: &[f64]) -> f64 {
     diff / scale
 }
 
-/// The oracle's π from ours: per body (m, h, Σ) with Σ = ½·tr(I)·1 − I the second moment
-/// about the origin (ours has the inertia tensor I about the origin); the limb parameters
-/// are the same.
+/// The oracle's π from ours: every parameter of [`all_parameters`] (ours leaves out those
+/// that are zero in the spec), and per body (m, h, Σ) with Σ = ½·tr(I)·1 − I the second
+/// moment about the origin (ours has the inertia tensor I about the origin); the limb
+/// parameters are the same.
 fn oracle_parameters(m: &Mechanism, p: &[f64]) -> Vec<f64> {
-    let mut out = p.to_vec();
+    let ours = parameters(m);
+    assert_eq!(ours.len(), p.len());
+    let full: Vec<f64> = all_parameters(m)
+        .iter()
+        .map(|a| {
+            ours.iter()
+                .position(|o| o.name == a.name)
+                .map_or(0.0, |k| p[k])
+        })
+        .collect();
+    let mut out = full.clone();
+    let p = &full;
     let bodies = m.bodies.iter().filter(|b| b.inertia.is_some()).count();
     for b in 0..bodies {
         let i = &p[10 * b + 4..10 * b + 10];

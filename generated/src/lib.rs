@@ -83,7 +83,8 @@ pub trait Mechanism<const N: usize, const A: usize, const P: usize> {
     const LIMITS: [f64; A];
     /// Drivetrain of each actuator, where the spec gives one.
     const DRIVES: [Option<Drive>; A];
-    /// Names of the inertial parameters π.
+    /// Names of the inertial parameters π (those that are zero in the spec are not inputs:
+    /// the kernels use the constant 0 for them).
     const PARAMETER_NAMES: [&'static str; P];
     /// The spec's inertial parameters π.
     const NOMINAL_PARAMETERS: [f64; P];

@@ -110,6 +110,16 @@ fn generated_constants_match_the_model() {
     assert_eq!(P, params.len());
     let names: Vec<&str> = params.iter().map(|p| p.name.as_str()).collect();
     let values: Vec<f64> = params.iter().map(|p| p.nominal).collect();
+    // π leaves out exactly the parameters that are zero in the spec (21 of the 40 body
+    // parameters of the reference robot), in the order of the full list.
+    let all = parakin_codegen::derive::dynamics::all_parameters(&m);
+    let kept: Vec<&str> = all
+        .iter()
+        .filter(|p| p.nominal != 0.0)
+        .map(|p| p.name.as_str())
+        .collect();
+    assert_eq!(kept, names);
+    assert_eq!(all.len() - P, 21);
     assert_eq!(
         <Robot as Mechanism<N, A, P>>::PARAMETER_NAMES.to_vec(),
         names

@@ -303,7 +303,7 @@ fn parameter(name: &str) -> usize {
 #[test]
 fn inverse_dynamics_is_linear_in_the_parameters() {
     // τ(2π) = 2·τ(π) (scaling by 2 is exact in floating point; tolerance 1e-14, measured
-    // 0) and τ(π₁ + π₂) = τ(π₁) + τ(π₂) for random π ∈ [−1, 1]⁷⁶ (tolerance 1e-12,
+    // 0) and τ(π₁ + π₂) = τ(π₁) + τ(π₂) for random π ∈ [−1, 1]ᴾ (tolerance 1e-12,
     // measured 2e-15), both ‖·‖∞ relative to max(1, ‖·‖∞); no step.
     let p = nominal();
     let mut rng = Rng::new(0x2008);

@@ -52,7 +52,8 @@
 //! actuator Jacobian).
 //!
 //! All of it is linear in the inertial parameters π, which are kernel inputs: the plant and
-//! the controller can run the same kernels with different masses.
+//! the controller can run the same kernels with different masses. A parameter that is zero
+//! in the spec is not an input but the constant 0 ([`is_free`]).
 
 use super::frames::{FrameMotion, Frames, Inertia, Wrench};
 use super::kinematics::Kinematics;
@@ -70,10 +71,31 @@ pub struct Parameter {
     pub nominal: f64,
 }
 
-/// The inertial parameter vector π: 10 per moving body (m, h = m·c, and the inertia tensor
-/// I about the body origin in body axes: xx, yy, zz, xy, xz, yz), 3 per limb link (μ₀, μ₁,
-/// μ₂), in body order then limb order (lower link, then upper).
+/// The inertial parameter vector π: the entries of [`all_parameters`] that are not zero in
+/// the spec (see [`is_free`]), in the same order.
 pub fn parameters(m: &Mechanism) -> Vec<Parameter> {
+    all_parameters(m)
+        .into_iter()
+        .filter(|p| is_free(p.nominal))
+        .collect()
+}
+
+/// Whether a parameter with this spec value is an input of the kernels. One that is zero in
+/// the spec — a first moment of a centre of mass on a body axis, a product of inertia of
+/// axes that are principal, the axial inertia of a rod — is structure, not data: the
+/// derivation uses the constant 0, and every term it multiplies folds away (for the
+/// reference robot 21 of the 40 body parameters, 11 % of the forward-dynamics kernel's
+/// operations). Scaling masses and adding point masses at body origins, what the plant's
+/// parameter helpers do, keep every such zero. To vary one, give it a non-zero value in the
+/// spec.
+pub fn is_free(nominal: f64) -> bool {
+    nominal != 0.0
+}
+
+/// Every inertial parameter of the spec, zero or not: 10 per moving body (m, h = m·c, and
+/// the inertia tensor I about the body origin in body axes: xx, yy, zz, xy, xz, yz), 3 per
+/// limb link (μ₀, μ₁, μ₂), in body order then limb order (lower link, then upper).
+pub fn all_parameters(m: &Mechanism) -> Vec<Parameter> {
     let mut out = Vec::new();
     for body in &m.bodies {
         if let Some(inertia) = &body.inertia {
@@ -200,8 +222,13 @@ impl Dynamics {
         let qdd: Vec<Id> = (0..n).map(|i| g.var(Input::Qdd, i)).collect();
         let gravity = vec3_const(g, m.gravity);
         let minus_g = vec3_const(g, m.gravity.map(|x| -x));
+        // The next entry of π for a parameter with this spec value, or the constant 0 for
+        // one that is not an input ([`is_free`]); in the order of [`all_parameters`].
         let mut param_index = 0usize;
-        let mut next_param = |g: &mut Graph| {
+        let mut param = |g: &mut Graph, nominal: f64| {
+            if !is_free(nominal) {
+                return g.zero();
+            }
             let id = g.var(Input::Param, param_index);
             param_index += 1;
             id
@@ -209,12 +236,13 @@ impl Dynamics {
 
         let mut bodies = Vec::new();
         for (b, body) in m.bodies.iter().enumerate() {
-            if body.inertia.is_none() {
+            let Some(inertia) = &body.inertia else {
                 continue;
-            }
-            let mass = next_param(g);
-            let h: Vec3 = [next_param(g), next_param(g), next_param(g)];
-            let s: Vec<Id> = (0..6).map(|_| next_param(g)).collect();
+            };
+            let v = body_parameters(inertia);
+            let mass = param(g, v[0]);
+            let h: Vec3 = [param(g, v[1]), param(g, v[2]), param(g, v[3])];
+            let s: Vec<Id> = v[4..].iter().map(|&x| param(g, x)).collect();
             let inertia = [[s[0], s[3], s[4]], [s[3], s[1], s[5]], [s[4], s[5], s[2]]];
             let rh = mat3_vec(g, &k.rotation[b], h);
             let mp = vec3_scale(g, mass, k.origin[b]);
@@ -229,14 +257,10 @@ impl Dynamics {
             });
         }
         let mut limbs = Vec::new();
-        for limb in limb_frames {
-            let p: Vec<Id> = (0..6).map(|_| next_param(g)).collect();
-            limbs.push(limb_inertia(
-                g,
-                limb.inverse_length,
-                [p[0], p[1], p[2]],
-                [p[3], p[4], p[5]],
-            ));
+        for (limb, spec) in limb_frames.iter().zip(&m.limbs) {
+            let [lower, upper] = [&spec.lower_link, &spec.upper_link]
+                .map(|link| link_parameters(link).map(|x| param(g, x)));
+            limbs.push(limb_inertia(g, limb.inverse_length, lower, upper));
         }
         // The generalised forces of the bodies and limbs at the frame motions `motion`:
         // inertial forces if `inertial`, else the static gravity forces (at rest, the base

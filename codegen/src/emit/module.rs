@@ -231,7 +231,8 @@ fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
         pub const DRIVES: [Option<crate::Drive>; ACTUATORS] = [#(#drives),*];
         /// Names of the inertial parameters π: per body m, h = m·c (body frame) and the
         /// inertia tensor I about the body origin (body axes: xx, yy, zz, xy, xz, yz); per
-        /// limb link μ₀ = m, μ₁ = m·d, μ₂ = I⊥ + m·d².
+        /// limb link μ₀ = m, μ₁ = m·d, μ₂ = I⊥ + m·d². Those that are zero in the spec are
+        /// not inputs: the kernels use the constant 0 for them.
         pub const PARAMETER_NAMES: [&str; PARAMETERS] = #parameter_names;
         /// The spec's inertial parameters π.
         pub const NOMINAL_PARAMETERS: [f64; PARAMETERS] = #nominal;

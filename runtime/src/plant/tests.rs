@@ -2,14 +2,14 @@
 
 use super::*;
 use nalgebra::{SMatrix, SVector};
-use parakin_generated::three_platform::ThreePlatform;
+use parakin_generated::three_platform::{PARAMETERS, ThreePlatform};
 
 type Robot = ThreePlatform;
-type TestPlant = Plant<Robot, 5, 7, 76>;
+type TestPlant = Plant<Robot, 5, 7, PARAMETERS>;
 const DT: f64 = 1e-3;
 
 /// Forces f = J_r·(J_rᵀ·J_r)⁻¹·G(q): the minimum-norm distribution with J_rᵀ·f = G.
-fn gravity_forces(q: &[f64; 5], params: &[f64; 76]) -> [f64; 7] {
+fn gravity_forces(q: &[f64; 5], params: &[f64; PARAMETERS]) -> [f64; 7] {
     let mut jac = [[0.0; 5]; 7];
     let mut g = [0.0; 5];
     Robot::actuator_jacobian(q, &mut jac);
@@ -37,7 +37,7 @@ fn max_abs_diff<const K: usize>(a: &[f64; K], b: &[f64; K]) -> f64 {
 }
 
 /// A plant at home, pre-loaded to the gravity-balancing forces, and the holding torques.
-fn equilibrium(config: PlantConfig<7, 76>, qd: [f64; 5]) -> (TestPlant, [f64; 7]) {
+fn equilibrium(config: PlantConfig<7, PARAMETERS>, qd: [f64; 5]) -> (TestPlant, [f64; 7]) {
     let q = Robot::HOME;
     let f = gravity_forces(&q, &config.parameters);
     let plant = TestPlant::with_config(config, &q, &qd, &f).expect("valid plant");
@@ -303,7 +303,7 @@ fn plant_saturates_motor_torque() {
 
 #[test]
 fn plant_conversions_round_trip() {
-    let drives = DriveSet::of::<Robot, 5, 76>().unwrap();
+    let drives = DriveSet::of::<Robot, 5, PARAMETERS>().unwrap();
     let f = [100.0, -20.0, 3.0, 0.0, 5.0, -700.0, 1.0];
     let back = drives.forces_for_torques(&drives.torques_for_forces(&f));
     assert!(max_abs_diff(&back, &f) < 1e-12);
@@ -337,7 +337,7 @@ fn plant_parameter_helpers() {
     }
     let loaded = add_point_mass(&nominal, &names, "A", 2.0).unwrap();
     let a = names.iter().position(|n| *n == "A.mass").unwrap();
-    for i in 0..76 {
+    for i in 0..PARAMETERS {
         assert_eq!(loaded[i], nominal[i] + if i == a { 2.0 } else { 0.0 });
     }
     assert!(matches!(
@@ -355,7 +355,7 @@ fn plant_errors_are_typed() {
     let q = Robot::HOME;
     // Zero inertia: the mass matrix is singular — a typed error, never NaN.
     let mut config = TestPlant::default_config();
-    config.parameters = [0.0; 76];
+    config.parameters = [0.0; PARAMETERS];
     let mut plant = TestPlant::with_config(config, &q, &[0.0; 5], &[0.0; 7]).unwrap();
     assert!(matches!(
         plant.step(&[0.0; 7], DT),
