@@ -31,9 +31,9 @@ pub fn cos(x: f64) -> f64 {
 ///
 /// For |x| ≤ π/4 — every angle of a mechanism near its home pose — the polynomials of
 /// fdlibm's `__kernel_sin` and `__kernel_cos` (as in `libm`), inlined into the kernel: the
-/// same results as `libm::sincos` there, bit for bit (its tiny-argument branch included), without the call, its argument checks
-/// and the registers a call clobbers. Larger and non-finite arguments go to the full
-/// function with its argument reduction.
+/// same results as `libm::sincos` there, bit for bit (its tiny-argument branch included),
+/// without the call, its argument checks and the registers a call clobbers. Larger and
+/// non-finite arguments go to the full function with its argument reduction.
 #[inline(always)]
 pub fn sin_cos(x: f64) -> (f64, f64) {
     let a = x.abs();
