@@ -35,29 +35,70 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         ..RunOptions::default()
     };
     let start = std::time::Instant::now();
-    let mut results: Vec<RunResult> = Vec::new();
     let scenarios = [Scenario::NOMINAL, Scenario::MISMATCH];
-    let total = scenarios.len() * Strategy::ALL.len();
-    for scenario in scenarios {
-        for strategy in Strategy::ALL {
+    let jobs: Vec<(Scenario, Strategy)> = scenarios
+        .iter()
+        .flat_map(|&scenario| Strategy::ALL.map(|strategy| (scenario, strategy)))
+        .collect();
+    let total = jobs.len();
+    // The runs are independent and deterministic (seeded): one worker per core takes the
+    // next job, and the results are put back in job order, so the output does not depend on
+    // how many cores there are or which run finishes first.
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(total);
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let mut slots: Vec<Option<RunResult>> = (0..total).map(|_| None).collect();
+    std::thread::scope(|scope| -> Result<(), CliError> {
+        let (sender, receiver) = std::sync::mpsc::channel();
+        for _ in 0..workers {
+            let sender = sender.clone();
+            let (jobs, next, options) = (&jobs, &next, &options);
+            scope.spawn(move || {
+                loop {
+                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                    let Some(&(scenario, strategy)) = jobs.get(i) else {
+                        break;
+                    };
+                    let result =
+                        run_reference(strategy, scenario, ControlConfig::default(), options);
+                    if sender.send((i, result)).is_err() {
+                        break;
+                    }
+                }
+            });
+        }
+        drop(sender);
+        for done in 1..=total {
+            let Ok((i, result)) = receiver.recv() else {
+                break;
+            };
+            let (scenario, strategy) = jobs[i];
+            let result = result.map_err(|e| {
+                // Stop the other workers: no job index is left for them.
+                next.store(total, std::sync::atomic::Ordering::Relaxed);
+                CliError::Message(format!("{} in {}: {e}", strategy.key(), scenario.name))
+            })?;
             eprint!(
-                "\r[{}/{total}] {} / {:<28}",
-                results.len() + 1,
+                "\r[{done}/{total}] {} / {:<28}",
                 scenario.name,
                 strategy.key()
             );
             let _ = std::io::stderr().flush();
-            let result = run_reference(strategy, scenario, ControlConfig::default(), &options)
-                .map_err(|e| {
-                    CliError::Message(format!("{} in {}: {e}", strategy.key(), scenario.name))
-                })?;
             let path = args
                 .out
                 .join(format!("{}_{}.csv", scenario.name, strategy.key()));
             std::fs::write(&path, report::csv(&result))
                 .map_err(|e| CliError::Message(format!("cannot write {}: {e}", path.display())))?;
-            results.push(result);
+            slots[i] = Some(result);
         }
+        Ok(())
+    })?;
+    let results: Vec<RunResult> = slots.into_iter().flatten().collect();
+    if results.len() != total {
+        return Err(CliError::Message(
+            "a worker stopped without a result".into(),
+        ));
     }
     eprintln!(
         "\rsimulated {total} runs of 17 s in {:.2} s{:30}",
