@@ -159,6 +159,7 @@ fn row_kernels(key: &str, names: &[String]) -> Vec<String> {
         "G" => single("gravity_forces"),
         "inverse_dynamics" => single("inverse_dynamics"),
         "dynamics_cycle" => single("dynamics_cycle"),
+        "forward_dynamics_terms" => single("forward_dynamics_terms"),
         // The combined kernel where the set has one, else the five separate ones.
         "kernel_cycle" if names.iter().any(|n| n == "dynamics_cycle") => single("dynamics_cycle"),
         "kernel_cycle" => [
@@ -174,7 +175,7 @@ fn row_kernels(key: &str, names: &[String]) -> Vec<String> {
     }
 }
 
-const ROWS: [(&str, &str); 11] = [
+const ROWS: [(&str, &str); 12] = [
     ("poses", "poses (every body_pose + limb_pose)"),
     ("L", "L — actuator_coordinates"),
     ("J_r", "J_r — actuator_jacobian"),
@@ -186,6 +187,10 @@ const ROWS: [(&str, &str); 11] = [
     (
         "dynamics_cycle",
         "L, J_r, M, c, G, τ in one call — dynamics_cycle",
+    ),
+    (
+        "forward_dynamics_terms",
+        "L, J_r, M, c + G for the plant's RK4 stages — forward_dynamics_terms",
     ),
     (
         "distribution",
@@ -272,7 +277,9 @@ fn naive_jobs<'a>(
         .map_err(|e| CliError::Message(format!("naive kernel cycle: {e}")))?;
     let mut jobs: Vec<(&'static str, Job<'a>)> = Vec::new();
     for (key, _) in ROWS {
-        if key == "distribution" {
+        // The plant's kernel has no counterpart there: the plant runs only on generated or
+        // interpreted kernels.
+        if key == "distribution" || key == "forward_dynamics_terms" {
             continue;
         }
         let mut i = 0;
@@ -409,6 +416,25 @@ fn generated_jobs<'a>(
                     &mut o.3,
                     &mut o.4,
                     &mut o.5,
+                );
+                black_box(o);
+            }),
+            "forward_dynamics_terms" => Box::new(move || {
+                let s = next();
+                let mut o = (
+                    [0.0; ACTUATORS],
+                    [[0.0; DOF]; ACTUATORS],
+                    [[0.0; DOF]; DOF],
+                    [0.0; DOF],
+                );
+                K::forward_dynamics_terms(
+                    &s.q,
+                    &s.qd,
+                    black_box(&p),
+                    &mut o.0,
+                    &mut o.1,
+                    &mut o.2,
+                    &mut o.3,
                 );
                 black_box(o);
             }),
