@@ -562,31 +562,34 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
         // non-finite, which `step` checks.
         let mut l = [0.0; A];
         let mut jac = [[0.0; N]; A];
-        let mut rigid = RigidTerms {
-            factor: [[0.0; N]; N],
-            bias: [0.0; N],
-        };
-        match frozen {
+        let fresh;
+        let rigid = match frozen {
             Some(r) => {
                 M::actuator_coordinates(&s.q, &mut l);
                 M::actuator_jacobian(&s.q, &mut jac);
-                rigid = *r;
+                r
             }
             None => {
                 // One call for L, J_r, M and c + G: they share most of their work.
+                let mut terms = RigidTerms {
+                    factor: [[0.0; N]; N],
+                    bias: [0.0; N],
+                };
                 M::forward_dynamics_terms(
                     &s.q,
                     &s.qd,
                     &self.params,
                     &mut l,
                     &mut jac,
-                    &mut rigid.factor,
-                    &mut rigid.bias,
+                    &mut terms.factor,
+                    &mut terms.bias,
                 );
-                ldl_factor(&mut rigid.factor)
+                ldl_factor(&mut terms.factor)
                     .map_err(|failure| rigid_failure(s, t, substep, failure))?;
+                fresh = terms;
+                &fresh
             }
-        }
+        };
         let ld: [f64; A] = core::array::from_fn(|i| dot(&jac[i], &s.qd));
         let f = self.stage.forces(s, tau, &l, &ld);
 
