@@ -1,6 +1,7 @@
 //! parakin's code generator: a symbolic engine ([`symbolic`]), the derivation of a
-//! mechanism's kinematics and dynamics as symbols ([`mod@derive`]), and the Rust emitter
-//! ([`emit`]).
+//! mechanism's kinematics and dynamics as symbols ([`mod@derive`]), the Rust emitter
+//! ([`emit`]), and the build-script API ([`build`]) through which any crate turns its specs
+//! into kernels.
 //!
 //! Data flows one way: `parakin_model::Mechanism` → [`derive::kernel_set`] (symbols) →
 //! [`emit::generate`] (formatted Rust source).
@@ -10,6 +11,7 @@
 // The folding rules read as `(Some(x), _) if x == 0.0`: the identity they implement.
 #![allow(clippy::redundant_guards)]
 
+pub mod build;
 pub mod derive;
 pub mod emit;
 pub mod naming;

@@ -1,20 +1,40 @@
-//! parakin's runtime: the kernels behind one interface, the redundant force distribution
-//! and coordination, controllers, the plant simulation, the paper's experiment, and the
-//! `parakin` command line.
+//! parakin's controllers: what a user embeds beside the generated kernels in a 1 kHz loop.
+//!
+//! * [`Planner`] evaluates the plan of a period at the desired state — the kernel cycle
+//!   ([`kernel_cycle`]: L, J_r, M, c, G, τ_req, the distribution f_nr and f_r, K_c and
+//!   K_sync), J̇_r·q̇ and the clipping of the forces to the limits;
+//! * [`HybridController`] turns the plan and a [`Measurement`] into motor torque commands,
+//!   with one of the five [`Strategy`]s of the paper (force–position hybrid, active
+//!   internal force regulation and its BP-network PID, synchronous coordination and its
+//!   network weights) on a shared servo layer ([`DriveSet`]: the drives' conversions);
+//! * [`Network`] is the back-propagation network of the paper's Section 5.
+//!
+//! Everything is generic over any generated mechanism (`parakin_kernel::Mechanism`),
+//! `no_std` without the default `std` feature, and allocation-free: a controller and a
+//! planner are plain values of fixed size, and `plan` and `update` allocate nothing.
+#![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
 // Index loops mirror the matrix equations they implement.
 #![allow(clippy::needless_range_loop)]
 // `!(x >= threshold)` is deliberate: it is true for NaN, which must fail the check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod cli;
-pub mod control;
 pub mod cycle;
+pub mod drive;
+pub mod hybrid;
+pub mod measurement;
+pub mod network;
+pub mod plan;
+pub mod rng;
+pub mod state;
+
+pub use cycle::{KernelCycle, kernel_cycle};
+pub use drive::{DriveError, DriveModel, DriveSet};
+pub use hybrid::{ControlConfig, Controller, HybridController, Strategy};
+pub use measurement::Measurement;
+pub use network::Network;
 pub use parakin_distribution as distribution;
-pub mod evaluator;
-pub mod experiment;
-pub mod export;
-pub use parakin_distribution::linalg;
-pub mod plant;
-pub mod plot;
-pub mod trajectory;
+pub use parakin_kernel::{Mechanism, Role};
+pub use plan::{Plan, Planner};
+pub use rng::SplitMix64;
+pub use state::State;

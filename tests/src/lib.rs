@@ -8,6 +8,12 @@
 
 pub mod lagrangian;
 
+/// The kernels of the specs that are not reference mechanisms (`hexapod`, `oracle_general`,
+/// `embed_robot`), compiled by this crate's build script through the build API.
+pub mod test_mechanisms {
+    include!(concat!(env!("OUT_DIR"), "/test_mechanisms.rs"));
+}
+
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 use parakin_generated::Mechanism;
 pub use parakin_generated::three_platform::{self, ThreePlatform as Robot};

@@ -3,10 +3,10 @@
 //! compiled.
 
 use nalgebra::DMatrix;
-use parakin::evaluator::{Evaluator, Interpreted, Reference};
 use parakin_codegen::emit::{generate, spec_hash};
 use parakin_generated::{Mechanism, Role};
 use parakin_model::{REFERENCE_SPEC, REFERENCE_SPEC_NAME};
+use parakin_sim::evaluator::{Compiled, Evaluator, Interpreted, Reference};
 use parakin_tests::{A, N, P, QD_MAX, QDD_MAX, Rng, Robot, three_platform};
 use std::path::{Path, PathBuf};
 
@@ -21,15 +21,16 @@ fn column(v: nalgebra::DVector<f64>) -> DMatrix<f64> {
     DMatrix::from_column_slice(n, 1, v.as_slice())
 }
 
-#[test]
-fn compiled_kernels_agree_with_the_interpreter() {
-    // At 100 random (q, q̇, q̈, π): L, J_r, J̇_r·q̇, M, c, G, τ from the compiled kernels and
-    // from the interpreted tape of a fresh derivation; no step, tolerance
-    // ‖compiled − interpreted‖∞ ≤ 1e-12·max(1, ‖interpreted‖∞) per kernel. Half of the
-    // samples use π = nominal, half a random positive π (each entry ×U[0.5, 1.5]). Measured:
-    // the two agree bit for bit (error 0).
-    let interpreted = Interpreted::new(parakin_model::reference());
-    let compiled = Reference::default();
+/// At 100 random (q, q̇, q̈, π) of `interpreted`'s mechanism — q uniform in the spec's
+/// ranges, q̇ in ±QD_MAX, q̈ in ±QDD_MAX — L, J_r, J̇_r·q̇, M, c, G, τ from the compiled
+/// kernels and from the interpreted tape of a fresh derivation; no step, tolerance
+/// ‖compiled − interpreted‖∞ ≤ 1e-12·max(1, ‖interpreted‖∞) per kernel. Half of the
+/// samples use π = nominal, half a random positive π (each entry ×U[0.5, 1.5]).
+fn assert_compiled_equals_interpreted(
+    compiled: &dyn Evaluator,
+    interpreted: &Interpreted,
+    seed: u64,
+) {
     assert_eq!(interpreted.name(), compiled.name());
     assert_eq!(interpreted.dof(), compiled.dof());
     assert_eq!(interpreted.actuator_count(), compiled.actuator_count());
@@ -40,12 +41,24 @@ fn compiled_kernels_agree_with_the_interpreter() {
         interpreted.nominal_parameters(),
         compiled.nominal_parameters()
     );
+    let ranges: Vec<[f64; 2]> = interpreted
+        .mechanism()
+        .coordinates
+        .iter()
+        .map(|c| c.range)
+        .collect();
     let nominal = compiled.nominal_parameters();
-    let mut rng = Rng::new(0x3001);
+    let mut rng = Rng::new(seed);
     for sample in 0..100 {
-        let q: Vec<f64> = rng.q().as_slice().to_vec();
-        let qd: Vec<f64> = rng.qd(QD_MAX).as_slice().to_vec();
-        let qdd: Vec<f64> = rng.qd(QDD_MAX).as_slice().to_vec();
+        let q: Vec<f64> = ranges.iter().map(|r| rng.uniform(r[0], r[1])).collect();
+        let qd: Vec<f64> = ranges
+            .iter()
+            .map(|_| rng.uniform(-QD_MAX, QD_MAX))
+            .collect();
+        let qdd: Vec<f64> = ranges
+            .iter()
+            .map(|_| rng.uniform(-QDD_MAX, QDD_MAX))
+            .collect();
         let p: Vec<f64> = if sample % 2 == 0 {
             nominal.clone()
         } else {
@@ -92,11 +105,69 @@ fn compiled_kernels_agree_with_the_interpreter() {
             let e = error(c, i);
             assert!(
                 e <= 1e-12,
-                "{name}: compiled and interpreted differ by {e:e} at q = {q:?}, q̇ = {qd:?}, \
-                 q̈ = {qdd:?}\ncompiled {c}\ninterpreted {i}"
+                "{}: {name}: compiled and interpreted differ by {e:e} at q = {q:?}, \
+                 q̇ = {qd:?}, q̈ = {qdd:?}\ncompiled {c}\ninterpreted {i}",
+                compiled.name()
             );
         }
     }
+}
+
+#[test]
+fn compiled_kernels_agree_with_the_interpreter() {
+    // Measured: the two agree bit for bit (error 0).
+    let interpreted = Interpreted::new(parakin_model::reference());
+    assert_compiled_equals_interpreted(&Reference::default(), &interpreted, 0x3001);
+}
+
+fn spec(relative: &str) -> parakin_model::Mechanism {
+    parakin_model::load(&workspace().join(relative)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn specs_compiled_by_another_crate_agree_with_the_interpreter() {
+    // The modules this crate's build script compiled through the build API, outside
+    // parakin-generated; the same check as for the reference robot.
+    use parakin_tests::test_mechanisms::{embed_robot, hexapod, oracle_general};
+    let hexapod_kernels = Compiled::<
+        hexapod::Hexapod,
+        { hexapod::DOF },
+        { hexapod::ACTUATORS },
+        { hexapod::PARAMETERS },
+    >::default();
+    assert_compiled_equals_interpreted(
+        &hexapod_kernels,
+        &Interpreted::new(spec("tests/mujoco/hexapod.toml")),
+        0x3002,
+    );
+    let general = Compiled::<
+        oracle_general::OracleGeneral,
+        { oracle_general::DOF },
+        { oracle_general::ACTUATORS },
+        { oracle_general::PARAMETERS },
+    >::default();
+    assert_compiled_equals_interpreted(
+        &general,
+        &Interpreted::new(spec("codegen/tests/oracle/general.toml")),
+        0x3003,
+    );
+    let robot = Compiled::<
+        embed_robot::EmbedRobot,
+        { embed_robot::DOF },
+        { embed_robot::ACTUATORS },
+        { embed_robot::PARAMETERS },
+    >::default();
+    assert_compiled_equals_interpreted(
+        &robot,
+        &Interpreted::new(spec("examples/embed/robot.toml")),
+        0x3004,
+    );
+    // A renamed module keeps the spec's mechanism name and file.
+    assert_eq!(embed_robot::EmbedRobot::NAME, "planar_4rpr");
+    assert_eq!(
+        embed_robot::EmbedRobot::SPEC_FILE,
+        "examples/embed/robot.toml"
+    );
 }
 
 #[test]

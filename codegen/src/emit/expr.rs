@@ -105,19 +105,19 @@ impl Emitter<'_> {
             }
             Node::Sin(a) => {
                 let a = self.operand(a, 0, false);
-                quote!(crate::math::sin(#a))
+                quote!(::parakin_kernel::math::sin(#a))
             }
             Node::Cos(a) => {
                 let a = self.operand(a, 0, false);
-                quote!(crate::math::cos(#a))
+                quote!(::parakin_kernel::math::cos(#a))
             }
             Node::Sqrt(a) => {
                 let a = self.operand(a, 0, false);
-                quote!(crate::math::sqrt(#a))
+                quote!(::parakin_kernel::math::sqrt(#a))
             }
             Node::Atan2(a, b) => {
                 let (a, b) = (self.operand(a, 0, false), self.operand(b, 0, false));
-                quote!(crate::math::atan2(#a, #b))
+                quote!(::parakin_kernel::math::atan2(#a, #b))
             }
         }
     }
@@ -130,6 +130,18 @@ fn trig_names(g: &Graph, names: &InputNames, arg: Id) -> (Ident, Ident) {
         _ => format!("t{}", arg.0),
     };
     (format_ident!("sin_{base}"), format_ident!("cos_{base}"))
+}
+
+/// The inputs (q, q̇, q̈, π) that `kernel` reads at all.
+pub fn inputs_read(g: &Graph, kernel: &Kernel) -> std::collections::HashSet<Input> {
+    Schedule::new(g, &kernel.exprs())
+        .order
+        .iter()
+        .filter_map(|&id| match g.node(id) {
+            Node::Var(v) => Some(v.input),
+            _ => None,
+        })
+        .collect()
 }
 
 /// The statements of a kernel body (input bindings, temporaries, output writes).
@@ -177,16 +189,16 @@ pub fn kernel_body(g: &Graph, names: &InputNames, kernel: &Kernel) -> TokenStrea
                 match (sin_id, cos_id) {
                     (Some(s), Some(c)) => {
                         statements
-                            .push(quote!(let (#sin_name, #cos_name) = crate::math::sin_cos(#arg);));
+                            .push(quote!(let (#sin_name, #cos_name) = ::parakin_kernel::math::sin_cos(#arg);));
                         emitter.bound.insert(s, sin_name);
                         emitter.bound.insert(c, cos_name);
                     }
                     (Some(s), None) => {
-                        statements.push(quote!(let #sin_name = crate::math::sin(#arg);));
+                        statements.push(quote!(let #sin_name = ::parakin_kernel::math::sin(#arg);));
                         emitter.bound.insert(s, sin_name);
                     }
                     (None, Some(c)) => {
-                        statements.push(quote!(let #cos_name = crate::math::cos(#arg);));
+                        statements.push(quote!(let #cos_name = ::parakin_kernel::math::cos(#arg);));
                         emitter.bound.insert(c, cos_name);
                     }
                     (None, None) => unreachable!("a scheduled sin/cos node is found"),

@@ -1,7 +1,7 @@
 //! The generated module of one mechanism: header, constants, kernels and the
 //! `Mechanism` trait implementation, built as tokens and formatted with prettyplease.
 
-use super::expr::{InputNames, argument_name, kernel_body, number};
+use super::expr::{InputNames, argument_name, inputs_read, kernel_body, number};
 use crate::derive::{Kernel, KernelSet, Shape, kernel_set};
 use crate::naming::{camel_case, identifier};
 use crate::symbolic::{Input, OperationCount, Schedule};
@@ -13,7 +13,7 @@ use std::collections::HashMap;
 /// The generated source of one mechanism.
 #[derive(Debug, Clone)]
 pub struct GeneratedModule {
-    /// Module name (the mechanism's name).
+    /// Module name (the mechanism's name unless the caller chose another).
     pub name: String,
     /// One-line description, for the module doc.
     pub description: String,
@@ -98,8 +98,15 @@ fn array_type(shape: Shape) -> TokenStream {
 fn kernel_fn(set: &KernelSet, names: &InputNames, kernel: &Kernel) -> TokenStream {
     let name = format_ident!("{}", kernel.name);
     let doc = format!(" {}", kernel.doc);
+    let read = inputs_read(&set.graph, kernel);
     let inputs = kernel.inputs.iter().map(|&i| {
-        let arg = format_ident!("{}", argument_name(i));
+        // An input the kernel never reads (q of a body that only translates, say) is named
+        // `_q`, so that the generated code compiles without warnings in any crate.
+        let arg = if read.contains(&i) {
+            format_ident!("{}", argument_name(i))
+        } else {
+            format_ident!("_{}", argument_name(i))
+        };
         let len = match i {
             Input::Param => quote!(PARAMETERS),
             _ => quote!(DOF),
@@ -145,13 +152,15 @@ fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
     let dof = Literal::usize_unsuffixed(m.dof());
     let na = Literal::usize_unsuffixed(m.actuators.len());
     let np = Literal::usize_unsuffixed(set.parameters.len());
+    // Validation guarantees at least one actuator per coordinate.
+    let nr = Literal::usize_unsuffixed(m.actuators.len().saturating_sub(m.dof()));
     let coordinate_names = strings(m.coordinates.iter().map(|c| c.name.as_str()));
     let home = numbers(m.coordinates.iter().map(|c| c.home));
     let ranges = m.coordinates.iter().map(|c| numbers(c.range));
     let actuator_names = strings(m.actuators.iter().map(|a| a.name.as_str()));
     let roles = m.actuators.iter().map(|a| match a.role {
-        Role::Position => quote!(crate::Role::Position),
-        Role::Force => quote!(crate::Role::Force),
+        Role::Position => quote!(::parakin_kernel::Role::Position),
+        Role::Force => quote!(::parakin_kernel::Role::Force),
     });
     let limits = numbers(m.actuators.iter().map(|a| a.limit));
     let drives = m.actuators.iter().map(|a| match &a.drive {
@@ -160,11 +169,11 @@ fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
             let transmission = match d.transmission {
                 Transmission::BallScrew { lead } => {
                     let lead = number(lead);
-                    quote!(crate::Transmission::BallScrew { lead: #lead })
+                    quote!(::parakin_kernel::Transmission::BallScrew { lead: #lead })
                 }
                 Transmission::Gear { ratio } => {
                     let ratio = number(ratio);
-                    quote!(crate::Transmission::Gear { ratio: #ratio })
+                    quote!(::parakin_kernel::Transmission::Gear { ratio: #ratio })
                 }
             };
             let [e, j, b, c, k, d] = [
@@ -176,7 +185,7 @@ fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
                 d.damping,
             ]
             .map(number);
-            quote!(Some(crate::Drive {
+            quote!(Some(::parakin_kernel::Drive {
                 transmission: #transmission,
                 efficiency: #e,
                 rotor_inertia: #j,
@@ -215,6 +224,8 @@ fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
         pub const ACTUATORS: usize = #na;
         /// Number of inertial parameters π.
         pub const PARAMETERS: usize = #np;
+        /// Number of redundant actuators, ACTUATORS − DOF.
+        pub const REDUNDANT: usize = #nr;
         /// Names of the generalised coordinates, in the order of q.
         pub const COORDINATE_NAMES: [&str; DOF] = #coordinate_names;
         /// The home configuration q0.
@@ -224,11 +235,11 @@ fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
         #[doc = #actuator_doc]
         pub const ACTUATOR_NAMES: [&str; ACTUATORS] = #actuator_names;
         /// Control role of each actuator.
-        pub const ROLES: [crate::Role; ACTUATORS] = [#(#roles),*];
+        pub const ROLES: [::parakin_kernel::Role; ACTUATORS] = [#(#roles),*];
         /// Force (N) or torque (N·m) limit of each actuator.
         pub const LIMITS: [f64; ACTUATORS] = #limits;
         /// Drivetrain of each actuator.
-        pub const DRIVES: [Option<crate::Drive>; ACTUATORS] = [#(#drives),*];
+        pub const DRIVES: [Option<::parakin_kernel::Drive>; ACTUATORS] = [#(#drives),*];
         /// Names of the inertial parameters π: per body m, h = m·c (body frame) and the
         /// inertia tensor I about the body origin (body axes: xx, yy, zz, xy, xz, yz); per
         /// limb link μ₀ = m, μ₁ = m·d, μ₂ = I⊥ + m·d². Those that are zero in the spec are
@@ -245,12 +256,12 @@ fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
     }
 }
 
-fn trait_impl(m: &Mechanism, spec_name: &str, hash: u64) -> TokenStream {
-    let ty = format_ident!("{}", camel_case(&m.name));
+fn trait_impl(m: &Mechanism, module_name: &str, spec_name: &str, hash: u64) -> TokenStream {
+    let ty = format_ident!("{}", type_name(module_name));
     let name = &m.name;
     let type_doc = format!(
         " The `{name}` mechanism as a type, for code generic over mechanisms \
-         (see `crate::Mechanism`)."
+         (see `parakin_kernel::Mechanism`)."
     );
     let pose_arms = m.bodies.iter().enumerate().skip(1).map(|(i, b)| {
         let f = format_ident!("body_pose_{}", identifier(&b.name));
@@ -269,7 +280,7 @@ fn trait_impl(m: &Mechanism, spec_name: &str, hash: u64) -> TokenStream {
         #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
         pub struct #ty;
 
-        impl crate::Mechanism<DOF, ACTUATORS, PARAMETERS> for #ty {
+        impl ::parakin_kernel::Mechanism<DOF, ACTUATORS, PARAMETERS> for #ty {
             const NAME: &'static str = #name;
             const SPEC_FILE: &'static str = #spec_name;
             const SPEC_HASH: u64 = #hash;
@@ -277,9 +288,9 @@ fn trait_impl(m: &Mechanism, spec_name: &str, hash: u64) -> TokenStream {
             const HOME: [f64; DOF] = HOME;
             const RANGES: [[f64; 2]; DOF] = RANGES;
             const ACTUATOR_NAMES: [&'static str; ACTUATORS] = ACTUATOR_NAMES;
-            const ROLES: [crate::Role; ACTUATORS] = ROLES;
+            const ROLES: [::parakin_kernel::Role; ACTUATORS] = ROLES;
             const LIMITS: [f64; ACTUATORS] = LIMITS;
-            const DRIVES: [Option<crate::Drive>; ACTUATORS] = DRIVES;
+            const DRIVES: [Option<::parakin_kernel::Drive>; ACTUATORS] = DRIVES;
             const PARAMETER_NAMES: [&'static str; PARAMETERS] = PARAMETER_NAMES;
             const NOMINAL_PARAMETERS: [f64; PARAMETERS] = NOMINAL_PARAMETERS;
             const BODY_NAMES: &'static [&'static str] = &BODY_NAMES;
@@ -369,7 +380,7 @@ fn trait_impl(m: &Mechanism, spec_name: &str, hash: u64) -> TokenStream {
             fn kinetic_energy(q: &[f64; DOF], qd: &[f64; DOF], params: &[f64; PARAMETERS]) -> f64 {
                 kinetic_energy(q, qd, params)
             }
-            fn body_pose(q: &[f64; DOF], body: usize) -> Option<crate::Pose> {
+            fn body_pose(q: &[f64; DOF], body: usize) -> Option<::parakin_kernel::Pose> {
                 let mut rotation = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
                 let mut origin = [0.0; 3];
                 match body {
@@ -419,6 +430,26 @@ pub fn generate_from(
     spec_text: &str,
     spec_name: &str,
 ) -> Result<GeneratedModule, EmitError> {
+    generate_module(m, set, spec_text, spec_name, &m.name)
+}
+
+/// The mechanism type's name in a module called `module_name`: `three_platform` →
+/// `ThreePlatform`.
+pub fn type_name(module_name: &str) -> String {
+    camel_case(module_name)
+}
+
+/// As [`generate_from`], for a module called `module_name` (a Rust identifier, usually the
+/// mechanism's name): the mechanism type is then [`type_name`]`(module_name)`, and
+/// [`GeneratedModule::name`] is `module_name`. The kernels and constants do not depend on
+/// the name; `Mechanism::NAME` stays the spec's mechanism name.
+pub fn generate_module(
+    m: &Mechanism,
+    set: &KernelSet,
+    spec_text: &str,
+    spec_name: &str,
+    module_name: &str,
+) -> Result<GeneratedModule, EmitError> {
     let hash = spec_hash(spec_text);
     let names = input_names(m, set);
     let consts = constants(m, set);
@@ -427,7 +458,7 @@ pub fn generate_from(
         .iter()
         .map(|k| kernel_fn(set, &names, k))
         .collect();
-    let imp = trait_impl(m, spec_name, hash);
+    let imp = trait_impl(m, module_name, spec_name, hash);
     let hash_doc =
         format!(" FNV-1a 64 hash of the spec `{spec_name}` this module was generated from.");
     let tokens = quote! {
@@ -459,7 +490,7 @@ pub fn generate_from(
         })
         .collect();
     Ok(GeneratedModule {
-        name: m.name.clone(),
+        name: module_name.to_string(),
         description: m.description.clone(),
         source: header + &body,
         operation_counts,
@@ -467,16 +498,37 @@ pub fn generate_from(
 }
 
 /// The index of all generated modules: `pub mod NAME { include!(FILE) }` for each, with
-/// the mechanism's description as the module doc.
+/// the mechanism's description as the module doc, the files taken from `OUT_DIR`.
 pub fn module_index(modules: &[GeneratedModule]) -> Result<String, EmitError> {
+    module_index_in(modules, None)
+}
+
+/// As [`module_index`], with the files taken from `dir` (an absolute path) instead of
+/// `OUT_DIR` where given.
+pub fn module_index_in(
+    modules: &[GeneratedModule],
+    dir: Option<&std::path::Path>,
+) -> Result<String, EmitError> {
     let items = modules.iter().map(|m| {
         let ident = format_ident!("{}", m.name);
         let description = format!(" {}", m.description);
-        let file = format!("/{}.rs", m.name);
+        let file = format!("{}.rs", m.name);
+        let path = match dir {
+            None => {
+                let file = format!("/{file}");
+                quote!(concat!(env!("OUT_DIR"), #file))
+            }
+            Some(dir) => {
+                let path = dir.join(&file).display().to_string();
+                quote!(#path)
+            }
+        };
+        // A binary crate that includes the index uses only some of a module's items.
         quote! {
             #[doc = #description]
+            #[allow(dead_code)]
             pub mod #ident {
-                include!(concat!(env!("OUT_DIR"), #file));
+                include!(#path);
             }
         }
     });

@@ -1,0 +1,433 @@
+//! The force–position hybrid controller and its five strategies (paper Sections 4–5).
+//!
+//! Every strategy shares the servo layer:
+//!
+//! * each drive gets a model feed-forward on the motor shaft from the plan,
+//!   τ_ff = K_f·F_des + Jm·L̈_d/r + Bm·L̇_d/r (+ F_c·tanh(L̇_d/(r·v_c)) where the friction is
+//!   known), r the output per motor radian;
+//! * position drives (#1–5): cascaded PI loops in motor units (paper Fig. 5): the position
+//!   error e = (x_d − x)/r with the desired drive position x_d = L_d + F_des/k (the planned
+//!   deflection of the series drivetrain), ω_cmd = L̇_d/r + K_pp·e + K_ip·∫e, then
+//!   τ = τ_ff + K_pv·(ω_cmd − ω) + K_iv·∫(ω_cmd − ω);
+//! * force drives (#6–7): the servo's velocity damping τ = τ_ff + K_d,drive·(L̇_d/r − ω),
+//!   which damps the motor–drivetrain mode (≈ 42 Hz, ζ ≈ 0.03 on its own); no position loop.
+//!
+//! The strategies differ in the force drives' set-point and force loop:
+//!
+//! 1. `ForcePositionHybrid`: open-loop force feed-forward, F_set = F_des.
+//! 2. `ActiveInternalForce`: + PID on the measured force error e_f = F_set − F_meas.
+//! 3. `SynchronousCoordination`: + the set-point moves by Δτ_R, driven by the drive-force
+//!    errors e_d = τ_act − τ_des of the position drives. Applied as a static correction
+//!    Δτ_R = K_sync·e_d each period, the loop has gain K_sync·K_c ≈ I with a one-period
+//!    delay (e_d reacts to Δτ_R in the next sample), a marginal oscillation; so the
+//!    correction is integrated: Δτ_R ← Δτ_R + κ·K_sync·e_d, which converges at the rate
+//!    (1 − κ) per period on a static error.
+//! 4. `NnActiveInternalForce`: strategy 2 with K_p, K_i, K_d given each period by a 3–4–3
+//!    network per branch (inputs F_des, F_meas, e_f scaled), trained online on ½·e_f² with
+//!    ∂e_f/∂u ≈ −sign(1) (more command, more force). The PID runs in the incremental form
+//!    (the classic BP-PID), so that changing gains never makes the command jump.
+//! 5. `NnSynchronousCoordination`: strategy 3 with Δτ_R,j scaled by λ_j ∈ (0, λ_max) from a
+//!    5–10–2 network on the scaled e_d, trained online on ½·‖e_d‖² with ∂e_d/∂Δτ_R = −K_c.
+
+use crate::drive::DriveSet;
+use crate::measurement::Measurement;
+use crate::network::Network;
+use crate::plan::Plan;
+use crate::rng::SplitMix64;
+use parakin_kernel::{Role, math};
+
+/// The five strategies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Strategy {
+    /// Force–position hybrid baseline.
+    ForcePositionHybrid,
+    /// Active internal force regulation (paper 4.1).
+    ActiveInternalForce,
+    /// BP-network PID tuning of the internal force loop (paper 5.1).
+    NnActiveInternalForce,
+    /// Synchronous coordination with K_sync (paper 4.2).
+    SynchronousCoordination,
+    /// Network coordination weights λ_d (paper 5.2).
+    NnSynchronousCoordination,
+}
+
+impl Strategy {
+    /// All strategies, in the order of the paper's tables.
+    pub const ALL: [Strategy; 5] = [
+        Strategy::ForcePositionHybrid,
+        Strategy::ActiveInternalForce,
+        Strategy::NnActiveInternalForce,
+        Strategy::SynchronousCoordination,
+        Strategy::NnSynchronousCoordination,
+    ];
+
+    /// The key used in `paper.json`.
+    pub fn key(self) -> &'static str {
+        match self {
+            Strategy::ForcePositionHybrid => "force_position_hybrid",
+            Strategy::ActiveInternalForce => "active_internal_force",
+            Strategy::NnActiveInternalForce => "nn_active_internal_force",
+            Strategy::SynchronousCoordination => "synchronous_coordination",
+            Strategy::NnSynchronousCoordination => "nn_synchronous_coordination",
+        }
+    }
+
+    fn force_loop(self) -> bool {
+        !matches!(self, Strategy::ForcePositionHybrid)
+    }
+
+    fn coordination(self) -> bool {
+        matches!(
+            self,
+            Strategy::SynchronousCoordination | Strategy::NnSynchronousCoordination
+        )
+    }
+}
+
+/// Every gain of every strategy, in one place; the same values in every scenario.
+///
+/// Tuning procedure (done once, on the nominal scenario with noise on, never against the
+/// paper's numbers): the cascades are placed by bandwidth on the motor inertia
+/// (K_pv = m·Jm·ω_v with margin m = 2 for the load the motor also carries, K_iv = K_pv·ω_v/5,
+/// K_pp = ω_p, K_ip = ω_p²/5), with ω_v = 300 rad/s — below the 1 kHz sampling's
+/// ≈ 600 rad/s limit with the half-period lag of the finite-difference velocity — and
+/// ω_p = 60 rad/s; the force drives' damping gives ζ = 0.5 to the motor–drivetrain mode
+/// (K_d,drive = 2·ζ·ω₀·Jm, ω₀² = K_f·k·r/Jm); the force PID's K_p = 1 doubles the force
+/// loop's stiffness, K_i = 20 s⁻¹ removes friction within ≈ 0.1 s; κ = 0.2 settles the
+/// coordination in ≈ 100 periods (0.1 s), well below the position loops (ω_p = 60 rad/s) through which the redistributed force reaches the measured e_d; κ = 0.2 diverged. The network gains span (0, 2×) the fixed ones.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlConfig {
+    /// ω_p, position-loop bandwidth, rad/s (typ. 60).
+    pub position_bandwidth: f64,
+    /// ω_v, velocity-loop bandwidth, rad/s (typ. 300).
+    pub velocity_bandwidth: f64,
+    /// m, the margin on the motor inertia for the velocity loop (typ. 2).
+    pub inertia_margin: f64,
+    /// ζ of the force drives' servo damping (typ. 0.5).
+    pub drive_damping_ratio: f64,
+    /// K_p of the force PID (N/N, typ. 1).
+    pub force_kp: f64,
+    /// K_i of the force PID (1/s, typ. 20).
+    pub force_ki: f64,
+    /// K_d of the force PID (s, typ. 0: the servo damping does that job).
+    pub force_kd: f64,
+    /// κ, the coordination's integration rate per period (typ. 0.01).
+    pub coordination_rate: f64,
+    /// μ, the leak of the coordination integrator per period (typ. 1e-3): the current
+    /// estimates err by the drives' own friction and inertia, a bias no redistribution can
+    /// remove; without a leak the integrator winds up on it.
+    pub coordination_leak: f64,
+    /// |Δτ_R| ≤ bound (N or N·m, typ. 20).
+    pub coordination_bound: f64,
+    /// Whether the controller's drive model includes the Coulomb friction.
+    pub known_friction: bool,
+    /// v_c of the friction model's tanh, rad/s (0.1).
+    pub coulomb_velocity: f64,
+    /// Network learning rate η (paper: 0.01).
+    pub learning_rate: f64,
+    /// Network momentum α (paper: 0.9).
+    pub momentum: f64,
+    /// Seed of the networks' initial weights.
+    pub seed: u64,
+    /// Upper bounds of the network PID gains (K_p, K_i, K_d).
+    pub network_gain_max: [f64; 3],
+    /// Scale of the network-PID force inputs (N): F_des/scale, F_meas/scale.
+    pub network_force_scale: f64,
+    /// Scale of the force errors in the networks' inputs and costs (N).
+    pub network_error_scale: f64,
+    /// λ_max of the coordination weights.
+    pub network_lambda_max: f64,
+}
+
+impl Default for ControlConfig {
+    fn default() -> Self {
+        Self {
+            position_bandwidth: 60.0,
+            velocity_bandwidth: 300.0,
+            inertia_margin: 2.0,
+            drive_damping_ratio: 0.5,
+            force_kp: 1.0,
+            force_ki: 20.0,
+            force_kd: 0.0,
+            coordination_rate: 0.01,
+            coordination_leak: 1e-3,
+            coordination_bound: 20.0,
+            known_friction: true,
+            coulomb_velocity: 0.1,
+            learning_rate: 0.01,
+            momentum: 0.9,
+            seed: 2026,
+            network_gain_max: [2.0, 40.0, 2e-3],
+            network_force_scale: 100.0,
+            network_error_scale: 1.0,
+            network_lambda_max: 2.0,
+        }
+    }
+}
+
+/// One trait for all strategies: each period, from the plan and the sensors, the motor
+/// torque commands. `update` allocates nothing.
+pub trait Controller<const N: usize, const A: usize, const R: usize> {
+    /// The strategy.
+    fn strategy(&self) -> Strategy;
+    /// Motor torque commands for this period.
+    fn update(&mut self, plan: &Plan<N, A, R>, measurement: &Measurement<A>, dt: f64) -> [f64; A];
+    /// The largest absolute network weight (0 without networks).
+    fn max_abs_weight(&self) -> f64;
+}
+
+/// The drive constants the controller believes in.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct DriveBelief {
+    r: f64,
+    kf: f64,
+    rotor_inertia: f64,
+    viscous: f64,
+    coulomb: f64,
+    stiffness: f64,
+    /// K_d,drive = 2·ζ·ω₀·Jm, ω₀² = K_f·k·r/Jm: the servo damping of a force drive
+    /// (0 for an ideal source).
+    servo_damping: f64,
+}
+
+/// The force–position hybrid controller of N coordinates, A actuators, R redundant.
+#[derive(Debug, Clone)]
+pub struct HybridController<const N: usize, const A: usize, const R: usize> {
+    strategy: Strategy,
+    config: ControlConfig,
+    drives: [DriveBelief; A],
+    position_index: [usize; N],
+    force_index: [usize; R],
+    position_integral: [f64; A],
+    velocity_integral: [f64; A],
+    force_output: [f64; R],
+    previous_force_error: [f64; R],
+    older_force_error: [f64; R],
+    correction: [f64; R],
+    pid_networks: [Network<3, 4, 3>; R],
+    pid_gradients: [[f64; 3]; R],
+    coordination_network: Network<N, 10, R>,
+    lambda: [f64; R],
+    coordination_pending: Option<[f64; R]>,
+}
+
+impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
+    /// A controller of `strategy` for drives `drives` with roles `roles`.
+    pub fn new(
+        strategy: Strategy,
+        config: ControlConfig,
+        drives: &DriveSet<A>,
+        roles: &[Role; A],
+    ) -> Self {
+        let mut beliefs = [DriveBelief {
+            r: 1.0,
+            kf: 1.0,
+            rotor_inertia: 0.0,
+            viscous: 0.0,
+            coulomb: 0.0,
+            stiffness: f64::INFINITY,
+            servo_damping: 0.0,
+        }; A];
+        for (i, b) in beliefs.iter_mut().enumerate() {
+            if let Some(m) = drives.model(i) {
+                *b = DriveBelief {
+                    r: m.output_per_motor_radian,
+                    kf: m.torque_per_force,
+                    rotor_inertia: m.drive.rotor_inertia,
+                    viscous: m.drive.viscous_damping,
+                    coulomb: if config.known_friction {
+                        m.drive.coulomb_friction
+                    } else {
+                        0.0
+                    },
+                    stiffness: m.drive.stiffness,
+                    servo_damping: 0.0,
+                };
+                let omega0 = math::sqrt(b.kf * b.stiffness * b.r / b.rotor_inertia);
+                let damping = 2.0 * config.drive_damping_ratio * omega0 * b.rotor_inertia;
+                b.servo_damping = if damping.is_finite() { damping } else { 0.0 };
+            }
+        }
+        let force_controlled = roles.map(|r| r == Role::Force);
+        let mut position_index = [0; N];
+        let mut force_index = [0; R];
+        let (mut p, mut f) = (0, 0);
+        for (i, &is_force) in force_controlled.iter().enumerate() {
+            if is_force && f < R {
+                force_index[f] = i;
+                f += 1;
+            } else if !is_force && p < N {
+                position_index[p] = i;
+                p += 1;
+            }
+        }
+        let mut rng = SplitMix64::new(config.seed);
+        let pid_networks =
+            core::array::from_fn(|_| Network::new(&mut rng, config.learning_rate, config.momentum));
+        let coordination_network = Network::new(&mut rng, config.learning_rate, config.momentum);
+        Self {
+            strategy,
+            config,
+            drives: beliefs,
+            position_index,
+            force_index,
+            position_integral: [0.0; A],
+            velocity_integral: [0.0; A],
+            force_output: [0.0; R],
+            previous_force_error: [0.0; R],
+            older_force_error: [0.0; R],
+            correction: [0.0; R],
+            pid_networks,
+            pid_gradients: [[0.0; 3]; R],
+            coordination_network,
+            lambda: [1.0; R],
+            coordination_pending: None,
+        }
+    }
+
+    /// The model feed-forward torque of drive i for force `force` along the plan.
+    fn feedforward(&self, i: usize, plan: &Plan<N, A, R>, force: f64) -> f64 {
+        let d = &self.drives[i];
+        let omega = plan.rate[i] / d.r;
+        let alpha = plan.acceleration[i] / d.r;
+        d.kf * force
+            + d.rotor_inertia * alpha
+            + d.viscous * omega
+            + d.coulomb * math::tanh(omega / self.config.coulomb_velocity)
+    }
+
+    /// The coordination: update Δτ_R from the position drives' errors e_d = τ_act − τ_des.
+    fn coordinate(&mut self, plan: &Plan<N, A, R>, measurement: &Measurement<A>) {
+        // The current estimate τm/K_f errs by the drive's own inertia and friction; remove
+        // what the controller's drive model knows of them before comparing.
+        let e: [f64; N] = core::array::from_fn(|k| {
+            let i = self.position_index[k];
+            let d = &self.drives[i];
+            let omega = measurement.velocity[i] / d.r;
+            let own = d.rotor_inertia * plan.acceleration[i] / d.r
+                + d.viscous * omega
+                + d.coulomb * math::tanh(omega / self.config.coulomb_velocity);
+            measurement.force[i] - own / d.kf - plan.forces[i]
+        });
+        let ksync_e: [f64; R] =
+            core::array::from_fn(|j| (0..N).map(|k| plan.ksync[j][k] * e[k]).sum());
+        if self.strategy == Strategy::NnSynchronousCoordination {
+            let scale = self.config.network_error_scale;
+            // Learn from the previous step's effect: E = ½‖e_d‖², ∂e_d/∂Δτ_R = −K_c, and the
+            // previous step changed Δτ_R,j by κ·λ_j·(K_sync·e)_j.
+            if let Some(previous) = self.coordination_pending.take() {
+                let grad: [f64; R] = core::array::from_fn(|j| {
+                    let de_dlambda: f64 = (0..N)
+                        .map(|k| e[k] / scale * -plan.kc[k][j] * previous[j] / scale)
+                        .sum();
+                    de_dlambda * self.config.coordination_rate * self.config.network_lambda_max
+                });
+                self.coordination_network.learn(&grad);
+            }
+            let x: [f64; N] = core::array::from_fn(|k| e[k] / scale);
+            let y = self.coordination_network.forward(&x);
+            self.lambda = y.map(|v| v * self.config.network_lambda_max);
+            self.coordination_pending = Some(ksync_e);
+        }
+        let bound = self.config.coordination_bound;
+        for j in 0..R {
+            let updated = (1.0 - self.config.coordination_leak) * self.correction[j]
+                + self.config.coordination_rate * self.lambda[j] * ksync_e[j];
+            self.correction[j] = updated.clamp(-bound, bound);
+        }
+    }
+
+    /// The force loop's output (N) on branch j at set-point `set`, in the incremental form
+    /// u(k) = u(k−1) + K_p·(e − e₁) + K_i·dt·e + K_d·(e − 2e₁ + e₂)/dt (e₁, e₂ the errors of
+    /// the last two periods): the same as the positional PID for constant gains, and
+    /// without jumps of K_i·∫e when the network changes K_i.
+    fn force_loop(&mut self, j: usize, set: f64, measured: f64, dt: f64) -> f64 {
+        let e = set - measured;
+        let (e1, e2) = (self.previous_force_error[j], self.older_force_error[j]);
+        let terms = [e - e1, e * dt, (e - 2.0 * e1 + e2) / dt];
+        let (kp, ki, kd) = if self.strategy == Strategy::NnActiveInternalForce {
+            let s = self.config.network_error_scale;
+            // Learn from the last increment: E = ½·(e/s)², ∂e/∂u ≈ −1 (more command, more
+            // force), ∂u/∂K = the terms the gains multiplied; the outputs are K/K_max.
+            let g = self.pid_gradients[j];
+            let grad: [f64; 3] =
+                core::array::from_fn(|k| -(e / s) * g[k] * self.config.network_gain_max[k] / s);
+            self.pid_networks[j].learn(&grad);
+            let f = self.config.network_force_scale;
+            let y = self.pid_networks[j].forward(&[set / f, measured / f, e / s]);
+            let m = self.config.network_gain_max;
+            (y[0] * m[0], y[1] * m[1], y[2] * m[2])
+        } else {
+            (
+                self.config.force_kp,
+                self.config.force_ki,
+                self.config.force_kd,
+            )
+        };
+        self.force_output[j] += kp * terms[0] + ki * terms[1] + kd * terms[2];
+        self.pid_gradients[j] = terms;
+        self.older_force_error[j] = e1;
+        self.previous_force_error[j] = e;
+        self.force_output[j]
+    }
+}
+
+impl<const N: usize, const A: usize, const R: usize> Controller<N, A, R>
+    for HybridController<N, A, R>
+{
+    fn strategy(&self) -> Strategy {
+        self.strategy
+    }
+
+    fn update(&mut self, plan: &Plan<N, A, R>, measurement: &Measurement<A>, dt: f64) -> [f64; A] {
+        let c = self.config;
+        if self.strategy.coordination() {
+            self.coordinate(plan, measurement);
+        }
+        let mut torques = [0.0; A];
+        for (k, &i) in self.position_index.iter().enumerate() {
+            // The coordination moves the whole split: the redundant drives carry Δτ_R more,
+            // the position drives −K_c·Δτ_R, in their feed-forward and in the drivetrain
+            // deflection their position loops hold (x_d = L_d + F/k) — otherwise the
+            // position loops would insist on the old split.
+            let shift: f64 = (0..R).map(|j| plan.kc[k][j] * self.correction[j]).sum();
+            let force = plan.forces[i] - shift;
+            let d = self.drives[i];
+            let x_d = plan.position[i] + force / d.stiffness;
+            let e = (x_d - measurement.position[i]) / d.r;
+            self.position_integral[i] += e * dt;
+            let kpp = c.position_bandwidth;
+            let kip = kpp * kpp / 5.0;
+            let omega_cmd = plan.rate[i] / d.r + kpp * e + kip * self.position_integral[i];
+            let e_omega = omega_cmd - measurement.velocity[i] / d.r;
+            self.velocity_integral[i] += e_omega * dt;
+            let kpv = c.inertia_margin * d.rotor_inertia * c.velocity_bandwidth;
+            let kiv = kpv * c.velocity_bandwidth / 5.0;
+            torques[i] =
+                self.feedforward(i, plan, force) + kpv * e_omega + kiv * self.velocity_integral[i];
+        }
+        for j in 0..R {
+            let i = self.force_index[j];
+            let d = self.drives[i];
+            let set = plan.forces[i] + self.correction[j];
+            let mut force = set;
+            if self.strategy.force_loop() {
+                force += self.force_loop(j, set, measurement.force[i], dt);
+            }
+            torques[i] = self.feedforward(i, plan, force)
+                + d.servo_damping * (plan.rate[i] / d.r - measurement.velocity[i] / d.r);
+        }
+        torques
+    }
+
+    fn max_abs_weight(&self) -> f64 {
+        match self.strategy {
+            Strategy::NnActiveInternalForce => self
+                .pid_networks
+                .iter()
+                .fold(0.0, |m, n| m.max(n.max_abs_weight())),
+            Strategy::NnSynchronousCoordination => self.coordination_network.max_abs_weight(),
+            _ => 0.0,
+        }
+    }
+}

@@ -1,0 +1,139 @@
+//! The back-propagation networks of the paper's Section 5: one hidden tanh layer, online
+//! gradient descent with momentum (Δw ← −η·∂E/∂w + α·Δw), weights drawn uniformly from
+//! [−0.5, 0.5] by a seeded generator.
+//!
+//! The gradient is normalised by 1 + ‖x‖² of the current input (normalised LMS). The
+//! paper gives no input scaling; without the normalisation a step of the learning rate is
+//! not bounded in the size of the inputs and the weights can run away in a long run.
+
+use crate::rng::SplitMix64;
+use parakin_kernel::math;
+
+/// A network with `I` inputs, `H` tanh hidden units and `O` outputs g(v) = ½(1 + tanh v)
+/// ∈ (0, 1), which the caller scales to its gains.
+#[derive(Debug, Clone, Copy)]
+pub struct Network<const I: usize, const H: usize, const O: usize> {
+    hidden: [[f64; I]; H],
+    output: [[f64; H]; O],
+    hidden_momentum: [[f64; I]; H],
+    output_momentum: [[f64; H]; O],
+    /// Learning rate η.
+    pub learning_rate: f64,
+    /// Momentum (inertia) α.
+    pub momentum: f64,
+    // The last forward pass, kept for the backward pass.
+    input: [f64; I],
+    hidden_out: [f64; H],
+    output_pre: [f64; O],
+}
+
+/// The output activation g(v) = ½(1 + tanh v).
+fn squash(v: f64) -> f64 {
+    0.5 * (1.0 + math::tanh(v))
+}
+
+impl<const I: usize, const H: usize, const O: usize> Network<I, H, O> {
+    /// A network with weights uniform in [−0.5, 0.5] from `rng`.
+    pub fn new(rng: &mut SplitMix64, learning_rate: f64, momentum: f64) -> Self {
+        let mut draw = || rng.uniform() - 0.5;
+        let hidden = core::array::from_fn(|_| core::array::from_fn(|_| draw()));
+        let output = core::array::from_fn(|_| core::array::from_fn(|_| draw()));
+        Self {
+            hidden,
+            output,
+            hidden_momentum: [[0.0; I]; H],
+            output_momentum: [[0.0; H]; O],
+            learning_rate,
+            momentum,
+            input: [0.0; I],
+            hidden_out: [0.0; H],
+            output_pre: [0.0; O],
+        }
+    }
+
+    /// The outputs g(W_o·tanh(W_h·x)) ∈ (0, 1) for input `x`; remembered for [`Self::learn`].
+    pub fn forward(&mut self, x: &[f64; I]) -> [f64; O] {
+        self.input = *x;
+        for (h, row) in self.hidden_out.iter_mut().zip(&self.hidden) {
+            *h = math::tanh(row.iter().zip(x).map(|(w, v)| w * v).sum::<f64>());
+        }
+        let mut y = [0.0; O];
+        for ((pre, yo), row) in self.output_pre.iter_mut().zip(&mut y).zip(&self.output) {
+            *pre = row.iter().zip(&self.hidden_out).map(|(w, h)| w * h).sum();
+            *yo = squash(*pre);
+        }
+        y
+    }
+
+    /// One gradient step for ∂E/∂y (the cost's derivative with respect to the outputs of
+    /// the last forward pass).
+    pub fn learn(&mut self, d_cost_d_output: &[f64; O]) {
+        let norm = 1.0 + self.input.iter().map(|v| v * v).sum::<f64>();
+        let scale = self.learning_rate / norm;
+        // δ_o = ∂E/∂y · g'(v), g'(v) = ½(1 − tanh² v)
+        let delta_o: [f64; O] = core::array::from_fn(|o| {
+            let t = math::tanh(self.output_pre[o]);
+            d_cost_d_output[o] * 0.5 * (1.0 - t * t)
+        });
+        let delta_h: [f64; H] = core::array::from_fn(|h| {
+            let back: f64 = (0..O).map(|o| delta_o[o] * self.output[o][h]).sum();
+            back * (1.0 - self.hidden_out[h] * self.hidden_out[h])
+        });
+        for o in 0..O {
+            for h in 0..H {
+                let step = -scale * delta_o[o] * self.hidden_out[h]
+                    + self.momentum * self.output_momentum[o][h];
+                self.output_momentum[o][h] = step;
+                self.output[o][h] += step;
+            }
+        }
+        for h in 0..H {
+            for i in 0..I {
+                let step = -scale * delta_h[h] * self.input[i]
+                    + self.momentum * self.hidden_momentum[h][i];
+                self.hidden_momentum[h][i] = step;
+                self.hidden[h][i] += step;
+            }
+        }
+    }
+
+    /// The largest absolute weight (for boundedness checks).
+    pub fn max_abs_weight(&self) -> f64 {
+        self.hidden
+            .iter()
+            .flatten()
+            .chain(self.output.iter().flatten())
+            .fold(0.0, |m, w| m.max(w.abs()))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn learning_moves_the_output_down_the_cost() {
+        let mut rng = SplitMix64::new(7);
+        let mut net = Network::<3, 4, 3>::new(&mut rng, 0.01, 0.9);
+        let x = [0.5, -0.2, 0.1];
+        let target = [0.2, 0.8, 0.5];
+        let cost = |y: &[f64; 3]| (0..3).map(|i| (y[i] - target[i]).powi(2)).sum::<f64>();
+        let before = cost(&net.forward(&x));
+        for _ in 0..3000 {
+            let y = net.forward(&x);
+            let grad: [f64; 3] = core::array::from_fn(|i| y[i] - target[i]);
+            net.learn(&grad);
+        }
+        let after = cost(&net.forward(&x));
+        assert!(after < 0.1 * before, "{after} vs {before}");
+    }
+
+    #[test]
+    fn the_same_seed_gives_the_same_network() {
+        let a = Network::<5, 10, 2>::new(&mut SplitMix64::new(3), 0.01, 0.9);
+        let b = Network::<5, 10, 2>::new(&mut SplitMix64::new(3), 0.01, 0.9);
+        assert_eq!(a.hidden, b.hidden);
+        assert_eq!(a.output, b.output);
+        assert!(a.max_abs_weight() <= 0.5);
+    }
+}

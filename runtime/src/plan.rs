@@ -1,0 +1,114 @@
+//! The kernel cycle: what every controller needs from the generated kernels each period,
+//! evaluated at the *desired* state (q, q̇, q̈) of the trajectory with the controller's own
+//! (nominal) inertial parameters — the plan is a feed-forward, independent of the noisy
+//! measurements.
+
+use crate::cycle::{KernelCycle, kernel_cycle};
+use crate::drive::DriveSet;
+use crate::measurement::Measurement;
+use crate::state::State;
+use parakin_distribution::{DistributionError, Distributor, clip_to_limits};
+use parakin_kernel::{Mechanism, Role};
+
+/// The plan of one control period.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Plan<const N: usize, const A: usize, const R: usize> {
+    /// Desired q, q̇, q̈.
+    pub state: State<N>,
+    /// Desired actuator coordinates L(q) (m or rad).
+    pub position: [f64; A],
+    /// Desired actuator rates L̇ = J_r·q̇.
+    pub rate: [f64; A],
+    /// Desired actuator accelerations L̈ = J_r·q̈ + J̇_r·q̇.
+    pub acceleration: [f64; A],
+    /// τ_req = M·q̈ + c + G.
+    pub tau_req: [f64; N],
+    /// f_nr = J_nr⁻ᵀ·τ_req (position actuators alone).
+    pub non_redundant: [f64; N],
+    /// The desired forces: the minimum-norm distribution f_r clipped to the limits (the
+    /// paper's force protection).
+    pub forces: [f64; A],
+    /// K_c (N×R).
+    pub kc: [[f64; R]; N],
+    /// K_sync (R×N).
+    pub ksync: [[f64; N]; R],
+}
+
+/// Evaluates plans for mechanism `M`.
+#[derive(Debug, Clone, Copy)]
+pub struct Planner<M, const N: usize, const A: usize, const P: usize, const R: usize> {
+    /// The distribution (roles, singularity threshold).
+    pub distributor: Distributor<N, A, R>,
+    /// The controller's inertial parameters (what it believes).
+    pub parameters: [f64; P],
+    /// We (N), the weights of the drive errors in K_sync.
+    pub we: [f64; N],
+    /// Wu (R), the weights of the corrections in K_sync.
+    pub wu: [f64; R],
+    mechanism: core::marker::PhantomData<M>,
+}
+
+impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize, const R: usize>
+    Planner<M, N, A, P, R>
+{
+    /// A planner with the spec's roles and nominal parameters, We = I, Wu = 1e-3·I.
+    pub fn new() -> Result<Self, DistributionError> {
+        let roles = M::ROLES.map(|r| r == Role::Force);
+        Ok(Self {
+            distributor: Distributor::new(&roles, Default::default())?,
+            parameters: M::NOMINAL_PARAMETERS,
+            we: [1.0; N],
+            wu: [1e-3; R],
+            mechanism: core::marker::PhantomData,
+        })
+    }
+
+    /// The plan at `state`: the kernel cycle ([`kernel_cycle`]: L, J_r, M, c, G, τ_req,
+    /// f_nr, f_r, K_c, K_sync), plus J̇_r·q̇ for the actuator accelerations and the
+    /// clipping of f_r to the limits.
+    pub fn plan(&self, state: &State<N>) -> Result<Plan<N, A, R>, DistributionError> {
+        let mut cycle = KernelCycle::zeros();
+        kernel_cycle(self, state, &mut cycle)?;
+        let mut bias = [0.0; A];
+        M::actuator_jacobian_rate_times_qd(&state.q, &state.qd, &mut bias);
+        let jr = &cycle.jr;
+        let rate = core::array::from_fn(|i| dot(&jr[i], &state.qd));
+        let acceleration = core::array::from_fn(|i| dot(&jr[i], &state.qdd) + bias[i]);
+        let mut forces = cycle.f_r;
+        clip_to_limits(&mut forces, &M::LIMITS);
+        Ok(Plan {
+            state: *state,
+            position: cycle.l,
+            rate,
+            acceleration,
+            tau_req: cycle.tau_req,
+            non_redundant: cycle.f_nr,
+            forces,
+            kc: cycle.kc,
+            ksync: cycle.ksync,
+        })
+    }
+}
+
+impl<const N: usize, const A: usize, const R: usize> Plan<N, A, R> {
+    /// The measurement that a plant following this plan exactly would report at `time`:
+    /// drive positions x = L_d + F_des/k (the planned drivetrain deflection; L_d for an
+    /// ideal force source), rates L̇_d and forces F_des. The controllers' errors are then
+    /// zero: what remains of their command is the model feed-forward.
+    pub fn ideal_measurement(&self, drives: &DriveSet<A>, time: f64) -> Measurement<A> {
+        let position = core::array::from_fn(|i| match drives.model(i) {
+            Some(m) => self.position[i] + self.forces[i] / m.drive.stiffness,
+            None => self.position[i],
+        });
+        Measurement {
+            time,
+            position,
+            velocity: self.rate,
+            force: self.forces,
+        }
+    }
+}
+
+fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}

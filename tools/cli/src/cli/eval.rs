@@ -1,0 +1,109 @@
+//! `parakin eval`: the kernels at one state, as JSON.
+
+use super::{CliError, SpecArg, parse_vector};
+use nalgebra::DMatrix;
+use parakin_runtime::distribution::{
+    Dims, DistributionError, DistributionSettings, coordination_matrix, minimum_norm_forces,
+    non_redundant_forces, synchronous_gain,
+};
+use parakin_sim::evaluator::{Evaluator, Interpreted, Reference};
+use serde_json::{Value, json};
+
+/// Arguments of `parakin eval`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    spec: SpecArg,
+    /// Generalised coordinates, comma-separated (default: the spec's home configuration).
+    #[arg(long, allow_hyphen_values = true)]
+    q: Option<String>,
+    /// Generalised velocities, comma-separated (default: zero).
+    #[arg(long, allow_hyphen_values = true)]
+    qd: Option<String>,
+    /// Generalised accelerations, comma-separated (default: zero).
+    #[arg(long, allow_hyphen_values = true)]
+    qdd: Option<String>,
+}
+
+/// A matrix as a JSON array of rows.
+pub fn rows(m: &DMatrix<f64>) -> Value {
+    Value::Array(
+        m.row_iter()
+            .map(|r| Value::Array(r.iter().map(|x| json!(x)).collect()))
+            .collect(),
+    )
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> Result<(), CliError> {
+    let evaluator: Box<dyn Evaluator> = match &args.spec.spec {
+        None => Box::new(Reference::default()),
+        Some(_) => Box::new(Interpreted::new(args.spec.mechanism()?)),
+    };
+    let n = evaluator.dof();
+    let q = match &args.q {
+        Some(text) => parse_vector("q", text, n)?,
+        None => evaluator.home(),
+    };
+    let qd = match &args.qd {
+        Some(text) => parse_vector("qd", text, n)?,
+        None => vec![0.0; n],
+    };
+    let qdd = match &args.qdd {
+        Some(text) => parse_vector("qdd", text, n)?,
+        None => vec![0.0; n],
+    };
+    println!("{}", evaluate(evaluator.as_ref(), &q, &qd, &qdd)?);
+    Ok(())
+}
+
+/// Everything `parakin eval` reports at one state, at the spec's nominal parameters, with
+/// We = I and Wu = 1e-3·I for K_sync.
+pub fn evaluate(e: &dyn Evaluator, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<Value, CliError> {
+    let n = e.dof();
+    let a = e.actuator_count();
+    let params = e.nominal_parameters();
+    let actuators = e.actuator_coordinates(q);
+    let jr = e.actuator_jacobian(q);
+    let jr_rows: Vec<f64> = jr.transpose().as_slice().to_vec();
+    let mass = e.mass_matrix(q, &params);
+    let coriolis = e.coriolis_forces(q, qd, &params);
+    let gravity = e.gravity_forces(q, &params);
+    let tau = e.inverse_dynamics(q, qd, qdd, &params);
+    let (position, force) = super::role_indices(e);
+    let dims = Dims {
+        actuators: a,
+        dof: n,
+        position: &position,
+        force: &force,
+    };
+    let settings = DistributionSettings::default();
+    let failed = |what: &str, err: DistributionError| CliError::Message(format!("{what}: {err}"));
+    let mut f_nr = vec![0.0; n];
+    non_redundant_forces(&jr_rows, &dims, tau.as_slice(), &settings, &mut f_nr)
+        .map_err(|err| failed("f_nr", err))?;
+    let mut f_r = vec![0.0; a];
+    minimum_norm_forces(&jr_rows, &dims, tau.as_slice(), &settings, &mut f_r)
+        .map_err(|err| failed("f_r", err))?;
+    let r = force.len();
+    let mut kc = vec![0.0; n * r];
+    coordination_matrix(&jr_rows, &dims, &settings, &mut kc).map_err(|err| failed("Kc", err))?;
+    let mut ksync = vec![0.0; r * n];
+    synchronous_gain(&kc, &vec![1.0; n], &vec![1e-3; r], &mut ksync)
+        .map_err(|err| failed("Ksync", err))?;
+    Ok(json!({
+        "q": q,
+        "qd": qd,
+        "qdd": qdd,
+        "actuators": actuators.as_slice(),
+        "J_r": rows(&jr),
+        "M": rows(&mass),
+        "c": coriolis.as_slice(),
+        "G": gravity.as_slice(),
+        "tau_req": tau.as_slice(),
+        "f_nr": f_nr,
+        "f_r": f_r,
+        "Kc": rows(&DMatrix::from_row_slice(n, r, &kc)),
+        "Ksync": rows(&DMatrix::from_row_slice(r, n, &ksync)),
+    }))
+}

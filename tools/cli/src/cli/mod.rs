@@ -1,0 +1,150 @@
+//! The `parakin` command line: argument parsing, spec loading and error reporting shared by
+//! the subcommands.
+
+mod bench;
+mod codegen;
+mod eval;
+mod export;
+mod paper;
+mod swing;
+
+use clap::{Parser, Subcommand};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// parakin: specialised kernels and force–position control for redundantly actuated
+/// parallel mechanisms.
+#[derive(Debug, Parser)]
+#[command(name = "parakin", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Time the kernels, the kernel cycle, the controllers and the plant, with baselines.
+    Bench(bench::Args),
+    /// Print the Rust source generated for a spec (the embedded reference robot by default).
+    Codegen(codegen::Args),
+    /// Evaluate kinematics (and dynamics) at a configuration and print JSON.
+    Eval(eval::Args),
+    /// Export a spec for an independent simulator (MuJoCo MJCF).
+    Export(export::Args),
+    /// Print CSV of the inverse dynamics along the reference swing over one cycle
+    /// (t, q, actuator coordinates L, f_nr, f_r), optionally plotted to a PNG.
+    Swing(swing::Args),
+    /// Run the paper's experiment: every strategy in both scenarios over one swing cycle.
+    Paper(paper::Args),
+}
+
+/// A failure of a command, reported on stderr with a non-zero exit.
+#[derive(Debug)]
+pub enum CliError {
+    /// A bad spec; its diagnostics are rendered with the source.
+    Spec(parakin_model::SpecError),
+    /// Bad arguments or another failure, with its message.
+    Message(String),
+}
+
+impl From<parakin_model::SpecError> for CliError {
+    fn from(e: parakin_model::SpecError) -> Self {
+        CliError::Spec(e)
+    }
+}
+
+impl From<String> for CliError {
+    fn from(e: String) -> Self {
+        CliError::Message(e)
+    }
+}
+
+/// Which spec a command works on.
+#[derive(Debug, Clone, clap::Args)]
+pub struct SpecArg {
+    /// Spec file (TOML); the embedded reference robot when omitted.
+    #[arg(long, value_name = "PATH")]
+    pub spec: Option<PathBuf>,
+}
+
+impl SpecArg {
+    /// The spec's text and the name it is reported under.
+    pub fn source(&self) -> Result<(String, String), CliError> {
+        match &self.spec {
+            None => Ok((
+                parakin_model::REFERENCE_SPEC.to_string(),
+                parakin_model::REFERENCE_SPEC_NAME.to_string(),
+            )),
+            Some(path) => std::fs::read_to_string(path)
+                .map(|t| (t, path.display().to_string()))
+                .map_err(|e| {
+                    CliError::Message(format!("cannot read spec {}: {e}", path.display()))
+                }),
+        }
+    }
+
+    /// The parsed mechanism.
+    pub fn mechanism(&self) -> Result<parakin_model::Mechanism, CliError> {
+        let (text, name) = self.source()?;
+        Ok(parakin_model::parse(&text, &name)?)
+    }
+}
+
+/// The indices of the position and of the force actuators of `e`, in actuator order.
+pub fn role_indices(e: &dyn parakin_sim::evaluator::Evaluator) -> (Vec<usize>, Vec<usize>) {
+    let roles = e.force_controlled();
+    let position = (0..roles.len()).filter(|&i| !roles[i]).collect();
+    let force = (0..roles.len()).filter(|&i| roles[i]).collect();
+    (position, force)
+}
+
+/// Parses a comma-separated vector of `len` finite numbers for option `--name`.
+pub fn parse_vector(name: &str, text: &str, len: usize) -> Result<Vec<f64>, CliError> {
+    let values: Vec<&str> = text.split(',').map(str::trim).collect();
+    if values.len() != len {
+        return Err(CliError::Message(format!(
+            "--{name} needs {len} comma-separated values, got {}",
+            values.len()
+        )));
+    }
+    values
+        .iter()
+        .enumerate()
+        .map(|(i, v)| match v.parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok(x),
+            Ok(_) => Err(CliError::Message(format!(
+                "--{name}: value {} (`{v}`) is not finite",
+                i + 1
+            ))),
+            Err(_) => Err(CliError::Message(format!(
+                "--{name}: value {} (`{v}`) is not a number",
+                i + 1
+            ))),
+        })
+        .collect()
+}
+
+/// Runs the command line and returns the process exit code.
+pub fn run() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Bench(args) => bench::run(&args),
+        Command::Codegen(args) => codegen::run(&args),
+        Command::Eval(args) => eval::run(&args),
+        Command::Export(args) => export::run(&args),
+        Command::Paper(args) => paper::run(&args),
+        Command::Swing(args) => swing::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(CliError::Spec(e)) => {
+            let report = miette::Report::new(e);
+            eprintln!("{report:?}");
+            ExitCode::from(2)
+        }
+        Err(CliError::Message(m)) => {
+            eprintln!("error: {m}");
+            ExitCode::from(2)
+        }
+    }
+}

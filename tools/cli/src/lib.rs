@@ -1,0 +1,13 @@
+//! The `parakin` command line and the tools it alone needs: plots ([`plot`]), the
+//! experiment's tables and files ([`report`]), the MuJoCo export ([`export`]) and the
+//! benchmarks (`parakin bench`).
+#![deny(missing_docs)]
+// Index loops mirror the matrix equations they implement.
+#![allow(clippy::needless_range_loop)]
+// `!(x >= threshold)` is deliberate: it is true for NaN, which must fail the check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
+pub mod cli;
+pub mod export;
+pub mod plot;
+pub mod report;

@@ -1,0 +1,263 @@
+//! One interface to a mechanism's kernels, whether compiled into the binary (the generated
+//! crate) or interpreted at run time from any spec (the symbolic graph's tape).
+//!
+//! The command line uses it so that `--spec FILE` works for any mechanism without a
+//! rebuild; the tests use it to check the compiled kernels against the interpreter.
+
+use nalgebra::{DMatrix, DVector};
+use parakin_codegen::derive::{KernelSet, kernel_set};
+use parakin_codegen::symbolic::{Inputs, Tape};
+use parakin_kernel::{Mechanism as Kernels, Role};
+use parakin_model::Mechanism;
+
+/// The kernels of one mechanism, with dynamic sizes. `q`, `qd`, `qdd` have length
+/// [`Evaluator::dof`]; inertial parameters are the spec's nominal ones unless given.
+pub trait Evaluator {
+    /// The mechanism's name.
+    fn name(&self) -> &str;
+    /// Number of coordinates.
+    fn dof(&self) -> usize;
+    /// Number of actuators.
+    fn actuator_count(&self) -> usize;
+    /// The home configuration.
+    fn home(&self) -> Vec<f64>;
+    /// Which actuators are force-controlled (redundant).
+    fn force_controlled(&self) -> Vec<bool>;
+    /// Actuator limits.
+    fn limits(&self) -> Vec<f64>;
+    /// The nominal inertial parameters.
+    fn nominal_parameters(&self) -> Vec<f64>;
+    /// L(q).
+    fn actuator_coordinates(&self, q: &[f64]) -> DVector<f64>;
+    /// J_r(q), actuators × dof.
+    fn actuator_jacobian(&self, q: &[f64]) -> DMatrix<f64>;
+    /// J̇_r·q̇.
+    fn actuator_jacobian_rate_times_qd(&self, q: &[f64], qd: &[f64]) -> DVector<f64>;
+    /// M(q, π).
+    fn mass_matrix(&self, q: &[f64], params: &[f64]) -> DMatrix<f64>;
+    /// c(q, q̇, π).
+    fn coriolis_forces(&self, q: &[f64], qd: &[f64], params: &[f64]) -> DVector<f64>;
+    /// G(q, π).
+    fn gravity_forces(&self, q: &[f64], params: &[f64]) -> DVector<f64>;
+    /// M·q̈ + c + G.
+    fn inverse_dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64], params: &[f64]) -> DVector<f64>;
+}
+
+/// The compiled kernels of a generated mechanism `K`.
+pub struct Compiled<K, const N: usize, const A: usize, const P: usize>(std::marker::PhantomData<K>);
+
+impl<K, const N: usize, const A: usize, const P: usize> Default for Compiled<K, N, A, P> {
+    fn default() -> Self {
+        Self(std::marker::PhantomData)
+    }
+}
+
+fn array<const N: usize>(v: &[f64]) -> [f64; N] {
+    let mut a = [0.0; N];
+    a.copy_from_slice(&v[..N]);
+    a
+}
+
+impl<K: Kernels<N, A, P>, const N: usize, const A: usize, const P: usize> Evaluator
+    for Compiled<K, N, A, P>
+{
+    fn name(&self) -> &str {
+        K::NAME
+    }
+    fn dof(&self) -> usize {
+        N
+    }
+    fn actuator_count(&self) -> usize {
+        A
+    }
+    fn home(&self) -> Vec<f64> {
+        K::HOME.to_vec()
+    }
+    fn force_controlled(&self) -> Vec<bool> {
+        K::ROLES.iter().map(|r| *r == Role::Force).collect()
+    }
+    fn limits(&self) -> Vec<f64> {
+        K::LIMITS.to_vec()
+    }
+    fn nominal_parameters(&self) -> Vec<f64> {
+        K::NOMINAL_PARAMETERS.to_vec()
+    }
+    fn actuator_coordinates(&self, q: &[f64]) -> DVector<f64> {
+        let mut out = [0.0; A];
+        K::actuator_coordinates(&array(q), &mut out);
+        DVector::from_row_slice(&out)
+    }
+    fn actuator_jacobian(&self, q: &[f64]) -> DMatrix<f64> {
+        let mut out = [[0.0; N]; A];
+        K::actuator_jacobian(&array(q), &mut out);
+        DMatrix::from_row_iterator(A, N, out.iter().flatten().copied())
+    }
+    fn actuator_jacobian_rate_times_qd(&self, q: &[f64], qd: &[f64]) -> DVector<f64> {
+        let mut out = [0.0; A];
+        K::actuator_jacobian_rate_times_qd(&array(q), &array(qd), &mut out);
+        DVector::from_row_slice(&out)
+    }
+    fn mass_matrix(&self, q: &[f64], params: &[f64]) -> DMatrix<f64> {
+        let mut out = [[0.0; N]; N];
+        K::mass_matrix(&array(q), &array(params), &mut out);
+        DMatrix::from_row_iterator(N, N, out.iter().flatten().copied())
+    }
+    fn coriolis_forces(&self, q: &[f64], qd: &[f64], params: &[f64]) -> DVector<f64> {
+        let mut out = [0.0; N];
+        K::coriolis_forces(&array(q), &array(qd), &array(params), &mut out);
+        DVector::from_row_slice(&out)
+    }
+    fn gravity_forces(&self, q: &[f64], params: &[f64]) -> DVector<f64> {
+        let mut out = [0.0; N];
+        K::gravity_forces(&array(q), &array(params), &mut out);
+        DVector::from_row_slice(&out)
+    }
+    fn inverse_dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64], params: &[f64]) -> DVector<f64> {
+        let mut out = [0.0; N];
+        K::inverse_dynamics(&array(q), &array(qd), &array(qdd), &array(params), &mut out);
+        DVector::from_row_slice(&out)
+    }
+}
+
+/// A mechanism's kernels interpreted from its symbolic graph.
+pub struct Interpreted {
+    mechanism: Mechanism,
+    set: KernelSet,
+    tapes: std::collections::HashMap<String, Tape>,
+}
+
+impl Interpreted {
+    /// Derives the kernels of `mechanism` and compiles them to tapes.
+    pub fn new(mechanism: Mechanism) -> Self {
+        let set = kernel_set(&mechanism);
+        let tapes = set
+            .kernels
+            .iter()
+            .map(|k| (k.name.clone(), Tape::new(&set.graph, &k.exprs())))
+            .collect();
+        Self {
+            mechanism,
+            set,
+            tapes,
+        }
+    }
+
+    /// The derived kernel set.
+    pub fn kernel_set(&self) -> &KernelSet {
+        &self.set
+    }
+
+    /// The mechanism.
+    pub fn mechanism(&self) -> &Mechanism {
+        &self.mechanism
+    }
+
+    /// Evaluates the kernel `name` (an invariant: every name used below is a kernel the
+    /// derivation always produces).
+    fn run(&self, name: &str, inputs: Inputs<'_>) -> Vec<f64> {
+        self.tapes
+            .get(name)
+            .unwrap_or_else(|| panic!("kernel `{name}` is always derived"))
+            .eval(&inputs)
+    }
+}
+
+impl Evaluator for Interpreted {
+    fn name(&self) -> &str {
+        &self.mechanism.name
+    }
+    fn dof(&self) -> usize {
+        self.mechanism.dof()
+    }
+    fn actuator_count(&self) -> usize {
+        self.mechanism.actuators.len()
+    }
+    fn home(&self) -> Vec<f64> {
+        self.mechanism.home()
+    }
+    fn force_controlled(&self) -> Vec<bool> {
+        self.mechanism
+            .actuators
+            .iter()
+            .map(|a| a.role == parakin_model::Role::Force)
+            .collect()
+    }
+    fn limits(&self) -> Vec<f64> {
+        self.mechanism.actuators.iter().map(|a| a.limit).collect()
+    }
+    fn nominal_parameters(&self) -> Vec<f64> {
+        self.set.parameters.iter().map(|p| p.nominal).collect()
+    }
+    fn actuator_coordinates(&self, q: &[f64]) -> DVector<f64> {
+        DVector::from_vec(self.run(
+            "actuator_coordinates",
+            Inputs {
+                q,
+                ..Inputs::default()
+            },
+        ))
+    }
+    fn actuator_jacobian(&self, q: &[f64]) -> DMatrix<f64> {
+        let v = self.run(
+            "actuator_jacobian",
+            Inputs {
+                q,
+                ..Inputs::default()
+            },
+        );
+        DMatrix::from_row_slice(self.actuator_count(), self.dof(), &v)
+    }
+    fn actuator_jacobian_rate_times_qd(&self, q: &[f64], qd: &[f64]) -> DVector<f64> {
+        DVector::from_vec(self.run(
+            "actuator_jacobian_rate_times_qd",
+            Inputs {
+                q,
+                qd,
+                ..Inputs::default()
+            },
+        ))
+    }
+    fn mass_matrix(&self, q: &[f64], params: &[f64]) -> DMatrix<f64> {
+        let v = self.run(
+            "mass_matrix",
+            Inputs {
+                q,
+                params,
+                ..Inputs::default()
+            },
+        );
+        DMatrix::from_row_slice(self.dof(), self.dof(), &v)
+    }
+    fn coriolis_forces(&self, q: &[f64], qd: &[f64], params: &[f64]) -> DVector<f64> {
+        DVector::from_vec(self.run(
+            "coriolis_forces",
+            Inputs {
+                q,
+                qd,
+                params,
+                ..Inputs::default()
+            },
+        ))
+    }
+    fn gravity_forces(&self, q: &[f64], params: &[f64]) -> DVector<f64> {
+        DVector::from_vec(self.run(
+            "gravity_forces",
+            Inputs {
+                q,
+                params,
+                ..Inputs::default()
+            },
+        ))
+    }
+    fn inverse_dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64], params: &[f64]) -> DVector<f64> {
+        DVector::from_vec(self.run("inverse_dynamics", Inputs { q, qd, qdd, params }))
+    }
+}
+
+/// The reference robot's compiled kernels.
+pub type Reference = Compiled<
+    parakin_generated::three_platform::ThreePlatform,
+    { parakin_generated::three_platform::DOF },
+    { parakin_generated::three_platform::ACTUATORS },
+    { parakin_generated::three_platform::PARAMETERS },
+>;

@@ -1,0 +1,260 @@
+//! The paper's Section 6 experiment in simulation: every strategy drives the plant along
+//! the reference swing in two scenarios, and the internal force error of the force
+//! drives and the drive error of all drives are measured against the plan.
+//!
+//! A run starts at t = −1 s exactly on the trajectory with the drives pre-loaded to the
+//! desired force distribution; the metrics are taken over one cycle t ∈ [0, 16] s, so the
+//! start transient stays out of them (it is reported separately). Errors are *true* plant
+//! values against the plan: limb force (N) or joint torque (N·m) minus the desired force of
+//! the distribution at the same instant.
+
+use crate::plant::{ParameterError, Plant, PlantError, add_point_mass, scale_masses};
+use crate::trajectory::{SwingTrajectory, Trajectory};
+use parakin_kernel::{Mechanism, Role};
+use parakin_runtime::distribution::DistributionError;
+use parakin_runtime::{ControlConfig, Controller, HybridController, Planner, Strategy};
+
+/// What differs between the plant and the controllers' model.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Scenario {
+    /// Key in `paper.json`.
+    pub name: &'static str,
+    /// Factor on every mass of the plant (the controllers keep the nominal ones).
+    pub mass_scale: f64,
+    /// A point mass (kg) at the origin of `payload_body`, unknown to the controllers.
+    pub payload: f64,
+    /// The body carrying the payload.
+    pub payload_body: &'static str,
+    /// Whether the controllers' drive model knows the Coulomb friction.
+    pub known_friction: bool,
+}
+
+impl Scenario {
+    /// Plant = model.
+    pub const NOMINAL: Scenario = Scenario {
+        name: "nominal",
+        mass_scale: 1.0,
+        payload: 0.0,
+        payload_body: "A",
+        known_friction: true,
+    };
+    /// Plant masses +15 %, a 1.5 kg payload at O_A, friction unknown to the controllers.
+    pub const MISMATCH: Scenario = Scenario {
+        name: "mismatch",
+        mass_scale: 1.15,
+        payload: 1.5,
+        payload_body: "A",
+        known_friction: false,
+    };
+}
+
+/// How a run is simulated.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunOptions {
+    /// Control period, s (1 ms).
+    pub dt: f64,
+    /// RK4 substeps per period (10 → 0.1 ms).
+    pub substeps: usize,
+    /// Start time, s (−1).
+    pub start: f64,
+    /// End of the measured cycle, s (16).
+    pub end: f64,
+    /// Sensor noise and encoder quantisation.
+    pub noise: bool,
+    /// Seed of the sensor noise.
+    pub seed: u64,
+    /// Samples kept for the time series: every `record_every` periods.
+    pub record_every: usize,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            dt: 1e-3,
+            substeps: 10,
+            start: -1.0,
+            end: 16.0,
+            noise: true,
+            seed: 1,
+            record_every: 10,
+        }
+    }
+}
+
+/// Peak and RMS of the errors over the measured cycle.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Metrics {
+    /// max over t ∈ [0, end] and the force drives of |F − F_des|.
+    pub internal_force_error_peak: f64,
+    /// RMS over t and the force drives.
+    pub internal_force_error_rms: f64,
+    /// max over t and all drives of |F − F_des| (N and N·m, as the paper).
+    pub drive_error_peak: f64,
+    /// RMS over t and all drives.
+    pub drive_error_rms: f64,
+    /// Peak drive error during the start transient t ∈ [start, 0).
+    pub start_transient_drive_error_peak: f64,
+    /// Largest absolute network weight at the end (0 without networks).
+    pub max_abs_weight: f64,
+}
+
+/// The time series of one run (every `record_every` periods).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Series {
+    /// Time, s.
+    pub time: Vec<f64>,
+    /// Desired forces of all drives.
+    pub desired: Vec<Vec<f64>>,
+    /// True minus desired force of all drives.
+    pub error: Vec<Vec<f64>>,
+}
+
+/// The outcome of one strategy in one scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunResult {
+    /// The strategy.
+    pub strategy: Strategy,
+    /// The scenario.
+    pub scenario: Scenario,
+    /// Metrics over the cycle.
+    pub metrics: Metrics,
+    /// Recorded time series.
+    pub series: Series,
+}
+
+/// Why a run failed.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ExperimentError {
+    /// The plan could not be computed (singular configuration).
+    Plan(DistributionError),
+    /// The plant failed (diverged, bad input).
+    Plant(PlantError),
+    /// Bad scenario parameters.
+    Parameters(ParameterError),
+}
+
+impl std::fmt::Display for ExperimentError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ExperimentError::Plan(e) => write!(f, "plan: {e}"),
+            ExperimentError::Plant(e) => write!(f, "plant: {e}"),
+            ExperimentError::Parameters(e) => write!(f, "scenario: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for ExperimentError {}
+
+impl From<DistributionError> for ExperimentError {
+    fn from(e: DistributionError) -> Self {
+        ExperimentError::Plan(e)
+    }
+}
+impl From<PlantError> for ExperimentError {
+    fn from(e: PlantError) -> Self {
+        ExperimentError::Plant(e)
+    }
+}
+impl From<ParameterError> for ExperimentError {
+    fn from(e: ParameterError) -> Self {
+        ExperimentError::Parameters(e)
+    }
+}
+
+/// Runs `strategy` in `scenario` along `trajectory` for mechanism `M`.
+pub fn run<M, const N: usize, const A: usize, const P: usize, const R: usize>(
+    strategy: Strategy,
+    scenario: Scenario,
+    trajectory: &impl Trajectory<N>,
+    control: ControlConfig,
+    options: &RunOptions,
+) -> Result<RunResult, ExperimentError>
+where
+    M: Mechanism<N, A, P>,
+{
+    let planner = Planner::<M, N, A, P, R>::new()?;
+    let mut config = Plant::<M, N, A, P>::default_config();
+    let scaled = scale_masses(&M::NOMINAL_PARAMETERS, scenario.mass_scale)?;
+    config.parameters = add_point_mass(
+        &scaled,
+        &M::PARAMETER_NAMES,
+        scenario.payload_body,
+        scenario.payload,
+    )?;
+    config.substeps = options.substeps;
+    config.start_time = options.start;
+    config.sensors.seed = options.seed;
+    if !options.noise {
+        config = config.ideal_sensors();
+    }
+    let mut plan = planner.plan(&trajectory.sample(options.start))?;
+    let mut plant =
+        Plant::<M, N, A, P>::with_config(config, &plan.state.q, &plan.state.qd, &plan.forces)?;
+    let control = ControlConfig {
+        known_friction: scenario.known_friction && control.known_friction,
+        ..control
+    };
+    let mut controller =
+        HybridController::<N, A, R>::new(strategy, control, plant.drives(), &M::ROLES);
+    let force_drives: Vec<usize> = (0..A).filter(|&i| M::ROLES[i] == Role::Force).collect();
+
+    let mut measurement = *plant.measurement();
+    let steps = ((options.end - options.start) / options.dt).round() as usize;
+    let mut m = Metrics::default();
+    let (mut internal_sq, mut internal_n, mut drive_sq, mut drive_n) = (0.0, 0usize, 0.0, 0usize);
+    let mut series = Series::default();
+    for k in 0..steps {
+        let torques = controller.update(&plan, &measurement, options.dt);
+        measurement = plant.step(&torques, options.dt)?;
+        let t = options.start + (k + 1) as f64 * options.dt;
+        plan = planner.plan(&trajectory.sample(t))?;
+        let true_forces = plant.limb_forces();
+        let error: [f64; A] = core::array::from_fn(|i| true_forces[i] - plan.forces[i]);
+        if t < -1e-12 {
+            let peak = error.iter().fold(0.0f64, |a, e| a.max(e.abs()));
+            m.start_transient_drive_error_peak = m.start_transient_drive_error_peak.max(peak);
+        } else {
+            for (i, e) in error.iter().enumerate() {
+                m.drive_error_peak = m.drive_error_peak.max(e.abs());
+                drive_sq += e * e;
+                drive_n += 1;
+                if force_drives.contains(&i) {
+                    m.internal_force_error_peak = m.internal_force_error_peak.max(e.abs());
+                    internal_sq += e * e;
+                    internal_n += 1;
+                }
+            }
+        }
+        if (k + 1) % options.record_every.max(1) == 0 {
+            series.time.push(t);
+            series.desired.push(plan.forces.to_vec());
+            series.error.push(error.to_vec());
+        }
+    }
+    m.internal_force_error_rms = (internal_sq / internal_n.max(1) as f64).sqrt();
+    m.drive_error_rms = (drive_sq / drive_n.max(1) as f64).sqrt();
+    m.max_abs_weight = controller.max_abs_weight();
+    Ok(RunResult {
+        strategy,
+        scenario,
+        metrics: m,
+        series,
+    })
+}
+
+/// The reference robot's run: `run` with the three-platform kernels and the swing.
+pub fn run_reference(
+    strategy: Strategy,
+    scenario: Scenario,
+    control: ControlConfig,
+    options: &RunOptions,
+) -> Result<RunResult, ExperimentError> {
+    use parakin_generated::three_platform::{ACTUATORS, DOF, PARAMETERS, ThreePlatform};
+    run::<ThreePlatform, DOF, ACTUATORS, PARAMETERS, { ACTUATORS - DOF }>(
+        strategy,
+        scenario,
+        &SwingTrajectory::default(),
+        control,
+        options,
+    )
+}

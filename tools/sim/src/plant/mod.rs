@@ -1,0 +1,1025 @@
+//! The plant: a simulation of the rigid mechanism with its drives and sensors, generic
+//! over any generated [`Mechanism`].
+//!
+//! # Model
+//!
+//! State: generalised coordinates q, q̇ (N) and, per driven actuator, the motor angle θm
+//! and velocity θ̇m. The rigid mechanism (inertial parameters π_plant, chosen by the caller)
+//! obeys
+//!
+//! ```text
+//!     M(q, π)·q̈ = J_r(q)ᵀ·F + τ_ext − c(q, q̇, π) − G(q, π)
+//! ```
+//!
+//! solved with an LDLᵀ factorisation of M (a failure is [`PlantError::MassMatrix`]).
+//! F (A) are the true limb forces. For actuator i with a drive (r, K_f = r/η, see
+//! [`DriveModel`]): the drive position x = r·θm + x₀ (nut position, or gear
+//! output angle), and the series drivetrain between it and the limb carries
+//!
+//! ```text
+//!     F = k·(x − L(q)) + d·(ẋ − L̇(q)),     L̇ = J_r·q̇,
+//!     Jm·θ̈m + Bm·θ̇m + Fc·tanh(θ̇m / v_c) = τm − K_f·F,
+//! ```
+//!
+//! which is the paper's eq. 20 with Coulomb friction and a series stiffness k and damping d
+//! added (for the gear: x = θm/ratio, F the joint-side torque T, K_f = 1/(ratio·η)). The
+//! redundant drives fight through these deflections. An actuator without a drive is an
+//! ideal force source, F = its input.
+//!
+//! The input of a control period is the motor torque command τm (N·m at the motor shaft; N
+//! or N·m for an ideal source), held constant over the period (zero-order hold) and
+//! saturated at τm,max = |K_f|·limit, the motor torque that holds the actuator's force limit
+//! (`M::LIMITS`). The limits on commanded forces belong to the controller; the plant only
+//! saturates its motors. The period is integrated in `substeps` classical RK4 steps of the
+//! full state (q, q̇, θm, θ̇m); a non-finite state is [`PlantError::Diverged`].
+//!
+//! # Sensors
+//!
+//! Sampled at the end of each period ([`Measurement`]), seeded and deterministic:
+//!
+//! * force: on a force-controlled actuator (`Role::Force`) a force sensor, F + N(0, σ_s²);
+//!   on a position-controlled one the motor-current estimate τm/K_f + N(0, σ_c²), which is
+//!   blind to the drive's own inertia and friction and errs by (Jm·θ̈m + Bm·θ̇m + τ_c)/K_f;
+//! * position: the encoder, θm quantised to 2π/counts (rounded to the nearest count) and
+//!   reported joint-side as x = r·θm,q + x₀ — the drive position, *not* L(q): the two differ
+//!   by the deflection F/k. An ideal source has no encoder and reports L(q) exactly;
+//! * velocity: by default the finite difference of successive encoder positions over the
+//!   control period ([`VelocityEstimate::FiniteDifference`]: quantised, the mean velocity of
+//!   the period, half a period late), or the true drive rate.
+
+mod params;
+#[cfg(test)]
+mod tests;
+
+pub use parakin_runtime::{DriveError, DriveModel, DriveSet, Measurement, SplitMix64};
+pub use params::{ParameterError, add_point_mass, scale_masses};
+
+use core::marker::PhantomData;
+use parakin_kernel::{Drive, Mechanism, Role, Transmission};
+
+/// A failure of the plant. `Copy` and allocation-free, so the step can return it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PlantError {
+    /// A drive of the configuration is unusable.
+    InvalidDrive {
+        /// The actuator.
+        actuator: usize,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// Another configuration value is unusable.
+    InvalidConfig {
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// A non-finite input: an initial state, pre-load force or torque command.
+    NonFiniteInput {
+        /// Which input.
+        what: &'static str,
+        /// Its index.
+        index: usize,
+    },
+    /// The control period is not finite and > 0.
+    InvalidPeriod {
+        /// The period, s.
+        dt: f64,
+    },
+    /// The mass matrix is not positive definite (LDLᵀ pivot D_index = `pivot`, the value a
+    /// Cholesky factorisation would take the square root of).
+    MassMatrix {
+        /// Plant time at the start of the failing substep, s.
+        t: f64,
+        /// Row of the failing pivot.
+        index: usize,
+        /// Its value.
+        pivot: f64,
+    },
+    /// The state became non-finite; the plant is left at its last finite substep.
+    Diverged {
+        /// Plant time at the start of the failing substep, s.
+        t: f64,
+        /// The failing substep within the control period.
+        substep: usize,
+    },
+}
+
+impl std::fmt::Display for PlantError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PlantError::InvalidDrive { actuator, reason } => {
+                write!(f, "drive of actuator #{}: {reason}", actuator + 1)
+            }
+            PlantError::InvalidConfig { reason } => write!(f, "plant configuration: {reason}"),
+            PlantError::NonFiniteInput { what, index } => {
+                write!(f, "non-finite {what} at index {index}")
+            }
+            PlantError::InvalidPeriod { dt } => write!(f, "control period {dt} s is not > 0"),
+            PlantError::MassMatrix { t, index, pivot } => write!(
+                f,
+                "mass matrix not positive definite at t = {t} s (pivot {index} = {pivot:e})"
+            ),
+            PlantError::Diverged { t, substep } => {
+                write!(f, "plant diverged at t = {t} s (substep {substep})")
+            }
+        }
+    }
+}
+
+impl std::error::Error for PlantError {}
+
+impl From<DriveError> for PlantError {
+    fn from(e: DriveError) -> Self {
+        match e {
+            DriveError::InvalidDrive { actuator, reason } => {
+                PlantError::InvalidDrive { actuator, reason }
+            }
+            DriveError::InvalidConfig { reason } => PlantError::InvalidConfig { reason },
+        }
+    }
+}
+
+/// How the encoder velocity is derived.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VelocityEstimate {
+    /// (x_k − x_{k−1}) / dt_control of the (quantised) encoder positions: the mean velocity
+    /// over the last period, resolution (2π/counts)·r/dt. The sample taken at start-up
+    /// (no previous position) reports the true rate.
+    FiniteDifference,
+    /// The true drive rate r·θ̇m (L̇ for an ideal source) at the sampling instant, unquantised.
+    True,
+}
+
+/// How often the rigid-body terms M(q), c(q, q̇) and G(q) — the expensive kernels — are
+/// evaluated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RigidUpdate {
+    /// At every RK4 stage: classical RK4 of the whole state (the default).
+    EveryStage,
+    /// Once per substep at its start, M's LDLᵀ factor and c + G then held over the
+    /// four stages; L, J_r and the drives stay per stage. About 3× cheaper; first order in
+    /// the slowly varying rigid terms (they lag by about half a substep).
+    EverySubstep,
+}
+
+/// Sensor configuration.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorConfig<const A: usize> {
+    /// Seed of the noise generator.
+    pub seed: u64,
+    /// Gaussian noise on the force measurements; off: exact values.
+    pub noise: bool,
+    /// Encoder quantisation; off: exact drive positions.
+    pub quantisation: bool,
+    /// σ of the force sensor (N or N·m), used on `Role::Force` actuators.
+    pub force_sensor_sigma: [f64; A],
+    /// σ of the motor-current force estimate (N or N·m), used on `Role::Position` actuators.
+    pub current_estimate_sigma: [f64; A],
+    /// Encoder counts per motor turn.
+    pub encoder_counts_per_turn: f64,
+    /// How the velocity is derived.
+    pub velocity: VelocityEstimate,
+}
+
+impl<const A: usize> SensorConfig<A> {
+    /// The reference file's sensors: force sensors σ = 0.02 (N); current estimates
+    /// σ = 0.2 N on linear drives and 0.02 N·m on gears (0.2 on an ideal source); 17-bit
+    /// encoders; finite-difference velocity; noise and quantisation on.
+    pub fn reference(drives: &[Option<Drive>; A], seed: u64) -> Self {
+        Self {
+            seed,
+            noise: true,
+            quantisation: true,
+            force_sensor_sigma: [0.02; A],
+            current_estimate_sigma: core::array::from_fn(|i| match drives[i] {
+                Some(Drive {
+                    transmission: Transmission::Gear { .. },
+                    ..
+                }) => 0.02,
+                _ => 0.2,
+            }),
+            encoder_counts_per_turn: (1u64 << 17) as f64,
+            velocity: VelocityEstimate::FiniteDifference,
+        }
+    }
+
+    /// The same sensors without noise and quantisation, with the true velocity: the
+    /// measurements are then the exact values (the current estimate still errs by the
+    /// drive's friction and inertia — that is the model, not noise).
+    pub fn ideal(self) -> Self {
+        Self {
+            noise: false,
+            quantisation: false,
+            velocity: VelocityEstimate::True,
+            ..self
+        }
+    }
+}
+
+/// Everything that defines a plant besides its mechanism and initial state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantConfig<const A: usize, const P: usize> {
+    /// Inertial parameters π_plant (see [`scale_masses`], [`add_point_mass`]).
+    pub parameters: [f64; P],
+    /// Drives (`None`: ideal force source).
+    pub drives: [Option<Drive>; A],
+    /// Force limits (N or N·m) whose motor-torque equivalent saturates the input.
+    pub limits: [f64; A],
+    /// RK4 steps per control period (≥ 1).
+    pub substeps: usize,
+    /// Smoothing velocity v_c of the Coulomb friction tanh, rad/s (> 0).
+    pub coulomb_velocity: f64,
+    /// Plant time at the initial state, s.
+    pub start_time: f64,
+    /// How often M, c and G are evaluated.
+    pub rigid_update: RigidUpdate,
+    /// Sensors.
+    pub sensors: SensorConfig<A>,
+}
+
+impl<const A: usize, const P: usize> PlantConfig<A, P> {
+    /// The same configuration with lossless drives: Bm = 0, Coulomb 0, series damping 0,
+    /// η = 1 (for energy tests; stiffness and inertia kept).
+    pub fn lossless(mut self) -> Self {
+        for d in self.drives.iter_mut().flatten() {
+            d.viscous_damping = 0.0;
+            d.coulomb_friction = 0.0;
+            d.damping = 0.0;
+            d.efficiency = 1.0;
+        }
+        self
+    }
+
+    /// The same configuration with [`SensorConfig::ideal`] sensors.
+    pub fn ideal_sensors(mut self) -> Self {
+        self.sensors = self.sensors.ideal();
+        self
+    }
+}
+
+/// The full plant state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlantState<const N: usize, const A: usize> {
+    /// Generalised coordinates q.
+    pub q: [f64; N],
+    /// Generalised velocities q̇.
+    pub qd: [f64; N],
+    /// Motor angles θm, rad (0 for an ideal source).
+    pub motor_angle: [f64; A],
+    /// Motor velocities θ̇m, rad/s (0 for an ideal source).
+    pub motor_velocity: [f64; A],
+}
+
+impl<const N: usize, const A: usize> PlantState<N, A> {
+    /// self + h·d, componentwise.
+    #[inline]
+    fn add_scaled(&self, h: f64, d: &Self) -> Self {
+        Self {
+            q: core::array::from_fn(|i| self.q[i] + h * d.q[i]),
+            qd: core::array::from_fn(|i| self.qd[i] + h * d.qd[i]),
+            motor_angle: core::array::from_fn(|i| self.motor_angle[i] + h * d.motor_angle[i]),
+            motor_velocity: core::array::from_fn(|i| {
+                self.motor_velocity[i] + h * d.motor_velocity[i]
+            }),
+        }
+    }
+
+    /// Whether every component is finite.
+    pub fn is_finite(&self) -> bool {
+        self.q.iter().all(|v| v.is_finite())
+            && self.qd.iter().all(|v| v.is_finite())
+            && self.motor_angle.iter().all(|v| v.is_finite())
+            && self.motor_velocity.iter().all(|v| v.is_finite())
+    }
+}
+
+/// The plant's energy, J.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Energy {
+    /// Kinetic energy of the rigid mechanism, ½·q̇ᵀM q̇.
+    pub rigid_kinetic: f64,
+    /// Gravitational potential energy V(q).
+    pub gravity_potential: f64,
+    /// Kinetic energy of the rotors, Σ ½·Jm·θ̇m².
+    pub motor_kinetic: f64,
+    /// Elastic energy of the drivetrains, Σ ½·k·(x − L)².
+    pub drivetrain_potential: f64,
+}
+
+impl Energy {
+    /// The sum of the four parts.
+    pub fn total(&self) -> f64 {
+        self.rigid_kinetic + self.gravity_potential + self.motor_kinetic + self.drivetrain_potential
+    }
+}
+
+/// The plant of mechanism `M` (N coordinates, A actuators, P inertial parameters).
+///
+/// Stepping allocates nothing: all state is fixed-size arrays.
+#[derive(Debug)]
+pub struct Plant<M, const N: usize, const A: usize, const P: usize> {
+    params: [f64; P],
+    drives: DriveSet<A>,
+    stage: StageConstants<A>,
+    substeps: usize,
+    rigid_update: RigidUpdate,
+    sensors: SensorConfig<A>,
+    rng: SplitMix64,
+    state: PlantState<N, A>,
+    time: f64,
+    applied: [f64; A],
+    external: [f64; N],
+    limb_forces: [f64; A],
+    coordinates: [f64; A],
+    coordinate_rates: [f64; A],
+    measurement: Measurement<A>,
+    _mechanism: PhantomData<fn() -> M>,
+}
+
+// By hand: a derive would require `M: Clone`.
+impl<M, const N: usize, const A: usize, const P: usize> Clone for Plant<M, N, A, P> {
+    fn clone(&self) -> Self {
+        Self {
+            _mechanism: PhantomData,
+            ..*self
+        }
+    }
+}
+
+impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plant<M, N, A, P> {
+    /// The default configuration: π_plant = `M::NOMINAL_PARAMETERS`, `M::DRIVES`,
+    /// `M::LIMITS`, 10 substeps, v_c = 0.1 rad/s, start time 0, M, c, G at every RK4
+    /// stage, reference sensors with seed 0.
+    pub fn default_config() -> PlantConfig<A, P> {
+        PlantConfig {
+            parameters: M::NOMINAL_PARAMETERS,
+            drives: M::DRIVES,
+            limits: M::LIMITS,
+            substeps: 10,
+            coulomb_velocity: 0.1,
+            start_time: 0.0,
+            rigid_update: RigidUpdate::EveryStage,
+            sensors: SensorConfig::reference(&M::DRIVES, 0),
+        }
+    }
+
+    /// A plant with [`Plant::default_config`] at (q, q̇), drives pre-loaded to `forces`;
+    /// see [`Plant::with_config`].
+    pub fn new_at(q: &[f64; N], qd: &[f64; N], forces: &[f64; A]) -> Result<Self, PlantError> {
+        Self::with_config(Self::default_config(), q, qd, forces)
+    }
+
+    /// A plant at (q, q̇) with its drives pre-loaded to the limb forces `forces`.
+    ///
+    /// Each motor is placed so that its drivetrain carries exactly that force: x − L(q) =
+    /// F/k and ẋ = L̇ = J_r·q̇, i.e. θm = (L + F/k − x₀)/r, θ̇m = L̇/r. The held command is
+    /// τm = K_f·F (the static holding torque, saturated; [`Plant::applied_torques`] until
+    /// the first step), and the first [`Measurement`] is sampled at once.
+    pub fn with_config(
+        config: PlantConfig<A, P>,
+        q: &[f64; N],
+        qd: &[f64; N],
+        forces: &[f64; A],
+    ) -> Result<Self, PlantError> {
+        check_finite("q", q)?;
+        check_finite("qd", qd)?;
+        check_finite("pre-load force", forces)?;
+        check_finite("inertial parameter", &config.parameters)?;
+        if config.substeps == 0 {
+            return Err(PlantError::InvalidConfig {
+                reason: "substeps must be >= 1",
+            });
+        }
+        if !(config.coulomb_velocity.is_finite() && config.coulomb_velocity > 0.0) {
+            return Err(PlantError::InvalidConfig {
+                reason: "coulomb_velocity must be > 0",
+            });
+        }
+        if !config.start_time.is_finite() {
+            return Err(PlantError::InvalidConfig {
+                reason: "start_time must be finite",
+            });
+        }
+        let s = &config.sensors;
+        if !(s.encoder_counts_per_turn.is_finite() && s.encoder_counts_per_turn > 0.0) {
+            return Err(PlantError::InvalidConfig {
+                reason: "encoder counts must be > 0",
+            });
+        }
+        if !s
+            .force_sensor_sigma
+            .iter()
+            .chain(&s.current_estimate_sigma)
+            .all(|v| *v >= 0.0)
+        {
+            return Err(PlantError::InvalidConfig {
+                reason: "noise sigmas must be >= 0",
+            });
+        }
+        let mut offsets = [0.0; A];
+        M::actuator_coordinates(&M::HOME, &mut offsets);
+        let drives = DriveSet::new(&config.drives, &config.limits, &offsets)?;
+
+        let (l, ld) = coordinates_and_rates::<M, N, A, P>(q, qd);
+        let mut state = PlantState {
+            q: *q,
+            qd: *qd,
+            motor_angle: [0.0; A],
+            motor_velocity: [0.0; A],
+        };
+        for i in 0..A {
+            if let Some(m) = drives.model(i) {
+                let r = m.output_per_motor_radian;
+                state.motor_angle[i] = (l[i] + forces[i] / m.drive.stiffness - offsets[i]) / r;
+                state.motor_velocity[i] = ld[i] / r;
+            }
+        }
+        // `step` relies on a finite state at the start of every substep.
+        if !state.is_finite() {
+            return Err(PlantError::InvalidConfig {
+                reason: "the pre-loaded motor state is not finite",
+            });
+        }
+        let applied = drives.saturate(&drives.torques_for_forces(forces));
+        let mut plant = Self {
+            params: config.parameters,
+            drives,
+            stage: StageConstants::new(&drives, config.coulomb_velocity),
+            substeps: config.substeps,
+            rigid_update: config.rigid_update,
+            sensors: config.sensors,
+            rng: SplitMix64::new(config.sensors.seed),
+            state,
+            time: config.start_time,
+            applied,
+            external: [0.0; N],
+            limb_forces: [0.0; A],
+            coordinates: l,
+            coordinate_rates: ld,
+            measurement: Measurement {
+                time: config.start_time,
+                position: [0.0; A],
+                velocity: [0.0; A],
+                force: [0.0; A],
+            },
+            _mechanism: PhantomData,
+        };
+        plant.limb_forces = plant.drivetrain_forces(&plant.state, &applied, &l, &ld);
+        plant.sample(None);
+        Ok(plant)
+    }
+
+    /// Integrates one control period `dt_control` (s) with the motor torque commands
+    /// `motor_torques` (N·m at the motor shafts; N or N·m for an ideal source) held
+    /// constant and saturated at ±[`DriveSet::torque_limits`], in `substeps` RK4 steps,
+    /// and returns the sample taken at its end.
+    ///
+    /// Errors: a non-finite command or period (nothing changes), a non-finite state
+    /// ([`PlantError::Diverged`]) or an indefinite mass matrix — the plant is then left at
+    /// its last finite substep.
+    pub fn step(
+        &mut self,
+        motor_torques: &[f64; A],
+        dt_control: f64,
+    ) -> Result<Measurement<A>, PlantError> {
+        if !(dt_control.is_finite() && dt_control > 0.0) {
+            return Err(PlantError::InvalidPeriod { dt: dt_control });
+        }
+        check_finite("motor torque", motor_torques)?;
+        let tau = self.drives.saturate(motor_torques);
+        self.applied = tau;
+        let h = dt_control / self.substeps as f64;
+        let t0 = self.time;
+        for k in 0..self.substeps {
+            let t = t0 + k as f64 * h;
+            // Finite: checked at construction and at the end of every substep.
+            let s = self.state;
+            let held;
+            let frozen = match self.rigid_update {
+                RigidUpdate::EveryStage => None,
+                RigidUpdate::EverySubstep => {
+                    held = self.rigid_terms(&s, t)?;
+                    Some(&held)
+                }
+            };
+            let k1 = self.derivative(&s, &tau, t, k, frozen)?;
+            let k2 = self.derivative(&s.add_scaled(0.5 * h, &k1), &tau, t, k, frozen)?;
+            let k3 = self.derivative(&s.add_scaled(0.5 * h, &k2), &tau, t, k, frozen)?;
+            let k4 = self.derivative(&s.add_scaled(h, &k3), &tau, t, k, frozen)?;
+            let next = PlantState {
+                q: core::array::from_fn(|i| {
+                    s.q[i] + h / 6.0 * (k1.q[i] + 2.0 * (k2.q[i] + k3.q[i]) + k4.q[i])
+                }),
+                qd: core::array::from_fn(|i| {
+                    s.qd[i] + h / 6.0 * (k1.qd[i] + 2.0 * (k2.qd[i] + k3.qd[i]) + k4.qd[i])
+                }),
+                motor_angle: core::array::from_fn(|i| {
+                    s.motor_angle[i]
+                        + h / 6.0
+                            * (k1.motor_angle[i]
+                                + 2.0 * (k2.motor_angle[i] + k3.motor_angle[i])
+                                + k4.motor_angle[i])
+                }),
+                motor_velocity: core::array::from_fn(|i| {
+                    s.motor_velocity[i]
+                        + h / 6.0
+                            * (k1.motor_velocity[i]
+                                + 2.0 * (k2.motor_velocity[i] + k3.motor_velocity[i])
+                                + k4.motor_velocity[i])
+                }),
+            };
+            if !next.is_finite() {
+                return Err(PlantError::Diverged { t, substep: k });
+            }
+            self.state = next;
+            self.time = t + h;
+        }
+        self.time = t0 + dt_control;
+        let (l, ld) = coordinates_and_rates::<M, N, A, P>(&self.state.q, &self.state.qd);
+        self.coordinates = l;
+        self.coordinate_rates = ld;
+        self.limb_forces = self.drivetrain_forces(&self.state, &tau, &l, &ld);
+        self.sample(Some(dt_control));
+        Ok(self.measurement)
+    }
+
+    /// The state derivative (q̇, q̈, θ̇m, θ̈m) at `s` under commands `tau`.
+    #[inline]
+    fn derivative(
+        &self,
+        s: &PlantState<N, A>,
+        tau: &[f64; A],
+        t: f64,
+        substep: usize,
+        frozen: Option<&RigidTerms<N>>,
+    ) -> Result<PlantState<N, A>, PlantError> {
+        // A non-finite stage state is not checked for here: it makes the factorisation fail
+        // (reported as divergence, not as an indefinite M) or the substep's result
+        // non-finite, which `step` checks.
+        let mut l = [0.0; A];
+        let mut jac = [[0.0; N]; A];
+        let fresh;
+        let rigid = match frozen {
+            Some(r) => {
+                M::actuator_coordinates(&s.q, &mut l);
+                M::actuator_jacobian(&s.q, &mut jac);
+                r
+            }
+            None => {
+                // One call for L, J_r, M and c + G: they share most of their work.
+                let mut terms = RigidTerms {
+                    factor: [[0.0; N]; N],
+                    bias: [0.0; N],
+                };
+                M::forward_dynamics_terms(
+                    &s.q,
+                    &s.qd,
+                    &self.params,
+                    &mut l,
+                    &mut jac,
+                    &mut terms.factor,
+                    &mut terms.bias,
+                );
+                ldl_factor(&mut terms.factor)
+                    .map_err(|failure| rigid_failure(s, t, substep, failure))?;
+                fresh = terms;
+                &fresh
+            }
+        };
+        let ld: [f64; A] = core::array::from_fn(|i| dot(&jac[i], &s.qd));
+        let f = self.stage.forces(s, tau, &l, &ld);
+
+        // Motor equations: Jm·θ̈m = τm − Bm·θ̇m − τ_c(θ̇m) − K_f·F.
+        let c = &self.stage;
+        let motor_acc: [f64; A] = core::array::from_fn(|i| {
+            if c.driven[i] {
+                let w = s.motor_velocity[i];
+                (tau[i]
+                    - c.viscous[i] * w
+                    - c.coulomb[i] * smooth_sign(w * c.inverse_coulomb_velocity)
+                    - c.torque_per_force[i] * f[i])
+                    * c.inverse_rotor_inertia[i]
+            } else {
+                0.0
+            }
+        });
+
+        // Rigid body: M·q̈ = J_rᵀ·F + τ_ext − (c + G).
+        let mut rhs: [f64; N] = core::array::from_fn(|j| self.external[j] - rigid.bias[j]);
+        for (row, fi) in jac.iter().zip(&f) {
+            for j in 0..N {
+                rhs[j] += row[j] * fi;
+            }
+        }
+        ldl_substitute(&rigid.factor, &mut rhs);
+
+        Ok(PlantState {
+            q: s.qd,
+            qd: rhs,
+            motor_angle: s.motor_velocity,
+            motor_velocity: motor_acc,
+        })
+    }
+
+    /// The LDLᵀ factor of M(q) and c(q, q̇) + G(q) at `s`.
+    fn rigid_terms(&self, s: &PlantState<N, A>, t: f64) -> Result<RigidTerms<N>, PlantError> {
+        let mut l = [0.0; A];
+        let mut jac = [[0.0; N]; A];
+        let mut mass = [[0.0; N]; N];
+        let mut bias = [0.0; N];
+        M::forward_dynamics_terms(
+            &s.q,
+            &s.qd,
+            &self.params,
+            &mut l,
+            &mut jac,
+            &mut mass,
+            &mut bias,
+        );
+        rigid_terms_from(mass, bias, t)
+    }
+
+    /// Limb forces F at `s` given L and L̇: k·(x − L) + d·(ẋ − L̇) for a drive, the
+    /// command for an ideal source.
+    #[inline]
+    fn drivetrain_forces(
+        &self,
+        s: &PlantState<N, A>,
+        tau: &[f64; A],
+        l: &[f64; A],
+        ld: &[f64; A],
+    ) -> [f64; A] {
+        self.stage.forces(s, tau, l, ld)
+    }
+
+    /// Takes the sensor sample of the current state; `dt` is the period since the last
+    /// sample (`None` at start-up).
+    fn sample(&mut self, dt: Option<f64>) {
+        let sensors = self.sensors;
+        let resolution = 2.0 * core::f64::consts::PI / sensors.encoder_counts_per_turn;
+        let previous = self.measurement.position;
+        let offsets = *self.drives.offsets();
+        let kf = *self.drives.torque_per_force();
+        let mut m = Measurement {
+            time: self.time,
+            ..self.measurement
+        };
+        for i in 0..A {
+            let (position, rate) = match self.drives.model(i) {
+                Some(d) => {
+                    let r = d.output_per_motor_radian;
+                    let mut angle = self.state.motor_angle[i];
+                    if sensors.quantisation {
+                        angle = (angle / resolution).round() * resolution;
+                    }
+                    (r * angle + offsets[i], r * self.state.motor_velocity[i])
+                }
+                None => (self.coordinates[i], self.coordinate_rates[i]),
+            };
+            m.position[i] = position;
+            m.velocity[i] = match (sensors.velocity, dt) {
+                (VelocityEstimate::FiniteDifference, Some(dt)) => (position - previous[i]) / dt,
+                _ => rate,
+            };
+            let noise = if sensors.noise {
+                self.rng.gaussian()
+            } else {
+                0.0
+            };
+            m.force[i] = match M::ROLES[i] {
+                Role::Force => self.limb_forces[i] + sensors.force_sensor_sigma[i] * noise,
+                Role::Position => {
+                    self.applied[i] / kf[i] + sensors.current_estimate_sigma[i] * noise
+                }
+            };
+        }
+        self.measurement = m;
+    }
+
+    /// The latest sample (the one [`Plant::step`] returned, or the start-up one).
+    pub fn measurement(&self) -> &Measurement<A> {
+        &self.measurement
+    }
+
+    /// The true state.
+    pub fn state(&self) -> &PlantState<N, A> {
+        &self.state
+    }
+
+    /// The true q.
+    pub fn q(&self) -> &[f64; N] {
+        &self.state.q
+    }
+
+    /// The true q̇.
+    pub fn qd(&self) -> &[f64; N] {
+        &self.state.qd
+    }
+
+    /// Plant time, s.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// The true limb (drive) forces F at the current state, N or N·m: what each actuator
+    /// applies to the mechanism, k·(x − L) + d·(ẋ − L̇) for a drive.
+    pub fn limb_forces(&self) -> &[f64; A] {
+        &self.limb_forces
+    }
+
+    /// The true actuator coordinates L(q) at the current state.
+    pub fn actuator_coordinates(&self) -> &[f64; A] {
+        &self.coordinates
+    }
+
+    /// The true actuator rates L̇ = J_r·q̇ at the current state.
+    pub fn actuator_rates(&self) -> &[f64; A] {
+        &self.coordinate_rates
+    }
+
+    /// The true drive positions x = r·θm + x₀ (L(q) for an ideal source).
+    pub fn drive_positions(&self) -> [f64; A] {
+        core::array::from_fn(|i| match self.drives.model(i) {
+            Some(m) => {
+                m.output_per_motor_radian * self.state.motor_angle[i] + self.drives.offsets()[i]
+            }
+            None => self.coordinates[i],
+        })
+    }
+
+    /// The commands of the last period after saturation (the holding torques before the
+    /// first step).
+    pub fn applied_torques(&self) -> &[f64; A] {
+        &self.applied
+    }
+
+    /// The plant's inertial parameters π_plant.
+    pub fn parameters(&self) -> &[f64; P] {
+        &self.params
+    }
+
+    /// The plant's drives, with the conversions between forces and motor torques.
+    pub fn drives(&self) -> &DriveSet<A> {
+        &self.drives
+    }
+
+    /// RK4 steps per control period.
+    pub fn substeps(&self) -> usize {
+        self.substeps
+    }
+
+    /// Sets the external generalised forces τ_ext (N), held until changed.
+    pub fn set_external_forces(&mut self, tau_ext: &[f64; N]) -> Result<(), PlantError> {
+        check_finite("external force", tau_ext)?;
+        self.external = *tau_ext;
+        Ok(())
+    }
+
+    /// The external generalised forces τ_ext.
+    pub fn external_forces(&self) -> &[f64; N] {
+        &self.external
+    }
+
+    /// The plant's energy at the current state.
+    pub fn energy(&self) -> Energy {
+        let s = &self.state;
+        let x = self.drive_positions();
+        let mut motor_kinetic = 0.0;
+        let mut drivetrain_potential = 0.0;
+        for (i, model) in self.drives.models().iter().enumerate() {
+            if let Some(m) = model {
+                motor_kinetic += 0.5 * m.drive.rotor_inertia * s.motor_velocity[i].powi(2);
+                drivetrain_potential +=
+                    0.5 * m.drive.stiffness * (x[i] - self.coordinates[i]).powi(2);
+            }
+        }
+        Energy {
+            rigid_kinetic: M::kinetic_energy(&s.q, &s.qd, &self.params),
+            gravity_potential: M::potential_energy(&s.q, &self.params),
+            motor_kinetic,
+            drivetrain_potential,
+        }
+    }
+}
+
+/// L(q) and L̇ = J_r(q)·q̇.
+fn coordinates_and_rates<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
+    q: &[f64; N],
+    qd: &[f64; N],
+) -> ([f64; A], [f64; A]) {
+    let mut l = [0.0; A];
+    let mut jac = [[0.0; N]; A];
+    M::actuator_coordinates(q, &mut l);
+    M::actuator_jacobian(q, &mut jac);
+    (l, core::array::from_fn(|i| dot(&jac[i], qd)))
+}
+
+#[inline]
+fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn check_finite<const K: usize>(what: &'static str, v: &[f64; K]) -> Result<(), PlantError> {
+    match v.iter().position(|x| !x.is_finite()) {
+        Some(index) => Err(PlantError::NonFiniteInput { what, index }),
+        None => Ok(()),
+    }
+}
+
+/// M(q)'s LDLᵀ factor and the bias c + G, at one state.
+#[derive(Debug, Clone, Copy)]
+struct RigidTerms<const N: usize> {
+    /// The LDLᵀ factor of M ([`ldl_factor`]).
+    factor: [[f64; N]; N],
+    /// c(q, q̇) + G(q).
+    bias: [f64; N],
+}
+
+/// The per-actuator constants of the stage equations, flattened from the [`DriveSet`] into
+/// arrays (an ideal source: `driven` false, the rest unused).
+#[derive(Debug, Clone, Copy)]
+struct StageConstants<const A: usize> {
+    driven: [bool; A],
+    /// r
+    output_per_motor_radian: [f64; A],
+    /// x₀
+    offset: [f64; A],
+    /// k
+    stiffness: [f64; A],
+    /// d
+    damping: [f64; A],
+    /// Bm
+    viscous: [f64; A],
+    /// Fc
+    coulomb: [f64; A],
+    /// K_f
+    torque_per_force: [f64; A],
+    /// 1/Jm
+    inverse_rotor_inertia: [f64; A],
+    /// 1/v_c
+    inverse_coulomb_velocity: f64,
+}
+
+impl<const A: usize> StageConstants<A> {
+    fn new(drives: &DriveSet<A>, coulomb_velocity: f64) -> Self {
+        let mut c = Self {
+            driven: [false; A],
+            output_per_motor_radian: [1.0; A],
+            offset: *drives.offsets(),
+            stiffness: [0.0; A],
+            damping: [0.0; A],
+            viscous: [0.0; A],
+            coulomb: [0.0; A],
+            torque_per_force: [1.0; A],
+            inverse_rotor_inertia: [0.0; A],
+            inverse_coulomb_velocity: 1.0 / coulomb_velocity,
+        };
+        for (i, model) in drives.models().iter().enumerate() {
+            if let Some(m) = model {
+                c.driven[i] = true;
+                c.output_per_motor_radian[i] = m.output_per_motor_radian;
+                c.stiffness[i] = m.drive.stiffness;
+                c.damping[i] = m.drive.damping;
+                c.viscous[i] = m.drive.viscous_damping;
+                c.coulomb[i] = m.drive.coulomb_friction;
+                c.torque_per_force[i] = m.torque_per_force;
+                c.inverse_rotor_inertia[i] = 1.0 / m.drive.rotor_inertia;
+            }
+        }
+        c
+    }
+
+    /// Limb forces F at `s` given L and L̇: k·(x − L) + d·(ẋ − L̇) for a drive, the
+    /// command for an ideal source.
+    #[inline]
+    fn forces<const N: usize>(
+        &self,
+        s: &PlantState<N, A>,
+        tau: &[f64; A],
+        l: &[f64; A],
+        ld: &[f64; A],
+    ) -> [f64; A] {
+        core::array::from_fn(|i| {
+            if self.driven[i] {
+                let r = self.output_per_motor_radian[i];
+                let x = r * s.motor_angle[i] + self.offset[i];
+                let xd = r * s.motor_velocity[i];
+                self.stiffness[i] * (x - l[i]) + self.damping[i] * (xd - ld[i])
+            } else {
+                tau[i]
+            }
+        })
+    }
+}
+
+/// tanh x to within 2 ulp of `f64::tanh` (measured worst relative difference 4·10⁻¹⁶), and
+/// cheaper: Cephes' rational form x + x³·P(x²)/Q(x²) up to |x| = 0.625, beyond it
+/// (1 − e)/(1 + e) with e = exp(−2|x|) ≤ 0.29 (no cancellation), and exactly ±1 from
+/// |x| = 19.0625 on, where that quotient rounds to 1 (the drives' motor velocities sit far
+/// beyond the smoothing velocity, so this skips the exponential in most calls).
+#[inline]
+fn smooth_sign(x: f64) -> f64 {
+    /// 19.0625 ≥ 55·ln2/2 ≈ 19.0615: from here e = exp(−2|x|) ≤ 2⁻⁵⁵.
+    const SATURATED: f64 = 19.0625;
+    const P: [f64; 3] = [
+        -0.964_399_179_425_052_3,
+        -99.287_723_100_191_85,
+        -1_614.687_684_417_084_5,
+    ];
+    const Q: [f64; 3] = [
+        112.811_678_491_632_93,
+        2_235.488_390_601_004_5,
+        4_844.063_053_251_255,
+    ];
+    let a = x.abs();
+    if a >= SATURATED {
+        // e ≤ 2⁻⁵⁵: 1 − e and 1 + e both round to 1, so the quotient below is exactly 1.
+        1.0_f64.copysign(x)
+    } else if a > 0.625 {
+        let e = (-2.0 * a).exp();
+        ((1.0 - e) / (1.0 + e)).copysign(x)
+    } else {
+        let s = x * x;
+        let p = (P[0] * s + P[1]) * s + P[2];
+        let q = ((s + Q[0]) * s + Q[1]) * s + Q[2];
+        x + x * s * (p / q)
+    }
+}
+
+/// Overwrites m with its LDLᵀ factorisation (m = L·D·Lᵀ, L unit lower triangular): L's
+/// strict lower triangle in m's, 1/D on the diagonal (the strict upper triangle is
+/// scratch). Errors with the failing pivot (index, value) when m is not positive definite
+/// (a NaN pivot included).
+#[inline]
+fn ldl_factor<const N: usize>(m: &mut [[f64; N]; N]) -> Result<(), (usize, f64)> {
+    for j in 0..N {
+        // m[k][j] (k < j) holds L_jk·D_k.
+        let mut d = m[j][j];
+        for k in 0..j {
+            d -= m[j][k] * m[k][j];
+        }
+        if !(d > 0.0) {
+            return Err((j, d));
+        }
+        let inverse = 1.0 / d;
+        m[j][j] = inverse;
+        for i in j + 1..N {
+            let mut u = m[i][j];
+            for k in 0..j {
+                u -= m[i][k] * m[k][j];
+            }
+            m[j][i] = u;
+            m[i][j] = u * inverse;
+        }
+    }
+    Ok(())
+}
+
+/// Solves L·D·Lᵀ·x = b in place (b ← x) with the factor of [`ldl_factor`].
+#[inline]
+fn ldl_substitute<const N: usize>(m: &[[f64; N]; N], b: &mut [f64; N]) {
+    // Forward: L·y = b.
+    for i in 1..N {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= m[i][k] * b[k];
+        }
+        b[i] = v;
+    }
+    // D⁻¹, then back: Lᵀ·x = D⁻¹·y.
+    for i in (0..N).rev() {
+        let mut v = b[i] * m[i][i];
+        for k in i + 1..N {
+            v -= m[k][i] * b[k];
+        }
+        b[i] = v;
+    }
+}
+
+/// A failed factorisation of M at the stage state `s` of `substep` (plant time `t` at its
+/// start): [`PlantError::Diverged`] if `s` is not finite (M is then NaN), else
+/// [`PlantError::MassMatrix`] with the failing pivot.
+#[cold]
+fn rigid_failure<const N: usize, const A: usize>(
+    s: &PlantState<N, A>,
+    t: f64,
+    substep: usize,
+    (index, pivot): (usize, f64),
+) -> PlantError {
+    if s.is_finite() {
+        PlantError::MassMatrix { t, index, pivot }
+    } else {
+        PlantError::Diverged { t, substep }
+    }
+}
+
+/// The LDLᵀ factor of `mass` and the bias c + G (a failure is [`PlantError::MassMatrix`]
+/// at time `t`).
+#[inline]
+fn rigid_terms_from<const N: usize>(
+    mut mass: [[f64; N]; N],
+    bias: [f64; N],
+    t: f64,
+) -> Result<RigidTerms<N>, PlantError> {
+    ldl_factor(&mut mass).map_err(|(index, pivot)| PlantError::MassMatrix { t, index, pivot })?;
+    Ok(RigidTerms { factor: mass, bias })
+}

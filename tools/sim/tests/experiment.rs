@@ -1,0 +1,172 @@
+//! The experiment's invariants (issue: plant, controllers, experiment). These simulate
+//! seconds of plant time; run them in release (`cargo test --release`), as the README's
+//! test command does.
+
+use parakin_runtime::{ControlConfig, Strategy};
+use parakin_sim::experiment::{RunOptions, Scenario, run_reference};
+
+fn options(end: f64, noise: bool) -> RunOptions {
+    RunOptions {
+        end,
+        noise,
+        ..RunOptions::default()
+    }
+}
+
+#[test]
+fn every_controller_tracks_the_swing_in_both_scenarios() {
+    // Over the first quarter cycle (the fastest lateral motion), with noise: every strategy
+    // stays finite and keeps the drive error far below the force limits (1000 N, 60 N·m).
+    for scenario in [Scenario::NOMINAL, Scenario::MISMATCH] {
+        for strategy in Strategy::ALL {
+            let r = run_reference(
+                strategy,
+                scenario,
+                ControlConfig::default(),
+                &options(4.0, true),
+            )
+            .unwrap_or_else(|e| panic!("{} / {}: {e}", scenario.name, strategy.key()));
+            let m = r.metrics;
+            assert!(
+                m.drive_error_peak.is_finite() && m.drive_error_peak < 100.0,
+                "{} / {}: drive error peak {}",
+                scenario.name,
+                strategy.key(),
+                m.drive_error_peak
+            );
+        }
+    }
+}
+
+#[test]
+fn closing_the_force_loop_lowers_the_internal_force_error() {
+    // Noise off, plant = model, one full cycle.
+    let opts = options(16.0, false);
+    let run = |s| run_reference(s, Scenario::NOMINAL, ControlConfig::default(), &opts).unwrap();
+    let base = run(Strategy::ForcePositionHybrid).metrics;
+    let active = run(Strategy::ActiveInternalForce).metrics;
+    assert!(
+        active.internal_force_error_peak < base.internal_force_error_peak,
+        "active {} vs baseline {}",
+        active.internal_force_error_peak,
+        base.internal_force_error_peak
+    );
+    assert!(active.internal_force_error_rms < base.internal_force_error_rms);
+}
+
+#[test]
+fn coordination_lowers_the_drive_error() {
+    let opts = options(16.0, false);
+    let run = |s| run_reference(s, Scenario::NOMINAL, ControlConfig::default(), &opts).unwrap();
+    let base = run(Strategy::ForcePositionHybrid).metrics;
+    let sync = run(Strategy::SynchronousCoordination).metrics;
+    assert!(
+        sync.drive_error_peak < base.drive_error_peak,
+        "coordination {} vs baseline {}",
+        sync.drive_error_peak,
+        base.drive_error_peak
+    );
+}
+
+#[test]
+fn network_weights_stay_bounded_over_ten_cycles() {
+    // 10 cycles of 16 s with noise in the mismatch scenario: the weights start in
+    // [−0.5, 0.5] and must stay within a bound that rules out drift (|w| < 10).
+    let opts = RunOptions {
+        end: 160.0,
+        record_every: 1000,
+        ..RunOptions::default()
+    };
+    for strategy in [
+        Strategy::NnActiveInternalForce,
+        Strategy::NnSynchronousCoordination,
+    ] {
+        let r = run_reference(
+            strategy,
+            Scenario::MISMATCH,
+            ControlConfig::default(),
+            &opts,
+        )
+        .unwrap();
+        let w = r.metrics.max_abs_weight;
+        assert!(
+            w.is_finite() && w < 10.0,
+            "{}: max |w| = {w}",
+            strategy.key()
+        );
+        assert!(r.metrics.drive_error_peak < 100.0);
+    }
+}
+
+/// Runs every strategy in `scenario` with 10 and 20 RK4 substeps per period and asserts
+/// that each reported figure moves by less than 1 %.
+fn assert_halving_the_step_moves_every_figure_below_one_percent(scenario: Scenario, noise: bool) {
+    for strategy in Strategy::ALL {
+        let coarse = RunOptions {
+            substeps: 10,
+            noise,
+            ..RunOptions::default()
+        };
+        let fine = RunOptions {
+            substeps: 20,
+            ..coarse
+        };
+        let run = |o: &RunOptions| {
+            run_reference(strategy, scenario, ControlConfig::default(), o)
+                .unwrap()
+                .metrics
+        };
+        let (a, b) = (run(&coarse), run(&fine));
+        for (x, y) in [
+            (a.internal_force_error_peak, b.internal_force_error_peak),
+            (a.internal_force_error_rms, b.internal_force_error_rms),
+            (a.drive_error_peak, b.drive_error_peak),
+            (a.drive_error_rms, b.drive_error_rms),
+        ] {
+            assert!(
+                (x - y).abs() < 0.01 * y.abs(),
+                "{} / {}: {x} vs {y}",
+                scenario.name,
+                strategy.key()
+            );
+        }
+    }
+}
+
+#[test]
+fn halving_the_integration_step_moves_every_figure_by_less_than_one_percent() {
+    // Every reported figure, every strategy, both scenarios, one full cycle, 0.1 ms against
+    // 0.05 ms RK4 steps, with sensor noise and encoder quantisation off: with them on, a
+    // rounding-level change of the state can flip an encoder count, and the noise-level
+    // figures of `nominal` then move by a few per cent for any change of the step (10, 20,
+    // 40 substeps alike) — sensitivity, not integration error.
+    assert_halving_the_step_moves_every_figure_below_one_percent(Scenario::NOMINAL, false);
+    assert_halving_the_step_moves_every_figure_below_one_percent(Scenario::MISMATCH, false);
+}
+
+#[test]
+fn with_noise_the_mismatch_figures_converge_too() {
+    // The mismatch figures are well above the noise level; with noise on they too move by
+    // < 1 % (measured: ≤ 0.33 %).
+    assert_halving_the_step_moves_every_figure_below_one_percent(Scenario::MISMATCH, true);
+}
+
+#[test]
+fn the_same_run_gives_the_same_numbers() {
+    let opts = options(2.0, true);
+    let a = run_reference(
+        Strategy::NnSynchronousCoordination,
+        Scenario::MISMATCH,
+        ControlConfig::default(),
+        &opts,
+    )
+    .unwrap();
+    let b = run_reference(
+        Strategy::NnSynchronousCoordination,
+        Scenario::MISMATCH,
+        ControlConfig::default(),
+        &opts,
+    )
+    .unwrap();
+    assert_eq!(a, b);
+}
