@@ -35,6 +35,7 @@
 //! diagnostics, `robot.toml:LINE:COLUMN: error: … — hint: …`, every problem of the failing
 //! phase. [`BuildError`]'s `Debug` is its `Display`, so `main` can return it with `?`.
 
+use crate::check::mass_matrix_at_home;
 use crate::derive::kernel_set;
 use crate::emit::{EmitError, GeneratedModule, generate_module, module_index_in, type_name};
 use crate::symbolic::OperationCount;
@@ -246,6 +247,7 @@ impl Builder {
             None => mechanism.name.clone(),
         };
         let set = kernel_set(&mechanism);
+        mass_matrix_at_home(&mechanism, &set).map_err(BuildError::Spec)?;
         generate_module(&mechanism, &set, &text, &shown, &module).map_err(BuildError::Emit)
     }
 }

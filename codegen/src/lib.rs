@@ -12,6 +12,7 @@
 #![allow(clippy::redundant_guards)]
 
 pub mod build;
+pub mod check;
 pub mod derive;
 pub mod emit;
 pub mod naming;

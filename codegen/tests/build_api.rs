@@ -202,3 +202,66 @@ fn unreadable_and_non_text_specs_are_errors() {
     let none = builder(&dir.join("out")).compile().expect_err("no specs");
     assert!(matches!(none, BuildError::NoSpecs));
 }
+
+/// The embed example's robot with its carriages massless, and then with the platform's
+/// rotation carrying no inertia either.
+fn planar(platform_izz: &str, links: &str) -> String {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/embed/robot.toml"),
+    )
+    .expect("the example's spec");
+    assert!(
+        text.contains("name = \"carriage_x\"\nmass = 0\n"),
+        "carriages massless"
+    );
+    text.replacen(
+        "inertia = [0.010, 0.010, 0.015]",
+        &format!("inertia = [0.010, 0.010, {platform_izz}]"),
+        1,
+    )
+    .replace("inertia_perpendicular = 0.002", links)
+    .replace("inertia_perpendicular = 0.001", links)
+    .replace("mass = 0.6,", "mass = 0,")
+    .replace("mass = 0.3,", "mass = 0,")
+}
+
+#[test]
+fn massless_carriages_compile_when_every_coordinate_moves_inertia() {
+    let dir = scratch("massless");
+    let ok = write(
+        &dir,
+        "robot.toml",
+        planar("0.015", "inertia_perpendicular = 0").as_bytes(),
+    );
+    builder(&dir.join("out"))
+        .spec_as(&ok, "robot")
+        .compile()
+        .expect("the platform gives x, y and phi inertia");
+}
+
+#[test]
+fn a_coordinate_without_inertia_is_a_located_error() {
+    let dir = scratch("no_inertia");
+    let text = planar("0", "inertia_perpendicular = 0");
+    let spec = write(&dir, "robot.toml", text.as_bytes());
+    let err = builder(&dir.join("out"))
+        .spec_as(&spec, "robot")
+        .compile()
+        .expect_err("nothing turns with phi");
+    let BuildError::Spec(e) = &err else {
+        panic!("not a spec error: {err}");
+    };
+    assert_eq!(e.diagnostics().len(), 1, "{err}");
+    let d = &e.diagnostics()[0];
+    let line = text
+        .lines()
+        .position(|l| l == "name = \"phi\"")
+        .expect("phi")
+        + 1;
+    assert_eq!((d.line, d.column), (line, 8), "{err}");
+    assert!(
+        d.message
+            .contains("mass matrix at home is not positive definite: `phi` carries no inertia"),
+        "{err}"
+    );
+}

@@ -13,7 +13,9 @@
 //!   A non-finite result (`1/0`) is an error.
 //! - `[parameters]`: `name = value`, in any order; cycles are errors.
 //! - `[[coordinate]]`: `name`, `home`, optional `range = [min, max]` (default home ± 0.2).
-//! - `[[body]]`: `name` and either `fixed = true` (exactly one; it becomes body 0) or `mass`,
+//! - `[[body]]`: `name` and either `fixed = true` (exactly one; it becomes body 0) or `mass`
+//!   (≥ 0: a massless carriage is allowed; the code generator then checks that M(q) at home
+//!   is positive definite, naming the coordinates that carry no inertia),
 //!   `com` and `inertia` (`[Ixx, Iyy, Izz]` or `[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]`, about the
 //!   centre of mass, body axes).
 //! - `[[joint]]`: `name`, `type` (`revolute`, `prismatic`: `axis` + `coordinate`;

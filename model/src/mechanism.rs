@@ -34,6 +34,75 @@ pub struct Mechanism {
     pub actuators: Vec<Actuator>,
     /// Gravitational acceleration in the base frame, m/s².
     pub gravity: [f64; 3],
+    /// Where the spec wrote each item, so that later phases (the dynamics checks of the
+    /// code generator) can report located errors too.
+    pub locations: SpecLocations,
+}
+
+/// The spec's text and the spans of its items, for errors found after validation.
+///
+/// Locations are not part of what a mechanism *is*: two mechanisms that differ only in
+/// where their spec wrote things compare equal.
+#[derive(Debug, Clone, Default)]
+pub struct SpecLocations {
+    pub(crate) file: String,
+    pub(crate) text: std::sync::Arc<str>,
+    /// Span of each coordinate's `name` value, in the order of q.
+    pub(crate) coordinates: Vec<std::ops::Range<usize>>,
+    /// Span of each body's `name` value, in body order (the base first).
+    pub(crate) bodies: Vec<std::ops::Range<usize>>,
+    /// Span of the mechanism's name, for problems of the whole spec.
+    pub(crate) whole: std::ops::Range<usize>,
+}
+
+impl PartialEq for SpecLocations {
+    fn eq(&self, _: &Self) -> bool {
+        true
+    }
+}
+
+impl SpecLocations {
+    /// An error at the `[[coordinate]]` entries of `coordinates` (indices into q), one
+    /// diagnostic each, with `message` and `hint`; at the mechanism's name where no
+    /// coordinate is given or the spec's text is unknown.
+    pub fn error_at_coordinates(
+        &self,
+        coordinates: &[usize],
+        message: &str,
+        hint: &str,
+    ) -> crate::SpecError {
+        let spans: Vec<_> = coordinates
+            .iter()
+            .filter_map(|&i| self.coordinates.get(i).cloned())
+            .collect();
+        self.error_at(spans, message, hint)
+    }
+
+    /// An error at the `[[body]]` entries of `bodies` (body indices).
+    pub fn error_at_bodies(&self, bodies: &[usize], message: &str, hint: &str) -> crate::SpecError {
+        let spans: Vec<_> = bodies
+            .iter()
+            .filter_map(|&i| self.bodies.get(i).cloned())
+            .collect();
+        self.error_at(spans, message, hint)
+    }
+
+    fn error_at(
+        &self,
+        mut spans: Vec<std::ops::Range<usize>>,
+        message: &str,
+        hint: &str,
+    ) -> crate::SpecError {
+        if spans.is_empty() {
+            spans.push(self.whole.clone());
+        }
+        let source = crate::diagnostic::Source::new(&self.text, &self.file);
+        let mut diags = crate::diagnostic::Diags::default();
+        for span in spans {
+            diags.error_hint(span, message.to_string(), hint);
+        }
+        diags.into_error(&source)
+    }
 }
 
 /// A generalised coordinate.

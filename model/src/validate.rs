@@ -10,7 +10,7 @@ use std::collections::{BinaryHeap, HashMap};
 use crate::diagnostic::{Diags, Source, Span};
 use crate::mechanism::{
     Actuator, Attachment, Body, Coordinate, Drive, Joint, JointKind, Limb, LimbLink, Mechanism,
-    RigidInertia, Transmission,
+    RigidInertia, SpecLocations, Transmission,
 };
 use crate::resolve::{DJointKind, DLink, DTransmission, Draft, Num, Vec3};
 
@@ -278,7 +278,10 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
         let inertia = match &b.inertia {
             None => None,
             Some(inertia) => {
-                v.positive(&format!("mass of body `{}`", b.name.name), &inertia.mass);
+                // A body may be massless (a carriage composing a planar joint): whether the
+                // mechanism still has inertia in every coordinate is the code generator's
+                // check of M(q) at home.
+                v.non_negative(&format!("mass of body `{}`", b.name.name), &inertia.mass);
                 v.inertia(&b.name.name, &inertia.tensor, &inertia.tensor_span);
                 Some(RigidInertia {
                     mass: inertia.mass.v,
@@ -671,6 +674,16 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
     actuators.sort_by_key(|a| a.number);
     // Fewer position actuators than degrees of freedom is allowed: not reported.
 
+    let locations = SpecLocations {
+        file: v.source.name.clone(),
+        text: std::sync::Arc::from(v.source.text),
+        coordinates: d.coordinates.iter().map(|c| c.name.span.clone()).collect(),
+        bodies: order
+            .iter()
+            .map(|&i| d.bodies[i].name.span.clone())
+            .collect(),
+        whole: d.name.span.clone(),
+    };
     Some(Mechanism {
         name: d.name.name,
         description: d.description,
@@ -681,6 +694,7 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
         limbs,
         actuators,
         gravity: d.gravity,
+        locations,
     })
 }
 

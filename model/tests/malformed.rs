@@ -370,9 +370,18 @@ fn negative_mass() {
     expect(
         &src,
         1,
-        "mass of body `B` must be positive, found -4",
+        "mass of body `B` must not be negative, found -4",
         at(&src, "-4.0", 0),
     );
+}
+
+#[test]
+fn a_massless_body_is_valid() {
+    // A massless carriage is allowed by validation; whether every coordinate still moves
+    // some inertia is the code generator's check of M at home.
+    let src = edit("mass = 4.0", "mass = 0");
+    let src = src.replacen("inertia = [0.012, 0.016, 0.027]", "inertia = [0, 0, 0]", 1);
+    parakin_model::parse(&src, FILE).unwrap_or_else(|e| panic!("{e}"));
 }
 
 #[test]

@@ -204,6 +204,9 @@ class Exported:
         # Principal inertias the export raised from zero to its floor, on tree bodies.
         self.tree_floor = [(b, k) for b in range(1, m.nbody) if b not in limb_bodies
                            for k in range(3) if m.body_inertia[b, k] == INERTIA_FLOOR]
+        # Massless tree bodies (carriages), which the export gives the floor as their mass.
+        self.mass_floor = [b for b in range(1, m.nbody) if b not in limb_bodies
+                           and m.body_mass[b] == INERTIA_FLOOR]
         self.actuators = texts(m, "parakin:actuator")
         assert len(self.actuators) == m.nu, "one MuJoCo actuator per parakin actuator"
 
@@ -346,15 +349,19 @@ class Exported:
         return sol[: m.nv][self.tree_v]
 
     def without_floor(self, fn, *args):
-        """fn(*args) with the tree bodies' floored inertias set back to exactly zero
-        (which MuJoCo's compiler refuses, but its run-time dynamics accept)."""
+        """fn(*args) with the tree bodies' floored inertias and masses set back to exactly
+        zero (which MuJoCo's compiler refuses, but its run-time dynamics accept)."""
         saved = self.model.body_inertia.copy()
+        saved_mass = self.model.body_mass.copy()
         for b, k in self.tree_floor:
             self.model.body_inertia[b, k] = 0.0
+        for b in self.mass_floor:
+            self.model.body_mass[b] = 0.0
         try:
             return fn(*args)
         finally:
             self.model.body_inertia[:] = saved
+            self.model.body_mass[:] = saved_mass
 
     def inverse_projected(self, q, qd, qdd, ctrl):
         """(S^T qfrc_inverse, S^T qfrc_actuator(ctrl)) with the loop closures disabled."""

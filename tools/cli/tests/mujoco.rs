@@ -123,3 +123,15 @@ fn hexapod_on_a_free_joint_agrees_with_mujoco() {
     let summary = check(Some("tests/mujoco/hexapod.toml"));
     assert_agreement(&summary, "random");
 }
+
+#[test]
+fn planar_robot_with_massless_carriages_agrees_with_mujoco() {
+    // The embed example's robot: two massless carriages (the export gives them the 1e-8
+    // floor as their mass; `*_no_floor` removes it again). Measured: forward 3.4e-13
+    // relative to max|q̈|, inverse 3.4e-16 relative.
+    if !mujoco_available() {
+        return;
+    }
+    let summary = check(Some("examples/embed/robot.toml"));
+    assert_agreement(&summary, "random");
+}

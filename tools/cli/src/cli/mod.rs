@@ -83,10 +83,14 @@ impl SpecArg {
         }
     }
 
-    /// The parsed mechanism.
+    /// The parsed and validated mechanism, its mass matrix checked at home (the same
+    /// checks as the build API's).
     pub fn mechanism(&self) -> Result<parakin_model::Mechanism, CliError> {
         let (text, name) = self.source()?;
-        Ok(parakin_model::parse(&text, &name)?)
+        let mechanism = parakin_model::parse(&text, &name)?;
+        let set = parakin_codegen::derive::kernel_set(&mechanism);
+        parakin_codegen::check::mass_matrix_at_home(&mechanism, &set)?;
+        Ok(mechanism)
     }
 }
 

@@ -305,14 +305,17 @@ fn inertial(
             "{what}: inertia is not a finite symmetric tensor"
         )));
     }
-    if !(ri.mass.is_finite() && ri.mass > 0.0) {
-        return Err(ExportError::Unsupported(format!(
-            "{what}: mass {} (MuJoCo needs a positive mass on a moving body)",
+    if !(ri.mass.is_finite() && ri.mass >= 0.0) {
+        return Err(ExportError::Invalid(format!(
+            "{what}: mass {} is not finite and ≥ 0",
             ri.mass
         )));
     }
+    // MuJoCo needs a positive mass on a moving body: a massless one (a carriage) gets the
+    // inertia floor as its mass, in kg, as zero principal inertias get it in kg·m².
+    let mass = ri.mass.max(floor);
     let scale = i.abs().max().max(floor);
-    let mut attrs = vec![("pos", numbers(&ri.com)), ("mass", number(ri.mass))];
+    let mut attrs = vec![("pos", numbers(&ri.com)), ("mass", number(mass))];
     let diagonal = [(0, 1), (0, 2), (1, 2)]
         .iter()
         .all(|&(r, c)| i[(r, c)] == 0.0);
@@ -1291,13 +1294,27 @@ mod tests {
         let err = mjcf(&degenerate, &MjcfOptions::default()).expect_err("degenerate");
         assert!(err.to_string().contains("l1"), "{err}");
 
+        let mut negative = parakin_model::reference();
+        if let Some(i) = negative.bodies[4].inertia.as_mut() {
+            i.mass = -1.0;
+        }
+        assert!(matches!(
+            mjcf(&negative, &MjcfOptions::default()),
+            Err(ExportError::Invalid(_))
+        ));
+    }
+
+    #[test]
+    fn a_massless_body_gets_the_floor_as_its_mass() {
         let mut massless = parakin_model::reference();
+        let floor = MjcfOptions::default().min_inertia;
         if let Some(i) = massless.bodies[4].inertia.as_mut() {
             i.mass = 0.0;
         }
-        assert!(matches!(
-            mjcf(&massless, &MjcfOptions::default()),
-            Err(ExportError::Unsupported(_))
-        ));
+        let xml = mjcf(&massless, &MjcfOptions::default()).expect("a massless body exports");
+        assert!(
+            xml.contains(&format!("mass=\"{}\"", number(floor))),
+            "{xml}"
+        );
     }
 }
