@@ -7,7 +7,10 @@
 //!   with one of the five [`Strategy`]s of the paper (force–position hybrid, active
 //!   internal force regulation and its BP-network PID, synchronous coordination and its
 //!   network weights) on a shared servo layer ([`DriveSet`]: the drives' conversions);
-//! * [`Network`] is the back-propagation network of the paper's Section 5.
+//! * [`Network`] is the back-propagation network of the paper's Section 5;
+//! * [`ForwardKinematics`] recovers q from the measured coordinates of all actuators
+//!   (damped Gauss–Newton from the previous period's q), with typed errors for singular
+//!   poses and inconsistent measurements.
 //!
 //! Everything is generic over any generated mechanism (`parakin_kernel::Mechanism`),
 //! `no_std` without the default `std` feature, and allocation-free: a controller and a
@@ -21,6 +24,7 @@
 
 pub mod cycle;
 pub mod drive;
+pub mod forward_kinematics;
 pub mod hybrid;
 pub mod measurement;
 pub mod network;
@@ -30,6 +34,9 @@ pub mod state;
 
 pub use cycle::{KernelCycle, kernel_cycle};
 pub use drive::{DriveError, DriveModel, DriveSet};
+pub use forward_kinematics::{
+    FkError, FkOptions, FkReport, FkSolution, ForwardKinematics, Kinematics, MechanismKinematics,
+};
 pub use hybrid::{ControlConfig, Controller, HybridController, Strategy};
 pub use measurement::Measurement;
 pub use network::Network;
