@@ -5,6 +5,7 @@ mod bench;
 mod codegen;
 mod eval;
 mod export;
+mod fk;
 mod paper;
 mod swing;
 
@@ -31,6 +32,8 @@ enum Command {
     Eval(eval::Args),
     /// Export a spec for an independent simulator (MuJoCo MJCF).
     Export(export::Args),
+    /// Forward kinematics: q from the coordinates of all actuators, as JSON.
+    Fk(fk::Args),
     /// Print CSV of the inverse dynamics along the reference swing over one cycle
     /// (t, q, actuator coordinates L, f_nr, f_r), optionally plotted to a PNG.
     Swing(swing::Args),
@@ -132,6 +135,7 @@ pub fn run() -> ExitCode {
         Command::Codegen(args) => codegen::run(&args),
         Command::Eval(args) => eval::run(&args),
         Command::Export(args) => export::run(&args),
+        Command::Fk(args) => fk::run(&args),
         Command::Paper(args) => paper::run(&args),
         Command::Swing(args) => swing::run(&args),
     };
