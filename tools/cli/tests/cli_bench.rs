@@ -56,6 +56,7 @@ fn json_reports_the_kernel_cycle_and_every_kernel() {
     );
     positive(&v["codegen_s"], "codegen_s");
     positive(&v["control"]["plant_step_ns"], "plant step");
+    positive(&v["control"]["forward_kinematics_ns"], "forward kinematics");
     for s in [
         "force_position_hybrid",
         "active_internal_force",
@@ -98,4 +99,5 @@ fn the_table_says_what_it_timed() {
     assert!(text.contains("compiled reference kernels"), "{text}");
     assert!(text.contains("| **kernel cycle**"), "{text}");
     assert!(text.contains("kernel cycle ≤ 0.9 µs"), "{text}");
+    assert!(text.contains("| forward kinematics ≤ 2 µs |"), "{text}");
 }

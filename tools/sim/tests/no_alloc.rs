@@ -1,12 +1,14 @@
 //! The control cycle and the plant step allocate nothing, proved with a counting global
 //! allocator (per thread, so that the test threads do not see each other's allocations):
 //! the kernel cycle, `Planner::plan`, every strategy's controller update (networks
-//! included), the whole control cycle, the plant step, a closed loop of all three, and the
-//! interpreted kernel cycle after its construction.
+//! included), the whole control cycle, the plant step, a closed loop of all three, forward
+//! kinematics, and the interpreted kernel cycle after its construction.
 
 use parakin_generated::Mechanism as _;
 use parakin_generated::three_platform::{ACTUATORS, DOF, PARAMETERS, ThreePlatform};
-use parakin_runtime::{ControlConfig, Controller, HybridController, Planner, Strategy};
+use parakin_runtime::{
+    ControlConfig, Controller, FkOptions, ForwardKinematics, HybridController, Planner, Strategy,
+};
 use parakin_sim::cycle::{InterpretedCycle, KernelCycle, kernel_cycle};
 use parakin_sim::plant::Plant;
 use parakin_sim::trajectory::{SwingTrajectory, Trajectory};
@@ -149,6 +151,27 @@ fn the_plant_step_and_a_closed_loop_allocate_nothing() {
         });
         assert_eq!(n, 0, "{}: the closed loop allocated", strategy.key());
     }
+}
+
+#[test]
+fn forward_kinematics_allocates_nothing() {
+    // Along the swing from the previous period's q, and from home; every solve converges
+    // (a failing one would not prove much).
+    let fk =
+        ForwardKinematics::<ThreePlatform, DOF, ACTUATORS, PARAMETERS>::new(FkOptions::default())
+            .unwrap();
+    let trajectory = SwingTrajectory::default();
+    let (n, ()) = count(|| {
+        for k in 1..100 {
+            let t = 0.16 * k as f64;
+            let mut measured = [0.0; ACTUATORS];
+            ThreePlatform::actuator_coordinates(&trajectory.sample(t).q, &mut measured);
+            let previous = trajectory.sample(t - DT).q;
+            std::hint::black_box(fk.solve(&measured, &previous).unwrap());
+            std::hint::black_box(fk.solve(&measured, &ThreePlatform::HOME).unwrap());
+        }
+    });
+    assert_eq!(n, 0, "forward kinematics allocated");
 }
 
 #[test]

@@ -19,7 +19,9 @@ use parakin_runtime::distribution::{
     Dims, DistributionSettings, minimum_norm_forces, non_redundant_and_coordination,
     synchronous_gain,
 };
-use parakin_runtime::{ControlConfig, Controller, HybridController, Planner, Strategy};
+use parakin_runtime::{
+    ControlConfig, Controller, FkOptions, ForwardKinematics, HybridController, Planner, Strategy,
+};
 use parakin_sim::cycle::naive::NaiveModel;
 use parakin_sim::cycle::{
     InterpretedCycle, ReferenceCycle, ReferencePlanner, TapeKernel, kernel_cycle, seeded_states,
@@ -482,6 +484,8 @@ struct ControlData {
     samples: Vec<State<DOF>>,
     plans: Vec<parakin_runtime::Plan<DOF, ACTUATORS, R>>,
     plant: Plant<ThreePlatform, DOF, ACTUATORS, PARAMETERS>,
+    /// (L at a sample, the desired q 1 ms earlier): forward kinematics' inputs.
+    fk_inputs: Vec<([f64; ACTUATORS], [f64; DOF])>,
 }
 
 impl ControlData {
@@ -499,11 +503,29 @@ impl ControlData {
             .map_err(|e| failed(&e))?;
         let plant = Plant::new_at(&plans[0].state.q, &plans[0].state.qd, &plans[0].forces)
             .map_err(|e| failed(&e))?;
+        let fk_inputs = (0..STATES)
+            .map(|k| {
+                let t = 0.37 + 1.93 * k as f64;
+                let previous = trajectory.sample(t - 1e-3).q;
+                let mut measured = [0.0; ACTUATORS];
+                ThreePlatform::actuator_coordinates(&trajectory.sample(t).q, &mut measured);
+                (measured, previous)
+            })
+            .collect::<Vec<_>>();
+        // The timed solves are real ones: each input converges.
+        let fk = ForwardKinematics::<ThreePlatform, DOF, ACTUATORS, PARAMETERS>::new(
+            FkOptions::default(),
+        )
+        .map_err(|e| failed(&e))?;
+        for (measured, previous) in &fk_inputs {
+            fk.solve(measured, previous).map_err(|e| failed(&e))?;
+        }
         Ok(Self {
             planner,
             samples,
             plans,
             plant,
+            fk_inputs,
         })
     }
 }
@@ -514,6 +536,7 @@ enum ControlJob {
     Update(Strategy),
     Cycle(Strategy),
     PlantStep,
+    ForwardKinematics,
 }
 
 /// The controller updates, the control cycles (Planner::plan + update) and the plant step.
@@ -553,6 +576,20 @@ fn control_jobs(data: &ControlData) -> Vec<(ControlJob, Job<'_>)> {
             }),
         ));
     }
+    // Forward kinematics from the previous period's q: the measured L at each sample of the
+    // swing, solved from the desired q 1 ms earlier.
+    let fk =
+        ForwardKinematics::<ThreePlatform, DOF, ACTUATORS, PARAMETERS>::new(FkOptions::default())
+            .expect("the default options are valid");
+    let mut i = 0;
+    jobs.push((
+        ControlJob::ForwardKinematics,
+        Box::new(move || {
+            let (measured, previous) = black_box(&data.fk_inputs[i % data.fk_inputs.len()]);
+            i += 1;
+            let _ = black_box(fk.solve(measured, previous));
+        }),
+    ));
     let torques = *data.plant.applied_torques();
     jobs.push((
         ControlJob::PlantStep,
@@ -571,6 +608,7 @@ struct Control {
     updates: Vec<(Strategy, f64)>,
     cycles: Vec<(Strategy, f64)>,
     plant_step: f64,
+    forward_kinematics: f64,
     experiment: Option<(Strategy, f64)>,
 }
 
@@ -773,6 +811,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                 updates: per(ControlJob::Update),
                 cycles: per(ControlJob::Cycle),
                 plant_step: time_of(Tag::Control(ControlJob::PlantStep)).unwrap_or(f64::NAN),
+                forward_kinematics: time_of(Tag::Control(ControlJob::ForwardKinematics))
+                    .unwrap_or(f64::NAN),
                 experiment: if args.quick {
                     None
                 } else {
@@ -847,6 +887,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                 "update_ns": per(&c.updates),
                 "control_cycle_ns": per(&c.cycles),
                 "plant_step_ns": c.plant_step,
+                "forward_kinematics_ns": c.forward_kinematics,
                 "experiment_run_s": c.experiment.map(|(_, s)| s),
             });
         }
@@ -905,6 +946,10 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             "| plant step (1 ms = 10 RK4 substeps) | {} |",
             ns_text(Some(c.plant_step))
         );
+        println!(
+            "| forward kinematics (all 7 L → q, from the previous 1 ms period's q) | {} |",
+            ns_text(Some(c.forward_kinematics))
+        );
         match c.experiment {
             Some((s, secs)) => println!(
                 "| experiment run ({}, nominal, t = −1…16 s; median of {EXPERIMENT_RUNS} runs) | {secs:.3} s |",
@@ -935,6 +980,13 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                 met(r >= 50.0 && worst.is_none_or(|(w, _)| w >= 50.0))
             );
         }
+    }
+    if let Some(c) = &control {
+        println!(
+            "| forward kinematics ≤ 2 µs | {} | {} |",
+            ns_text(Some(c.forward_kinematics)),
+            met(c.forward_kinematics <= 2000.0)
+        );
     }
     println!(
         "| spec → formatted source ≤ 0.5 s | {codegen_s:.3} s | {} |",
