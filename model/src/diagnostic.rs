@@ -106,6 +106,15 @@ impl SpecError {
 
     /// An error for a spec file that cannot be read.
     pub(crate) fn unreadable(path: &std::path::Path, error: &std::io::Error) -> Self {
+        Self::unreadable_file(path, "spec", error)
+    }
+
+    /// An error for a file of kind `what` (`spec`, `trajectory`) that cannot be read.
+    pub(crate) fn unreadable_file(
+        path: &std::path::Path,
+        what: &str,
+        error: &std::io::Error,
+    ) -> Self {
         let file = path.display().to_string();
         let source = Arc::new(NamedSource::new(&file, String::new()));
         SpecError {
@@ -114,7 +123,7 @@ impl SpecError {
                 line: 1,
                 column: 1,
                 span: 0..0,
-                message: format!("cannot read the spec file: {error}"),
+                message: format!("cannot read the {what} file: {error}"),
                 hint: None,
                 located: false,
                 source,

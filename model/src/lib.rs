@@ -34,6 +34,9 @@
 //!
 //! Every name is an identifier (`[A-Za-z_][A-Za-z0-9_]*`), unique within its kind.
 //!
+//! Trajectories in a mechanism's coordinates have a TOML description of their own, parsed
+//! against a mechanism with the same diagnostics: see [`trajectory`].
+//!
 //! ```
 //! let m = parakin_model::reference();
 //! assert_eq!(m.name, "three_platform");
@@ -47,10 +50,12 @@ pub mod mechanism;
 mod raw;
 mod resolve;
 mod suggest;
+pub mod trajectory;
 mod validate;
 
 pub use diagnostic::{Diagnostic, SpecError};
 pub use mechanism::*;
+pub use trajectory::Trajectory;
 
 use diagnostic::{Diags, Source};
 

@@ -247,8 +247,16 @@ pub(crate) struct Actuator {
 
 /// Parses the TOML into [`Spec`], turning a syntax or shape error into a diagnostic.
 pub(crate) fn parse(source: &str, diags: &mut Diags) -> Option<Spec> {
-    match toml::from_str::<Spec>(source) {
-        Ok(spec) => Some(spec),
+    parse_as::<Spec>(source, diags)
+}
+
+/// Parses the TOML into `T`, turning a syntax or shape error into a diagnostic.
+pub(crate) fn parse_as<T: serde::de::DeserializeOwned>(
+    source: &str,
+    diags: &mut Diags,
+) -> Option<T> {
+    match toml::from_str::<T>(source) {
+        Ok(parsed) => Some(parsed),
         Err(error) => {
             let span: Span = error.span().unwrap_or(0..0);
             let (mut message, mut hint) = split_message(error.message());

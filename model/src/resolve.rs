@@ -230,7 +230,7 @@ struct Resolver<'s, 't> {
 
 /// Byte offset in the file of the first character of a string value's text, when the string
 /// is written without escapes (so that offsets inside the text map one to one).
-fn text_base(source: &str, span: &Span, text: &str) -> Option<usize> {
+pub(crate) fn text_base(source: &str, span: &Span, text: &str) -> Option<usize> {
     let raw = source.get(span.clone())?;
     for quote in ["\"\"\"", "'''", "\"", "'"] {
         let q = quote.len();
@@ -253,7 +253,7 @@ fn text_base(source: &str, span: &Span, text: &str) -> Option<usize> {
 }
 
 /// Maps a span inside an expression's text to the file.
-fn map_span(base: Option<usize>, whole: &Span, inner: &Span) -> Span {
+pub(crate) fn map_span(base: Option<usize>, whole: &Span, inner: &Span) -> Span {
     match base {
         Some(b) => b + inner.start..b + inner.end,
         None => whole.clone(),
