@@ -3,10 +3,17 @@
 //! [`SwingTrajectory`] is the paper's experiment (Sections 3.3 and 6, fixed in
 //! `reference-mechanism.md`): the middle platform swings sideways along Y_D at constant
 //! height with both platforms horizontal and lower platform I still.
+//!
+//! [`DescribedTrajectory`] is a trajectory description of `parakin_model::trajectory` (a
+//! TOML file, or the default trajectory of any spec) at the compile-time size of a generated
+//! mechanism; interpreted specs sample the description itself (`Trajectory::sample` there,
+//! run-time sized).
 
 use core::f64::consts::PI;
 
 pub use parakin_runtime::State;
+
+use parakin_model::trajectory::Trajectory as Description;
 
 /// A trajectory in the N generalised coordinates, defined at every time.
 pub trait Trajectory<const N: usize> {
@@ -91,6 +98,68 @@ impl Trajectory<5> for SwingTrajectory {
             qd: [0.0, -alpha_d, r_d, alpha_d, 0.0],
             qdd: [0.0, -alpha_dd, r_dd, alpha_dd, 0.0],
         }
+    }
+}
+
+/// A trajectory description for a mechanism of `N` coordinates: the description's exact
+/// q, q̇, q̈ as a [`State<N>`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct DescribedTrajectory<const N: usize> {
+    description: Description,
+}
+
+/// A description whose number of coordinates is not the mechanism's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct DofMismatch {
+    /// The coordinates of the description.
+    pub described: usize,
+    /// The coordinates of the mechanism.
+    pub expected: usize,
+}
+
+impl core::fmt::Display for DofMismatch {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "the trajectory moves {} coordinates, the mechanism has {}",
+            self.described, self.expected
+        )
+    }
+}
+
+impl std::error::Error for DofMismatch {}
+
+impl<const N: usize> DescribedTrajectory<N> {
+    /// The description, when it has `N` coordinates.
+    pub fn new(description: Description) -> Result<Self, DofMismatch> {
+        if description.dof() == N {
+            Ok(Self { description })
+        } else {
+            Err(DofMismatch {
+                described: description.dof(),
+                expected: N,
+            })
+        }
+    }
+
+    /// The description.
+    pub fn description(&self) -> &Description {
+        &self.description
+    }
+}
+
+impl<const N: usize> Trajectory<N> for DescribedTrajectory<N> {
+    fn sample(&self, t: f64) -> State<N> {
+        let mut state = State {
+            q: [0.0; N],
+            qd: [0.0; N],
+            qdd: [0.0; N],
+        };
+        for (i, motion) in self.description.motions().iter().enumerate().take(N) {
+            let p = motion.at(t);
+            (state.q[i], state.qd[i], state.qdd[i]) = (p.q, p.qd, p.qdd);
+        }
+        state
     }
 }
 
@@ -212,6 +281,27 @@ mod tests {
             assert!((len * phi.cos() - 0.3).abs() < 1e-15, "z at t = {t}");
             assert_eq!(s.q[1] + s.q[3], 0.0, "φ + ψ at t = {t}");
         }
+    }
+
+    #[test]
+    fn a_described_trajectory_samples_its_description() {
+        let reference = parakin_model::reference();
+        let description = Description::default_for(&reference);
+        let fixed = DescribedTrajectory::<5>::new(description.clone()).expect("5 coordinates");
+        for t in TIMES {
+            let (a, b) = (fixed.sample(t), description.sample(t));
+            assert_eq!(
+                (&a.q[..], &a.qd[..], &a.qdd[..]),
+                (&b.q[..], &b.qd[..], &b.qdd[..])
+            );
+        }
+        assert_eq!(
+            DescribedTrajectory::<3>::new(description).err(),
+            Some(DofMismatch {
+                described: 5,
+                expected: 3
+            })
+        );
     }
 
     #[test]
