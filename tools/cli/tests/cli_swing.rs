@@ -1,7 +1,9 @@
 //! `parakin swing`: the CSV of the inverse dynamics along the reference swing, its plot, and
-//! its refusals.
+//! its refusals; other specs along their default trajectory, trajectory files, and the
+//! errors of either.
 
-use std::path::PathBuf;
+use parakin_model::{Mechanism, Trajectory};
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 const HEADER: &str = "t,q1,q2,q3,q4,q5,L1,L2,L3,L4,L5,L6,L7,f_nr1,f_nr2,f_nr3,f_nr4,f_nr5,\
@@ -202,21 +204,212 @@ fn bad_steps_are_refused_with_a_clear_message() {
     }
 }
 
+/// The repository's root.
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn path_str(path: &Path) -> &str {
+    path.to_str().expect("utf-8 path")
+}
+
+/// stderr with miette's wrapping undone: words joined by single spaces, the `|` gutters
+/// dropped.
+fn flat_stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr)
+        .split_whitespace()
+        .filter(|w| *w != "|")
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// Asserts a failure with exit code 2, nothing on stdout; returns the flattened stderr.
+#[track_caller]
+fn expect_failure(out: &Output) -> String {
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.stdout.is_empty(), "printed to stdout");
+    let stderr = flat_stderr(out);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    stderr
+}
+
+/// Asserts success and returns the table; every value finite.
+#[track_caller]
+fn expect_table(out: &Output) -> (String, Vec<Vec<f64>>) {
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (header, rows) = table(out);
+    for (k, row) in rows.iter().enumerate() {
+        assert!(row.iter().all(|v| v.is_finite()), "row {k}: {row:?}");
+    }
+    (header, rows)
+}
+
+/// The q columns of every row are the trajectory's q at the row's t, exactly (the CSV
+/// prints shortest round-trip floats).
+#[track_caller]
+fn assert_follows(rows: &[Vec<f64>], trajectory: &Trajectory) {
+    let n = trajectory.dof();
+    for row in rows {
+        assert_eq!(
+            &row[1..=n],
+            &trajectory.sample(row[0]).q[..],
+            "t = {}",
+            row[0]
+        );
+    }
+}
+
 #[test]
-fn a_spec_with_other_coordinates_is_refused() {
-    let dir = temp_dir("spec");
-    let spec = dir.join("slider.toml");
+fn the_embed_example_swings_along_its_default_trajectory() {
+    let spec = root().join("examples/embed/robot.toml");
+    let mechanism: Mechanism = parakin_model::load(&spec).expect("the embed robot parses");
+    let out = parakin(&["swing", "--dt", "1", "--spec", path_str(&spec)]);
+    let (header, rows) = expect_table(&out);
+    // 3 coordinates, 4 actuators (3 position, 1 force).
+    assert_eq!(
+        header,
+        "t,q1,q2,q3,L1,L2,L3,L4,f_nr1,f_nr2,f_nr3,f_r1,f_r2,f_r3,f_r4"
+    );
+    assert_eq!(rows.len(), 17);
+    assert_follows(&rows, &Trajectory::default_for(&mechanism));
+    // Starts at home, every coordinate moves, and one whole cycle returns to the start.
+    assert_eq!(&rows[0][1..4], &mechanism.home()[..]);
+    for c in 1..4 {
+        let (lo, hi) = rows
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
+                (lo.min(r[c]), hi.max(r[c]))
+            });
+        assert!(hi - lo > 0.01, "q{c} moves only over [{lo}, {hi}]");
+    }
+    for (c, (first, last)) in rows[0].iter().zip(&rows[16]).enumerate().skip(1) {
+        assert!((first - last).abs() < 1e-9, "column {c}: {first} vs {last}");
+    }
+}
+
+#[test]
+fn a_spec_with_other_coordinates_gets_the_default_trajectory() {
+    // The hexapod of the MuJoCo check: 6 coordinates, 7 actuators.
+    let spec = root().join("tests/mujoco/hexapod.toml");
+    let mechanism = parakin_model::load(&spec).expect("the hexapod parses");
+    let out = parakin(&["swing", "--dt", "2", "--spec", path_str(&spec)]);
+    let (header, rows) = expect_table(&out);
+    assert_eq!(header.split(',').count(), 1 + 2 * (6 + 7));
+    assert_eq!(rows.len(), 9);
+    assert_follows(&rows, &Trajectory::default_for(&mechanism));
+}
+
+#[test]
+fn a_trajectory_file_drives_the_compiled_and_the_interpreted_kernels_alike() {
+    let file = root().join("model/trajectories/three_platform_lift.toml");
+    let trajectory = parakin_model::trajectory::load(&file, &parakin_model::reference())
+        .expect("the example trajectory parses");
+    let compiled = parakin(&["swing", "--dt", "2", "--trajectory", path_str(&file)]);
+    let (header, rows) = expect_table(&compiled);
+    assert_eq!(header, HEADER);
+    assert_eq!(rows.len(), 9);
+    assert_follows(&rows, &trajectory);
+    // The lift is visible in s (q3): 0.30 → 0.32 at t = 4 s, held to 8 s, back by 12 s.
+    assert_eq!(
+        [rows[0][3], rows[2][3], rows[4][3], rows[6][3]],
+        [0.30, 0.32, 0.32, 0.30]
+    );
+    // Not the swing: the swing keeps β = 0, the lift leans.
+    assert!(rows[2][1] < -0.1, "β at t = 4 s: {}", rows[2][1]);
+    let spec = root().join("model/specs/three_platform.toml");
+    let interpreted = parakin(&[
+        "swing",
+        "--dt",
+        "2",
+        "--trajectory",
+        path_str(&file),
+        "--spec",
+        path_str(&spec),
+    ]);
+    let (_, interpreted_rows) = expect_table(&interpreted);
+    for (a, b) in interpreted_rows.iter().zip(&rows) {
+        for (x, y) in a.iter().zip(b) {
+            assert!((x - y).abs() < 1e-9 * (1.0 + y.abs()), "{x} vs {y}");
+        }
+    }
+}
+
+#[test]
+fn the_step_must_divide_the_trajectorys_duration() {
+    let dir = temp_dir("duration");
+    let file = dir.join("short.toml");
     std::fs::write(
-        &spec,
-        r#"
+        &file,
+        "[[coordinate]]\nname = \"theta\"\nwaypoints = [[0, 0], [7.5, 0.1]]\n",
+    )
+    .expect("write trajectory");
+    let ok = parakin(&["swing", "--dt", "0.5", "--trajectory", path_str(&file)]);
+    let (_, rows) = expect_table(&ok);
+    assert_eq!((rows.len(), rows[15][0]), (16, 7.5));
+    let out = parakin(&["swing", "--dt", "1", "--trajectory", path_str(&file)]);
+    let stderr = expect_failure(&out);
+    assert!(
+        stderr.contains("does not divide the 7.5 s cycle") && stderr.contains("--dt 0.075"),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(&dir).expect("cleanup");
+}
+
+#[test]
+fn a_trajectory_outside_the_ranges_is_refused_where_it_leaves() {
+    let dir = temp_dir("range");
+    let file = dir.join("high.toml");
+    std::fs::write(
+        &file,
+        "[[coordinate]]\nname = \"s\"\nwaypoints = [[0, 0.30], [4, 0.35]]\n\n\
+         [[coordinate]]\nname = \"thetta\"\namplitude = 0.1\nperiod = 8\n",
+    )
+    .expect("write trajectory");
+    let out = parakin(&["swing", "--trajectory", path_str(&file)]);
+    let stderr = expect_failure(&out);
+    let name = path_str(&file);
+    for expected in [
+        format!(
+            "{name}:3:29: error: coordinate `s` leaves its range [0.26, 0.34]: waypoint q = 0.35 at t = 4 s"
+        ),
+        format!("{name}:6:8: error: unknown coordinate `thetta`"),
+        "did you mean `theta`?".to_string(),
+    ] {
+        assert!(stderr.contains(&expected), "`{expected}` not in: {stderr}");
+    }
+    std::fs::remove_dir_all(&dir).expect("cleanup");
+}
+
+#[test]
+fn an_unreadable_trajectory_is_refused() {
+    let out = parakin(&["swing", "--trajectory", "/no/such/lift.toml"]);
+    let stderr = expect_failure(&out);
+    assert!(
+        stderr.contains("/no/such/lift.toml: error: cannot read the trajectory file"),
+        "{stderr}"
+    );
+}
+
+/// A cart on a rail pushed by one strut from an anchor 0.1 m above the rail's origin:
+/// L = √(x² + 0.1²), so J_r = x/L vanishes at x = 0.
+const STRUT_SPEC: &str = r#"
 [mechanism]
-name = "slider"
+name = "slider_strut"
 gravity = [0, 0, -9.81]
 
 [[coordinate]]
 name = "x"
-home = 0
-range = [-1, 1]
+home = 0.1
+range = [-0.2, 0.2]
 
 [[body]]
 name = "ground"
@@ -236,26 +429,55 @@ child = "cart"
 axis = [1, 0, 0]
 coordinate = "x"
 
+[points]
+anchor = { body = "ground", at = [0, 0, 0.1] }
+pin = { body = "cart", at = [0, 0, 0] }
+
+[limb_links]
+lower = { mass = 0.1, com = 0.02, inertia_perpendicular = 0.0001 }
+upper = { mass = 0.1, com = 0.02, inertia_perpendicular = 0.0001 }
+
+[[limb]]
+name = "strut"
+from = "anchor"
+to = "pin"
+joints = ["universal", "spherical"]
+
 [[actuator]]
 number = 1
-coordinate = "x"
+limb = "strut"
 role = "position"
 limit = 100
-"#,
+"#;
+
+#[test]
+fn a_singular_pose_along_the_trajectory_is_named() {
+    let dir = temp_dir("singular");
+    let spec = dir.join("strut.toml");
+    std::fs::write(&spec, STRUT_SPEC).expect("write spec");
+    // The default trajectory, x = 0.1 ± 0.05, stays clear of x = 0.
+    let fine = parakin(&["swing", "--dt", "1", "--spec", path_str(&spec)]);
+    let (header, rows) = expect_table(&fine);
+    assert_eq!((header.as_str(), rows.len()), ("t,q1,L1,f_nr1,f_r1", 17));
+    // Waypoints from 0.1 to −0.1 cross x = 0 at t = 1 s (the quintic's midpoint).
+    let file = dir.join("through.toml");
+    std::fs::write(
+        &file,
+        "[[coordinate]]\nname = \"x\"\nwaypoints = [[0, 0.1], [2, -0.1]]\n",
     )
-    .expect("write spec");
+    .expect("write trajectory");
     let out = parakin(&[
         "swing",
         "--dt",
-        "1",
+        "0.5",
         "--spec",
-        spec.to_str().expect("utf-8 path"),
+        path_str(&spec),
+        "--trajectory",
+        path_str(&file),
     ]);
-    assert!(!out.status.success());
-    assert!(out.stdout.is_empty());
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    let stderr = expect_failure(&out);
     assert!(
-        stderr.contains("swing trajectory") && stderr.contains("`slider` has 1"),
+        stderr.contains("at t = 1 s, q = (x = 0)") && stderr.contains("J_nr is near-singular"),
         "{stderr}"
     );
     std::fs::remove_dir_all(&dir).expect("cleanup");

@@ -3,6 +3,7 @@
 
 mod bench;
 mod codegen;
+mod desired;
 mod eval;
 mod export;
 mod paper;
@@ -31,8 +32,9 @@ enum Command {
     Eval(eval::Args),
     /// Export a spec for an independent simulator (MuJoCo MJCF).
     Export(export::Args),
-    /// Print CSV of the inverse dynamics along the reference swing over one cycle
-    /// (t, q, actuator coordinates L, f_nr, f_r), optionally plotted to a PNG.
+    /// Print CSV of the inverse dynamics along a trajectory (t, q, actuator coordinates L,
+    /// f_nr, f_r): the reference swing, the spec's default trajectory or `--trajectory
+    /// FILE`, optionally plotted to a PNG.
     Swing(swing::Args),
     /// Run the paper's experiment: every strategy in both scenarios over one swing cycle.
     Paper(paper::Args),

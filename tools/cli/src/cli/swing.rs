@@ -1,13 +1,16 @@
-//! `parakin swing`: the inverse dynamics along the reference swing, as CSV (the analogue of
-//! the paper's Fig. 4), optionally plotted.
+//! `parakin swing`: the inverse dynamics along a trajectory, as CSV (for the reference
+//! robot along its swing, the analogue of the paper's Fig. 4), optionally plotted. Any spec
+//! works: the reference robot's coordinates get the paper's swing, other specs their
+//! default trajectory (`parakin_model::trajectory`), and `--trajectory FILE` any other.
 
+use super::desired::Desired;
 use super::{CliError, SpecArg};
 use crate::plot::{Figure, Panel, Series, write_png};
+use parakin_model::Mechanism;
 use parakin_runtime::distribution::{
     Dims, DistributionError, DistributionSettings, minimum_norm_forces, non_redundant_forces,
 };
 use parakin_sim::evaluator::{Evaluator, Interpreted, Reference};
-use parakin_sim::trajectory::{SwingTrajectory, Trajectory};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -16,7 +19,13 @@ use std::path::PathBuf;
 pub struct Args {
     #[command(flatten)]
     spec: SpecArg,
-    /// Sample interval in s; must divide the 16 s cycle into a whole number of steps.
+    /// Trajectory file (TOML: `[[coordinate]]` sinusoids or waypoints, see the README);
+    /// default: the paper's swing for the reference robot's coordinates, the spec's default
+    /// trajectory (every coordinate a sinusoid about home over 16 s) for any other spec.
+    #[arg(long, value_name = "PATH")]
+    trajectory: Option<PathBuf>,
+    /// Sample interval in s; must divide the trajectory's duration (16 s for the swing and
+    /// the default trajectory) into a whole number of steps.
     #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
     dt: f64,
     /// Also plot L, f_nr and f_r over the cycle to this PNG file.
@@ -47,9 +56,14 @@ pub fn steps(period: f64, dt: f64) -> Result<usize, CliError> {
         )));
     }
     if (ratio - n).abs() > 1e-9 * n {
+        let examples = if period == 16.0 {
+            "0.01, 0.02, 0.025 or 0.032".to_string()
+        } else {
+            format!("{} or {}", period / 100.0, period / 1000.0)
+        };
         return Err(CliError::Message(format!(
             "--dt {dt} s does not divide the {period} s cycle ({period}/{dt} = {ratio}): \
-             {period}/dt must be a whole number, e.g. --dt 0.01, 0.02, 0.025 or 0.032"
+             {period}/dt must be a whole number, e.g. --dt {examples}"
         )));
     }
     // `n` is a whole number in 1..=1e7, exactly representable as usize.
@@ -87,20 +101,24 @@ impl SwingTable {
 }
 
 /// Evaluates the inverse dynamics of `e` at its nominal parameters at `steps + 1` equally
-/// spaced times over one period of `traj`, both ends included, and distributes it: f_nr
+/// spaced times over the duration of `traj`, both ends included, and distributes it: f_nr
 /// over the position actuators alone (in their actuator order), f_r the minimum-norm
-/// forces of all actuators.
+/// forces of all actuators. `mechanism` names the coordinates and gives their ranges.
+///
+/// A sample outside a coordinate's range, a singular J_nr or J_r, or a kernel value that
+/// is not finite is an error naming the time and the state.
 pub fn swing_table(
     e: &dyn Evaluator,
-    traj: &SwingTrajectory,
+    mechanism: &Mechanism,
+    traj: &Desired,
     steps: usize,
 ) -> Result<SwingTable, CliError> {
     let (n, a) = (e.dof(), e.actuator_count());
-    if n != SwingTrajectory::DOF {
+    if traj.dof() != n || mechanism.dof() != n {
         return Err(CliError::Message(format!(
-            "the swing trajectory moves the reference robot's {} coordinates (β, φ, s, ψ, θ); \
-             mechanism `{}` has {n}",
-            SwingTrajectory::DOF,
+            "{} moves {} coordinates; mechanism `{}` has {n}",
+            traj.label(),
+            traj.dof(),
             e.name()
         )));
     }
@@ -119,24 +137,46 @@ pub fn swing_table(
         t: Vec::with_capacity(steps + 1),
         rows: Vec::with_capacity(steps + 1),
     };
+    let duration = traj.duration();
     for k in 0..=steps {
-        // Integer times the period over an integer: t = T exactly at the end.
-        let t = traj.period * k as f64 / steps as f64;
+        // Integer times the duration over an integer: t = duration exactly at the end.
+        let t = duration * k as f64 / steps as f64;
         let state = traj.sample(t);
+        let at = || {
+            format!(
+                "at t = {} s, {}",
+                format_float(t),
+                describe_state(mechanism, &state.q)
+            )
+        };
+        check_ranges(mechanism, &state.q).map_err(|why| {
+            CliError::Message(format!(
+                "{} {why} at t = {} s",
+                traj.label(),
+                format_float(t)
+            ))
+        })?;
         let failed = |what: &str, err: DistributionError| {
-            CliError::Message(format!("{what} at t = {t} s: {err}"))
+            CliError::Message(format!("{what} {}: {err}", at()))
         };
         let lengths = e.actuator_coordinates(&state.q);
         let jr = e.actuator_jacobian(&state.q);
         // Row-major A×N: the transpose of the column-major matrix, read column by column.
         let jr_rows: Vec<f64> = jr.transpose().as_slice().to_vec();
         let tau = e.inverse_dynamics(&state.q, &state.qd, &state.qdd, &params);
+        finite("L", lengths.as_slice())
+            .map_err(|why| CliError::Message(format!("{why} {}", at())))?;
+        finite("J_r", &jr_rows).map_err(|why| CliError::Message(format!("{why} {}", at())))?;
+        finite("τ_req", tau.as_slice())
+            .map_err(|why| CliError::Message(format!("{why} {}", at())))?;
         let mut f_nr = vec![0.0; n];
         non_redundant_forces(&jr_rows, &dims, tau.as_slice(), &settings, &mut f_nr)
             .map_err(|err| failed("f_nr", err))?;
         let mut f_r = vec![0.0; a];
         minimum_norm_forces(&jr_rows, &dims, tau.as_slice(), &settings, &mut f_r)
             .map_err(|err| failed("f_r", err))?;
+        finite("f_nr", &f_nr).map_err(|why| CliError::Message(format!("{why} {}", at())))?;
+        finite("f_r", &f_r).map_err(|why| CliError::Message(format!("{why} {}", at())))?;
         let mut row = Vec::with_capacity(2 * (n + a));
         row.extend_from_slice(&state.q);
         row.extend_from_slice(lengths.as_slice());
@@ -148,8 +188,49 @@ pub fn swing_table(
     Ok(table)
 }
 
+/// `q = (beta = 0, phi = 0.1, …)`: the state by coordinate name.
+fn describe_state(mechanism: &Mechanism, q: &[f64]) -> String {
+    let items: Vec<String> = mechanism
+        .coordinates
+        .iter()
+        .zip(q)
+        .map(|(c, v)| format!("{} = {}", c.name, format_float(*v)))
+        .collect();
+    format!("q = ({})", items.join(", "))
+}
+
+/// Whether every coordinate of `q` lies within its range; the first that does not, said.
+fn check_ranges(mechanism: &Mechanism, q: &[f64]) -> Result<(), String> {
+    for (c, v) in mechanism.coordinates.iter().zip(q) {
+        if !(c.range[0] <= *v && *v <= c.range[1]) {
+            return Err(format!(
+                "leaves the range [{}, {}] of coordinate `{}`: {} = {}",
+                c.range[0],
+                c.range[1],
+                c.name,
+                c.name,
+                format_float(*v)
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Whether every value of the kernel output `what` is finite; the first that is not, said
+/// (`L3 is NaN`, 1-based).
+fn finite(what: &str, values: &[f64]) -> Result<(), String> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(i) => Err(format!(
+            "the kernels cannot handle this pose: {what}[{}] is {}",
+            i + 1,
+            values[i]
+        )),
+    }
+}
+
 /// The plot of a table: actuator coordinates, f_nr and f_r over time.
-pub fn figure(table: &SwingTable, position: &[usize], mechanism: &str) -> Figure {
+pub fn figure(table: &SwingTable, position: &[usize], mechanism: &str, along: &str) -> Figure {
     let (n, a) = (table.dof, table.actuators);
     let panel = |title: &str, y_label: &str, offset: usize, names: Vec<String>| {
         names
@@ -161,7 +242,7 @@ pub fn figure(table: &SwingTable, position: &[usize], mechanism: &str) -> Figure
     };
     let actuator = |i: usize| format!("#{}", i + 1);
     Figure::new(format!(
-        "{mechanism}: inverse dynamics along the swing, nominal parameters"
+        "{mechanism}: inverse dynamics along {along}, nominal parameters"
     ))
     .with_panel(panel(
         "Actuator coordinates L",
@@ -185,17 +266,22 @@ pub fn figure(table: &SwingTable, position: &[usize], mechanism: &str) -> Figure
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<(), CliError> {
-    let traj = SwingTrajectory::default();
-    let steps = steps(traj.period, args.dt)?;
+    let mechanism = args.spec.mechanism()?;
+    let traj = Desired::choose(&mechanism, args.trajectory.as_deref())?;
+    let steps = steps(traj.duration(), args.dt)?;
+    let home = mechanism.home();
     let evaluator: Box<dyn Evaluator> = match &args.spec.spec {
         None => Box::new(Reference::default()),
-        Some(_) => Box::new(Interpreted::new(args.spec.mechanism()?)),
+        Some(_) => Box::new(Interpreted::new(mechanism.clone())),
     };
-    let table = swing_table(evaluator.as_ref(), &traj, steps)?;
-    let home = evaluator.home();
-    let start = traj.sample(0.0).q;
-    if home.iter().zip(&start).any(|(h, s)| (h - s).abs() > 1e-9) {
-        eprintln!("warning: the swing starts at q = {start:?}, not at the spec's home {home:?}");
+    let table = swing_table(evaluator.as_ref(), &mechanism, &traj, steps)?;
+    if let Desired::Swing(_) = traj {
+        let start = traj.sample(0.0).q;
+        if home.iter().zip(&start).any(|(h, s)| (h - s).abs() > 1e-9) {
+            eprintln!(
+                "warning: the swing starts at q = {start:?}, not at the spec's home {home:?}"
+            );
+        }
     }
     // The plot first: when it fails, nothing has been printed.
     if let Some(path) = &args.plot {
@@ -203,7 +289,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         let position: Vec<usize> = (0..table.actuators).filter(|&i| !roles[i]).collect();
         write_png(
             path,
-            &figure(&table, &position, evaluator.name()),
+            &figure(&table, &position, evaluator.name(), traj.label()),
             1400,
             1200,
         )
@@ -243,6 +329,7 @@ fn write_csv(table: &SwingTable) -> Result<(), CliError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use parakin_sim::trajectory::{SwingTrajectory, Trajectory};
 
     #[test]
     fn floats_are_short_and_exact() {
@@ -284,14 +371,15 @@ mod tests {
     #[test]
     fn the_distributions_reproduce_the_required_forces() {
         let e = Reference::default();
-        let traj = SwingTrajectory::default();
-        let table = swing_table(&e, &traj, 32).expect("table");
+        let swing = SwingTrajectory::default();
+        let traj = Desired::Swing(swing);
+        let table = swing_table(&e, &parakin_model::reference(), &traj, 32).expect("table");
         let (n, a) = (table.dof, table.actuators);
         assert_eq!((n, a, table.rows.len()), (5, 7, 33));
         let params = e.nominal_parameters();
         let roles = e.force_controlled();
         for (t, row) in table.t.iter().zip(&table.rows) {
-            let s = traj.sample(*t);
+            let s = swing.sample(*t);
             let jr = e.actuator_jacobian(&s.q);
             let tau = e.inverse_dynamics(&s.q, &s.qd, &s.qdd, &params);
             let f_r = nalgebra::DVector::from_column_slice(&row[2 * n + a..]);
