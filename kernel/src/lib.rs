@@ -91,6 +91,8 @@ pub trait Mechanism<const N: usize, const A: usize, const P: usize> {
     const NOMINAL_PARAMETERS: [f64; P];
     /// Body names; body 0 is the fixed base.
     const BODY_NAMES: &'static [&'static str];
+    /// The body that carries the tool or payload (index into [`Mechanism::BODY_NAMES`]).
+    const END_EFFECTOR: usize;
     /// Limb names.
     const LIMB_NAMES: &'static [&'static str];
     /// Gravitational acceleration in the base frame, m/s².
@@ -170,4 +172,24 @@ pub trait Mechanism<const N: usize, const A: usize, const P: usize> {
         }
         Some(out)
     }
+}
+
+/// Work to do with a mechanism whose type is chosen at run time, from a registry of
+/// compiled mechanisms: the index that `parakin_codegen::build` writes has
+/// `visit_mechanism(name, visitor)`, which calls [`MechanismVisitor::visit`] with the
+/// named mechanism's type and sizes. R = A − N, the number of redundant actuators, is
+/// passed as a parameter of its own (stable Rust cannot compute it from N and A).
+pub trait MechanismVisitor {
+    /// What the work returns.
+    type Output;
+    /// Does the work for mechanism `M`.
+    fn visit<
+        M: Mechanism<N, A, P>,
+        const N: usize,
+        const A: usize,
+        const P: usize,
+        const R: usize,
+    >(
+        self,
+    ) -> Self::Output;
 }

@@ -7,7 +7,8 @@
 //! # The spec format
 //!
 //! - `[mechanism]`: `name` (a snake_case Rust identifier: it names the generated module),
-//!   optional `description`, `gravity = [x, y, z]`.
+//!   optional `description`, `gravity = [x, y, z]`, optional `end_effector` (the body that
+//!   carries the tool or payload; default the deepest body of the tree).
 //! - Wherever a number is expected, a TOML number or a string holding an expression of
 //!   parameters: `+ - * / ^`, parentheses, `sqrt sin cos tan atan atan2(y, x) abs`, `pi`.
 //!   A non-finite result (`1/0`) is an error.

@@ -34,6 +34,9 @@ pub struct Mechanism {
     pub actuators: Vec<Actuator>,
     /// Gravitational acceleration in the base frame, m/s².
     pub gravity: [f64; 3],
+    /// The body that carries the tool or payload: `[mechanism] end_effector`, or the
+    /// deepest body of the tree (the last of equally deep ones).
+    pub end_effector: BodyId,
     /// Where the spec wrote each item, so that later phases (the dynamics checks of the
     /// code generator) can report located errors too.
     pub locations: SpecLocations,

@@ -120,6 +120,9 @@ pub(crate) struct MechanismSection {
     #[serde(default)]
     pub(crate) description: Option<String>,
     pub(crate) gravity: SVec,
+    /// The body that carries the tool or payload (default: the deepest in the tree).
+    #[serde(default)]
+    pub(crate) end_effector: Option<SStr>,
 }
 
 /// `[[coordinate]]`.

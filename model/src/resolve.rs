@@ -56,6 +56,8 @@ pub(crate) struct Draft {
     pub(crate) limbs: Vec<DLimb>,
     pub(crate) drives: Vec<DDrive>,
     pub(crate) actuators: Vec<DActuator>,
+    /// `end_effector`, where given.
+    pub(crate) end_effector: Option<Ref>,
     /// Where to point a problem of the spec as a whole (the mechanism name).
     pub(crate) whole: Span,
 }
@@ -739,6 +741,10 @@ impl Resolver<'_, '_> {
         }
 
         let actuators = self.actuators(spec, &limb_ns, &coordinate_ns, &drive_ns);
+        let end_effector = match &m.end_effector {
+            None => Some(None),
+            Some(name) => self.lookup(&body_ns, name).map(Some),
+        };
         let drives: Option<Vec<DDrive>> = drives.into_iter().collect();
 
         Some(Draft {
@@ -752,6 +758,7 @@ impl Resolver<'_, '_> {
             limbs,
             drives: drives?,
             actuators: actuators?,
+            end_effector: end_effector?,
             whole: m.name.span(),
         })
     }

@@ -674,6 +674,30 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
     actuators.sort_by_key(|a| a.number);
     // Fewer position actuators than degrees of freedom is allowed: not reported.
 
+    // The end effector: named, or the deepest body of the tree (the last of equals).
+    let end_effector = match &d.end_effector {
+        Some(r) if remap[r.index] == 0 => {
+            v.diags.error_hint(
+                r.span.clone(),
+                format!(
+                    "end effector `{}` is the fixed base",
+                    d.bodies[r.index].name.name
+                ),
+                "name a moving body: the one that carries the tool or payload",
+            );
+            0
+        }
+        Some(r) => remap[r.index],
+        None => {
+            let mut depth = vec![0usize; bodies.len()];
+            for j in &joints {
+                depth[j.child] = depth[j.parent] + 1;
+            }
+            (0..bodies.len())
+                .max_by_key(|&b| (depth[b], b))
+                .unwrap_or(0)
+        }
+    };
     let locations = SpecLocations {
         file: v.source.name.clone(),
         text: std::sync::Arc::from(v.source.text),
@@ -694,6 +718,7 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
         limbs,
         actuators,
         gravity: d.gravity,
+        end_effector,
         locations,
     })
 }

@@ -216,6 +216,11 @@ fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
         driven_docs.join("; ")
     );
     let nb = Literal::usize_unsuffixed(m.bodies.len());
+    let end_effector = Literal::usize_unsuffixed(m.end_effector);
+    let end_effector_doc = format!(
+        " The body that carries the tool or payload: `{}`.",
+        m.bodies.get(m.end_effector).map_or("", |b| b.name.as_str())
+    );
     let nl = Literal::usize_unsuffixed(m.limbs.len());
     quote! {
         /// Number of generalised coordinates (degrees of freedom).
@@ -249,6 +254,8 @@ fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
         pub const NOMINAL_PARAMETERS: [f64; PARAMETERS] = #nominal;
         /// Body names; body 0 is the fixed base.
         pub const BODY_NAMES: [&str; #nb] = #body_names;
+        #[doc = #end_effector_doc]
+        pub const END_EFFECTOR: usize = #end_effector;
         /// Limb names.
         pub const LIMB_NAMES: [&str; #nl] = #limb_names;
         /// Gravitational acceleration in the base frame, m/s².
@@ -294,6 +301,7 @@ fn trait_impl(m: &Mechanism, module_name: &str, spec_name: &str, hash: u64) -> T
             const PARAMETER_NAMES: [&'static str; PARAMETERS] = PARAMETER_NAMES;
             const NOMINAL_PARAMETERS: [f64; PARAMETERS] = NOMINAL_PARAMETERS;
             const BODY_NAMES: &'static [&'static str] = &BODY_NAMES;
+            const END_EFFECTOR: usize = END_EFFECTOR;
             const LIMB_NAMES: &'static [&'static str] = &LIMB_NAMES;
             const GRAVITY: [f64; 3] = GRAVITY;
 
@@ -532,10 +540,75 @@ pub fn module_index_in(
             }
         }
     });
-    let tokens = quote!(#(#items)*);
+    let registry = registry(modules);
+    let tokens = quote!(#(#items)* #registry);
     let file: syn::File = syn::parse2(tokens.clone()).map_err(|e| EmitError::Unparsable {
         message: e.to_string(),
         tokens: tokens.to_string(),
     })?;
     Ok(prettyplease::unparse(&file))
+}
+
+/// The index's registry: the module names, and `visit_mechanism` / `visit_spec`, which
+/// hand a `parakin_kernel::MechanismVisitor` the compiled mechanism chosen at run time by
+/// module name or by the FNV-1a hash of its spec's text.
+fn registry(modules: &[GeneratedModule]) -> TokenStream {
+    let names: Vec<&str> = modules.iter().map(|m| m.name.as_str()).collect();
+    let count = Literal::usize_unsuffixed(names.len());
+    let visit = |m: &GeneratedModule| {
+        let module = format_ident!("{}", m.name);
+        let ty = format_ident!("{}", type_name(&m.name));
+        quote! {
+            visitor.visit::<
+                #module::#ty,
+                { #module::DOF },
+                { #module::ACTUATORS },
+                { #module::PARAMETERS },
+                { #module::REDUNDANT },
+            >()
+        }
+    };
+    let by_name = modules.iter().map(|m| {
+        let name = &m.name;
+        let call = visit(m);
+        quote!(#name => Some(#call),)
+    });
+    let by_hash = modules.iter().map(|m| {
+        let module = format_ident!("{}", m.name);
+        let call = visit(m);
+        quote! {
+            if hash == #module::SPEC_HASH {
+                return Some(#call);
+            }
+        }
+    });
+    quote! {
+        /// The modules of this index.
+        #[allow(dead_code)]
+        pub const MECHANISMS: [&str; #count] = [#(#names),*];
+
+        /// Calls `visitor` with the compiled mechanism of module `name`; `None` for a name
+        /// not in [`MECHANISMS`].
+        #[allow(dead_code)]
+        pub fn visit_mechanism<V: ::parakin_kernel::MechanismVisitor>(
+            name: &str,
+            visitor: V,
+        ) -> Option<V::Output> {
+            match name {
+                #(#by_name)*
+                _ => None,
+            }
+        }
+
+        /// Calls `visitor` with the compiled mechanism generated from the spec text whose
+        /// FNV-1a 64 hash is `hash` (its module's `SPEC_HASH`); `None` if none was.
+        #[allow(dead_code)]
+        pub fn visit_spec<V: ::parakin_kernel::MechanismVisitor>(
+            hash: u64,
+            visitor: V,
+        ) -> Option<V::Output> {
+            #(#by_hash)*
+            None
+        }
+    }
 }

@@ -32,8 +32,29 @@ fn paper(value: Option<f64>) -> String {
     value.map_or_else(|| "    —".into(), |v| format!("{v:>5.2}"))
 }
 
-/// The table of one scenario, as printed.
+/// The table of one scenario of the reference robot, as `parakin paper` prints it: its
+/// redundant drives #6–7 and the paper's figures beside the measured ones.
 pub fn table(scenario: &str, results: &[&RunResult]) -> String {
+    table_for(scenario, results, &[5, 6], true)
+}
+
+/// `F6,7` for redundant drives #6 and #7 (0-based indices `force`).
+fn redundant_label(force: &[usize]) -> String {
+    let numbers: Vec<String> = force.iter().map(|i| (i + 1).to_string()).collect();
+    format!("F{}", numbers.join(","))
+}
+
+/// The table of one scenario of any mechanism: the errors of its redundant drives `force`
+/// (0-based) and of all drives, as ratios to the baseline; with the paper's figures where
+/// `paper` (the reference robot), else `—`.
+pub fn table_for(
+    scenario: &str,
+    results: &[&RunResult],
+    force: &[usize],
+    paper_column: bool,
+) -> String {
+    let label = redundant_label(force);
+    let (peak_label, rms_label) = (format!("{label} peak"), format!("{label} rms"));
     let mut out = String::new();
     let base = results
         .iter()
@@ -44,8 +65,8 @@ pub fn table(scenario: &str, results: &[&RunResult]) -> String {
         out,
         "{:<28} | {:>9} {:>9} {:>8} {:>8} {:>6} | {:>9} {:>9} {:>8} {:>8} {:>6}",
         "strategy",
-        "F6,7 peak",
-        "F6,7 rms",
+        peak_label,
+        rms_label,
         "peak/base",
         "rms/base",
         "paper",
@@ -57,8 +78,13 @@ pub fn table(scenario: &str, results: &[&RunResult]) -> String {
     );
     for r in results {
         let m = r.metrics;
-        let b = base.unwrap_or(m);
-        let (paper_internal, paper_drive) = paper_figures(r.strategy);
+        // Without the baseline in the run there is nothing to compare with: ratios `—`.
+        let b = base.unwrap_or_default();
+        let (paper_internal, paper_drive) = if paper_column {
+            paper_figures(r.strategy)
+        } else {
+            (None, None)
+        };
         let _ = writeln!(
             out,
             "{:<28} | {:>9.4} {:>9.4} {:>9} {:>8} {:>6} | {:>9.4} {:>9.4} {:>9} {:>8} {:>6}",

@@ -21,10 +21,10 @@ pub struct Scenario {
     pub name: &'static str,
     /// Factor on every mass of the plant (the controllers keep the nominal ones).
     pub mass_scale: f64,
-    /// A point mass (kg) at the origin of `payload_body`, unknown to the controllers.
+    /// A point mass (kg) at the origin of the mechanism's end effector
+    /// (`Mechanism::END_EFFECTOR`: the spec's `end_effector`, or its deepest body), unknown
+    /// to the controllers.
     pub payload: f64,
-    /// The body carrying the payload.
-    pub payload_body: &'static str,
     /// Whether the controllers' drive model knows the Coulomb friction.
     pub known_friction: bool,
 }
@@ -35,15 +35,14 @@ impl Scenario {
         name: "nominal",
         mass_scale: 1.0,
         payload: 0.0,
-        payload_body: "A",
         known_friction: true,
     };
-    /// Plant masses +15 %, a 1.5 kg payload at O_A, friction unknown to the controllers.
+    /// Plant masses +15 %, a 1.5 kg payload at the end effector's origin (O_A for the
+    /// reference robot), friction unknown to the controllers.
     pub const MISMATCH: Scenario = Scenario {
         name: "mismatch",
         mass_scale: 1.15,
         payload: 1.5,
-        payload_body: "A",
         known_friction: false,
     };
 }
@@ -178,7 +177,10 @@ where
     config.parameters = add_point_mass(
         &scaled,
         &M::PARAMETER_NAMES,
-        scenario.payload_body,
+        M::BODY_NAMES
+            .get(M::END_EFFECTOR)
+            .copied()
+            .unwrap_or_default(),
         scenario.payload,
     )?;
     config.substeps = options.substeps;

@@ -7,7 +7,10 @@ mod desired;
 mod eval;
 mod export;
 mod fk;
+mod jit;
 mod paper;
+mod runs;
+mod simulate;
 mod swing;
 
 use clap::{Parser, Subcommand};
@@ -41,6 +44,9 @@ enum Command {
     Swing(swing::Args),
     /// Run the paper's experiment: every strategy in both scenarios over one swing cycle.
     Paper(paper::Args),
+    /// Simulate the closed loop of any compiled mechanism: the plant under the strategies
+    /// along a trajectory, with the paper's table, simulate.json, CSV and plots.
+    Simulate(simulate::Args),
 }
 
 /// A failure of a command, reported on stderr with a non-zero exit.
@@ -133,16 +139,45 @@ pub fn parse_vector(name: &str, text: &str, len: usize) -> Result<Vec<f64>, CliE
         .collect()
 }
 
-/// Runs the command line and returns the process exit code.
+/// The compiled mechanisms a command can run on: the reference mechanisms of
+/// `parakin-generated`, and in a parakin built for one more spec ([`jit`]) that one too.
+pub trait Registry {
+    /// Calls `visitor` with the compiled mechanism generated from the spec text whose
+    /// FNV-1a 64 hash is `hash`; `None` if there is none.
+    fn visit_spec<V: parakin_kernel::MechanismVisitor>(hash: u64, visitor: V) -> Option<V::Output>;
+    /// Whether this parakin was built for a spec of its own (then it builds no other).
+    const EXTENDED: bool;
+}
+
+/// The reference mechanisms of `parakin-generated`.
+pub struct Builtin;
+
+impl Registry for Builtin {
+    fn visit_spec<V: parakin_kernel::MechanismVisitor>(hash: u64, visitor: V) -> Option<V::Output> {
+        parakin_generated::visit_spec(hash, visitor)
+    }
+    const EXTENDED: bool = false;
+}
+
+/// Runs the command line on the reference mechanisms and returns the process exit code.
 pub fn run() -> ExitCode {
+    run_with::<Builtin>()
+}
+
+/// Runs the command line with the compiled mechanisms of `R` (the reference ones too).
+pub fn run_with<R: Registry>() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
+        Command::Simulate(ref args) if simulate::needs_build::<R>(args) => {
+            return jit::run_in_build(args.spec_path(), "simulate");
+        }
         Command::Bench(args) => bench::run(&args),
         Command::Codegen(args) => codegen::run(&args),
         Command::Eval(args) => eval::run(&args),
         Command::Export(args) => export::run(&args),
         Command::Fk(args) => fk::run(&args),
         Command::Paper(args) => paper::run(&args),
+        Command::Simulate(args) => simulate::run_command::<R>(&args),
         Command::Swing(args) => swing::run(&args),
     };
     match result {

@@ -1,12 +1,12 @@
 //! `parakin paper`: the paper's Section 6 experiment on the reference robot.
 
 use super::CliError;
+use super::runs::{Progress, run_jobs};
 use crate::report;
 use parakin_generated::Mechanism;
 use parakin_generated::three_platform::ThreePlatform;
 use parakin_runtime::{ControlConfig, Strategy};
 use parakin_sim::experiment::{RunOptions, RunResult, Scenario, run_reference};
-use std::io::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `parakin paper`.
@@ -35,77 +35,25 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         noise: !args.no_noise,
         ..RunOptions::default()
     };
-    let start = std::time::Instant::now();
     let scenarios = [Scenario::NOMINAL, Scenario::MISMATCH];
     let jobs: Vec<(Scenario, Strategy)> = scenarios
         .iter()
         .flat_map(|&scenario| Strategy::ALL.map(|strategy| (scenario, strategy)))
         .collect();
-    let total = jobs.len();
-    // The runs are independent and deterministic (seeded): one worker per core takes the
-    // next job, and the results are put back in job order, so the output does not depend on
-    // how many cores there are or which run finishes first.
-    let workers = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(total);
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    let mut slots: Vec<Option<RunResult>> = (0..total).map(|_| None).collect();
-    std::thread::scope(|scope| -> Result<(), CliError> {
-        let (sender, receiver) = std::sync::mpsc::channel();
-        for _ in 0..workers {
-            let sender = sender.clone();
-            let (jobs, next, options) = (&jobs, &next, &options);
-            scope.spawn(move || {
-                loop {
-                    let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                    let Some(&(scenario, strategy)) = jobs.get(i) else {
-                        break;
-                    };
-                    let result =
-                        run_reference(strategy, scenario, ControlConfig::default(), options);
-                    if sender.send((i, result)).is_err() {
-                        break;
-                    }
-                }
-            });
-        }
-        drop(sender);
-        for done in 1..=total {
-            let Ok((i, result)) = receiver.recv() else {
-                break;
-            };
-            let (scenario, strategy) = jobs[i];
-            let result = result.map_err(|e| {
-                // Stop the other workers: no job index is left for them.
-                next.store(total, std::sync::atomic::Ordering::Relaxed);
-                CliError::Message(format!("{} in {}: {e}", strategy.key(), scenario.name))
-            })?;
-            eprint!(
-                "\r[{done}/{total}] {} / {:<28}",
-                scenario.name,
-                strategy.key()
-            );
-            let _ = std::io::stderr().flush();
-            let path = args
-                .out
-                .join(format!("{}_{}.csv", scenario.name, strategy.key()));
-            std::fs::write(&path, report::csv(&result))
-                .map_err(|e| CliError::Message(format!("cannot write {}: {e}", path.display())))?;
-            slots[i] = Some(result);
-        }
-        Ok(())
-    })?;
-    let results: Vec<RunResult> = slots.into_iter().flatten().collect();
-    if results.len() != total {
-        return Err(CliError::Message(
-            "a worker stopped without a result".into(),
+    let results = run_jobs(
+        &jobs,
+        |scenario, strategy| run_reference(strategy, scenario, ControlConfig::default(), &options),
+        Progress::Always,
+    )?;
+    for result in &results {
+        let path = args.out.join(format!(
+            "{}_{}.csv",
+            result.scenario.name,
+            result.strategy.key()
         ));
+        std::fs::write(&path, report::csv(result))
+            .map_err(|e| CliError::Message(format!("cannot write {}: {e}", path.display())))?;
     }
-    eprintln!(
-        "\rsimulated {total} runs of 17 s in {:.2} s{:30}",
-        start.elapsed().as_secs_f64(),
-        ""
-    );
     let force: Vec<usize> = (0..ThreePlatform::ROLES.len())
         .filter(|&i| ThreePlatform::ROLES[i] == parakin_generated::Role::Force)
         .collect();

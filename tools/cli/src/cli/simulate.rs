@@ -1,0 +1,311 @@
+//! `parakin simulate`: the paper's closed loop for any compiled mechanism — the plant with
+//! the spec's drives and sensors under the five strategies, along the reference swing, a
+//! trajectory file or the spec's default trajectory.
+//!
+//! The plant and the controllers are fixed-size code, specialised to a mechanism at
+//! compile time; the mechanism is picked at run time from the registry of the generated
+//! crate (`parakin_generated::visit_spec`, by the FNV-1a hash of the spec's text).
+
+use super::desired::Desired;
+use super::runs::{Progress, run_jobs};
+use super::{CliError, SpecArg};
+use crate::report;
+use parakin_kernel::{Mechanism, MechanismVisitor, Role};
+use parakin_runtime::{ControlConfig, Strategy};
+use parakin_sim::experiment::{RunOptions, RunResult, Scenario, run};
+use parakin_sim::trajectory::{DescribedTrajectory, State, SwingTrajectory, Trajectory};
+use serde_json::{Map, Value, json};
+use std::path::PathBuf;
+
+/// Arguments of `parakin simulate`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    spec: SpecArg,
+    /// Trajectory file (TOML); default: the swing for the reference robot's coordinates,
+    /// else the spec's default trajectory.
+    #[arg(long, value_name = "PATH")]
+    trajectory: Option<PathBuf>,
+    /// A strategy's key (`force_position_hybrid`, `active_internal_force`,
+    /// `nn_active_internal_force`, `synchronous_coordination`,
+    /// `nn_synchronous_coordination`) or `all`.
+    #[arg(long, default_value = "all")]
+    strategy: String,
+    /// `nominal` (plant = model) or `mismatch` (plant masses +15 %, a 1.5 kg payload on the
+    /// end effector, friction unknown to the controllers).
+    #[arg(long, default_value = "nominal")]
+    scenario: String,
+    /// Directory for simulate.json, the CSV time series and the PNG plots.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// RK4 substeps per 1 ms control period (10 → 0.1 ms).
+    #[arg(long, default_value_t = 10)]
+    substeps: usize,
+    /// Turn sensor noise and encoder quantisation off.
+    #[arg(long)]
+    no_noise: bool,
+}
+
+/// The strategies `--strategy` names.
+fn strategies(name: &str) -> Result<Vec<Strategy>, CliError> {
+    if name == "all" {
+        return Ok(Strategy::ALL.to_vec());
+    }
+    Strategy::ALL
+        .iter()
+        .find(|s| s.key() == name)
+        .map(|&s| vec![s])
+        .ok_or_else(|| {
+            let keys: Vec<&str> = Strategy::ALL.iter().map(|s| s.key()).collect();
+            CliError::Message(format!(
+                "unknown strategy `{name}`: give one of {} or `all`",
+                keys.join(", ")
+            ))
+        })
+}
+
+fn scenario(name: &str) -> Result<Scenario, CliError> {
+    match name {
+        "nominal" => Ok(Scenario::NOMINAL),
+        "mismatch" => Ok(Scenario::MISMATCH),
+        other => Err(CliError::Message(format!(
+            "unknown scenario `{other}`: give `nominal` or `mismatch`"
+        ))),
+    }
+}
+
+/// A registry holding the compiled kernels of `R` or of the reference mechanisms.
+struct Either<R>(core::marker::PhantomData<R>);
+
+impl<R: super::Registry> Either<R> {
+    fn visit<V: MechanismVisitor>(hash: u64, visitor: V) -> Option<V::Output> {
+        // `visit_spec` consumes the visitor; probe first with a visitor that does nothing.
+        if R::visit_spec(hash, Probe).is_some() {
+            R::visit_spec(hash, visitor)
+        } else {
+            parakin_generated::visit_spec(hash, visitor)
+        }
+    }
+}
+
+/// A visitor that only tells that a mechanism was found.
+struct Probe;
+
+impl MechanismVisitor for Probe {
+    type Output = ();
+    fn visit<
+        M: Mechanism<N, A, P>,
+        const N: usize,
+        const A: usize,
+        const P: usize,
+        const R: usize,
+    >(
+        self,
+    ) {
+    }
+}
+
+impl Args {
+    /// The `--spec` file, if given.
+    pub fn spec_path(&self) -> Option<&std::path::Path> {
+        self.spec.spec.as_deref()
+    }
+}
+
+/// Whether `args` name a valid spec that no registry of this parakin has compiled: then a
+/// parakin with its kernels must be built ([`super::jit`]). Specs that do not load are
+/// left to the command, which reports their errors.
+pub fn needs_build<R: super::Registry>(args: &Args) -> bool {
+    if R::EXTENDED || args.spec.spec.is_none() {
+        return false;
+    }
+    let Ok((text, _)) = args.spec.source() else {
+        return false;
+    };
+    if args.spec.mechanism().is_err() {
+        return false;
+    }
+    let hash = parakin_codegen::emit::spec_hash(&text);
+    Either::<R>::visit(hash, Probe).is_none()
+}
+
+/// Runs the command.
+pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
+    if args.substeps == 0 {
+        return Err(CliError::Message("--substeps must be at least 1".into()));
+    }
+    let strategies = strategies(&args.strategy)?;
+    let scenario = scenario(&args.scenario)?;
+    let (text, _) = args.spec.source()?;
+    let mechanism = args.spec.mechanism()?;
+    let desired = Desired::choose(&mechanism, args.trajectory.as_deref())?;
+    let options = RunOptions {
+        substeps: args.substeps,
+        noise: !args.no_noise,
+        end: desired.duration(),
+        ..RunOptions::default()
+    };
+    let reference = args.spec.spec.is_none()
+        || text == parakin_model::REFERENCE_SPEC && matches!(desired, Desired::Swing(_));
+    let visitor = Simulation {
+        desired: &desired,
+        jobs: strategies.iter().map(|&s| (scenario, s)).collect(),
+        options,
+    };
+    let hash = parakin_codegen::emit::spec_hash(&text);
+    let outcome = Either::<R>::visit(hash, visitor).ok_or_else(|| {
+        CliError::Message(format!(
+            "mechanism `{}` is not compiled into this parakin: simulate runs the plant and \
+             the controllers on compiled kernels; add the spec to model/specs/ (the \
+             generated crate compiles every spec there) and rebuild, or build them into a \
+             crate of your own with parakin_codegen::build (see examples/embed)",
+            mechanism.name
+        ))
+    })??;
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| CliError::Message(format!("cannot create {}: {e}", args.out.display())))?;
+    let rows: Vec<&RunResult> = outcome.results.iter().collect();
+    println!(
+        "mechanism: {} ({} DOF, {} actuators), along {} over {} s",
+        mechanism.name,
+        mechanism.dof(),
+        mechanism.actuators.len(),
+        desired.label(),
+        desired.duration()
+    );
+    println!(
+        "{}",
+        report::table_for(scenario.name, &rows, &outcome.force, reference)
+    );
+    for result in &outcome.results {
+        let path = args.out.join(format!(
+            "{}_{}.csv",
+            result.scenario.name,
+            result.strategy.key()
+        ));
+        std::fs::write(&path, report::csv(result))
+            .map_err(|e| CliError::Message(format!("cannot write {}: {e}", path.display())))?;
+    }
+    report::plots(&args.out, scenario.name, &rows, &outcome.force).map_err(CliError::Message)?;
+    let json = serde_json::to_string_pretty(&summary(&mechanism.name, scenario, &outcome.results))
+        .map_err(|e| CliError::Message(e.to_string()))?;
+    let path = args.out.join("simulate.json");
+    std::fs::write(&path, json + "\n")
+        .map_err(|e| CliError::Message(format!("cannot write {}: {e}", path.display())))?;
+    println!(
+        "errors: true plant force − desired force of the distribution, over t ∈ [0, {}] s; \
+         wrote {}",
+        desired.duration(),
+        args.out.display()
+    );
+    Ok(())
+}
+
+/// `simulate.json`: `{"mechanism", "scenario", "strategies": {KEY: {metric: value}}}`.
+fn summary(mechanism: &str, scenario: Scenario, results: &[RunResult]) -> Value {
+    let mut strategies = Map::new();
+    for r in results {
+        let m = r.metrics;
+        strategies.insert(
+            r.strategy.key().to_string(),
+            json!({
+                "internal_force_error_peak": m.internal_force_error_peak,
+                "internal_force_error_rms": m.internal_force_error_rms,
+                "drive_error_peak": m.drive_error_peak,
+                "drive_error_rms": m.drive_error_rms,
+                "start_transient_drive_error_peak": m.start_transient_drive_error_peak,
+                "max_abs_network_weight": m.max_abs_weight,
+            }),
+        );
+    }
+    json!({
+        "mechanism": mechanism,
+        "scenario": scenario.name,
+        "strategies": strategies,
+    })
+}
+
+/// The swing (defined in the reference robot's five coordinates) as a trajectory of a
+/// mechanism of `N` coordinates, which must be five.
+struct SwingIn<const N: usize>(SwingTrajectory);
+
+impl<const N: usize> SwingIn<N> {
+    fn new(swing: SwingTrajectory) -> Result<Self, CliError> {
+        if N == SwingTrajectory::DOF {
+            Ok(Self(swing))
+        } else {
+            Err(CliError::Message(format!(
+                "the swing moves {} coordinates, the mechanism has {N}",
+                SwingTrajectory::DOF
+            )))
+        }
+    }
+}
+
+impl<const N: usize> Trajectory<N> for SwingIn<N> {
+    fn sample(&self, t: f64) -> State<N> {
+        let s = self.0.sample(t);
+        // N = 5, checked in `new`.
+        let copy = |v: [f64; 5]| core::array::from_fn(|i| v.get(i).copied().unwrap_or(0.0));
+        State {
+            q: copy(s.q),
+            qd: copy(s.qd),
+            qdd: copy(s.qdd),
+        }
+    }
+}
+
+/// What a simulation returns: the runs, and the redundant (force) drives' indices.
+struct Outcome {
+    results: Vec<RunResult>,
+    force: Vec<usize>,
+}
+
+/// The runs of one command, for the mechanism the registry hands over.
+struct Simulation<'a> {
+    desired: &'a Desired,
+    jobs: Vec<(Scenario, Strategy)>,
+    options: RunOptions,
+}
+
+impl MechanismVisitor for Simulation<'_> {
+    type Output = Result<Outcome, CliError>;
+
+    fn visit<
+        M: Mechanism<N, A, P>,
+        const N: usize,
+        const A: usize,
+        const P: usize,
+        const R: usize,
+    >(
+        self,
+    ) -> Self::Output {
+        let control = ControlConfig::default();
+        let options = &self.options;
+        let results = match self.desired {
+            Desired::Swing(swing) => {
+                let swing = SwingIn::<N>::new(*swing)?;
+                run_jobs(
+                    &self.jobs,
+                    |scenario, strategy| {
+                        run::<M, N, A, P, R>(strategy, scenario, &swing, control, options)
+                    },
+                    Progress::OnTerminal,
+                )?
+            }
+            Desired::Described { trajectory, .. } => {
+                let trajectory = DescribedTrajectory::<N>::new(trajectory.clone())
+                    .map_err(|e| CliError::Message(e.to_string()))?;
+                run_jobs(
+                    &self.jobs,
+                    |scenario, strategy| {
+                        run::<M, N, A, P, R>(strategy, scenario, &trajectory, control, options)
+                    },
+                    Progress::OnTerminal,
+                )?
+            }
+        };
+        let force = (0..A).filter(|&i| M::ROLES[i] == Role::Force).collect();
+        Ok(Outcome { results, force })
+    }
+}

@@ -1,0 +1,138 @@
+//! `parakin simulate`: the paper's closed loop for the reference robot (equal to the
+//! experiment run in process), for a spec that is not built in (compiled on the fly), and
+//! its bad input.
+
+use parakin_runtime::{ControlConfig, Strategy};
+use parakin_sim::experiment::{RunOptions, Scenario, run_reference};
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn parakin(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_parakin"))
+        .args(args)
+        .output()
+        .expect("parakin runs")
+}
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("parakin-simulate-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn summary(dir: &Path) -> Value {
+    let text = std::fs::read_to_string(dir.join("simulate.json")).expect("simulate.json");
+    serde_json::from_str(&text).expect("JSON")
+}
+
+const METRICS: [&str; 4] = [
+    "internal_force_error_peak",
+    "internal_force_error_rms",
+    "drive_error_peak",
+    "drive_error_rms",
+];
+
+#[test]
+fn the_reference_robot_gives_the_experiment_s_figures() {
+    // The same run as the library's experiment; 1e-15 relative covers serde_json's parsing,
+    // which is not correctly rounded without its `float_roundtrip` feature.
+    let out = scratch("reference");
+    let o = parakin(&[
+        "simulate",
+        "--strategy",
+        "active_internal_force",
+        "--scenario",
+        "mismatch",
+        "--out",
+        out.to_str().expect("UTF-8 path"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("scenario: mismatch"), "{stdout}");
+    assert!(stdout.contains("F6,7 peak"), "{stdout}");
+    let s = summary(&out);
+    assert_eq!(s["mechanism"], "three_platform");
+    assert_eq!(s["scenario"], "mismatch");
+    let expected = run_reference(
+        Strategy::ActiveInternalForce,
+        Scenario::MISMATCH,
+        ControlConfig::default(),
+        &RunOptions::default(),
+    )
+    .expect("runs")
+    .metrics;
+    let got = &s["strategies"]["active_internal_force"];
+    let want = [
+        expected.internal_force_error_peak,
+        expected.internal_force_error_rms,
+        expected.drive_error_peak,
+        expected.drive_error_rms,
+    ];
+    for (key, want) in METRICS.iter().zip(want) {
+        let v = got[key].as_f64().unwrap_or(f64::NAN);
+        assert!((v - want).abs() <= 1e-15 * want.abs(), "{key}: {v} vs {want}");
+    }
+    assert!(out.join("mismatch_active_internal_force.csv").is_file());
+}
+
+#[test]
+fn a_spec_that_is_not_built_in_is_compiled_and_simulated() {
+    // The embed example's robot (massless carriages, 3 DOF, 4 actuators) along its default
+    // trajectory: parakin builds a parakin with its kernels (minutes the first time) and
+    // runs the command there.
+    let out = scratch("embed");
+    let spec = root().join("examples/embed/robot.toml");
+    let o = parakin(&[
+        "simulate",
+        "--spec",
+        spec.to_str().expect("UTF-8 path"),
+        "--strategy",
+        "all",
+        "--out",
+        out.to_str().expect("UTF-8 path"),
+    ]);
+    assert!(
+        o.status.success(),
+        "{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s = summary(&out);
+    assert_eq!(s["mechanism"], "planar_4rpr");
+    for strategy in Strategy::ALL {
+        for key in METRICS {
+            let v = s["strategies"][strategy.key()][key]
+                .as_f64()
+                .unwrap_or(f64::NAN);
+            assert!(v.is_finite() && v >= 0.0, "{} {key} = {v}", strategy.key());
+        }
+    }
+    // The force loop beats the open-loop baseline on the redundant drive.
+    let peak = |k: &str| {
+        s["strategies"][k]["internal_force_error_peak"]
+            .as_f64()
+            .unwrap_or(0.0)
+    };
+    assert!(peak("active_internal_force") < peak("force_position_hybrid"));
+    assert!(out.join("fig13_nominal.png").is_file());
+}
+
+#[test]
+fn bad_arguments_exit_with_2() {
+    for args in [
+        &["simulate", "--strategy", "fastest"][..],
+        &["simulate", "--scenario", "storm"][..],
+        &["simulate", "--substeps", "0"][..],
+        &["simulate", "--spec", "/nonexistent/robot.toml"][..],
+    ] {
+        let o = parakin(args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}");
+        let stderr = String::from_utf8_lossy(&o.stderr);
+        assert!(!stderr.contains("panicked"), "{stderr}");
+    }
+}
