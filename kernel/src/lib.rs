@@ -116,6 +116,14 @@ pub trait Mechanism<const N: usize, const A: usize, const P: usize> {
         params: &[f64; P],
         forces: &mut [f64; N],
     );
+    /// The inverse-dynamics regressor Y(q, q̇, q̈) (N×P): τ = M·q̈ + c + G = Y·π for every
+    /// π, column j the coefficient of π_j ([`Mechanism::inverse_dynamics`] is linear in π).
+    fn inverse_dynamics_regressor(
+        q: &[f64; N],
+        qd: &[f64; N],
+        qdd: &[f64; N],
+        regressor: &mut [[f64; P]; N],
+    );
     /// The kernel cycle in one call, sharing all common work: L(q) (A), J_r(q) (A×N),
     /// M(q, π) (N×N), c(q, q̇, π) (N), G(q, π) (N) and τ = M·q̈ + c + G (N), equal to what
     /// the separate kernels compute (τ to rounding).

@@ -103,6 +103,44 @@ impl DriveModel {
         })
     }
 
+    /// The drive-side regressor of the motor-torque equation: the columns that multiply
+    /// (J_m, B_m, F_c) in
+    ///
+    /// ```text
+    ///     τm = K_f·F + J_m·θ̈m + B_m·θ̇m + F_c·tanh(θ̇m / v_c),
+    /// ```
+    ///
+    /// the plant's motor equation (`parakin_sim::plant`) solved for the motor torque, with
+    /// θ̇m (rad/s) and θ̈m (rad/s²) the motor velocity and acceleration and v_c (rad/s, > 0)
+    /// the smoothing velocity of the Coulomb friction: `[θ̈m, θ̇m, tanh(θ̇m / v_c)]`. It
+    /// does not depend on the drive's own values, only on the motion; multiplied by the
+    /// drive's `[rotor_inertia, viscous_damping, coulomb_friction]` it is the torque the
+    /// motor spends on itself beyond K_f·F (what the current estimate of the force is blind
+    /// to). Through the transmission it enters the joint space as J_r,iᵀ/K_f times these
+    /// columns.
+    #[inline]
+    pub fn friction_regressor(
+        motor_velocity: f64,
+        motor_acceleration: f64,
+        smoothing_velocity: f64,
+    ) -> [f64; 3] {
+        [
+            motor_acceleration,
+            motor_velocity,
+            math::tanh(motor_velocity / smoothing_velocity),
+        ]
+    }
+
+    /// The drive's own values in the order of [`DriveModel::friction_regressor`]:
+    /// `[rotor_inertia, viscous_damping, coulomb_friction]`.
+    pub fn friction_parameters(&self) -> [f64; 3] {
+        [
+            self.drive.rotor_inertia,
+            self.drive.viscous_damping,
+            self.drive.coulomb_friction,
+        ]
+    }
+
     /// Smoothed Coulomb friction on the motor shaft, τ_c = F_c·tanh(θ̇m / v_c) (N·m).
     #[inline]
     pub fn coulomb_torque(&self, motor_velocity: f64, smoothing_velocity: f64) -> f64 {

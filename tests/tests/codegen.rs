@@ -23,7 +23,7 @@ fn column(v: nalgebra::DVector<f64>) -> DMatrix<f64> {
 
 /// At 100 random (q, q̇, q̈, π) of `interpreted`'s mechanism — q uniform in the spec's
 /// ranges, q̇ in ±QD_MAX, q̈ in ±QDD_MAX — L, J_r, J̇_r·q̇, M, c, G, τ from the compiled
-/// kernels and from the interpreted tape of a fresh derivation; no step, tolerance
+/// kernels and from the interpreted tape of a fresh derivation (and the regressor Y); no step, tolerance
 /// ‖compiled − interpreted‖∞ ≤ 1e-12·max(1, ‖interpreted‖∞) per kernel. Half of the
 /// samples use π = nominal, half a random positive π (each entry ×U[0.5, 1.5]).
 fn assert_compiled_equals_interpreted(
@@ -99,6 +99,11 @@ fn assert_compiled_equals_interpreted(
                 "inverse_dynamics",
                 column(compiled.inverse_dynamics(&q, &qd, &qdd, &p)),
                 column(interpreted.inverse_dynamics(&q, &qd, &qdd, &p)),
+            ),
+            (
+                "inverse_dynamics_regressor",
+                compiled.inverse_dynamics_regressor(&q, &qd, &qdd),
+                interpreted.inverse_dynamics_regressor(&q, &qd, &qdd),
             ),
         ];
         for (name, c, i) in &pairs {

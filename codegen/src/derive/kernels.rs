@@ -100,6 +100,22 @@ fn jacobian(g: &mut Graph, diffs: &mut [Differentiator], f: &[Id]) -> Vec<Id> {
     out
 }
 
+/// The regressor of outputs `f` that are linear in the `parameter_count` parameters π:
+/// row-major, entry (i, j) = ∂f_i/∂π_j, a symbolic derivative. Because f is linear in π the
+/// derivative no longer reads π (every product with π_j folds to its cofactor, every other
+/// term to 0), and the forward-mode differentiator shares the kinematics of all columns.
+fn regressor(g: &mut Graph, f: &[Id], parameter_count: usize) -> Vec<Id> {
+    let mut diffs: Vec<Differentiator> = (0..parameter_count)
+        .map(|j| {
+            Differentiator::new(Var {
+                input: Input::Param,
+                index: u16::try_from(j).expect("parameter index exceeds u16"),
+            })
+        })
+        .collect();
+    jacobian(g, &mut diffs, f)
+}
+
 /// Builds the kernel set of a mechanism.
 pub fn kernel_set(m: &Mechanism) -> KernelSet {
     let mut g = Graph::new();
@@ -317,6 +333,22 @@ pub fn kernel_set(m: &Mechanism) -> KernelSet {
             name: "forces".into(),
             shape: Shape::Vector(n),
             exprs: dynamics.inverse_dynamics.clone(),
+        }],
+    });
+    let parameter_count = dynamics::parameters(m).len();
+    kernels.push(Kernel {
+        name: "inverse_dynamics_regressor".into(),
+        doc: format!(
+            "The inverse-dynamics regressor Y(q, q̇, q̈) ({n}×{parameter_count}): \
+             τ = M·q̈ + c + G = Y·π, column j the coefficient ∂τ/∂π_j of parameter j \
+             (τ is linear in π). The columns of the parameters that are zero in the spec are \
+             not here: those are structure, not inputs."
+        ),
+        inputs: vec![Input::Q, Input::Qd, Input::Qdd],
+        outputs: vec![Output {
+            name: "regressor".into(),
+            shape: Shape::Matrix(n, parameter_count),
+            exprs: regressor(&mut g, &dynamics.inverse_dynamics, parameter_count),
         }],
     });
     kernels.push(Kernel {

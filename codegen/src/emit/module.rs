@@ -337,6 +337,14 @@ fn trait_impl(m: &Mechanism, module_name: &str, spec_name: &str, hash: u64) -> T
             ) {
                 inverse_dynamics(q, qd, qdd, params, forces)
             }
+            fn inverse_dynamics_regressor(
+                q: &[f64; DOF],
+                qd: &[f64; DOF],
+                qdd: &[f64; DOF],
+                regressor: &mut [[f64; PARAMETERS]; DOF],
+            ) {
+                inverse_dynamics_regressor(q, qd, qdd, regressor)
+            }
             #[allow(clippy::too_many_arguments)]
             fn dynamics_cycle(
                 q: &[f64; DOF],

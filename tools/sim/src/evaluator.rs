@@ -41,6 +41,8 @@ pub trait Evaluator {
     fn gravity_forces(&self, q: &[f64], params: &[f64]) -> DVector<f64>;
     /// M·q̈ + c + G.
     fn inverse_dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64], params: &[f64]) -> DVector<f64>;
+    /// The inverse-dynamics regressor Y(q, q̇, q̈), dof × parameters: τ = Y·π.
+    fn inverse_dynamics_regressor(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> DMatrix<f64>;
 }
 
 /// The compiled kernels of a generated mechanism `K`.
@@ -116,6 +118,11 @@ impl<K: Kernels<N, A, P>, const N: usize, const A: usize, const P: usize> Evalua
         let mut out = [0.0; N];
         K::inverse_dynamics(&array(q), &array(qd), &array(qdd), &array(params), &mut out);
         DVector::from_row_slice(&out)
+    }
+    fn inverse_dynamics_regressor(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> DMatrix<f64> {
+        let mut out = [[0.0; P]; N];
+        K::inverse_dynamics_regressor(&array(q), &array(qd), &array(qdd), &mut out);
+        DMatrix::from_row_iterator(N, P, out.iter().flatten().copied())
     }
 }
 
@@ -251,6 +258,18 @@ impl Evaluator for Interpreted {
     }
     fn inverse_dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64], params: &[f64]) -> DVector<f64> {
         DVector::from_vec(self.run("inverse_dynamics", Inputs { q, qd, qdd, params }))
+    }
+    fn inverse_dynamics_regressor(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> DMatrix<f64> {
+        let v = self.run(
+            "inverse_dynamics_regressor",
+            Inputs {
+                q,
+                qd,
+                qdd,
+                ..Inputs::default()
+            },
+        );
+        DMatrix::from_row_slice(self.dof(), self.set.parameters.len(), &v)
     }
 }
 
