@@ -19,5 +19,6 @@
 pub mod cycle;
 pub mod evaluator;
 pub mod experiment;
+pub mod identification;
 pub mod plant;
 pub mod trajectory;

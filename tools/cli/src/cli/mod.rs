@@ -5,6 +5,7 @@ mod bench;
 mod codegen;
 mod eval;
 mod export;
+mod identify;
 mod paper;
 mod swing;
 
@@ -36,6 +37,8 @@ enum Command {
     Swing(swing::Args),
     /// Run the paper's experiment: every strategy in both scenarios over one swing cycle.
     Paper(paper::Args),
+    /// Identify the plant's inertial parameters and drive friction from its sensors.
+    Identify(identify::Args),
 }
 
 /// A failure of a command, reported on stderr with a non-zero exit.
@@ -133,6 +136,7 @@ pub fn run() -> ExitCode {
         Command::Eval(args) => eval::run(&args),
         Command::Export(args) => export::run(&args),
         Command::Paper(args) => paper::run(&args),
+        Command::Identify(args) => identify::run(&args),
         Command::Swing(args) => swing::run(&args),
     };
     match result {

@@ -1,0 +1,168 @@
+//! `parakin identify`: identification of the plant's inertial parameters and drive friction
+//! from its sensors along an optimised excitation (`parakin_sim::identification`).
+
+use super::{CliError, SpecArg};
+use parakin_generated::Mechanism;
+use parakin_generated::three_platform::ThreePlatform;
+use parakin_sim::experiment::Scenario;
+use parakin_sim::identification::report::{Estimate, Report, run_reference};
+use parakin_sim::identification::{Options, PredictionError};
+use serde_json::{Map, Value, json};
+use std::path::PathBuf;
+
+/// Arguments of `parakin identify`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    spec: SpecArg,
+    /// The plant: `mismatch` (masses +15 %, payload 1.5 kg on A) or `nominal`.
+    #[arg(long, default_value = "mismatch")]
+    scenario: String,
+    /// Directory for identification.json.
+    #[arg(long, default_value = "out")]
+    out: PathBuf,
+    /// Turn sensor noise and encoder quantisation off.
+    #[arg(long)]
+    no_noise: bool,
+}
+
+fn estimate(e: &Estimate) -> Value {
+    json!({
+        "name": e.name,
+        "value": e.value,
+        "standard_deviation": e.standard_deviation,
+        "truth": e.truth,
+        "relative_error": e.relative_error(),
+        "sigmas": e.sigmas(),
+    })
+}
+
+fn prediction(p: &PredictionError) -> Value {
+    json!({
+        "joint_rms": p.joint_rms,
+        "joint_relative": p.joint_relative,
+        "force_drive_torque_rms": p.force_drive_torque_rms,
+        "force_drive_torque_relative": p.force_drive_torque_relative,
+    })
+}
+
+fn to_json(r: &Report) -> Value {
+    let parameters: Map<String, Value> = r
+        .parameters
+        .iter()
+        .map(|(n, v)| (n.clone(), json!(v)))
+        .collect();
+    json!({
+        "mechanism": r.mechanism,
+        "scenario": r.scenario,
+        "parameters": parameters,
+        "base_parameters": r.base_parameters.iter().map(estimate).collect::<Vec<_>>(),
+        "friction": r.friction.iter().map(estimate).collect::<Vec<_>>(),
+        "condition_number": r.condition_number,
+        "excitation_condition_number": r.excitation_condition_number,
+        "residual_rms": r.residual_rms,
+        "validation": {
+            "identified": prediction(&r.validation),
+            "nominal_model": prediction(&r.validation_nominal),
+        },
+        "truth_error": {
+            "base_parameters_max_relative": r.truth_error_base,
+            "base_parameters_max_sigmas": r.truth_error_sigmas,
+            "friction_max_relative": r.truth_error_friction,
+        },
+        "rows": r.rows,
+        "samples": r.samples,
+        "identification_seconds": r.identification_seconds,
+        "design_seconds": r.design_seconds,
+    })
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> Result<(), CliError> {
+    let (text, name) = args.spec.source()?;
+    if parakin_codegen::emit::spec_hash(&text) != ThreePlatform::SPEC_HASH {
+        return Err(CliError::Message(format!(
+            "{name}: identification runs on the compiled reference robot only for now \
+             (the interpreted kernels of another spec are not wired to it yet)"
+        )));
+    }
+    let scenario = match args.scenario.as_str() {
+        "mismatch" => Scenario::MISMATCH,
+        "nominal" => Scenario::NOMINAL,
+        other => {
+            return Err(CliError::Message(format!(
+                "unknown scenario `{other}` (mismatch or nominal)"
+            )));
+        }
+    };
+    let options = Options {
+        noise: !args.no_noise,
+        ..Options::default()
+    };
+    let r = run_reference(&scenario, &options).map_err(|e| CliError::Message(e.to_string()))?;
+    println!(
+        "identification — {} ({} plant), {} samples at 1 kHz, {} rows, {} base parameters",
+        r.mechanism,
+        r.scenario,
+        r.samples,
+        r.rows,
+        r.base_parameters.len()
+    );
+    println!(
+        "{:<44} {:>13} {:>11} {:>13} {:>7} {:>9}",
+        "parameter", "identified", "σ", "plant", "|e|/σ", "rel err"
+    );
+    // The position drives' friction columns are base parameters too: listed once, with
+    // the friction.
+    let inertial = r
+        .base_parameters
+        .iter()
+        .filter(|e| !e.name.starts_with('#'));
+    for e in inertial.chain(&r.friction) {
+        let mut name = e.name.clone();
+        if name.chars().count() > 44 {
+            name = name.chars().take(43).collect::<String>() + "…";
+        }
+        println!(
+            "{name:<44} {:>13.5e} {:>11.3e} {:>13.5e} {:>7.2} {:>9.2e}",
+            e.value,
+            e.standard_deviation,
+            e.truth,
+            e.sigmas(),
+            e.relative_error()
+        );
+    }
+    println!(
+        "condition number: {:.4e} (excitation as planned: {:.4e})",
+        r.condition_number, r.excitation_condition_number
+    );
+    println!("residual RMS (J_rᵀ·f − W·θ̂): {:.4} N / N·m", r.residual_rms);
+    println!(
+        "validation (second trajectory): joint RMS {:.4} ({:.2} %), force-drive motor torque RMS {:.3e} N·m ({:.2} %); nominal model: {:.4} ({:.2} %), {:.3e} N·m ({:.2} %)",
+        r.validation.joint_rms,
+        100.0 * r.validation.joint_relative,
+        r.validation.force_drive_torque_rms,
+        100.0 * r.validation.force_drive_torque_relative,
+        r.validation_nominal.joint_rms,
+        100.0 * r.validation_nominal.joint_relative,
+        r.validation_nominal.force_drive_torque_rms,
+        100.0 * r.validation_nominal.force_drive_torque_relative,
+    );
+    println!(
+        "truth error (report only): base parameters max {:.2} σ, max relative {:.3e}; friction max relative {:.3e}",
+        r.truth_error_sigmas, r.truth_error_base, r.truth_error_friction
+    );
+    println!(
+        "time: identification from the recorded data {:.3} s; excitation design {:.3} s",
+        r.identification_seconds, r.design_seconds
+    );
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| CliError::Message(format!("cannot create {}: {e}", args.out.display())))?;
+    let path = args.out.join("identification.json");
+    let json =
+        serde_json::to_string_pretty(&to_json(&r)).map_err(|e| CliError::Message(e.to_string()))?;
+    std::fs::write(&path, json + "\n")
+        .map_err(|e| CliError::Message(format!("cannot write {}: {e}", path.display())))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}

@@ -1,0 +1,272 @@
+//! The excitation: a finite Fourier series per coordinate (Swevers et al., 1997),
+//!
+//! ```text
+//!     q_j(t) = q0_j + Σ_{k=1..K} a_jk·sin(k·ω·t) + b_jk·cos(k·ω·t),   ω = 2π/T,
+//! ```
+//!
+//! periodic with period T, its derivatives exact. Its coefficients are chosen by a seeded
+//! random search followed by a coordinate search for the lowest condition number of the
+//! stacked regressor of the base parameters (columns normalised to unit length, so the
+//! figure does not depend on the units of the parameters) at evenly spaced instants of one
+//! period. Every candidate is scaled per coordinate so that its largest excursion from q0
+//! is `fill` times the distance from q0 to the nearer end of the coordinate's range: the
+//! motion stays inside `M::RANGES`.
+
+use super::IdentificationError;
+use super::regression::{ColumnLayout, condition_number, joint_rows};
+use crate::trajectory::{State, Trajectory};
+use faer::Mat;
+use parakin_kernel::Mechanism;
+use parakin_runtime::{DriveSet, SplitMix64};
+
+/// A finite Fourier series in each of N coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FourierTrajectory<const N: usize> {
+    /// The centre q0.
+    pub centre: [f64; N],
+    /// The period T, s.
+    pub period: f64,
+    /// `sine[j][k]`: a_j,(k+1), rad or m.
+    pub sine: [Vec<f64>; N],
+    /// `cosine[j][k]`: b_j,(k+1), rad or m.
+    pub cosine: [Vec<f64>; N],
+}
+
+impl<const N: usize> Trajectory<N> for FourierTrajectory<N> {
+    fn sample(&self, t: f64) -> State<N> {
+        let omega = 2.0 * core::f64::consts::PI / self.period;
+        let mut state = State {
+            q: self.centre,
+            qd: [0.0; N],
+            qdd: [0.0; N],
+        };
+        for j in 0..N {
+            for (k, (a, b)) in self.sine[j].iter().zip(&self.cosine[j]).enumerate() {
+                let w = (k + 1) as f64 * omega;
+                let (s, c) = (w * t).sin_cos();
+                state.q[j] += a * s + b * c;
+                state.qd[j] += w * (a * c - b * s);
+                state.qdd[j] -= w * w * (a * s + b * c);
+            }
+        }
+        state
+    }
+}
+
+/// How the excitation is searched for.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExcitationOptions {
+    /// Period T, s.
+    pub period: f64,
+    /// Harmonics K per coordinate.
+    pub harmonics: usize,
+    /// Largest excursion as a fraction of the distance from q0 to the range's nearer end.
+    pub fill: f64,
+    /// Random candidates drawn first.
+    pub candidates: usize,
+    /// Coordinate-search sweeps over all coefficients after the random search.
+    pub sweeps: usize,
+    /// Instants per period at which the regressor is stacked for the criterion.
+    pub instants: usize,
+    /// Seed of the search.
+    pub seed: u64,
+}
+
+impl Default for ExcitationOptions {
+    fn default() -> Self {
+        Self {
+            period: 8.0,
+            harmonics: 4,
+            fill: 0.7,
+            candidates: 48,
+            sweeps: 2,
+            instants: 96,
+            seed: 0x1de4,
+        }
+    }
+}
+
+/// The excitation found, with its criterion.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Excitation<const N: usize> {
+    /// The trajectory.
+    pub trajectory: FourierTrajectory<N>,
+    /// Condition number of the column-normalised stacked base regressor along it.
+    pub condition_number: f64,
+}
+
+/// A uniform draw in [−1, 1).
+fn symmetric(rng: &mut SplitMix64) -> f64 {
+    2.0 * rng.uniform() - 1.0
+}
+
+/// The raw coefficients, scaled per coordinate to `fill` of the room in the range (the
+/// excursion is measured on 8·K·`instants` points of one period).
+fn scaled<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
+    raw: &[[Vec<f64>; 2]; N],
+    options: &ExcitationOptions,
+) -> FourierTrajectory<N> {
+    let mut trajectory = FourierTrajectory {
+        centre: M::HOME,
+        period: options.period,
+        sine: core::array::from_fn(|j| raw[j][0].clone()),
+        cosine: core::array::from_fn(|j| raw[j][1].clone()),
+    };
+    let points = 8 * options.harmonics.max(1) * options.instants.max(1);
+    let mut excursion = [0.0f64; N];
+    for i in 0..points {
+        let t = options.period * i as f64 / points as f64;
+        let s = trajectory.sample(t);
+        for j in 0..N {
+            excursion[j] = excursion[j].max((s.q[j] - M::HOME[j]).abs());
+        }
+    }
+    for j in 0..N {
+        let [lo, hi] = M::RANGES[j];
+        let room = (M::HOME[j] - lo).min(hi - M::HOME[j]).max(0.0);
+        let factor = if excursion[j] > 0.0 {
+            options.fill * room / excursion[j]
+        } else {
+            0.0
+        };
+        for v in trajectory.sine[j]
+            .iter_mut()
+            .chain(trajectory.cosine[j].iter_mut())
+        {
+            *v *= factor;
+        }
+    }
+    trajectory
+}
+
+/// The criterion: the condition number of the column-normalised base regressor stacked at
+/// `instants` instants of one period, at the desired motion.
+fn criterion<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
+    trajectory: &FourierTrajectory<N>,
+    layout: &ColumnLayout,
+    drives: &DriveSet<A>,
+    options: &ExcitationOptions,
+    coulomb_velocity: f64,
+) -> Result<f64, IdentificationError> {
+    let instants = options.instants.max(1);
+    let mut w = Mat::<f64>::zeros(instants * N, layout.base.len());
+    for i in 0..instants {
+        let t = options.period * i as f64 / instants as f64;
+        let s = trajectory.sample(t);
+        let (motor_velocity, motor_acceleration) = motor_motion::<M, N, A, P>(&s, drives);
+        let full = joint_rows::<M, N, A, P>(
+            &s,
+            &motor_velocity,
+            &motor_acceleration,
+            drives,
+            layout,
+            coulomb_velocity,
+        );
+        for r in 0..N {
+            for (c, &column) in layout.base.iter().enumerate() {
+                w[(i * N + r, c)] = full[r][column];
+            }
+        }
+    }
+    condition_number(w.as_ref())
+}
+
+/// The motor velocity θ̇m = L̇/r and acceleration θ̈m = L̈/r of every drive along the rigid
+/// motion `s` (L̇ = J_r·q̇, L̈ = J_r·q̈ + J̇_r·q̇): the drive-side motion when the drivetrain
+/// does not deflect, what the search assumes.
+pub fn motor_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
+    s: &State<N>,
+    drives: &DriveSet<A>,
+) -> ([f64; A], [f64; A]) {
+    let mut jacobian = [[0.0; N]; A];
+    let mut rate = [0.0; A];
+    M::actuator_jacobian(&s.q, &mut jacobian);
+    M::actuator_jacobian_rate_times_qd(&s.q, &s.qd, &mut rate);
+    let r = drives.output_per_motor_radian();
+    let velocity = core::array::from_fn(|i| {
+        jacobian[i]
+            .iter()
+            .zip(&s.qd)
+            .map(|(a, b)| a * b)
+            .sum::<f64>()
+            / r[i]
+    });
+    let acceleration = core::array::from_fn(|i| {
+        (jacobian[i]
+            .iter()
+            .zip(&s.qdd)
+            .map(|(a, b)| a * b)
+            .sum::<f64>()
+            + rate[i])
+            / r[i]
+    });
+    (velocity, acceleration)
+}
+
+/// Searches the excitation: `candidates` seeded random coefficient sets (a_jk, b_jk
+/// uniform in ±1/k, then scaled into the ranges), the best of them refined by `sweeps`
+/// sweeps of a coordinate search (each coefficient in turn tried at ±50 % and ±20 % of its
+/// coordinate's largest coefficient, kept where the criterion falls).
+pub fn design<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
+    layout: &ColumnLayout,
+    drives: &DriveSet<A>,
+    options: &ExcitationOptions,
+    coulomb_velocity: f64,
+) -> Result<Excitation<N>, IdentificationError> {
+    let k = options.harmonics.max(1);
+    let mut rng = SplitMix64::new(options.seed);
+    let mut best: Option<([[Vec<f64>; 2]; N], f64)> = None;
+    for _ in 0..options.candidates.max(1) {
+        let raw: [[Vec<f64>; 2]; N] = core::array::from_fn(|_| {
+            [
+                (0..k)
+                    .map(|h| symmetric(&mut rng) / (h + 1) as f64)
+                    .collect(),
+                (0..k)
+                    .map(|h| symmetric(&mut rng) / (h + 1) as f64)
+                    .collect(),
+            ]
+        });
+        let c = criterion::<M, N, A, P>(
+            &scaled::<M, N, A, P>(&raw, options),
+            layout,
+            drives,
+            options,
+            coulomb_velocity,
+        )?;
+        if best.as_ref().is_none_or(|(_, b)| c < *b) {
+            best = Some((raw, c));
+        }
+    }
+    let (mut raw, mut cost) = best.ok_or(IdentificationError::Excitation {
+        reason: "no candidate",
+    })?;
+    for _ in 0..options.sweeps {
+        for j in 0..N {
+            for part in 0..2 {
+                for h in 0..k {
+                    let largest = raw[j].iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+                    for step in [0.5, -0.5, 0.2, -0.2] {
+                        let mut trial = raw.clone();
+                        trial[j][part][h] += step * largest;
+                        let c = criterion::<M, N, A, P>(
+                            &scaled::<M, N, A, P>(&trial, options),
+                            layout,
+                            drives,
+                            options,
+                            coulomb_velocity,
+                        )?;
+                        if c < cost {
+                            raw = trial;
+                            cost = c;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    Ok(Excitation {
+        trajectory: scaled::<M, N, A, P>(&raw, options),
+        condition_number: cost,
+    })
+}

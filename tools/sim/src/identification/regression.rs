@@ -1,0 +1,318 @@
+//! The stacked least-squares problem: its columns, the base parameters, and the solve.
+//!
+//! **Joint space.** With the measured force f_i of every actuator (the force sensor of a
+//! force drive, the motor-current estimate τm/K_f of a position drive) the rigid equation
+//! J_rᵀ·F = M·q̈ + c + G = Y·π and, for a position drive, F_i = f_i − φ_i·θ_i/K_f,i (its
+//! current estimate is blind to the motor's own torque φ_i·θ_i, see
+//! [`DriveModel::friction_regressor`]) give N rows per instant
+//!
+//! ```text
+//!     J_rᵀ·f = Y(q, q̇, q̈)·π + Σ_{position drives i} J_r,iᵀ/K_f,i · φ_i·θ_i,
+//! ```
+//!
+//! θ_i = (J_m, B_m, F_c) of drive i: the columns are π, then three per position drive.
+//!
+//! **Force drives.** Their force is measured, so their own motor equation
+//! τm,i − K_f,i·f_i = φ_i·θ_i is a separate three-column problem per drive.
+//!
+//! **Base parameters.** Some columns are combinations of others at every motion (a mass
+//! that only ever appears with a first moment, a link whose inertia only matters through
+//! its limb's sum). The layout finds them numerically: a QR factorisation with column
+//! pivoting (faer) of the column-normalised regressor at seeded random states in the
+//! ranges; the first r pivots, r the numerical rank (|R_kk| > `RANK_TOLERANCE`·|R_00|),
+//! are the base columns, the others are W_2 = W_1·K with K = R_11⁻¹·R_12 (unscaled), and
+//! the identifiable combinations are β = θ_1 + K·θ_2.
+
+use super::IdentificationError;
+use crate::trajectory::State;
+use faer::linalg::solvers::SolveLstsq;
+use faer::{Mat, MatRef};
+use parakin_kernel::{Mechanism, Role};
+use parakin_runtime::{DriveModel, DriveSet, SplitMix64};
+
+/// |R_kk| ≤ RANK_TOLERANCE·|R_00| (column-normalised) marks a dependent column.
+pub const RANK_TOLERANCE: f64 = 1e-9;
+
+/// The columns of the joint-space problem and its base parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ColumnLayout {
+    /// Name of every column: π's names, then `#i.rotor_inertia`, `#i.viscous_damping`,
+    /// `#i.coulomb_friction` per position drive (1-based actuator numbers).
+    pub names: Vec<String>,
+    /// Number of inertial parameters P (the first P columns).
+    pub inertial: usize,
+    /// The actuators with friction columns in the joint space (position drives).
+    pub friction_drives: Vec<usize>,
+    /// The force drives, identified from their own motor equation.
+    pub force_drives: Vec<usize>,
+    /// The base columns, in pivot order.
+    pub base: Vec<usize>,
+    /// The dependent columns.
+    pub dependent: Vec<usize>,
+    /// K (base × dependent, row-major): W[:, dependent] = W[:, base]·K.
+    pub combination: Vec<Vec<f64>>,
+}
+
+impl ColumnLayout {
+    /// The base parameters β = θ_base + K·θ_dependent of full column values `theta`.
+    pub fn base_values(&self, theta: &[f64]) -> Vec<f64> {
+        self.base
+            .iter()
+            .enumerate()
+            .map(|(b, &column)| {
+                theta[column]
+                    + self
+                        .dependent
+                        .iter()
+                        .enumerate()
+                        .map(|(d, &dep)| self.combination[b][d] * theta[dep])
+                        .sum::<f64>()
+            })
+            .collect()
+    }
+
+    /// A readable name of base parameter `b`: its own column plus the dependent columns it
+    /// absorbs (coefficients ≥ 1e-12 in magnitude).
+    pub fn base_name(&self, b: usize) -> String {
+        let mut name = self.names[self.base[b]].clone();
+        for (d, &dep) in self.dependent.iter().enumerate() {
+            let k = self.combination[b][d];
+            if k.abs() >= 1e-12 {
+                name.push_str(&format!(
+                    " {} {:.6}·{}",
+                    if k < 0.0 { "−" } else { "+" },
+                    k.abs(),
+                    self.names[dep]
+                ));
+            }
+        }
+        name
+    }
+
+    /// Number of columns.
+    pub fn len(&self) -> usize {
+        self.names.len()
+    }
+
+    /// Whether there are no columns.
+    pub fn is_empty(&self) -> bool {
+        self.names.is_empty()
+    }
+}
+
+/// The joint-space rows at one instant (N rows of [`ColumnLayout::len`] columns): Y(q, q̇,
+/// q̈), then J_r,iᵀ/K_f,i·φ_i per friction drive, φ_i from the motor velocity and
+/// acceleration of drive i.
+pub fn joint_rows<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
+    s: &State<N>,
+    motor_velocity: &[f64; A],
+    motor_acceleration: &[f64; A],
+    drives: &DriveSet<A>,
+    layout: &ColumnLayout,
+    coulomb_velocity: f64,
+) -> Vec<Vec<f64>> {
+    let mut y = [[0.0; P]; N];
+    M::inverse_dynamics_regressor(&s.q, &s.qd, &s.qdd, &mut y);
+    let mut jacobian = [[0.0; N]; A];
+    M::actuator_jacobian(&s.q, &mut jacobian);
+    let kf = drives.torque_per_force();
+    (0..N)
+        .map(|r| {
+            let mut row = Vec::with_capacity(layout.len());
+            row.extend_from_slice(&y[r]);
+            for &i in &layout.friction_drives {
+                let phi = DriveModel::friction_regressor(
+                    motor_velocity[i],
+                    motor_acceleration[i],
+                    coulomb_velocity,
+                );
+                row.extend(phi.iter().map(|p| jacobian[i][r] / kf[i] * p));
+            }
+            row
+        })
+        .collect()
+}
+
+/// The column layout of mechanism `M` with drives `drives`: the base parameters from the
+/// regressor at `states` seeded random states (q uniform in the ranges, q̇ in ±0.5, q̈ in
+/// ±1, motor motion from the rigid motion).
+pub fn layout<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
+    drives: &DriveSet<A>,
+    coulomb_velocity: f64,
+    states: usize,
+    seed: u64,
+) -> Result<ColumnLayout, IdentificationError> {
+    let friction_drives: Vec<usize> = (0..A)
+        .filter(|&i| M::ROLES[i] == Role::Position && drives.model(i).is_some())
+        .collect();
+    let force_drives: Vec<usize> = (0..A)
+        .filter(|&i| M::ROLES[i] == Role::Force && drives.model(i).is_some())
+        .collect();
+    let mut names: Vec<String> = M::PARAMETER_NAMES.iter().map(|s| s.to_string()).collect();
+    for &i in &friction_drives {
+        for what in ["rotor_inertia", "viscous_damping", "coulomb_friction"] {
+            names.push(format!("#{}.{what}", i + 1));
+        }
+    }
+    let mut layout = ColumnLayout {
+        names,
+        inertial: P,
+        friction_drives,
+        force_drives,
+        base: Vec::new(),
+        dependent: Vec::new(),
+        combination: Vec::new(),
+    };
+    let columns = layout.len();
+    let mut rng = SplitMix64::new(seed);
+    let mut w = Mat::<f64>::zeros(states * N, columns);
+    for k in 0..states {
+        let s = State {
+            q: core::array::from_fn(|j| {
+                let [lo, hi] = M::RANGES[j];
+                lo + (hi - lo) * rng.uniform()
+            }),
+            qd: core::array::from_fn(|_| rng.uniform() - 0.5),
+            qdd: core::array::from_fn(|_| 2.0 * rng.uniform() - 1.0),
+        };
+        let (v, a) = super::excitation::motor_motion::<M, N, A, P>(&s, drives);
+        let rows = joint_rows::<M, N, A, P>(&s, &v, &a, drives, &layout, coulomb_velocity);
+        for (r, row) in rows.iter().enumerate() {
+            for (c, x) in row.iter().enumerate() {
+                w[(k * N + r, c)] = *x;
+            }
+        }
+    }
+    let norms: Vec<f64> = (0..columns)
+        .map(|c| {
+            let n = (0..w.nrows())
+                .map(|r| w[(r, c)].powi(2))
+                .sum::<f64>()
+                .sqrt();
+            if n > 0.0 { n } else { 1.0 }
+        })
+        .collect();
+    for c in 0..columns {
+        for r in 0..w.nrows() {
+            w[(r, c)] /= norms[c];
+        }
+    }
+    let qr = w.col_piv_qr();
+    let r_factor = qr.R();
+    let (forward, _) = qr.P().arrays();
+    let diagonal = columns.min(w.nrows());
+    let r00 = r_factor[(0, 0)].abs();
+    let rank = (0..diagonal)
+        .take_while(|&k| r_factor[(k, k)].abs() > RANK_TOLERANCE * r00)
+        .count();
+    if rank == 0 {
+        return Err(IdentificationError::Rank { rank });
+    }
+    layout.base = forward[..rank].to_vec();
+    layout.dependent = forward[rank..].to_vec();
+    // K̃ = R_11⁻¹·R_12 by back substitution, then unscaled: K = D_1⁻¹·K̃·D_2.
+    let dependent = layout.dependent.len();
+    let mut k_scaled = vec![vec![0.0; dependent]; rank];
+    for d in 0..dependent {
+        for b in (0..rank).rev() {
+            let mut v = r_factor[(b, rank + d)];
+            for c in b + 1..rank {
+                v -= r_factor[(b, c)] * k_scaled[c][d];
+            }
+            k_scaled[b][d] = v / r_factor[(b, b)];
+        }
+    }
+    layout.combination = (0..rank)
+        .map(|b| {
+            (0..dependent)
+                .map(|d| k_scaled[b][d] * norms[layout.dependent[d]] / norms[layout.base[b]])
+                .collect()
+        })
+        .collect();
+    Ok(layout)
+}
+
+/// The 2-norm condition number σ_max/σ_min of `w` with its columns normalised to unit
+/// length (faer's singular values); infinite when a column or σ_min is zero.
+pub fn condition_number(w: MatRef<'_, f64>) -> Result<f64, IdentificationError> {
+    let mut scaled = w.to_owned();
+    for c in 0..w.ncols() {
+        let n = (0..w.nrows())
+            .map(|r| w[(r, c)].powi(2))
+            .sum::<f64>()
+            .sqrt();
+        if !(n > 0.0) {
+            return Ok(f64::INFINITY);
+        }
+        for r in 0..w.nrows() {
+            scaled[(r, c)] /= n;
+        }
+    }
+    let sigma = scaled
+        .singular_values()
+        .map_err(|e| IdentificationError::Solver(format!("{e:?}")))?;
+    let max = sigma.first().copied().unwrap_or(0.0);
+    let min = sigma.last().copied().unwrap_or(0.0);
+    Ok(if min > 0.0 { max / min } else { f64::INFINITY })
+}
+
+/// A solved least-squares problem W·x ≈ b.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Fit {
+    /// The estimate x̂.
+    pub values: Vec<f64>,
+    /// Its standard deviations √diag(s²·(WᵀW)⁻¹), s² = ‖b − W·x̂‖²/(m − n), times
+    /// √`variance_inflation`.
+    pub standard_deviations: Vec<f64>,
+    /// The residual b − W·x̂.
+    pub residual: Vec<f64>,
+    /// Condition number of W with normalised columns.
+    pub condition_number: f64,
+}
+
+/// Solves W·x ≈ b by faer's QR with column pivoting (W of full column rank: the base
+/// columns), with the standard deviations from faer's thin SVD of W. `variance_inflation`
+/// (≥ 1) accounts for rows that are not independent (see the module doc of
+/// `identification`).
+pub fn solve(
+    w: MatRef<'_, f64>,
+    b: &[f64],
+    variance_inflation: f64,
+) -> Result<Fit, IdentificationError> {
+    let (m, n) = (w.nrows(), w.ncols());
+    if m <= n || b.len() != m {
+        return Err(IdentificationError::Rank { rank: m.min(n) });
+    }
+    let rhs = Mat::<f64>::from_fn(m, 1, |i, _| b[i]);
+    let x = w.col_piv_qr().solve_lstsq(&rhs);
+    let values: Vec<f64> = (0..n).map(|i| x[(i, 0)]).collect();
+    let residual: Vec<f64> = (0..m)
+        .map(|i| b[i] - (0..n).map(|j| w[(i, j)] * values[j]).sum::<f64>())
+        .collect();
+    let s2 = residual.iter().map(|r| r * r).sum::<f64>() / (m - n) as f64;
+    let svd = w
+        .thin_svd()
+        .map_err(|e| IdentificationError::Solver(format!("{e:?}")))?;
+    let sigma = svd.S().column_vector();
+    let v = svd.V();
+    let standard_deviations = (0..n)
+        .map(|i| {
+            let var: f64 = (0..n)
+                .map(|k| {
+                    if sigma[k] > 0.0 {
+                        (v[(i, k)] / sigma[k]).powi(2)
+                    } else {
+                        f64::INFINITY
+                    }
+                })
+                .sum();
+            (s2 * var * variance_inflation.max(1.0)).sqrt()
+        })
+        .collect();
+    Ok(Fit {
+        values,
+        standard_deviations,
+        residual,
+        condition_number: condition_number(w)?,
+    })
+}

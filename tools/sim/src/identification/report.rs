@@ -1,0 +1,241 @@
+//! One identification end to end, as `parakin identify` reports it.
+
+use super::*;
+
+/// One identified value with its standard deviation and the plant's own value.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Estimate {
+    /// Name.
+    pub name: String,
+    /// Identified value.
+    pub value: f64,
+    /// Its standard deviation.
+    pub standard_deviation: f64,
+    /// The plant's value (report only).
+    pub truth: f64,
+}
+
+impl Estimate {
+    /// |value − truth| / |truth| (absolute where the truth is 0).
+    pub fn relative_error(&self) -> f64 {
+        let e = (self.value - self.truth).abs();
+        if self.truth != 0.0 {
+            e / self.truth.abs()
+        } else {
+            e
+        }
+    }
+
+    /// |value − truth| in standard deviations.
+    pub fn sigmas(&self) -> f64 {
+        (self.value - self.truth).abs() / self.standard_deviation
+    }
+}
+
+/// Everything `parakin identify` prints and writes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// The mechanism.
+    pub mechanism: String,
+    /// The scenario.
+    pub scenario: &'static str,
+    /// The full π and drive columns consistent with the base parameters (dependent
+    /// columns at the spec's values), by column name.
+    pub parameters: Vec<(String, f64)>,
+    /// The base parameters.
+    pub base_parameters: Vec<Estimate>,
+    /// (J_m, B_m, F_c) per drive, named `#i.rotor_inertia` etc.: the force drives' from
+    /// their own motor equations, the position drives' where they are base columns that
+    /// absorb nothing.
+    pub friction: Vec<Estimate>,
+    /// The excitation's criterion: condition number of the column-normalised base
+    /// regressor along the planned excitation.
+    pub excitation_condition_number: f64,
+    /// Condition number of the column-normalised, weighted base regressor of the measured
+    /// data.
+    pub condition_number: f64,
+    /// RMS of the joint-space residual J_rᵀ·f − W·θ̂ on the identification data (N, N·m).
+    pub residual_rms: f64,
+    /// Prediction error on the validation trajectory with the identified model.
+    pub validation: PredictionError,
+    /// The same with the spec's nominal model (π and drives of the spec).
+    pub validation_nominal: PredictionError,
+    /// Largest relative truth error of the base parameters (relative to |β_true| floored at
+    /// 1e-3·max|β_true|).
+    pub truth_error_base: f64,
+    /// Largest |β̂ − β_true|/σ over the base parameters.
+    pub truth_error_sigmas: f64,
+    /// Largest relative truth error of the friction values.
+    pub truth_error_friction: f64,
+    /// Rows of the joint-space problem.
+    pub rows: usize,
+    /// Samples of the record (1 kHz).
+    pub samples: usize,
+    /// Wall time of the identification from the recorded data (motion, solve), s.
+    pub identification_seconds: f64,
+    /// Wall time of the excitation search, s.
+    pub design_seconds: f64,
+}
+
+/// Designs the excitation, runs it and a validation trajectory on the plant of `scenario`,
+/// identifies, validates and compares with the plant's values.
+pub fn run<M, const N: usize, const A: usize, const P: usize, const R: usize>(
+    scenario: &Scenario,
+    options: &Options,
+) -> Result<Report, IdentificationError>
+where
+    M: Mechanism<N, A, P>,
+{
+    let drives = DriveSet::<A>::of::<M, N, P>().map_err(PlantError::from)?;
+    let v_c = options.coulomb_velocity;
+    let clock = std::time::Instant::now();
+    let layout = regression::layout::<M, N, A, P>(&drives, v_c, options.layout_states, 0x1a70)?;
+    let excitation = excitation::design::<M, N, A, P>(&layout, &drives, &options.excitation, v_c)?;
+    let design_seconds = clock.elapsed().as_secs_f64();
+    let recorded = record::<M, N, A, P, R>(&excitation.trajectory, scenario, options)?;
+
+    let clock = std::time::Instant::now();
+    let guess = excitation.trajectory.sample(recorded.first).q;
+    let motion = estimate_motion::<M, N, A, P>(&recorded, &drives, &guess, options)?;
+    let identified = identify::<M, N, A, P>(&motion, &layout, &drives, options)?;
+    let identification_seconds = clock.elapsed().as_secs_f64();
+
+    let nominal_theta = column_values(&layout, &M::NOMINAL_PARAMETERS, &drives);
+    let theta = full_parameters(&layout, &identified, &nominal_theta);
+    let identified_force_drives: Vec<[f64; 3]> = identified
+        .force_drive_friction
+        .iter()
+        .map(|(_, f)| [f.values[0], f.values[1], f.values[2]])
+        .collect();
+    let nominal_force_drives: Vec<[f64; 3]> = layout
+        .force_drives
+        .iter()
+        .map(|&i| {
+            drives
+                .model(i)
+                .map_or([0.0; 3], |m| m.friction_parameters())
+        })
+        .collect();
+    let residual_rms = prediction_error::<M, N, A, P>(
+        &motion,
+        &layout,
+        &drives,
+        &theta,
+        &identified_force_drives,
+        v_c,
+    )
+    .joint_rms;
+
+    // Validation: a second trajectory, a random one of the same family (not optimised).
+    let validation_options = ExcitationOptions {
+        seed: options.excitation.seed ^ 0x5a5a,
+        candidates: 1,
+        sweeps: 0,
+        ..options.excitation
+    };
+    let second = excitation::design::<M, N, A, P>(&layout, &drives, &validation_options, v_c)?;
+    let second_record = record::<M, N, A, P, R>(
+        &second.trajectory,
+        scenario,
+        &Options {
+            seed: options.seed + 1,
+            ..*options
+        },
+    )?;
+    let second_guess = second.trajectory.sample(second_record.first).q;
+    let second_motion =
+        estimate_motion::<M, N, A, P>(&second_record, &drives, &second_guess, options)?;
+    let validation = prediction_error::<M, N, A, P>(
+        &second_motion,
+        &layout,
+        &drives,
+        &theta,
+        &identified_force_drives,
+        v_c,
+    );
+    let validation_nominal = prediction_error::<M, N, A, P>(
+        &second_motion,
+        &layout,
+        &drives,
+        &nominal_theta,
+        &nominal_force_drives,
+        v_c,
+    );
+
+    // The plant's own values: for the report, never used above.
+    let truth = truth::<M, N, A, P>(scenario)?;
+    let true_theta = column_values(&layout, &truth.parameters, &truth.drives);
+    let true_base = layout.base_values(&true_theta);
+    let base_parameters: Vec<Estimate> = (0..layout.base.len())
+        .map(|b| Estimate {
+            name: layout.base_name(b),
+            value: identified.base.values[b],
+            standard_deviation: identified.base.standard_deviations[b],
+            truth: true_base[b],
+        })
+        .collect();
+    let mut friction = Vec::new();
+    let what = ["rotor_inertia", "viscous_damping", "coulomb_friction"];
+    for (slot, &i) in layout.friction_drives.iter().enumerate() {
+        for (k, w) in what.iter().enumerate() {
+            let column = layout.inertial + 3 * slot + k;
+            let absorbs = |b: usize| layout.combination[b].iter().any(|c| c.abs() >= 1e-12);
+            if let Some(b) = layout.base.iter().position(|&c| c == column)
+                && !absorbs(b)
+            {
+                friction.push(Estimate {
+                    name: format!("#{}.{w}", i + 1),
+                    ..base_parameters[b].clone()
+                });
+            }
+        }
+    }
+    for (i, fit) in &identified.force_drive_friction {
+        let true_values = truth
+            .drives
+            .model(*i)
+            .map_or([0.0; 3], |m| m.friction_parameters());
+        for (k, w) in what.iter().enumerate() {
+            friction.push(Estimate {
+                name: format!("#{}.{w}", i + 1),
+                value: fit.values[k],
+                standard_deviation: fit.standard_deviations[k],
+                truth: true_values[k],
+            });
+        }
+    }
+    friction.sort_by(|a, b| a.name.cmp(&b.name));
+    let worst = |v: &[Estimate], f: &dyn Fn(&Estimate) -> f64| v.iter().map(f).fold(0.0, f64::max);
+    // Relative to |β_true|, floored at 1e-3·max|β_true|: a combination can be 0 in truth
+    // (l5.upper.mu0 − l6.upper.mu0 of two equal links).
+    let floor = 1e-3 * true_base.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let base_relative = |e: &Estimate| (e.value - e.truth).abs() / e.truth.abs().max(floor);
+    Ok(Report {
+        mechanism: M::NAME.to_string(),
+        scenario: scenario.name,
+        parameters: layout.names.iter().cloned().zip(theta).collect(),
+        truth_error_base: worst(&base_parameters, &base_relative),
+        truth_error_sigmas: worst(&base_parameters, &Estimate::sigmas),
+        truth_error_friction: worst(&friction, &Estimate::relative_error),
+        base_parameters,
+        friction,
+        excitation_condition_number: excitation.condition_number,
+        condition_number: identified.base.condition_number,
+        residual_rms,
+        validation,
+        validation_nominal,
+        rows: motion.times.len() * N,
+        samples: recorded.measurements.len(),
+        identification_seconds,
+        design_seconds,
+    })
+}
+
+/// [`run`] for the compiled reference robot.
+pub fn run_reference(
+    scenario: &Scenario,
+    options: &Options,
+) -> Result<Report, IdentificationError> {
+    use parakin_generated::three_platform::{ACTUATORS, DOF, PARAMETERS, ThreePlatform};
+    run::<ThreePlatform, DOF, ACTUATORS, PARAMETERS, { ACTUATORS - DOF }>(scenario, options)
+}

@@ -1,0 +1,201 @@
+//! From the measured samples to the motion: a zero-phase low-pass with exact derivatives,
+//! and the configuration from the drive positions.
+//!
+//! **Low-pass.** The samples of a window of length T_w (n samples, spacing T_w/n) are
+//! projected on the Fourier basis 1, cos(ω_m·τ), sin(ω_m·τ), ω_m = 2π·m/T_w,
+//! m = 1..M, M = ⌊f_c·T_w⌋: the discrete orthogonality of that basis on equally spaced
+//! samples (m < n/2) makes the projection the discrete Fourier transform truncated at
+//! f_c — an ideal low-pass with zero phase, whose first and second derivatives are the
+//! series' own, without any numerical differentiation. It is exact for a periodic signal
+//! band-limited below f_c; a signal that is not periodic over the window rings near its
+//! ends, so the rows of the regression leave out an `edge` at either end. Held commands
+//! (constant over a control period) are sampled at the middle of their period, where the
+//! mean of a zero-order hold sits.
+//!
+//! **Configuration.** The encoder reports the drive position x = r·θm + x₀, which differs
+//! from the actuator coordinate L(q) by the drivetrain deflection F/k (the series damping's
+//! share d·(ẋ − L̇)/k is neglected: the drivetrain moves with the limb up to the deflection
+//! rate). With the measured force f: ℓ = x − f/k, and q solves L(q) = ℓ in the least-squares
+//! sense (A ≥ N equations) by Gauss–Newton, q ← q + (J_rᵀ·J_r)⁻¹·J_rᵀ·(ℓ − L(q)), each
+//! sample started from the previous one's solution.
+
+use super::IdentificationError;
+use parakin_kernel::Mechanism;
+
+/// The truncated Fourier series of one or more channels over a window.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LowPass {
+    /// Time of the first sample, s.
+    pub start: f64,
+    /// Window length T_w, s.
+    pub window: f64,
+    /// Harmonics kept, M.
+    pub harmonics: usize,
+}
+
+/// One channel's series: the mean, then (cos, sin) coefficients per harmonic.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Series {
+    mean: f64,
+    cosine: Vec<f64>,
+    sine: Vec<f64>,
+}
+
+impl LowPass {
+    /// A low-pass with cut-off `cutoff` (Hz) over the window of `samples` equally spaced
+    /// samples starting at `start` with spacing `dt`.
+    pub fn new(
+        start: f64,
+        dt: f64,
+        samples: usize,
+        cutoff: f64,
+    ) -> Result<Self, IdentificationError> {
+        let window = dt * samples as f64;
+        let harmonics = (cutoff * window).floor() as usize;
+        if !(window > 0.0) || 2 * harmonics >= samples {
+            return Err(IdentificationError::Signal {
+                reason: "the cut-off must lie below the Nyquist frequency of the samples",
+            });
+        }
+        Ok(Self {
+            start,
+            window,
+            harmonics,
+        })
+    }
+
+    /// The series of each channel, `channels[c][k]` the sample k of channel c taken at
+    /// `start + (k + offset)·dt` (offset 0.5 for a held command).
+    pub fn project(&self, channels: &[Vec<f64>], offset: f64) -> Vec<Series> {
+        let n = channels.first().map_or(0, Vec::len);
+        let dt = self.window / n.max(1) as f64;
+        let omega = 2.0 * core::f64::consts::PI / self.window;
+        let mut out: Vec<Series> = channels
+            .iter()
+            .map(|c| Series {
+                mean: c.iter().sum::<f64>() / n.max(1) as f64,
+                cosine: vec![0.0; self.harmonics],
+                sine: vec![0.0; self.harmonics],
+            })
+            .collect();
+        let scale = 2.0 / n.max(1) as f64;
+        for k in 0..n {
+            // cos(mθ), sin(mθ) by the angle-addition recurrence from one sin_cos.
+            let (s1, c1) = (omega * (k as f64 + offset) * dt).sin_cos();
+            let (mut s, mut c) = (s1, c1);
+            for m in 0..self.harmonics {
+                for (series, channel) in out.iter_mut().zip(channels) {
+                    let x = channel[k];
+                    series.cosine[m] += x * c;
+                    series.sine[m] += x * s;
+                }
+                let next_c = c * c1 - s * s1;
+                s = s * c1 + c * s1;
+                c = next_c;
+            }
+        }
+        for series in &mut out {
+            for m in 0..self.harmonics {
+                series.cosine[m] *= scale;
+                series.sine[m] *= scale;
+            }
+        }
+        out
+    }
+
+    /// The value, first and second derivative of `series` at time `t`.
+    pub fn evaluate(&self, series: &Series, t: f64) -> [f64; 3] {
+        let omega = 2.0 * core::f64::consts::PI / self.window;
+        let tau = t - self.start;
+        let mut out = [series.mean, 0.0, 0.0];
+        for m in 0..self.harmonics {
+            let w = (m + 1) as f64 * omega;
+            let (s, c) = (w * tau).sin_cos();
+            let (a, b) = (series.cosine[m], series.sine[m]);
+            out[0] += a * c + b * s;
+            out[1] += w * (b * c - a * s);
+            out[2] -= w * w * (a * c + b * s);
+        }
+        out
+    }
+}
+
+/// Solves the N×N symmetric positive definite system `a`·x = `b` by Cholesky; `None` if
+/// `a` is not positive definite.
+fn cholesky_solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
+    for j in 0..N {
+        let mut d = a[j][j];
+        for k in 0..j {
+            d -= a[j][k] * a[j][k];
+        }
+        if !(d > 0.0) {
+            return None;
+        }
+        let d = d.sqrt();
+        a[j][j] = d;
+        for i in j + 1..N {
+            let mut v = a[i][j];
+            for k in 0..j {
+                v -= a[i][k] * a[j][k];
+            }
+            a[i][j] = v / d;
+        }
+    }
+    for i in 0..N {
+        let mut v = b[i];
+        for k in 0..i {
+            v -= a[i][k] * b[k];
+        }
+        b[i] = v / a[i][i];
+    }
+    for i in (0..N).rev() {
+        let mut v = b[i];
+        for k in i + 1..N {
+            v -= a[k][i] * b[k];
+        }
+        b[i] = v / a[i][i];
+    }
+    Some(b)
+}
+
+/// Gauss–Newton iterations for L(q) = `lengths` from `guess` (at most 20, until the step
+/// is below 1e-14 in every coordinate).
+pub fn configuration<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
+    lengths: &[f64; A],
+    guess: &[f64; N],
+) -> Result<[f64; N], IdentificationError> {
+    let mut q = *guess;
+    for _ in 0..20 {
+        let mut l = [0.0; A];
+        let mut j = [[0.0; N]; A];
+        M::actuator_coordinates(&q, &mut l);
+        M::actuator_jacobian(&q, &mut j);
+        let mut normal = [[0.0; N]; N];
+        let mut rhs = [0.0; N];
+        for i in 0..A {
+            let e = lengths[i] - l[i];
+            for a in 0..N {
+                rhs[a] += j[i][a] * e;
+                for b in 0..N {
+                    normal[a][b] += j[i][a] * j[i][b];
+                }
+            }
+        }
+        let step = cholesky_solve(normal, rhs).ok_or(IdentificationError::Signal {
+            reason: "the actuator Jacobian lost rank in the Gauss–Newton solve",
+        })?;
+        for a in 0..N {
+            q[a] += step[a];
+        }
+        if step.iter().all(|s| s.abs() < 1e-14) {
+            break;
+        }
+    }
+    if q.iter().all(|v| v.is_finite()) {
+        Ok(q)
+    } else {
+        Err(IdentificationError::Signal {
+            reason: "the Gauss–Newton solve diverged",
+        })
+    }
+}
