@@ -75,7 +75,10 @@ fn the_reference_robot_gives_the_experiment_s_figures() {
     ];
     for (key, want) in METRICS.iter().zip(want) {
         let v = got[key].as_f64().unwrap_or(f64::NAN);
-        assert!((v - want).abs() <= 1e-15 * want.abs(), "{key}: {v} vs {want}");
+        assert!(
+            (v - want).abs() <= 1e-15 * want.abs(),
+            "{key}: {v} vs {want}"
+        );
     }
     assert!(out.join("mismatch_active_internal_force.csv").is_file());
 }

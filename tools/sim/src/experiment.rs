@@ -160,6 +160,23 @@ impl From<ParameterError> for ExperimentError {
     }
 }
 
+/// The plant's inertial parameters in `scenario`: the spec's masses scaled by
+/// `mass_scale`, plus the payload at the origin of the end effector.
+pub fn plant_parameters<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
+    scenario: &Scenario,
+) -> Result<[f64; P], ParameterError> {
+    let scaled = scale_masses(&M::NOMINAL_PARAMETERS, scenario.mass_scale)?;
+    add_point_mass(
+        &scaled,
+        &M::PARAMETER_NAMES,
+        M::BODY_NAMES
+            .get(M::END_EFFECTOR)
+            .copied()
+            .unwrap_or_default(),
+        scenario.payload,
+    )
+}
+
 /// Runs `strategy` in `scenario` along `trajectory` for mechanism `M`.
 pub fn run<M, const N: usize, const A: usize, const P: usize, const R: usize>(
     strategy: Strategy,
@@ -173,16 +190,7 @@ where
 {
     let planner = Planner::<M, N, A, P, R>::new()?;
     let mut config = Plant::<M, N, A, P>::default_config();
-    let scaled = scale_masses(&M::NOMINAL_PARAMETERS, scenario.mass_scale)?;
-    config.parameters = add_point_mass(
-        &scaled,
-        &M::PARAMETER_NAMES,
-        M::BODY_NAMES
-            .get(M::END_EFFECTOR)
-            .copied()
-            .unwrap_or_default(),
-        scenario.payload,
-    )?;
+    config.parameters = plant_parameters::<M, N, A, P>(&scenario)?;
     config.substeps = options.substeps;
     config.start_time = options.start;
     config.sensors.seed = options.seed;

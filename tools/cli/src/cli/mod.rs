@@ -7,6 +7,7 @@ mod desired;
 mod eval;
 mod export;
 mod fk;
+mod identify;
 mod jit;
 mod paper;
 mod runs;
@@ -47,6 +48,8 @@ enum Command {
     /// Simulate the closed loop of any compiled mechanism: the plant under the strategies
     /// along a trajectory, with the paper's table, simulate.json, CSV and plots.
     Simulate(simulate::Args),
+    /// Identify the plant's inertial parameters and drive friction from its sensors.
+    Identify(identify::Args),
 }
 
 /// A failure of a command, reported on stderr with a non-zero exit.
@@ -178,6 +181,7 @@ pub fn run_with<R: Registry>() -> ExitCode {
         Command::Fk(args) => fk::run(&args),
         Command::Paper(args) => paper::run(&args),
         Command::Simulate(args) => simulate::run_command::<R>(&args),
+        Command::Identify(args) => identify::run(&args),
         Command::Swing(args) => swing::run(&args),
     };
     match result {
