@@ -31,8 +31,11 @@
 //!   `efficiency`, `rotor_inertia`, `viscous_damping`, `coulomb_friction`, `stiffness`,
 //!   `damping`.
 //! - `[[actuator]]`: `number` (1..=n, each once), optional `name` (default: what it drives),
-//!   `limb` or `coordinate`, `role` (`position` or `force`), `limit`, optional `drive`. At
-//!   least one actuator per coordinate.
+//!   `limb` or `coordinate`, `role` (`position` or `force`), `limit`, optional `drive`,
+//!   optional `stroke = [min, max]` (the range of the actuator coordinate: m for a limb's
+//!   length, m or rad for a coordinate; min < max, both finite). At least one actuator per
+//!   coordinate. Whether home lies within a stroke needs L(q), so it is checked by the
+//!   tools that evaluate the kinematics (`parakin workspace`), not by the model.
 //!
 //! Every name is an identifier (`[A-Za-z_][A-Za-z0-9_]*`), unique within its kind.
 //!

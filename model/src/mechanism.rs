@@ -274,6 +274,18 @@ pub struct Actuator {
     pub limit: f64,
     /// Drivetrain, where the spec gives one.
     pub drive: Option<Drive>,
+    /// Stroke: the range `[min, max]` of the actuator coordinate (a limb's length in m, a
+    /// coordinate in m or rad), where the spec gives one (`stroke = [min, max]`), with
+    /// min < max, both finite. The model has no kinematics, so whether home lies within
+    /// the stroke is checked where L(q) is evaluated (`parakin workspace`), not here.
+    pub stroke: Option<[f64; 2]>,
+}
+
+impl Actuator {
+    /// The stroke `[min, max]`, `[−∞, +∞]` where the spec gives none.
+    pub fn stroke_or_unbounded(&self) -> [f64; 2] {
+        self.stroke.unwrap_or([f64::NEG_INFINITY, f64::INFINITY])
+    }
 }
 
 /// The transmission between motor and joint.

@@ -243,6 +243,8 @@ pub(crate) struct Actuator {
     pub(crate) limit: SVal,
     #[serde(default)]
     pub(crate) drive: Option<SStr>,
+    #[serde(default)]
+    pub(crate) stroke: Option<SVec>,
 }
 
 /// Parses the TOML into [`Spec`], turning a syntax or shape error into a diagnostic.

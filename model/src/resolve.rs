@@ -188,6 +188,8 @@ pub(crate) struct DActuator {
     pub(crate) limit: Num,
     /// Index into [`Draft::drives`].
     pub(crate) drive: Option<usize>,
+    /// `stroke = [min, max]` and the span of the list, where given.
+    pub(crate) stroke: Option<([Num; 2], Span)>,
 }
 
 /// A namespace of declared names (`bodies`).
@@ -421,6 +423,29 @@ impl Resolver<'_, '_> {
         }
     }
 
+    /// An optional `what = [min, max]`: `Some(None)` when not given, `Some(Some(..))` with
+    /// the two numbers and the span of the list, `None` after an error (reported here or,
+    /// for a bad number, by [`Self::num`]). The order of min and max is checked later.
+    fn interval(&mut self, what: &str, value: Option<&SVec>) -> Option<Option<([Num; 2], Span)>> {
+        let Some(list) = value else {
+            return Some(None);
+        };
+        match list.get_ref().as_slice() {
+            [lo, hi] => match (self.num(lo), self.num(hi)) {
+                (Some(lo), Some(hi)) => Some(Some(([lo, hi], list.span()))),
+                _ => None,
+            },
+            other => {
+                self.diags.error_hint(
+                    list.span(),
+                    format!("`{what}` needs 2 values, found {}", other.len()),
+                    format!("write `{what} = [min, max]`"),
+                );
+                None
+            }
+        }
+    }
+
     /// A list of exactly `N` numbers.
     fn vector<const N: usize>(&mut self, what: &str, value: &SVec) -> Option<[f64; N]> {
         let items = value.get_ref();
@@ -638,23 +663,7 @@ impl Resolver<'_, '_> {
             let c = c.get_ref();
             self.declare(&mut coordinate_ns, &c.name, i);
             let home = self.num(&c.home);
-            let range = match &c.range {
-                None => Some(None),
-                Some(range) => match range.get_ref().as_slice() {
-                    [lo, hi] => match (self.num(lo), self.num(hi)) {
-                        (Some(lo), Some(hi)) => Some(Some(([lo, hi], range.span()))),
-                        _ => None,
-                    },
-                    other => {
-                        self.diags.error_hint(
-                            range.span(),
-                            format!("`range` needs 2 values, found {}", other.len()),
-                            "write `range = [min, max]`",
-                        );
-                        None
-                    }
-                },
-            };
+            let range = self.interval("range", c.range.as_ref());
             if let (Some(home), Some(range)) = (home, range) {
                 coordinates.push(DCoordinate {
                     name: named(&c.name),
@@ -1204,17 +1213,24 @@ impl Resolver<'_, '_> {
                 None => Some(None),
                 Some(d) => self.lookup(drives, d).map(|r| Some(r.index)),
             };
-            match (driven, name, role, limit, drive) {
-                (Some((driven, _)), Some(name), Some(role), Some(limit), Some(drive)) => {
-                    out.push(DActuator {
-                        number: (number, a.number.span()),
-                        name: named(&name),
-                        driven,
-                        role,
-                        limit,
-                        drive,
-                    })
-                }
+            let stroke = self.interval("stroke", a.stroke.as_ref());
+            match (driven, name, role, limit, drive, stroke) {
+                (
+                    Some((driven, _)),
+                    Some(name),
+                    Some(role),
+                    Some(limit),
+                    Some(drive),
+                    Some(stroke),
+                ) => out.push(DActuator {
+                    number: (number, a.number.span()),
+                    name: named(&name),
+                    driven,
+                    role,
+                    limit,
+                    drive,
+                    stroke,
+                }),
                 _ => ok = false,
             }
         }

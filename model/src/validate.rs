@@ -646,6 +646,19 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
     }
     for a in &d.actuators {
         v.positive(&format!("limit of actuator #{}", a.number.0), &a.limit);
+        if let Some(([lo, hi], span)) = &a.stroke {
+            if !(lo.v < hi.v) {
+                v.diags.error_hint(
+                    span.clone(),
+                    format!(
+                        "stroke of actuator #{} is empty: min {} is not below max {}",
+                        a.number.0, lo.v, hi.v
+                    ),
+                    "write `stroke = [min, max]` with min < max (m for a limb's length, \
+                     m or rad for a coordinate)",
+                );
+            }
+        }
     }
     let dof = coordinates.len();
     if n < dof {
@@ -669,6 +682,7 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
             role: a.role,
             limit: a.limit.v,
             drive: a.drive.and_then(|i| drives.get(i).copied()),
+            stroke: a.stroke.as_ref().map(|([lo, hi], _)| [lo.v, hi.v]),
         })
         .collect();
     actuators.sort_by_key(|a| a.number);

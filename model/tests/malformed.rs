@@ -723,3 +723,82 @@ fn renders_with_miette() {
     assert!(out.contains(&format!("[{FILE}:")), "{out}");
     assert!(out.contains("help: did you mean `B`?"), "{out}");
 }
+
+/// The reference spec with actuator #5 (`theta`) given `stroke = …` (written as is).
+fn with_stroke(stroke: &str) -> String {
+    edit(
+        "limit = 60\ndrive = \"joint_gear\"",
+        &format!("limit = 60\ndrive = \"joint_gear\"\nstroke = {stroke}"),
+    )
+}
+
+#[test]
+fn stroke_is_parsed_and_defaults_to_unbounded() {
+    let m = parse(&with_stroke("[\"-0.25\", 0.25]"), FILE).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(m.actuators[4].stroke, Some([-0.25, 0.25]));
+    assert_eq!(m.actuators[4].stroke_or_unbounded(), [-0.25, 0.25]);
+    assert_eq!(m.actuators[0].stroke, None);
+    assert_eq!(
+        m.actuators[0].stroke_or_unbounded(),
+        [f64::NEG_INFINITY, f64::INFINITY]
+    );
+    // Expressions in the parameters work as everywhere else.
+    let m = parse(&with_stroke("[\"-l8\", \"l8\"]"), FILE).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(m.actuators[4].stroke, Some([-0.275, 0.275]));
+}
+
+#[test]
+fn empty_stroke() {
+    let src = with_stroke("[0.3, -0.3]");
+    let hint = expect(
+        &src,
+        1,
+        "stroke of actuator #5 is empty: min 0.3 is not below max -0.3",
+        at(&src, "[0.3, -0.3]", 0),
+    );
+    assert!(hint.unwrap_or_default().contains("min < max"));
+    let src = with_stroke("[0.3, 0.3]");
+    expect(
+        &src,
+        1,
+        "stroke of actuator #5 is empty",
+        at(&src, "[0.3, 0.3]", 0),
+    );
+}
+
+#[test]
+fn stroke_needs_two_values() {
+    let src = with_stroke("[0.3]");
+    let hint = expect(
+        &src,
+        1,
+        "`stroke` needs 2 values, found 1",
+        at(&src, "[0.3]", 0),
+    );
+    assert_eq!(hint.as_deref(), Some("write `stroke = [min, max]`"));
+}
+
+#[test]
+fn stroke_must_be_finite() {
+    let src = with_stroke("[-inf, 0.3]");
+    expect(&src, 1, "value `-inf` is not finite", at(&src, "-inf", 0));
+    let src = with_stroke("[0, \"1/0\"]");
+    let e = errors(&src);
+    assert_eq!(e.diagnostics().len(), 1, "{e}");
+    let d = &e.diagnostics()[0];
+    // Inside the string: at the expression's first character.
+    assert_eq!((d.line, d.column), at(&src, "\"1/0\"", 1), "{e}");
+    assert!(d.message.contains("division by zero"), "{e}");
+}
+
+#[test]
+fn stroke_is_a_list_of_numbers() {
+    let src = with_stroke("0.3");
+    let e = errors(&src);
+    assert_eq!(e.diagnostics().len(), 1, "{e}");
+    assert_eq!(
+        e.diagnostics()[0].line,
+        at(&src, "stroke = 0.3", 0).0,
+        "{e}"
+    );
+}
