@@ -265,3 +265,46 @@ fn a_coordinate_without_inertia_is_a_located_error() {
         "{err}"
     );
 }
+
+#[test]
+fn strokes_are_emitted_with_infinite_ends_where_not_given() {
+    let dir = scratch("strokes");
+    let text = reference_text().replacen(
+        "limit = 60\ndrive = \"joint_gear\"",
+        "limit = 60\ndrive = \"joint_gear\"\nstroke = [-0.25, 0.25]",
+        1,
+    );
+    assert_ne!(text, reference_text(), "the edit applies");
+    let spec = write(&dir, "robot.toml", text.as_bytes());
+    let out = dir.join("out");
+    builder(&out)
+        .spec_as(&spec, "robot")
+        .compile()
+        .expect("a spec with a stroke compiles");
+    let source = std::fs::read_to_string(out.join("robot.rs")).expect("module written");
+    let start = source
+        .find("pub const STROKES: [[f64; 2]; ACTUATORS] = [")
+        .expect("STROKES emitted");
+    let value = start + source[start..].find("= [").expect("its value");
+    let end = value + source[value..].find("];").expect("end of STROKES") + 1;
+    let strokes: String = source[start..end]
+        .chars()
+        .filter(|c| !c.is_whitespace())
+        .collect();
+    let unbounded = "[f64::NEG_INFINITY,f64::INFINITY]";
+    let expected = format!(
+        "pubconstSTROKES:[[f64;2];ACTUATORS]=[{}]",
+        [
+            unbounded,
+            unbounded,
+            unbounded,
+            unbounded,
+            "[-0.25,0.25]",
+            unbounded,
+            unbounded
+        ]
+        .join(",")
+    );
+    assert_eq!(strokes.replace(",]", "]"), expected);
+    assert!(source.contains("const STROKES: [[f64; 2]; ACTUATORS] = STROKES;"));
+}

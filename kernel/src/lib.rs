@@ -82,6 +82,9 @@ pub trait Mechanism<const N: usize, const A: usize, const P: usize> {
     const ROLES: [Role; A];
     /// Force or torque limit of each actuator (|f| ≤ limit), N or N·m.
     const LIMITS: [f64; A];
+    /// Stroke of each actuator, `[min, max]` of its coordinate L (m for a limb's length, m
+    /// or rad for a coordinate); `[−∞, +∞]` where the spec gives none.
+    const STROKES: [[f64; 2]; A];
     /// Drivetrain of each actuator, where the spec gives one.
     const DRIVES: [Option<Drive>; A];
     /// Names of the inertial parameters π (those that are zero in the spec are not inputs:

@@ -36,6 +36,16 @@ fn assert_compiled_equals_interpreted(
     assert_eq!(interpreted.actuator_count(), compiled.actuator_count());
     assert_eq!(interpreted.home(), compiled.home());
     assert_eq!(interpreted.limits(), compiled.limits());
+    assert_eq!(interpreted.strokes(), compiled.strokes());
+    assert_eq!(interpreted.body_names(), compiled.body_names());
+    assert_eq!(interpreted.gravity(), compiled.gravity());
+    let bodies = compiled.body_names().len();
+    assert!(compiled.body_jacobian(&compiled.home(), bodies).is_none());
+    assert!(
+        interpreted
+            .body_jacobian(&compiled.home(), bodies)
+            .is_none()
+    );
     assert_eq!(interpreted.force_controlled(), compiled.force_controlled());
     assert_eq!(
         interpreted.nominal_parameters(),
@@ -101,6 +111,15 @@ fn assert_compiled_equals_interpreted(
                 column(interpreted.inverse_dynamics(&q, &qd, &qdd, &p)),
             ),
         ];
+        // Every body's Jacobian, the base's (zero) included.
+        let jacobians = (0..bodies).map(|b| {
+            let of = |e: &dyn Evaluator| {
+                e.body_jacobian(&q, b)
+                    .unwrap_or_else(|| panic!("body {b} has a Jacobian"))
+            };
+            ("body_jacobian", of(compiled), of(interpreted))
+        });
+        let pairs: Vec<_> = pairs.into_iter().chain(jacobians).collect();
         for (name, c, i) in &pairs {
             let e = error(c, i);
             assert!(
@@ -212,6 +231,10 @@ fn generated_constants_match_the_model() {
         };
         assert_eq!(<Robot as Mechanism<N, A, P>>::ROLES[i], role);
         assert_eq!(<Robot as Mechanism<N, A, P>>::LIMITS[i], a.limit);
+        assert_eq!(
+            <Robot as Mechanism<N, A, P>>::STROKES[i],
+            a.stroke_or_unbounded()
+        );
         assert_eq!(
             <Robot as Mechanism<N, A, P>>::DRIVES[i].is_some(),
             a.drive.is_some()

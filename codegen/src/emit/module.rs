@@ -148,6 +148,22 @@ fn numbers(items: impl IntoIterator<Item = f64>) -> TokenStream {
     quote!([#(#items),*])
 }
 
+/// `[min, max]` as a literal; an infinite end as `f64::INFINITY` or `f64::NEG_INFINITY`
+/// (a float literal cannot be infinite).
+fn bounds(range: [f64; 2]) -> TokenStream {
+    let ends = range.map(|v| {
+        if v == f64::INFINITY {
+            quote!(f64::INFINITY)
+        } else if v == f64::NEG_INFINITY {
+            quote!(f64::NEG_INFINITY)
+        } else {
+            number(v)
+        }
+    });
+    let [lo, hi] = ends;
+    quote!([#lo, #hi])
+}
+
 fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
     let dof = Literal::usize_unsuffixed(m.dof());
     let na = Literal::usize_unsuffixed(m.actuators.len());
@@ -163,6 +179,7 @@ fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
         Role::Force => quote!(::parakin_kernel::Role::Force),
     });
     let limits = numbers(m.actuators.iter().map(|a| a.limit));
+    let strokes = m.actuators.iter().map(|a| bounds(a.stroke_or_unbounded()));
     let drives = m.actuators.iter().map(|a| match &a.drive {
         None => quote!(None),
         Some(d) => {
@@ -238,6 +255,9 @@ fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
         pub const ROLES: [::parakin_kernel::Role; ACTUATORS] = [#(#roles),*];
         /// Force (N) or torque (N·m) limit of each actuator.
         pub const LIMITS: [f64; ACTUATORS] = #limits;
+        /// Stroke of each actuator, `[min, max]` of its coordinate L (m for a limb's
+        /// length, m or rad for a coordinate); `[−∞, +∞]` where the spec gives none.
+        pub const STROKES: [[f64; 2]; ACTUATORS] = [#(#strokes),*];
         /// Drivetrain of each actuator.
         pub const DRIVES: [Option<::parakin_kernel::Drive>; ACTUATORS] = [#(#drives),*];
         /// Names of the inertial parameters π: per body m, h = m·c (body frame) and the
@@ -290,6 +310,7 @@ fn trait_impl(m: &Mechanism, module_name: &str, spec_name: &str, hash: u64) -> T
             const ACTUATOR_NAMES: [&'static str; ACTUATORS] = ACTUATOR_NAMES;
             const ROLES: [::parakin_kernel::Role; ACTUATORS] = ROLES;
             const LIMITS: [f64; ACTUATORS] = LIMITS;
+            const STROKES: [[f64; 2]; ACTUATORS] = STROKES;
             const DRIVES: [Option<::parakin_kernel::Drive>; ACTUATORS] = DRIVES;
             const PARAMETER_NAMES: [&'static str; PARAMETERS] = PARAMETER_NAMES;
             const NOMINAL_PARAMETERS: [f64; PARAMETERS] = NOMINAL_PARAMETERS;
