@@ -6,6 +6,7 @@
 
 use nalgebra::{DMatrix, DVector};
 use parakin_codegen::derive::{KernelSet, kernel_set};
+use parakin_codegen::naming::identifier;
 use parakin_codegen::symbolic::{Inputs, Tape};
 use parakin_kernel::{Mechanism as Kernels, Role};
 use parakin_model::Mechanism;
@@ -25,6 +26,15 @@ pub trait Evaluator {
     fn force_controlled(&self) -> Vec<bool>;
     /// Actuator limits.
     fn limits(&self) -> Vec<f64>;
+    /// Actuator strokes `[min, max]` of L; `[−∞, +∞]` where the spec gives none.
+    fn strokes(&self) -> Vec<[f64; 2]>;
+    /// Body names; body 0 is the fixed base.
+    fn body_names(&self) -> Vec<String>;
+    /// Gravitational acceleration in the base frame, m/s².
+    fn gravity(&self) -> [f64; 3];
+    /// Jacobian of body `body` at its origin (6×dof: rows 0–2 the origin's velocity, rows
+    /// 3–5 the angular velocity, base frame); zero for the base, `None` past the end.
+    fn body_jacobian(&self, q: &[f64], body: usize) -> Option<DMatrix<f64>>;
     /// The nominal inertial parameters.
     fn nominal_parameters(&self) -> Vec<f64>;
     /// L(q).
@@ -78,6 +88,23 @@ impl<K: Kernels<N, A, P>, const N: usize, const A: usize, const P: usize> Evalua
     }
     fn limits(&self) -> Vec<f64> {
         K::LIMITS.to_vec()
+    }
+    fn strokes(&self) -> Vec<[f64; 2]> {
+        K::STROKES.to_vec()
+    }
+    fn body_names(&self) -> Vec<String> {
+        K::BODY_NAMES.iter().map(|b| b.to_string()).collect()
+    }
+    fn gravity(&self) -> [f64; 3] {
+        K::GRAVITY
+    }
+    fn body_jacobian(&self, q: &[f64], body: usize) -> Option<DMatrix<f64>> {
+        let rows = K::body_jacobian(&array(q), body)?;
+        Some(DMatrix::from_row_iterator(
+            6,
+            N,
+            rows.iter().flatten().copied(),
+        ))
     }
     fn nominal_parameters(&self) -> Vec<f64> {
         K::NOMINAL_PARAMETERS.to_vec()
@@ -184,6 +211,44 @@ impl Evaluator for Interpreted {
     }
     fn limits(&self) -> Vec<f64> {
         self.mechanism.actuators.iter().map(|a| a.limit).collect()
+    }
+    fn strokes(&self) -> Vec<[f64; 2]> {
+        self.mechanism
+            .actuators
+            .iter()
+            .map(|a| a.stroke_or_unbounded())
+            .collect()
+    }
+    fn body_names(&self) -> Vec<String> {
+        self.mechanism
+            .bodies
+            .iter()
+            .map(|b| b.name.clone())
+            .collect()
+    }
+    fn gravity(&self) -> [f64; 3] {
+        self.mechanism.gravity
+    }
+    fn body_jacobian(&self, q: &[f64], body: usize) -> Option<DMatrix<f64>> {
+        let n = self.dof();
+        match body {
+            0 => Some(DMatrix::zeros(6, n)),
+            b if b < self.mechanism.bodies.len() => {
+                let name = format!(
+                    "body_jacobian_{}",
+                    identifier(&self.mechanism.bodies[b].name)
+                );
+                let v = self.run(
+                    &name,
+                    Inputs {
+                        q,
+                        ..Inputs::default()
+                    },
+                );
+                Some(DMatrix::from_row_slice(6, n, &v))
+            }
+            _ => None,
+        }
     }
     fn nominal_parameters(&self) -> Vec<f64> {
         self.set.parameters.iter().map(|p| p.nominal).collect()
