@@ -1,5 +1,6 @@
 //! Line plots of time series as PNG or SVG: a [`Figure`] of vertically stacked [`Panel`]s,
-//! each with its own axes, axis labels and a legend beside it.
+//! each with its own axes, axis labels and a legend beside it; and heat maps of a quantity
+//! over a grid as PNG: a [`HeatFigure`] of [`HeatMap`] panels, each with a colour bar.
 //!
 //! Rendering needs no system library: the text is drawn with DejaVu Sans, embedded in the
 //! binary (the `dejavu` crate) and rasterised by `ab_glyph`, so no fontconfig and no
@@ -19,6 +20,10 @@
 //! write_png("forces.png".as_ref(), &figure, 1200, 400)?;
 //! # Ok::<(), parakin::plot::PlotError>(())
 //! ```
+
+mod heatmap;
+
+pub use heatmap::{HeatFigure, HeatMap, Scale, write_heat_png};
 
 use ab_glyph::FontRef;
 use crisp::Crisp;
@@ -116,6 +121,13 @@ impl Figure {
 pub enum PlotError {
     /// The figure has no panels.
     NoPanels,
+    /// A heat map's grid is malformed (see [`HeatMap`]).
+    BadGrid {
+        /// Caption of the map.
+        panel: String,
+        /// What is wrong.
+        message: String,
+    },
     /// A series has different numbers of xs and ys.
     LengthMismatch {
         /// Caption of its panel.
@@ -158,6 +170,9 @@ impl core::fmt::Display for PlotError {
     fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
         match self {
             PlotError::NoPanels => write!(f, "the figure has no panels"),
+            PlotError::BadGrid { panel, message } => {
+                write!(f, "heat map `{panel}`: {message}")
+            }
             PlotError::LengthMismatch {
                 panel,
                 series,
@@ -236,7 +251,8 @@ fn faces() -> Result<&'static Faces, PlotError> {
 /// appears only when complete: it is drawn to a temporary file beside it and renamed.
 pub fn write_png(path: &Path, figure: &Figure, width: u32, height: u32) -> Result<(), PlotError> {
     let faces = faces()?;
-    write_with(path, "png", figure, width, height, |tmp, size| {
+    validate(figure, width, height)?;
+    write_with(path, "png", width, height, |tmp, size| {
         let backend = Crisp {
             inner: BitMapBackend::new(tmp, size),
             faces,
@@ -250,23 +266,23 @@ pub fn write_png(path: &Path, figure: &Figure, width: u32, height: u32) -> Resul
 /// Writes `figure` as an SVG of `width`×`height` px to `path`, like [`write_png`]. Its text
 /// is SVG text in the `sans-serif` family, rendered by the viewer.
 pub fn write_svg(path: &Path, figure: &Figure, width: u32, height: u32) -> Result<(), PlotError> {
-    write_with(path, "svg", figure, width, height, |tmp, size| {
+    validate(figure, width, height)?;
+    write_with(path, "svg", width, height, |tmp, size| {
         let root = SVGBackend::new(tmp, size).into_drawing_area();
         draw_figure(&root, figure, size)?;
         root.present().map_err(draw_error)
     })
 }
 
-/// Validates, draws to a temporary file with extension `ext` beside `path`, then renames it.
+/// Draws to a temporary file with extension `ext` beside `path`, then renames it (the
+/// figure is validated by the caller).
 fn write_with(
     path: &Path,
     ext: &str,
-    figure: &Figure,
     width: u32,
     height: u32,
     draw: impl FnOnce(&Path, (u32, u32)) -> Result<(), PlotError>,
 ) -> Result<(), PlotError> {
-    validate(figure, width, height)?;
     faces()?;
     let name = path
         .file_name()
@@ -303,10 +319,16 @@ fn write_with(
     }
 }
 
-fn validate(figure: &Figure, width: u32, height: u32) -> Result<(), PlotError> {
+/// Whether `width`×`height` is a size the writers accept.
+fn validate_size(width: u32, height: u32) -> Result<(), PlotError> {
     if !(MIN_SIZE..=MAX_SIZE).contains(&width) || !(MIN_SIZE..=MAX_SIZE).contains(&height) {
         return Err(PlotError::BadSize { width, height });
     }
+    Ok(())
+}
+
+fn validate(figure: &Figure, width: u32, height: u32) -> Result<(), PlotError> {
+    validate_size(width, height)?;
     if figure.panels.is_empty() {
         return Err(PlotError::NoPanels);
     }
