@@ -1,6 +1,6 @@
 //! The `parakin` command line and the tools it alone needs: plots ([`plot`]), the
-//! experiment's tables and files ([`report`]), the MuJoCo export ([`export`]) and the
-//! benchmarks (`parakin bench`).
+//! experiment's tables and files ([`report`]), the MuJoCo export ([`export`]), the
+//! workspace maps ([`workspace`]) and the benchmarks (`parakin bench`).
 #![deny(missing_docs)]
 // Index loops mirror the matrix equations they implement.
 #![allow(clippy::needless_range_loop)]
@@ -11,3 +11,4 @@ pub mod cli;
 pub mod export;
 pub mod plot;
 pub mod report;
+pub mod workspace;

@@ -9,6 +9,9 @@ mod export;
 mod fk;
 mod paper;
 mod swing;
+mod workspace;
+
+pub use swing::format_float;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -41,6 +44,10 @@ enum Command {
     Swing(swing::Args),
     /// Run the paper's experiment: every strategy in both scenarios over one swing cycle.
     Paper(paper::Args),
+    /// Map the workspace over slices of the coordinate ranges (two at a time, the others
+    /// at home): reachability (strokes, force limits holding `--payload`), σ_min and
+    /// condition of J_nr and J_r, the largest drive force; heat-map PNGs and a CSV.
+    Workspace(workspace::Args),
 }
 
 /// A failure of a command, reported on stderr with a non-zero exit.
@@ -144,6 +151,7 @@ pub fn run() -> ExitCode {
         Command::Fk(args) => fk::run(&args),
         Command::Paper(args) => paper::run(&args),
         Command::Swing(args) => swing::run(&args),
+        Command::Workspace(args) => workspace::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,389 @@
+//! `parakin workspace`: heat maps and a CSV of where the mechanism can go, over slices of
+//! its coordinate ranges (see [`crate::workspace`]), with a summary table on stdout.
+
+use super::{CliError, SpecArg};
+use crate::plot::write_heat_png;
+use crate::workspace::output::{Axes, slice_figure, write_csv};
+use crate::workspace::slice::{actuator_units, coordinate_units};
+use crate::workspace::{Payload, Probe, SliceMap, default_pairs, parse_pair};
+use parakin_model::Mechanism;
+use parakin_sim::evaluator::{Evaluator, Interpreted, Reference};
+use rayon::prelude::*;
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+/// Arguments of `parakin workspace`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    spec: SpecArg,
+    /// Grid points per coordinate of each slice (at least 2); an odd number puts the
+    /// middle of each range on the grid.
+    #[arg(long, default_value_t = 51, allow_hyphen_values = true)]
+    grid: i64,
+    /// Mass held, kg: a point mass at the origin of the payload body.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    payload: f64,
+    /// The body carrying the payload; default: the body farthest from the base in the
+    /// kinematic tree (the first such in spec order).
+    #[arg(long, value_name = "NAME")]
+    body: Option<String>,
+    /// Map only this pair of coordinates (names or 1-based numbers, `beta,phi`); default:
+    /// every pair for up to 6 coordinates, else the pairs of neighbours (q1,q2), (q2,q3), ….
+    #[arg(long, value_name = "A,B")]
+    pair: Option<String>,
+    /// Folder for `workspace.csv` and one `A_B.png` per slice (created if missing).
+    #[arg(long, value_name = "DIR", default_value = "out/workspace")]
+    out: PathBuf,
+    /// Worker threads (at most the machine's cores, the default).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+/// The largest grid allowed: 10⁶ points per slice.
+const MAX_GRID: i64 = 1000;
+/// Size of each slice's PNG.
+const FIGURE_SIZE: (u32, u32) = (1500, 1250);
+
+/// Runs the command.
+pub fn run(args: &Args) -> Result<(), CliError> {
+    let grid = grid_size(args.grid)?;
+    if !(args.payload.is_finite() && args.payload >= 0.0) {
+        return Err(CliError::Message(format!(
+            "--payload must be a mass of 0 kg or more, got {}",
+            args.payload
+        )));
+    }
+    let mechanism = args.spec.mechanism()?;
+    let evaluator: Box<dyn Evaluator + Sync> = match &args.spec.spec {
+        None => Box::new(Reference::default()),
+        Some(_) => Box::new(Interpreted::new(mechanism.clone())),
+    };
+    let names: Vec<String> = mechanism
+        .coordinates
+        .iter()
+        .map(|c| c.name.clone())
+        .collect();
+    let pairs = match &args.pair {
+        Some(text) => vec![parse_pair(text, &names)?],
+        None => default_pairs(names.len()),
+    };
+    if pairs.is_empty() {
+        return Err(CliError::Message(format!(
+            "mechanism `{}` has {} coordinate: a slice needs two",
+            mechanism.name,
+            names.len()
+        )));
+    }
+    let body = payload_body(&mechanism, args.body.as_deref())?;
+    let payload = (args.payload > 0.0).then(|| Payload {
+        body,
+        weight: mechanism.gravity.map(|g| g * args.payload),
+    });
+    let probe = Probe::new(evaluator.as_ref(), payload);
+    check_home(&probe, &mechanism)?;
+    let threads = thread_count(args.threads)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| CliError::Message(format!("cannot start {threads} threads: {e}")))?;
+    let ranges: Vec<[f64; 2]> = mechanism.coordinates.iter().map(|c| c.range).collect();
+    let home = mechanism.home();
+    let maps = with_progress(pairs.len() * grid * grid, |done| {
+        pool.install(|| {
+            pairs
+                .iter()
+                .map(|&pair| SliceMap::compute(&probe, pair, &ranges, &home, grid, done))
+                .collect::<Vec<_>>()
+        })
+    });
+    reject_empty_slices(&maps, &names)?;
+
+    std::fs::create_dir_all(&args.out)
+        .map_err(|e| CliError::Message(format!("cannot create {}: {e}", args.out.display())))?;
+    let csv_path = args.out.join("workspace.csv");
+    write_file(&csv_path, |out| write_csv(out, &maps, &names))?;
+    eprintln!("wrote {}", csv_path.display());
+    let units = coordinate_units(&mechanism);
+    let axes = Axes {
+        names: &names,
+        units: &units,
+    };
+    let force_unit = force_unit(&mechanism);
+    let held = match payload {
+        None => "no payload".to_string(),
+        Some(_) => format!("{} kg on `{}`", args.payload, mechanism.bodies[body].name),
+    };
+    let figures: Vec<(PathBuf, _)> = maps
+        .iter()
+        .map(|map| {
+            let (a, b) = (&names[map.pair.first], &names[map.pair.second]);
+            let title = format!(
+                "{}: workspace slice {a} × {b} (others at home), {held}, {grid}×{grid}",
+                mechanism.name
+            );
+            (
+                args.out.join(format!("{a}_{b}.png")),
+                slice_figure(map, &axes, &title, force_unit),
+            )
+        })
+        .collect();
+    pool.install(|| {
+        figures.par_iter().try_for_each(|(path, figure)| {
+            write_heat_png(path, figure, FIGURE_SIZE.0, FIGURE_SIZE.1)
+                .map_err(|e| CliError::Message(e.to_string()))
+        })
+    })?;
+    for (path, _) in &figures {
+        eprintln!("wrote {}", path.display());
+    }
+    print_summary(&mechanism.name, &maps, &names, force_unit, &held);
+    Ok(())
+}
+
+/// `--grid` as a count: 2..=[`MAX_GRID`].
+fn grid_size(grid: i64) -> Result<usize, CliError> {
+    if !(2..=MAX_GRID).contains(&grid) {
+        return Err(CliError::Message(format!(
+            "--grid must be 2 to {MAX_GRID} points per coordinate, got {grid}"
+        )));
+    }
+    // In 2..=1000: exact.
+    Ok(grid as usize)
+}
+
+/// `--threads`, or the machine's cores; never more than the cores.
+fn thread_count(requested: Option<usize>) -> Result<usize, CliError> {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    match requested {
+        None => Ok(cores),
+        Some(0) => Err(CliError::Message("--threads must be at least 1".into())),
+        Some(n) => Ok(n.min(cores)),
+    }
+}
+
+/// The payload's body: `name`, or the moving body farthest from the base in the tree
+/// (the first such in body order).
+pub fn payload_body(mechanism: &Mechanism, name: Option<&str>) -> Result<usize, CliError> {
+    let moving: Vec<&str> = mechanism.bodies[1..]
+        .iter()
+        .map(|b| b.name.as_str())
+        .collect();
+    match name {
+        Some(name) => match mechanism.body_index(name) {
+            Some(0) => Err(CliError::Message(format!(
+                "--body `{name}` is the fixed base; the payload needs a moving body: {}",
+                moving.join(", ")
+            ))),
+            Some(i) => Ok(i),
+            None => Err(CliError::Message(format!(
+                "--body: mechanism `{}` has no body `{name}`; its moving bodies are {}",
+                mechanism.name,
+                moving.join(", ")
+            ))),
+        },
+        None => {
+            // Joints are ordered parent first, so one pass gives every depth.
+            let mut depth = vec![0usize; mechanism.bodies.len()];
+            for joint in &mechanism.joints {
+                depth[joint.child] = depth[joint.parent] + 1;
+            }
+            let deepest = depth.iter().copied().max().unwrap_or(0);
+            depth
+                .iter()
+                .position(|&d| d == deepest && d > 0)
+                .ok_or_else(|| {
+                    CliError::Message(format!("mechanism `{}` has no moving body", mechanism.name))
+                })
+        }
+    }
+}
+
+/// Home must lie within every stroke (the model cannot check it: it has no kinematics).
+fn check_home(probe: &Probe<'_>, mechanism: &Mechanism) -> Result<(), CliError> {
+    let home = mechanism.home();
+    let units = actuator_units(mechanism);
+    match probe.stroke_violations(&home) {
+        Err(i) => Err(CliError::Message(format!(
+            "the actuator coordinate L{} of `{}` is not finite at home",
+            i + 1,
+            mechanism.name
+        ))),
+        Ok(outside) => match outside.first() {
+            None => Ok(()),
+            Some(&(i, l)) => {
+                let a = &mechanism.actuators[i];
+                let [lo, hi] = a.stroke_or_unbounded();
+                Err(CliError::Message(format!(
+                    "home is outside the stroke of actuator #{} `{}`: L{} = {} {} at home, \
+                     stroke [{lo}, {hi}]; widen `stroke` in the spec or move home",
+                    a.number,
+                    a.name,
+                    i + 1,
+                    super::format_float(l),
+                    units[i].0
+                )))
+            }
+        },
+    }
+}
+
+/// An error naming every slice without a reachable point and what stopped its points.
+fn reject_empty_slices(maps: &[SliceMap], names: &[String]) -> Result<(), CliError> {
+    let empty: Vec<String> = maps
+        .iter()
+        .filter(|m| m.points.iter().all(|p| !p.reachable()))
+        .map(|m| {
+            let why: Vec<String> = m
+                .blocker_tally()
+                .iter()
+                .map(|(kind, count)| format!("{count} {kind}"))
+                .collect();
+            format!(
+                "{} × {} ({} points: {})",
+                names[m.pair.first],
+                names[m.pair.second],
+                m.points.len(),
+                why.join(", ")
+            )
+        })
+        .collect();
+    if empty.is_empty() {
+        Ok(())
+    } else {
+        Err(CliError::Message(format!(
+            "no reachable point in slice {}",
+            empty.join("; slice ")
+        )))
+    }
+}
+
+/// `N` when every drive is linear, else `N or N·m`.
+fn force_unit(mechanism: &Mechanism) -> &'static str {
+    if actuator_units(mechanism).iter().all(|(_, f)| *f == "N") {
+        "N"
+    } else {
+        "N or N·m"
+    }
+}
+
+/// Writes a file through a buffer, the error naming it.
+fn write_file(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<(), CliError> {
+    let failed =
+        |e: std::io::Error| CliError::Message(format!("cannot write {}: {e}", path.display()));
+    let file = std::fs::File::create(path).map_err(failed)?;
+    let mut out = std::io::BufWriter::new(file);
+    write(&mut out).map_err(failed)?;
+    out.flush().map_err(failed)
+}
+
+/// Runs `work` with a progress bar on stderr, when stderr is a terminal and the work takes
+/// more than a second; `work` counts the finished points of `total` in its argument.
+fn with_progress<T: Send>(total: usize, work: impl FnOnce(&AtomicUsize) -> T + Send) -> T {
+    let done = AtomicUsize::new(0);
+    let finished = AtomicBool::new(false);
+    let terminal = std::io::stderr().is_terminal();
+    std::thread::scope(|scope| {
+        if terminal {
+            scope.spawn(|| {
+                let start = Instant::now();
+                let mut shown = false;
+                while !finished.load(Ordering::Acquire) {
+                    std::thread::sleep(Duration::from_millis(100));
+                    if start.elapsed() >= Duration::from_secs(1)
+                        && !finished.load(Ordering::Acquire)
+                    {
+                        let d = done.load(Ordering::Relaxed);
+                        eprint!("\r{}", progress_line(d, total, start.elapsed()));
+                        shown = true;
+                    }
+                }
+                if shown {
+                    // Clear the bar's line.
+                    eprint!("\r\x1b[2K");
+                }
+            });
+        }
+        let result = work(&done);
+        finished.store(true, Ordering::Release);
+        result
+    })
+}
+
+/// `mapping [########------------]  40%  4000/10000 points  1.2 s`.
+fn progress_line(done: usize, total: usize, elapsed: Duration) -> String {
+    const WIDTH: usize = 30;
+    let fraction = if total == 0 {
+        1.0
+    } else {
+        done as f64 / total as f64
+    };
+    let filled = ((fraction * WIDTH as f64).round() as usize).min(WIDTH);
+    format!(
+        "mapping [{}{}] {:3.0}%  {done}/{total} points  {:.1} s",
+        "#".repeat(filled),
+        "-".repeat(WIDTH - filled),
+        fraction * 100.0,
+        elapsed.as_secs_f64()
+    )
+}
+
+/// The per-slice summary on stdout, as a Markdown table.
+fn print_summary(mechanism: &str, maps: &[SliceMap], names: &[String], unit: &str, held: &str) {
+    println!("parakin workspace — `{mechanism}`, {held}; over each slice's reachable points:");
+    println!();
+    println!("| slice | reachable | min σ_min(J_nr) | max cond(J_nr) | max force ({unit}) |");
+    println!("|---|---:|---:|---:|---:|");
+    let number = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.4}"));
+    for m in maps {
+        let s = m.summary();
+        println!(
+            "| {} × {} | {:.1} % | {} | {} | {} |",
+            names[m.pair.first],
+            names[m.pair.second],
+            100.0 * s.reachable_fraction,
+            number(s.min_sigma_non_redundant),
+            number(s.max_condition_non_redundant),
+            number(s.max_force),
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_default_payload_body_is_the_deepest() {
+        let m = parakin_model::reference();
+        let b = payload_body(&m, None).unwrap_or(0);
+        assert!(b > 0);
+        assert_eq!(payload_body(&m, Some(&m.bodies[b].name)).ok(), Some(b));
+        assert!(payload_body(&m, Some("no_such_body")).is_err());
+        assert!(payload_body(&m, Some(&m.bodies[0].name)).is_err());
+    }
+
+    #[test]
+    fn progress_lines() {
+        let line = progress_line(5, 10, Duration::from_millis(1500));
+        assert!(
+            line.contains(" 50%") && line.contains("5/10 points"),
+            "{line}"
+        );
+        assert!(line.contains(&format!("[{}{}]", "#".repeat(15), "-".repeat(15))));
+        assert!(progress_line(0, 0, Duration::ZERO).contains("100%"));
+    }
+
+    #[test]
+    fn grid_sizes() {
+        assert_eq!(grid_size(2).ok(), Some(2));
+        assert!(grid_size(1).is_err());
+        assert!(grid_size(-3).is_err());
+        assert!(grid_size(MAX_GRID + 1).is_err());
+    }
+}

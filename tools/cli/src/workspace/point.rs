@@ -1,0 +1,259 @@
+//! One grid point: whether the mechanism can be there (strokes, singularity, force limits
+//! while holding the payload), how well conditioned J_nr and J_r are, and the largest
+//! drive force.
+
+use nalgebra::DMatrix;
+use parakin_runtime::distribution::{Dims, DistributionSettings, minimum_norm_forces};
+use parakin_sim::evaluator::Evaluator;
+
+/// Why a grid point is not reachable.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Blocker {
+    /// A kernel value (L, J_r, G, the payload's Jacobian) is not finite.
+    NonFinite,
+    /// Actuator `i` (0-based) is outside its stroke.
+    Stroke(usize),
+    /// J_nr is singular: σ_min below [`SINGULAR_THRESHOLD`].
+    SingularNonRedundant,
+    /// J_r has lost rank: σ_min below [`SINGULAR_THRESHOLD`].
+    SingularRedundant,
+    /// Holding the payload needs more than actuator `i`'s limit.
+    Force(usize),
+}
+
+impl Blocker {
+    /// Its token in the CSV: `non_finite`, `stroke#3`, `singular_J_nr`, `singular_J_r`,
+    /// `force#6` (actuator numbers 1-based).
+    pub fn token(&self) -> String {
+        match self {
+            Blocker::NonFinite => "non_finite".into(),
+            Blocker::Stroke(i) => format!("stroke#{}", i + 1),
+            Blocker::SingularNonRedundant => "singular_J_nr".into(),
+            Blocker::SingularRedundant => "singular_J_r".into(),
+            Blocker::Force(i) => format!("force#{}", i + 1),
+        }
+    }
+
+    /// Its kind, for tallies: the token without the actuator number.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            Blocker::NonFinite => "non-finite kernels",
+            Blocker::Stroke(_) => "outside a stroke",
+            Blocker::SingularNonRedundant => "J_nr singular",
+            Blocker::SingularRedundant => "J_r singular",
+            Blocker::Force(_) => "over a force limit",
+        }
+    }
+}
+
+/// The smallest singular value below which J_nr or J_r counts as singular: the
+/// distribution's own threshold ([`DistributionSettings::default`]).
+pub const SINGULAR_THRESHOLD: f64 = 1e-6;
+
+/// The extreme singular values of a Jacobian.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Conditioning {
+    /// Smallest singular value.
+    pub sigma_min: f64,
+    /// σ_max / σ_min; +∞ when σ_min is 0.
+    pub condition: f64,
+}
+
+impl Conditioning {
+    /// Of `m` (rows ≥ columns), by nalgebra's SVD; `None` unless every entry is finite.
+    pub fn of(m: &DMatrix<f64>) -> Option<Self> {
+        if m.iter().any(|v| !v.is_finite()) {
+            return None;
+        }
+        let sigma = m.singular_values();
+        let max = sigma.max();
+        let min = sigma.min();
+        let condition = if min > 0.0 { max / min } else { f64::INFINITY };
+        Some(Self {
+            sigma_min: min,
+            condition,
+        })
+    }
+}
+
+/// The largest drive force of the minimum-norm distribution holding the payload.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Holding {
+    /// max |f_r,i|, N or N·m.
+    pub max_force: f64,
+    /// The actuator (0-based) that needs it.
+    pub actuator: usize,
+    /// max |f_r,i| / limit_i over the actuators: ≤ 1 within every limit.
+    pub utilisation: f64,
+}
+
+/// What a run maps at every point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointReport {
+    /// Every reason the point is not reachable, in the order checked; empty when it is.
+    pub blockers: Vec<Blocker>,
+    /// J_nr's singular values; `None` where J_r is not finite.
+    pub non_redundant: Option<Conditioning>,
+    /// J_r's.
+    pub redundant: Option<Conditioning>,
+    /// The forces holding the payload; `None` where they cannot be computed.
+    pub holding: Option<Holding>,
+}
+
+impl PointReport {
+    /// Whether the mechanism can be at this point.
+    pub fn reachable(&self) -> bool {
+        self.blockers.is_empty()
+    }
+}
+
+/// A point mass held by the mechanism: its weight m·g (N, base frame) on a body's origin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Payload {
+    /// The body (index into the body names; not the base).
+    pub body: usize,
+    /// m·g, N.
+    pub weight: [f64; 3],
+}
+
+/// What every point needs, computed once per run.
+pub struct Probe<'a> {
+    evaluator: &'a (dyn Evaluator + Sync),
+    position: Vec<usize>,
+    force: Vec<usize>,
+    limits: Vec<f64>,
+    strokes: Vec<[f64; 2]>,
+    parameters: Vec<f64>,
+    payload: Option<Payload>,
+}
+
+impl<'a> Probe<'a> {
+    /// A probe of `evaluator` holding `payload` (none: the mechanism's own weight only).
+    pub fn new(evaluator: &'a (dyn Evaluator + Sync), payload: Option<Payload>) -> Self {
+        let roles = evaluator.force_controlled();
+        Self {
+            evaluator,
+            position: (0..roles.len()).filter(|&i| !roles[i]).collect(),
+            force: (0..roles.len()).filter(|&i| roles[i]).collect(),
+            limits: evaluator.limits(),
+            strokes: evaluator.strokes(),
+            parameters: evaluator.nominal_parameters(),
+            payload,
+        }
+    }
+
+    /// The evaluator.
+    pub fn evaluator(&self) -> &(dyn Evaluator + Sync) {
+        self.evaluator
+    }
+
+    /// The actuators (0-based) outside their stroke at `q`, with L there; `Err` with the
+    /// first non-finite L.
+    pub fn stroke_violations(&self, q: &[f64]) -> Result<Vec<(usize, f64)>, usize> {
+        let lengths = self.evaluator.actuator_coordinates(q);
+        if let Some(i) = lengths.iter().position(|v| !v.is_finite()) {
+            return Err(i);
+        }
+        Ok(lengths
+            .iter()
+            .zip(&self.strokes)
+            .enumerate()
+            .filter(|(_, (l, [lo, hi]))| !(*lo <= **l && **l <= *hi))
+            .map(|(i, (l, _))| (i, *l))
+            .collect())
+    }
+
+    /// τ to hold still at `q`: G(q) minus the payload weight's generalised force
+    /// J_bodyᵀ·(m·g, 0); `None` when a value is not finite.
+    fn holding_torque(&self, q: &[f64]) -> Option<Vec<f64>> {
+        let mut tau = self.evaluator.gravity_forces(q, &self.parameters);
+        if let Some(p) = &self.payload {
+            let jacobian = self.evaluator.body_jacobian(q, p.body)?;
+            for (row, w) in jacobian.row_iter().take(3).zip(p.weight) {
+                for (t, j) in tau.iter_mut().zip(row.iter()) {
+                    *t -= j * w;
+                }
+            }
+        }
+        tau.iter()
+            .all(|t| t.is_finite())
+            .then(|| tau.as_slice().to_vec())
+    }
+
+    /// Everything mapped at `q`.
+    pub fn evaluate(&self, q: &[f64]) -> PointReport {
+        let mut report = PointReport {
+            blockers: Vec::new(),
+            non_redundant: None,
+            redundant: None,
+            holding: None,
+        };
+        match self.stroke_violations(q) {
+            Ok(outside) => report
+                .blockers
+                .extend(outside.into_iter().map(|(i, _)| Blocker::Stroke(i))),
+            Err(_) => {
+                report.blockers.push(Blocker::NonFinite);
+                return report;
+            }
+        }
+        let jr = self.evaluator.actuator_jacobian(q);
+        let n = jr.ncols();
+        let jnr = DMatrix::from_fn(self.position.len(), n, |r, c| jr[(self.position[r], c)]);
+        report.redundant = Conditioning::of(&jr);
+        report.non_redundant = if jnr.nrows() == n {
+            Conditioning::of(&jnr)
+        } else {
+            None
+        };
+        let (Some(nr), Some(r)) = (report.non_redundant, report.redundant) else {
+            report.blockers.push(Blocker::NonFinite);
+            return report;
+        };
+        if !(nr.sigma_min >= SINGULAR_THRESHOLD) {
+            report.blockers.push(Blocker::SingularNonRedundant);
+        }
+        if !(r.sigma_min >= SINGULAR_THRESHOLD) {
+            report.blockers.push(Blocker::SingularRedundant);
+            return report;
+        }
+        let Some(tau) = self.holding_torque(q) else {
+            report.blockers.push(Blocker::NonFinite);
+            return report;
+        };
+        let rows: Vec<f64> = jr.transpose().as_slice().to_vec();
+        let dims = Dims {
+            actuators: jr.nrows(),
+            dof: n,
+            position: &self.position,
+            force: &self.force,
+        };
+        let settings = DistributionSettings {
+            singular_threshold: SINGULAR_THRESHOLD,
+        };
+        let mut f = vec![0.0; jr.nrows()];
+        if minimum_norm_forces(&rows, &dims, &tau, &settings, &mut f).is_err()
+            || f.iter().any(|v| !v.is_finite())
+        {
+            report.blockers.push(Blocker::SingularRedundant);
+            return report;
+        }
+        let mut holding = Holding {
+            max_force: 0.0,
+            actuator: 0,
+            utilisation: 0.0,
+        };
+        for (i, (fi, limit)) in f.iter().zip(&self.limits).enumerate() {
+            if fi.abs() > holding.max_force {
+                holding.max_force = fi.abs();
+                holding.actuator = i;
+            }
+            holding.utilisation = holding.utilisation.max(fi.abs() / limit);
+            if fi.abs() > *limit {
+                report.blockers.push(Blocker::Force(i));
+            }
+        }
+        report.holding = Some(holding);
+        report
+    }
+}
