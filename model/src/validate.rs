@@ -646,18 +646,19 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
     }
     for a in &d.actuators {
         v.positive(&format!("limit of actuator #{}", a.number.0), &a.limit);
-        if let Some(([lo, hi], span)) = &a.stroke {
-            if !(lo.v < hi.v) {
-                v.diags.error_hint(
-                    span.clone(),
-                    format!(
-                        "stroke of actuator #{} is empty: min {} is not below max {}",
-                        a.number.0, lo.v, hi.v
-                    ),
-                    "write `stroke = [min, max]` with min < max (m for a limb's length, \
-                     m or rad for a coordinate)",
-                );
-            }
+        // Both ends are finite (resolution rejects anything else), so `>=` is exact.
+        if let Some(([lo, hi], span)) = &a.stroke
+            && lo.v >= hi.v
+        {
+            v.diags.error_hint(
+                span.clone(),
+                format!(
+                    "stroke of actuator #{} is empty: min {} is not below max {}",
+                    a.number.0, lo.v, hi.v
+                ),
+                "write `stroke = [min, max]` with min < max (m for a limb's length, \
+                 m or rad for a coordinate)",
+            );
         }
     }
     let dof = coordinates.len();

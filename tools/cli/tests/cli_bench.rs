@@ -55,6 +55,7 @@ fn json_reports_the_kernel_cycle_and_every_kernel() {
         "ratio",
     );
     positive(&v["codegen_s"], "codegen_s");
+    positive(&v["workspace_slice_s"], "workspace_slice_s");
     positive(&v["control"]["plant_step_ns"], "plant step");
     positive(&v["control"]["forward_kinematics_ns"], "forward kinematics");
     for s in [

@@ -698,6 +698,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let module = parakin_codegen::emit::generate_from(&mechanism, &set, &text, &name)
         .map_err(|e| CliError::Message(e.to_string()))?;
     let codegen_s = codegen_start.elapsed().as_secs_f64();
+    let workspace_s = workspace_slice_seconds(&mechanism, compiled, args.quick)?;
     let operations = |key: &str| -> Option<usize> {
         let names: Vec<String> = module
             .operation_counts
@@ -862,6 +863,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                 "kernels": column(&|r: &Row| r.naive),
             },
             "codegen_s": codegen_s,
+            "workspace_slice_s": workspace_s,
             "quick": args.quick,
             "machine": { "cpu": cpu, "cpus": cpus, "date": date },
         });
@@ -992,6 +994,12 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         "| spec → formatted source ≤ 0.5 s | {codegen_s:.3} s | {} |",
         met(codegen_s <= 0.5)
     );
+    println!(
+        "| one {WORKSPACE_GRID}×{WORKSPACE_GRID} workspace slice ≤ 0.5 s ({}, {} threads) | {workspace_s:.3} s | {} |",
+        if compiled { "compiled" } else { "interpreted" },
+        rayon::current_num_threads(),
+        met(workspace_s <= 0.5)
+    );
     if let Some((_, secs)) = control.as_ref().and_then(|c| c.experiment) {
         println!(
             "| one strategy's 16 s experiment ≤ 0.2 s | {secs:.3} s | {} |",
@@ -999,6 +1007,45 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         );
     }
     Ok(())
+}
+
+/// Grid points per coordinate of the timed workspace slice.
+const WORKSPACE_GRID: usize = 100;
+
+/// Seconds to map one [`WORKSPACE_GRID`]² slice of the first two coordinates, no payload,
+/// on rayon's global pool (the machine's cores): the median of 5 runs (3 with `quick`).
+fn workspace_slice_seconds(
+    mechanism: &parakin_model::Mechanism,
+    compiled: bool,
+    quick: bool,
+) -> Result<f64, CliError> {
+    use crate::workspace::{Pair, Probe, SliceMap};
+    let evaluator: Box<dyn parakin_sim::evaluator::Evaluator + Sync> = if compiled {
+        Box::new(parakin_sim::evaluator::Reference::default())
+    } else {
+        Box::new(parakin_sim::evaluator::Interpreted::new(mechanism.clone()))
+    };
+    if mechanism.dof() < 2 {
+        return Ok(f64::NAN);
+    }
+    let probe = Probe::new(evaluator.as_ref(), None);
+    let ranges: Vec<[f64; 2]> = mechanism.coordinates.iter().map(|c| c.range).collect();
+    let home = mechanism.home();
+    let pair = Pair {
+        first: 0,
+        second: 1,
+    };
+    let mut times: Vec<f64> = (0..if quick { 3 } else { 5 })
+        .map(|_| {
+            let done = std::sync::atomic::AtomicUsize::new(0);
+            let start = Instant::now();
+            let map = SliceMap::compute(&probe, pair, &ranges, &home, WORKSPACE_GRID, &done);
+            let seconds = start.elapsed().as_secs_f64();
+            black_box(map);
+            seconds
+        })
+        .collect();
+    Ok(median(&mut times))
 }
 
 #[cfg(test)]

@@ -257,3 +257,48 @@ impl<'a> Probe<'a> {
         report
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use parakin_generated::Mechanism as _;
+    use parakin_generated::three_platform::ThreePlatform;
+    use parakin_sim::evaluator::Reference;
+
+    /// The payload's generalised force is the kernel's `wrench_generalised_force` of its
+    /// weight, subtracted: τ = G − J_bodyᵀ·(m·g, 0), and f_r reproduces it (J_rᵀ·f_r = τ to
+    /// 1e-9 relative, in N or N·m).
+    #[test]
+    fn the_payload_is_held_against_gravity() {
+        let e = Reference::default();
+        let body = 4;
+        let weight = ThreePlatform::GRAVITY.map(|g| 10.0 * g);
+        let probe = Probe::new(&e, Some(Payload { body, weight }));
+        let q = [0.05, -0.1, 0.31, 0.08, 0.12];
+        let tau = probe.holding_torque(&q).expect("finite");
+        let g = e.gravity_forces(&q, &e.nominal_parameters());
+        let wrench = [weight[0], weight[1], weight[2], 0.0, 0.0, 0.0];
+        let external = ThreePlatform::wrench_generalised_force(&q, body, &wrench).expect("body");
+        for i in 0..5 {
+            assert!((tau[i] - (g[i] - external[i])).abs() <= 1e-12 * g[i].abs().max(1.0));
+        }
+        // Holding 10 kg up needs force: the weight pulls down (gravity −z).
+        assert!(external.iter().any(|x| x.abs() > 1.0));
+        let report = probe.evaluate(&q);
+        assert!(report.reachable(), "{:?}", report.blockers);
+        let held = report.holding.expect("forces");
+        let light = Probe::new(&e, None).evaluate(&q).holding.expect("forces");
+        assert!(held.max_force > light.max_force);
+    }
+
+    #[test]
+    fn blockers_have_tokens() {
+        assert_eq!(Blocker::Stroke(2).token(), "stroke#3");
+        assert_eq!(Blocker::Force(5).token(), "force#6");
+        assert_eq!(Blocker::SingularNonRedundant.token(), "singular_J_nr");
+        let singular = DMatrix::from_row_slice(2, 2, &[1.0, 2.0, 2.0, 4.0]);
+        let c = Conditioning::of(&singular).expect("finite");
+        assert!(c.sigma_min < 1e-15 && c.condition > 1e15);
+        assert!(Conditioning::of(&DMatrix::from_element(2, 2, f64::NAN)).is_none());
+    }
+}
