@@ -13,6 +13,9 @@ mod paper;
 mod runs;
 mod simulate;
 mod swing;
+mod workspace;
+
+pub use swing::format_float;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -50,6 +53,10 @@ enum Command {
     Simulate(simulate::Args),
     /// Identify the plant's inertial parameters and drive friction from its sensors.
     Identify(identify::Args),
+    /// Map the workspace over slices of the coordinate ranges (two at a time, the others
+    /// at home): reachability (strokes, force limits holding `--payload`), σ_min and
+    /// condition of J_nr and J_r, the largest drive force; heat-map PNGs and a CSV.
+    Workspace(workspace::Args),
 }
 
 /// A failure of a command, reported on stderr with a non-zero exit.
@@ -183,6 +190,7 @@ pub fn run_with<R: Registry>() -> ExitCode {
         Command::Simulate(args) => simulate::run_command::<R>(&args),
         Command::Identify(args) => identify::run(&args),
         Command::Swing(args) => swing::run(&args),
+        Command::Workspace(args) => workspace::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
