@@ -3,7 +3,7 @@
 
 use crate::plot::{Figure, Panel, Series, write_png};
 use parakin_runtime::Strategy;
-use parakin_sim::experiment::RunResult;
+use parakin_sim::experiment::{Metrics, RunResult};
 use serde_json::{Map, Value, json};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -119,6 +119,18 @@ pub fn table_for(
     out
 }
 
+/// The metrics of one run as `paper.json` and `simulate.json` write them, SI units.
+pub fn metrics_json(m: &Metrics) -> Value {
+    json!({
+        "internal_force_error_peak": m.internal_force_error_peak,
+        "internal_force_error_rms": m.internal_force_error_rms,
+        "drive_error_peak": m.drive_error_peak,
+        "drive_error_rms": m.drive_error_rms,
+        "start_transient_drive_error_peak": m.start_transient_drive_error_peak,
+        "max_abs_network_weight": m.max_abs_weight,
+    })
+}
+
 /// `paper.json`: `{"scenarios": {name: {strategy: {metric: value}}}}`, SI units.
 pub fn json(results: &[RunResult]) -> Value {
     let mut scenarios = Map::new();
@@ -127,18 +139,7 @@ pub fn json(results: &[RunResult]) -> Value {
             .entry(r.scenario.name.to_string())
             .or_insert_with(|| Value::Object(Map::new()));
         if let Value::Object(map) = entry {
-            let m = r.metrics;
-            map.insert(
-                r.strategy.key().to_string(),
-                json!({
-                    "internal_force_error_peak": m.internal_force_error_peak,
-                    "internal_force_error_rms": m.internal_force_error_rms,
-                    "drive_error_peak": m.drive_error_peak,
-                    "drive_error_rms": m.drive_error_rms,
-                    "start_transient_drive_error_peak": m.start_transient_drive_error_peak,
-                    "max_abs_network_weight": m.max_abs_weight,
-                }),
-            );
+            map.insert(r.strategy.key().to_string(), metrics_json(&r.metrics));
         }
     }
     json!({ "scenarios": scenarios, "units": "N for limb forces, N·m for drive #5" })

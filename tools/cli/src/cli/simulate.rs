@@ -205,17 +205,9 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
 fn summary(mechanism: &str, scenario: Scenario, results: &[RunResult]) -> Value {
     let mut strategies = Map::new();
     for r in results {
-        let m = r.metrics;
         strategies.insert(
             r.strategy.key().to_string(),
-            json!({
-                "internal_force_error_peak": m.internal_force_error_peak,
-                "internal_force_error_rms": m.internal_force_error_rms,
-                "drive_error_peak": m.drive_error_peak,
-                "drive_error_rms": m.drive_error_rms,
-                "start_transient_drive_error_peak": m.start_transient_drive_error_peak,
-                "max_abs_network_weight": m.max_abs_weight,
-            }),
+            report::metrics_json(&r.metrics),
         );
     }
     json!({
