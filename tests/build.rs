@@ -1,5 +1,5 @@
-//! Compiles the specs that are not reference mechanisms — the MuJoCo check's hexapod, the
-//! oracle's general test mechanism and the embed example's robot — through parakin's build
+//! Compiles the specs that are not reference mechanisms — the oracle's general test
+//! mechanism and the embed example's robot — through parakin's build
 //! API into this crate, so that `cargo test` proves their generated code compiles outside
 //! `parakin-generated` and the tests can hold the compiled kernels against the interpreter.
 
@@ -9,7 +9,6 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR")?);
     let root = manifest.parent().ok_or("tests/ has no parent directory")?;
     parakin_codegen::build::Builder::new()
-        .spec_as(root.join("tests/mujoco/hexapod.toml"), "hexapod")
         .spec_as(
             root.join("codegen/tests/oracle/general.toml"),
             "oracle_general",

@@ -257,7 +257,7 @@ fn reference_robot_matches_the_natural_coordinates_derivation() {
 #[test]
 fn hexapod_matches_the_natural_coordinates_derivation() {
     // The free-floating platform of the MuJoCo check, 100 random states, same tolerance.
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../tests/mujoco/hexapod.toml");
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../model/specs/hexapod.toml");
     let text = std::fs::read_to_string(path).expect("the hexapod spec is readable");
     let m = parakin_model::parse(&text, "hexapod.toml").unwrap_or_else(|e| panic!("{e}"));
     let worst = compare(&m, 100, 0x5002);

@@ -23,8 +23,9 @@ fn example_path() -> PathBuf {
     root().join("model/trajectories/three_platform_lift.toml")
 }
 
-/// Every spec of the repository: the reference robot's, the MuJoCo test's hexapod, the
-/// embed example's planar robot and the oracle's general mechanism.
+/// Every spec of the repository: those of `model/specs/` (the reference robot, the hexapod,
+/// the planar 3-RPR, the Tricept), the embed example's planar robot and the oracle's general
+/// mechanism.
 fn every_spec() -> Vec<(PathBuf, Mechanism)> {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(root().join("model/specs"))
         .expect("model/specs")
@@ -33,7 +34,6 @@ fn every_spec() -> Vec<(PathBuf, Mechanism)> {
         .collect();
     paths.sort();
     paths.extend([
-        root().join("tests/mujoco/hexapod.toml"),
         root().join("examples/embed/robot.toml"),
         root().join("codegen/tests/oracle/general.toml"),
     ]);

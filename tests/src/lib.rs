@@ -8,7 +8,7 @@
 
 pub mod lagrangian;
 
-/// The kernels of the specs that are not reference mechanisms (`hexapod`, `oracle_general`,
+/// The kernels of the specs that are not reference mechanisms (`oracle_general`,
 /// `embed_robot`), compiled by this crate's build script through the build API.
 pub mod test_mechanisms {
     include!(concat!(env!("OUT_DIR"), "/test_mechanisms.rs"));

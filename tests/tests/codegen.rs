@@ -152,7 +152,8 @@ fn spec(relative: &str) -> parakin_model::Mechanism {
 fn specs_compiled_by_another_crate_agree_with_the_interpreter() {
     // The modules this crate's build script compiled through the build API, outside
     // parakin-generated; the same check as for the reference robot.
-    use parakin_tests::test_mechanisms::{embed_robot, hexapod, oracle_general};
+    use parakin_generated::hexapod;
+    use parakin_tests::test_mechanisms::{embed_robot, oracle_general};
     let hexapod_kernels = Compiled::<
         hexapod::Hexapod,
         { hexapod::DOF },
@@ -161,7 +162,7 @@ fn specs_compiled_by_another_crate_agree_with_the_interpreter() {
     >::default();
     assert_compiled_equals_interpreted(
         &hexapod_kernels,
-        &Interpreted::new(spec("tests/mujoco/hexapod.toml")),
+        &Interpreted::new(spec("model/specs/hexapod.toml")),
         0x3002,
     );
     let general = Compiled::<

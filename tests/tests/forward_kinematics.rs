@@ -4,9 +4,10 @@
 //! coordinate earlier) and from the spec's home; and the singular error on the oracle's
 //! mechanism, whose actuators do not determine its coordinates.
 
+use parakin_generated::hexapod;
 use parakin_kernel::Mechanism;
 use parakin_runtime::{FkError, FkOptions, ForwardKinematics, SplitMix64};
-use parakin_tests::test_mechanisms::{embed_robot, hexapod, oracle_general};
+use parakin_tests::test_mechanisms::{embed_robot, oracle_general};
 
 /// States per mechanism and start.
 const STATES: usize = 100;

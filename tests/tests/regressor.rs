@@ -1,12 +1,13 @@
 //! The inverse-dynamics regressor Y(q, q̇, q̈) against the inverse dynamics: τ = Y·π at
 //! random states and random π, for the reference robot and for the mechanisms compiled by
-//! this crate's build script (hexapod, oracle_general, embed_robot), compiled and
+//! this crate's build script (oracle_general, embed_robot) and the generated hexapod, compiled and
 //! interpreted alike. (Compiled against interpreted, the regressor included, is in
 //! `codegen.rs`.)
 
 use nalgebra::DVector;
+use parakin_generated::hexapod;
 use parakin_sim::evaluator::{Compiled, Evaluator, Interpreted, Reference};
-use parakin_tests::test_mechanisms::{embed_robot, hexapod, oracle_general};
+use parakin_tests::test_mechanisms::{embed_robot, oracle_general};
 use parakin_tests::{QD_MAX, QDD_MAX, Rng};
 use std::path::{Path, PathBuf};
 
@@ -73,7 +74,7 @@ fn regressor_times_parameters_is_the_inverse_dynamics() {
                 { hexapod::ACTUATORS },
                 { hexapod::PARAMETERS },
             >::default()),
-            spec("tests/mujoco/hexapod.toml"),
+            spec("model/specs/hexapod.toml"),
         ),
         (
             Box::new(Compiled::<

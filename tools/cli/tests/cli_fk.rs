@@ -90,7 +90,7 @@ fn any_spec_round_trips_interpreted() {
         None,
     );
     round_trip(
-        Some(&spec("tests/mujoco/hexapod.toml")),
+        Some(&spec("model/specs/hexapod.toml")),
         &[0.03, -0.04, 0.52, 0.08, -0.07, 0.15],
         None,
     );

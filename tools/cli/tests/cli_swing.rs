@@ -299,7 +299,7 @@ fn the_embed_example_swings_along_its_default_trajectory() {
 #[test]
 fn a_spec_with_other_coordinates_gets_the_default_trajectory() {
     // The hexapod of the MuJoCo check: 6 coordinates, 7 actuators.
-    let spec = root().join("tests/mujoco/hexapod.toml");
+    let spec = root().join("model/specs/hexapod.toml");
     let mechanism = parakin_model::load(&spec).expect("the hexapod parses");
     let out = parakin(&["swing", "--dt", "2", "--spec", path_str(&spec)]);
     let (header, rows) = expect_table(&out);

@@ -1,6 +1,6 @@
 //! Verification against MuJoCo, an independent simulator: runs `tests/mujoco/check.py` on
-//! the exported MJCF of the reference robot and of the hexapod test spec, and asserts the
-//! agreement of the dynamics.
+//! the exported MJCF of the reference robot, of every spec in `model/specs/` and of the embed
+//! example's robot, and asserts the agreement of the dynamics.
 //!
 //! Needs Python with the `mujoco` package (`pip install mujoco`). The interpreter is
 //! `$PARAKIN_PYTHON`, else `python3`. Without MuJoCo the tests print why and pass, unless
@@ -116,12 +116,30 @@ fn reference_robot_agrees_with_mujoco() {
 }
 
 #[test]
-fn hexapod_on_a_free_joint_agrees_with_mujoco() {
+fn every_spec_in_model_specs_agrees_with_mujoco() {
+    // Every mechanism of `model/specs/` (the reference robot, the hexapod on a free joint,
+    // the planar 3-RPR on massless carriages, the Tricept-like U-P chain), over the check's
+    // seeded random states, against the same thresholds as the reference robot's.
     if !mujoco_available() {
         return;
     }
-    let summary = check(Some("tests/mujoco/hexapod.toml"));
-    assert_agreement(&summary, "random");
+    let mut specs: Vec<PathBuf> = std::fs::read_dir(repository().join("model/specs"))
+        .expect("model/specs/ is readable")
+        .map(|e| e.expect("a directory entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    specs.sort();
+    assert!(specs.len() >= 4, "model/specs/ holds {specs:?}");
+    for spec in &specs {
+        let relative = spec
+            .strip_prefix(repository())
+            .expect("inside the workspace")
+            .to_str()
+            .expect("a UTF-8 path");
+        let summary = check(Some(relative));
+        assert_eq!(number(&summary, &["random", "states"]), 20.0, "{relative}");
+        assert_agreement(&summary, "random");
+    }
 }
 
 #[test]

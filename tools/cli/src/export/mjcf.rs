@@ -1048,8 +1048,8 @@ mod tests {
     }
 
     fn hexapod() -> Mechanism {
-        let text = include_str!("../../../../tests/mujoco/hexapod.toml");
-        parakin_model::parse(text, "tests/mujoco/hexapod.toml").expect("hexapod spec parses")
+        let text = include_str!("../../../../model/specs/hexapod.toml");
+        parakin_model::parse(text, "model/specs/hexapod.toml").expect("hexapod spec parses")
     }
 
     fn export(m: &Mechanism) -> Node {
