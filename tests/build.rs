@@ -1,5 +1,6 @@
 //! Compiles the specs that are not reference mechanisms — the MuJoCo check's hexapod, the
-//! oracle's general test mechanism and the embed example's robot — through parakin's build
+//! oracle's general test mechanism, the embed example's robot and the
+//! pan-tilt head of docs/spec.md's tutorial — through parakin's build
 //! API into this crate, so that `cargo test` proves their generated code compiles outside
 //! `parakin-generated` and the tests can hold the compiled kernels against the interpreter.
 
@@ -15,6 +16,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "oracle_general",
         )
         .spec_as(root.join("examples/embed/robot.toml"), "embed_robot")
+        .spec_as(
+            root.join("docs/tutorial/pan_tilt.toml"),
+            "tutorial_pan_tilt",
+        )
         .show_paths_relative_to(root)
         .index_file(Some("test_mechanisms.rs"))
         .compile()?;

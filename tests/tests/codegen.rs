@@ -152,7 +152,7 @@ fn spec(relative: &str) -> parakin_model::Mechanism {
 fn specs_compiled_by_another_crate_agree_with_the_interpreter() {
     // The modules this crate's build script compiled through the build API, outside
     // parakin-generated; the same check as for the reference robot.
-    use parakin_tests::test_mechanisms::{embed_robot, hexapod, oracle_general};
+    use parakin_tests::test_mechanisms::{embed_robot, hexapod, oracle_general, tutorial_pan_tilt};
     let hexapod_kernels = Compiled::<
         hexapod::Hexapod,
         { hexapod::DOF },
@@ -185,6 +185,17 @@ fn specs_compiled_by_another_crate_agree_with_the_interpreter() {
         &robot,
         &Interpreted::new(spec("examples/embed/robot.toml")),
         0x3004,
+    );
+    let pan_tilt = Compiled::<
+        tutorial_pan_tilt::TutorialPanTilt,
+        { tutorial_pan_tilt::DOF },
+        { tutorial_pan_tilt::ACTUATORS },
+        { tutorial_pan_tilt::PARAMETERS },
+    >::default();
+    assert_compiled_equals_interpreted(
+        &pan_tilt,
+        &Interpreted::new(spec("docs/tutorial/pan_tilt.toml")),
+        0x3005,
     );
     // A renamed module keeps the spec's mechanism name and file.
     assert_eq!(embed_robot::EmbedRobot::NAME, "planar_4rpr");
