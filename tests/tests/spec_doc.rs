@@ -32,3 +32,27 @@ fn the_tutorial_spec_parses_and_passes_the_dynamics_check() {
     let set = parakin_codegen::derive::kernel_set(&m);
     parakin_codegen::check::mass_matrix_at_home(&m, &set).unwrap_or_else(|e| panic!("{e}"));
 }
+
+#[test]
+fn the_tutorial_mistakes_give_the_errors_it_quotes() {
+    let text = std::fs::read_to_string(root().join(TUTORIAL_SPEC)).expect(TUTORIAL_SPEC);
+    for (from, to, expected) in [
+        (
+            "to = \"h3\"",
+            "to = \"h4\"",
+            "pan_tilt.toml:75:6: error: unknown point `h4` — hint: did you mean `h1`? \
+             points are: b1, b2, b3, h1, h2, h3",
+        ),
+        (
+            "efficiency = 0.9",
+            "efficiency = 90",
+            "pan_tilt.toml:82:14: error: efficiency of drive `screw` must be in (0, 1], \
+             found 90 — hint: an efficiency is a fraction: 0.9 for 90 %",
+        ),
+    ] {
+        assert_eq!(text.matches(from).count(), 1, "{from}");
+        let wrong = text.replace(from, to);
+        let error = parakin_model::parse(&wrong, "pan_tilt.toml").expect_err(to);
+        assert_eq!(error.to_string(), expected);
+    }
+}
