@@ -1,7 +1,7 @@
-//! A numeric Lagrangian of the reference robot, written only for the tests and independent
-//! of the generated dynamics: it uses the generated *poses* (`body_pose`, `limb_pose`, which
-//! the kinematics tests check against hand-written formulas) and the inertial data of
-//! `parakin_model::reference()` in their physical form (mass, centre of mass, inertia at the
+//! A numeric Lagrangian of any generated mechanism, written only for the tests and
+//! independent of the generated dynamics: it uses the generated *poses* (`body_pose`,
+//! `limb_pose`, which the kinematics tests check against hand-written formulas) and the
+//! inertial data of the spec's `parakin_model::Mechanism` in their physical form (mass, centre of mass, inertia at the
 //! centre of mass; limb link mass, CoM distance, I⊥) — not the generated π.
 //!
 //! Velocities come from finite differences of the poses: for each coordinate k, the CoM
@@ -17,9 +17,15 @@
 //!
 //! whose q-derivatives are again five-point differences (of M_num and V).
 
-use crate::{N, Q, five_point, kernels, unit};
-use nalgebra::{Matrix3, SMatrix, Vector3};
+use crate::five_point;
+use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
+use parakin_kernel::Mechanism as Kernels;
 use parakin_model::Mechanism;
+
+/// The unit vector e_k of N coordinates.
+fn unit<const N: usize>(k: usize) -> SVector<f64, N> {
+    SVector::from_fn(|i, _| if i == k { 1.0 } else { 0.0 })
+}
 
 /// Step of the inner differences (velocities from poses), in q units. Five-point: truncation
 /// ≈ h⁴/30·|pose⁽⁵⁾| ≈ 3e-14, rounding ≈ 1.5·ε·0.6 m/h ≈ 2e-13.
@@ -44,21 +50,37 @@ enum Element {
     },
 }
 
-/// The numeric Lagrangian of a mechanism whose poses are the reference robot's kernels.
-pub struct NumericLagrangian {
+/// The numeric Lagrangian of the generated mechanism `K` (its poses) with the inertial
+/// data of its spec.
+pub struct NumericLagrangian<K, const N: usize, const A: usize, const P: usize> {
     elements: Vec<Element>,
     gravity: Vector3<f64>,
+    kernels: core::marker::PhantomData<K>,
 }
 
-impl NumericLagrangian {
-    /// From the inertial data of `m` (the reference mechanism); bodies and limbs are matched
-    /// to the generated ones by name.
+impl<K: Kernels<N, A, P>, const N: usize, const A: usize, const P: usize>
+    NumericLagrangian<K, N, A, P>
+{
+    /// From the inertial data of `m` (the spec `K` was generated from); bodies and limbs
+    /// are matched to the generated ones by name.
     pub fn new(m: &Mechanism) -> Self {
+        let body_index = |name: &str| {
+            K::BODY_NAMES
+                .iter()
+                .position(|b| *b == name)
+                .unwrap_or_else(|| panic!("no body `{name}` in {}", K::NAME))
+        };
+        let limb_index = |name: &str| {
+            K::LIMB_NAMES
+                .iter()
+                .position(|l| *l == name)
+                .unwrap_or_else(|| panic!("no limb `{name}` in {}", K::NAME))
+        };
         let mut elements = Vec::new();
         for body in &m.bodies {
             if let Some(i) = &body.inertia {
                 elements.push(Element::Body {
-                    index: crate::body(&body.name),
+                    index: body_index(&body.name),
                     mass: i.mass,
                     com: Vector3::from(i.com),
                     inertia: Matrix3::from_fn(|r, c| i.inertia_com[r][c]),
@@ -68,7 +90,7 @@ impl NumericLagrangian {
         for limb in &m.limbs {
             for (lower, link) in [(true, &limb.lower_link), (false, &limb.upper_link)] {
                 elements.push(Element::Link {
-                    limb: crate::limb(&limb.name),
+                    limb: limb_index(&limb.name),
                     lower,
                     mass: link.mass,
                     distance: link.com_distance,
@@ -79,14 +101,33 @@ impl NumericLagrangian {
         Self {
             elements,
             gravity: Vector3::from(m.gravity),
+            kernels: core::marker::PhantomData,
         }
     }
 
+    /// Rotation and origin of body `index` at q.
+    fn pose(q: &SVector<f64, N>, index: usize) -> (Matrix3<f64>, Vector3<f64>) {
+        let q: [f64; N] = (*q).into();
+        let (r, p) = K::body_pose(&q, index).unwrap_or_else(|| panic!("body index {index}"));
+        (Matrix3::from_fn(|i, j| r[i][j]), Vector3::from(p))
+    }
+
+    /// Ends and unit axis of limb `index` at q.
+    fn limb(q: &SVector<f64, N>, index: usize) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+        let q: [f64; N] = (*q).into();
+        let (ends, axis) = K::limb_pose(&q, index).unwrap_or_else(|| panic!("limb index {index}"));
+        (
+            Vector3::from(ends[0]),
+            Vector3::from(ends[1]),
+            Vector3::from(axis),
+        )
+    }
+
     /// World CoM of an element.
-    fn com(e: &Element, q: &Q) -> Vector3<f64> {
+    fn com(e: &Element, q: &SVector<f64, N>) -> Vector3<f64> {
         match *e {
             Element::Body { index, ref com, .. } => {
-                let (r, p) = kernels::pose(q, index);
+                let (r, p) = Self::pose(q, index);
                 p + r * com
             }
             Element::Link {
@@ -95,7 +136,7 @@ impl NumericLagrangian {
                 distance,
                 ..
             } => {
-                let (from, to, n) = kernels::limb(q, limb);
+                let (from, to, n) = Self::limb(q, limb);
                 if lower {
                     from + n * distance
                 } else {
@@ -106,14 +147,14 @@ impl NumericLagrangian {
     }
 
     /// M_num(q).
-    pub fn mass_matrix(&self, q: &Q) -> SMatrix<f64, N, N> {
+    pub fn mass_matrix(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
         let h = INNER_STEP;
         let mut m = SMatrix::<f64, N, N>::zeros();
         for e in &self.elements {
             let mut jc = SMatrix::<f64, 3, N>::zeros();
             let mut jw = SMatrix::<f64, 3, N>::zeros();
             for k in 0..N {
-                let ek = unit(k);
+                let ek = unit::<N>(k);
                 jc.set_column(k, &five_point(|t| Self::com(e, &(q + ek * t)), h));
             }
             match *e {
@@ -123,10 +164,10 @@ impl NumericLagrangian {
                     ref inertia,
                     ..
                 } => {
-                    let (r, _) = kernels::pose(q, index);
+                    let (r, _) = Self::pose(q, index);
                     for k in 0..N {
-                        let ek = unit(k);
-                        let dr = five_point(|t| kernels::pose(&(q + ek * t), index).0, h);
+                        let ek = unit::<N>(k);
+                        let dr = five_point(|t| Self::pose(&(q + ek * t), index).0, h);
                         jw.set_column(k, &crate::vee(&(dr * r.transpose())));
                     }
                     let world = r * inertia * r.transpose();
@@ -138,10 +179,10 @@ impl NumericLagrangian {
                     inertia,
                     ..
                 } => {
-                    let (_, _, n) = kernels::limb(q, limb);
+                    let (_, _, n) = Self::limb(q, limb);
                     for k in 0..N {
-                        let ek = unit(k);
-                        let dn = five_point(|t| kernels::limb(&(q + ek * t), limb).2, h);
+                        let ek = unit::<N>(k);
+                        let dn = five_point(|t| Self::limb(&(q + ek * t), limb).2, h);
                         jw.set_column(k, &n.cross(&dn));
                     }
                     m += jc.transpose() * jc * mass + jw.transpose() * jw * inertia;
@@ -152,7 +193,7 @@ impl NumericLagrangian {
     }
 
     /// V(q) = −Σ m·gᵀ·c.
-    pub fn potential(&self, q: &Q) -> f64 {
+    pub fn potential(&self, q: &SVector<f64, N>) -> f64 {
         self.elements
             .iter()
             .map(|e| {
@@ -165,14 +206,14 @@ impl NumericLagrangian {
     }
 
     /// T(q, q̇) = ½·q̇ᵀ·M_num·q̇.
-    pub fn kinetic(&self, q: &Q, qd: &Q) -> f64 {
+    pub fn kinetic(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
         0.5 * qd.dot(&(self.mass_matrix(q) * qd))
     }
 
     /// ∂V/∂q by five-point differences.
-    pub fn gravity_forces(&self, q: &Q) -> Q {
-        Q::from_fn(|k, _| {
-            let ek = unit(k);
+    pub fn gravity_forces(&self, q: &SVector<f64, N>) -> SVector<f64, N> {
+        SVector::<f64, N>::from_fn(|k, _| {
+            let ek = unit::<N>(k);
             five_point(
                 |t| SMatrix::<f64, 1, 1>::new(self.potential(&(q + ek * t))),
                 OUTER_STEP,
@@ -181,11 +222,11 @@ impl NumericLagrangian {
     }
 
     /// c_num = (d/dt M_num)·q̇ − ½·∂(q̇ᵀ·M_num·q̇)/∂q.
-    pub fn coriolis_forces(&self, q: &Q, qd: &Q) -> Q {
+    pub fn coriolis_forces(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> SVector<f64, N> {
         let h = OUTER_STEP;
         let mdot = five_point(|t| self.mass_matrix(&(q + qd * t)), h);
-        let grad = Q::from_fn(|k, _| {
-            let ek = unit(k);
+        let grad = SVector::<f64, N>::from_fn(|k, _| {
+            let ek = unit::<N>(k);
             five_point(
                 |t| SMatrix::<f64, 1, 1>::new(qd.dot(&(self.mass_matrix(&(q + ek * t)) * qd))),
                 h,
@@ -195,7 +236,12 @@ impl NumericLagrangian {
     }
 
     /// τ = M_num·q̈ + c_num + G_num.
-    pub fn inverse_dynamics(&self, q: &Q, qd: &Q, qdd: &Q) -> Q {
+    pub fn inverse_dynamics(
+        &self,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+        qdd: &SVector<f64, N>,
+    ) -> SVector<f64, N> {
         self.mass_matrix(q) * qdd + self.coriolis_forces(q, qd) + self.gravity_forces(q)
     }
 }

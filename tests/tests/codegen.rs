@@ -144,6 +144,39 @@ fn compiled_kernels_agree_with_the_interpreter() {
     assert_compiled_equals_interpreted(&Reference::default(), &interpreted, 0x3001);
 }
 
+/// The compiled-against-interpreted check of the mechanism the registry hands over, the
+/// interpreted side derived afresh from its spec file.
+struct AgainstInterpreter(u64);
+
+impl parakin_kernel::MechanismVisitor for AgainstInterpreter {
+    type Output = ();
+
+    fn visit<
+        M: parakin_kernel::Mechanism<N, A, P>,
+        const N: usize,
+        const A: usize,
+        const P: usize,
+        const R: usize,
+    >(
+        self,
+    ) {
+        let interpreted = Interpreted::new(spec(M::SPEC_FILE));
+        assert_compiled_equals_interpreted(
+            &Compiled::<M, N, A, P>::default(),
+            &interpreted,
+            self.0,
+        );
+    }
+}
+
+#[test]
+fn every_spec_in_model_specs_agrees_with_the_interpreter() {
+    for (k, name) in parakin_generated::MECHANISMS.iter().enumerate() {
+        parakin_generated::visit_mechanism(name, AgainstInterpreter(0x3100 + k as u64))
+            .expect("every name of MECHANISMS is registered");
+    }
+}
+
 fn spec(relative: &str) -> parakin_model::Mechanism {
     parakin_model::load(&workspace().join(relative)).unwrap_or_else(|e| panic!("{e}"))
 }

@@ -252,7 +252,12 @@ fn inverse_dynamics_matches_a_numeric_lagrangian() {
     // G 9.0e-12, c 7.9e-10, τ 2.1e-11; V agrees to 1.4e-14 J. (Other steps were worse:
     // outer 2e-3 gives τ 1.8e-10, 4e-3 gives 2.8e-9; inner 2e-4 with outer 2e-4, 1.9e-10.)
     let p = nominal();
-    let lagrangian = NumericLagrangian::new(&parakin_model::reference());
+    let lagrangian = NumericLagrangian::<
+        parakin_tests::Robot,
+        N,
+        { parakin_tests::A },
+        { parakin_tests::P },
+    >::new(&parakin_model::reference());
     let mut rng = Rng::new(0x2007);
     for _ in 0..100 {
         let q = rng.q();
@@ -290,6 +295,63 @@ fn inverse_dynamics_matches_a_numeric_lagrangian() {
         let parts = m * qdd + c + g;
         let ep = norm_error(&tau, &parts, 1.0);
         assert!(ep <= 1e-12, "τ ≠ M·q̈ + c + G by {ep:e}");
+    }
+}
+
+/// The numeric-Lagrangian check of the mechanism the registry hands over, at 20 random
+/// (q, q̇, q̈) of its ranges with q̇, q̈ within ±QD_MAX, ±QDD_MAX: τ of the generated
+/// `inverse_dynamics` against M_num·q̈ + c_num + G_num to 1e-7·max(1, ‖τ_num‖∞), as for the
+/// reference robot above; returns the worst.
+struct AgainstLagrangian(u64);
+
+impl parakin_kernel::MechanismVisitor for AgainstLagrangian {
+    type Output = f64;
+
+    fn visit<
+        M: parakin_kernel::Mechanism<N, A, P>,
+        const N: usize,
+        const A: usize,
+        const P: usize,
+        const R: usize,
+    >(
+        self,
+    ) -> f64 {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let spec = parakin_model::load(&root.join(M::SPEC_FILE)).unwrap_or_else(|e| panic!("{e}"));
+        let lagrangian = NumericLagrangian::<M, N, A, P>::new(&spec);
+        let mut rng = Rng::new(self.0);
+        let mut worst = 0.0f64;
+        for _ in 0..20 {
+            let q: [f64; N] =
+                core::array::from_fn(|i| rng.uniform(M::RANGES[i][0], M::RANGES[i][1]));
+            let qd: [f64; N] = core::array::from_fn(|_| rng.uniform(-QD_MAX, QD_MAX));
+            let qdd: [f64; N] = core::array::from_fn(|_| rng.uniform(-QDD_MAX, QDD_MAX));
+            let mut tau = [0.0; N];
+            M::inverse_dynamics(&q, &qd, &qdd, &M::NOMINAL_PARAMETERS, &mut tau);
+            let (qv, qdv, qddv) = (
+                nalgebra::SVector::from(q),
+                nalgebra::SVector::from(qd),
+                nalgebra::SVector::from(qdd),
+            );
+            let tau_num = lagrangian.inverse_dynamics(&qv, &qdv, &qddv);
+            let err = (nalgebra::SVector::from(tau) - tau_num).amax() / tau_num.amax().max(1.0);
+            assert!(
+                err <= 1e-7,
+                "{}: τ off the numeric Lagrangian by {err:e} at q = {q:?}, q̇ = {qd:?}, q̈ = {qdd:?}",
+                M::NAME
+            );
+            worst = worst.max(err);
+        }
+        worst
+    }
+}
+
+#[test]
+fn every_spec_in_model_specs_matches_its_numeric_lagrangian() {
+    for (k, name) in parakin_generated::MECHANISMS.iter().enumerate() {
+        let worst = parakin_generated::visit_mechanism(name, AgainstLagrangian(0x2100 + k as u64))
+            .expect("every name of MECHANISMS is registered");
+        eprintln!("{name}: τ against the numeric Lagrangian, worst {worst:e}");
     }
 }
 

@@ -119,3 +119,32 @@ fn embed_robot_round_trips() {
         >(0xf1_0003),
     );
 }
+
+/// The round trips of the mechanism the registry hands over.
+struct RoundTrip(u64);
+
+impl parakin_kernel::MechanismVisitor for RoundTrip {
+    type Output = (f64, f64);
+
+    fn visit<
+        M: Mechanism<N, A, P>,
+        const N: usize,
+        const A: usize,
+        const P: usize,
+        const R: usize,
+    >(
+        self,
+    ) -> (f64, f64) {
+        round_trips::<M, N, A, P>(self.0)
+    }
+}
+
+#[test]
+fn every_spec_in_model_specs_round_trips() {
+    // Every mechanism compiled into parakin-generated, through its registry: 1e-9 in q.
+    for (k, name) in parakin_generated::MECHANISMS.iter().enumerate() {
+        let worst = parakin_generated::visit_mechanism(name, RoundTrip(0xf1_1000 + k as u64))
+            .expect("every name of MECHANISMS is registered");
+        assert_accurate(name, worst);
+    }
+}

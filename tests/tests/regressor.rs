@@ -101,6 +101,34 @@ fn regressor_times_parameters_is_the_inverse_dynamics() {
     }
 }
 
+/// The regressor check of the mechanism the registry hands over, on its compiled kernels.
+struct RegressorCheck(u64);
+
+impl parakin_kernel::MechanismVisitor for RegressorCheck {
+    type Output = f64;
+
+    fn visit<
+        M: parakin_kernel::Mechanism<N, A, P>,
+        const N: usize,
+        const A: usize,
+        const P: usize,
+        const R: usize,
+    >(
+        self,
+    ) -> f64 {
+        worst_error(&Compiled::<M, N, A, P>::default(), &M::RANGES, self.0)
+    }
+}
+
+#[test]
+fn every_spec_in_model_specs_has_a_regressor_of_its_inverse_dynamics() {
+    for (k, name) in parakin_generated::MECHANISMS.iter().enumerate() {
+        let worst = parakin_generated::visit_mechanism(name, RegressorCheck(0x4f00 + k as u64))
+            .expect("every name of MECHANISMS is registered");
+        eprintln!("{name}: worst ‖Y·π − τ‖∞/‖τ‖∞ = {worst:e}");
+    }
+}
+
 #[test]
 fn regressor_does_not_read_the_parameters() {
     // The kernel takes no π: a column is ∂τ/∂π_j, which is free of π because τ is linear
