@@ -63,7 +63,7 @@ pub type Pose = ([[f64; 3]; 3], [f64; 3]);
 ///
 /// Every kernel writes into caller-owned, fixed-size outputs and allocates nothing. Units
 /// are SI; frames are the base frame of the spec unless a doc says otherwise.
-pub trait Mechanism<const N: usize, const A: usize, const P: usize> {
+pub trait Mechanism<const N: usize, const A: usize, const P: usize>: 'static {
     /// The mechanism's name in the spec.
     const NAME: &'static str;
     /// The spec file it was generated from.

@@ -55,8 +55,11 @@ pub trait Evaluator {
     fn inverse_dynamics_regressor(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> DMatrix<f64>;
 }
 
-/// The compiled kernels of a generated mechanism `K`.
-pub struct Compiled<K, const N: usize, const A: usize, const P: usize>(std::marker::PhantomData<K>);
+/// The compiled kernels of a generated mechanism `K` (`PhantomData<fn() -> K>`: the
+/// kernels are functions, so the evaluator is `Send` and `Sync` for any `K`).
+pub struct Compiled<K, const N: usize, const A: usize, const P: usize>(
+    std::marker::PhantomData<fn() -> K>,
+);
 
 impl<K, const N: usize, const A: usize, const P: usize> Default for Compiled<K, N, A, P> {
     fn default() -> Self {

@@ -7,7 +7,7 @@ use crate::workspace::output::{Axes, slice_figure, write_csv};
 use crate::workspace::slice::{actuator_units, coordinate_units};
 use crate::workspace::{Payload, Probe, SliceMap, default_pairs, parse_pair};
 use parakin_model::Mechanism;
-use parakin_sim::evaluator::{Evaluator, Interpreted, Reference};
+use parakin_sim::evaluator::{Evaluator, Interpreted};
 use rayon::prelude::*;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -47,6 +47,26 @@ const MAX_GRID: i64 = 1000;
 /// Size of each slice's PNG.
 const FIGURE_SIZE: (u32, u32) = (1500, 1250);
 
+/// The compiled kernels of the mechanism the registry hands over, behind the evaluator
+/// interface.
+struct CompiledKernels;
+
+impl parakin_kernel::MechanismVisitor for CompiledKernels {
+    type Output = Box<dyn Evaluator + Sync>;
+
+    fn visit<
+        M: parakin_kernel::Mechanism<N, A, P>,
+        const N: usize,
+        const A: usize,
+        const P: usize,
+        const R: usize,
+    >(
+        self,
+    ) -> Self::Output {
+        Box::new(parakin_sim::evaluator::Compiled::<M, N, A, P>::default())
+    }
+}
+
 /// Runs the command.
 pub fn run(args: &Args) -> Result<(), CliError> {
     let grid = grid_size(args.grid)?;
@@ -57,10 +77,15 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         )));
     }
     let mechanism = args.spec.mechanism()?;
-    let evaluator: Box<dyn Evaluator + Sync> = match &args.spec.spec {
-        None => Box::new(Reference::default()),
-        Some(_) => Box::new(Interpreted::new(mechanism.clone())),
-    };
+    // The compiled kernels where the spec is built in (by its text's hash), else the
+    // interpreter.
+    let (text, _) = args.spec.source()?;
+    let hash = parakin_codegen::emit::spec_hash(&text);
+    let evaluator: Box<dyn Evaluator + Sync> =
+        match parakin_generated::visit_spec(hash, CompiledKernels) {
+            Some(compiled) => compiled,
+            None => Box::new(Interpreted::new(mechanism.clone())),
+        };
     let names: Vec<String> = mechanism
         .coordinates
         .iter()
