@@ -12,7 +12,7 @@ use crate::plant::{ParameterError, Plant, PlantError, add_point_mass, scale_mass
 use crate::trajectory::{SwingTrajectory, Trajectory};
 use parakin_kernel::{Mechanism, Role};
 use parakin_runtime::distribution::DistributionError;
-use parakin_runtime::{ControlConfig, Controller, HybridController, Planner, Strategy};
+use parakin_runtime::{ControlConfig, Controller, HybridController, Plan, Planner, Strategy};
 
 /// What differs between the plant and the controllers' model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -177,6 +177,32 @@ pub fn plant_parameters<M: Mechanism<N, A, P>, const N: usize, const A: usize, c
     )
 }
 
+/// The plant of `scenario` (its inertial parameters) with `options`' substeps, start time
+/// and sensors, started on `plan`'s state with the drives pre-loaded to its forces.
+pub fn scenario_plant<M, const N: usize, const A: usize, const P: usize, const R: usize>(
+    scenario: &Scenario,
+    options: &RunOptions,
+    plan: &Plan<N, A, R>,
+) -> Result<Plant<M, N, A, P>, ExperimentError>
+where
+    M: Mechanism<N, A, P>,
+{
+    let mut config = Plant::<M, N, A, P>::default_config();
+    config.parameters = plant_parameters::<M, N, A, P>(scenario)?;
+    config.substeps = options.substeps;
+    config.start_time = options.start;
+    config.sensors.seed = options.seed;
+    if !options.noise {
+        config = config.ideal_sensors();
+    }
+    Ok(Plant::<M, N, A, P>::with_config(
+        config,
+        &plan.state.q,
+        &plan.state.qd,
+        &plan.forces,
+    )?)
+}
+
 /// Runs `strategy` in `scenario` along `trajectory` for mechanism `M`.
 pub fn run<M, const N: usize, const A: usize, const P: usize, const R: usize>(
     strategy: Strategy,
@@ -189,17 +215,8 @@ where
     M: Mechanism<N, A, P>,
 {
     let planner = Planner::<M, N, A, P, R>::new()?;
-    let mut config = Plant::<M, N, A, P>::default_config();
-    config.parameters = plant_parameters::<M, N, A, P>(&scenario)?;
-    config.substeps = options.substeps;
-    config.start_time = options.start;
-    config.sensors.seed = options.seed;
-    if !options.noise {
-        config = config.ideal_sensors();
-    }
     let mut plan = planner.plan(&trajectory.sample(options.start))?;
-    let mut plant =
-        Plant::<M, N, A, P>::with_config(config, &plan.state.q, &plan.state.qd, &plan.forces)?;
+    let mut plant = scenario_plant::<M, N, A, P, R>(&scenario, options, &plan)?;
     let control = ControlConfig {
         known_friction: scenario.known_friction && control.known_friction,
         ..control

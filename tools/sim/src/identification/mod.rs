@@ -32,7 +32,7 @@ pub mod regression;
 pub mod report;
 pub mod signal;
 
-use crate::experiment::{ExperimentError, Scenario};
+use crate::experiment::{ExperimentError, RunOptions, Scenario, scenario_plant};
 use crate::plant::{Plant, PlantError};
 use crate::trajectory::{State, Trajectory};
 pub use excitation::{Excitation, ExcitationOptions, FourierTrajectory};
@@ -197,17 +197,17 @@ where
     M: Mechanism<N, A, P>,
 {
     let planner = Planner::<M, N, A, P, R>::new()?;
-    let mut config = Plant::<M, N, A, P>::default_config();
-    config.parameters = plant_parameters::<M, N, A, P>(scenario)?;
-    config.substeps = options.substeps;
-    config.start_time = options.start;
-    config.sensors.seed = options.seed;
-    if !options.noise {
-        config = config.ideal_sensors();
-    }
     let mut plan = planner.plan(&trajectory.sample(options.start))?;
-    let mut plant =
-        Plant::<M, N, A, P>::with_config(config, &plan.state.q, &plan.state.qd, &plan.forces)?;
+    let run = RunOptions {
+        dt: options.dt,
+        substeps: options.substeps,
+        start: options.start,
+        end: options.duration,
+        noise: options.noise,
+        seed: options.seed,
+        ..RunOptions::default()
+    };
+    let mut plant = scenario_plant::<M, N, A, P, R>(scenario, &run, &plan)?;
     let control = ControlConfig {
         known_friction: scenario.known_friction,
         ..ControlConfig::default()
