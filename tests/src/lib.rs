@@ -8,6 +8,23 @@
 
 pub mod lagrangian;
 
+/// Runs `visitor(k)` on the k-th mechanism compiled into parakin-generated — every spec of
+/// `model/specs/`, through its registry — and returns each module name with the output.
+pub fn for_every_spec<V: parakin_kernel::MechanismVisitor>(
+    visitor: impl Fn(usize) -> V,
+) -> Vec<(&'static str, V::Output)> {
+    parakin_generated::MECHANISMS
+        .iter()
+        .enumerate()
+        .map(|(k, &name)| {
+            // Invariant: every name of MECHANISMS is registered.
+            let output = parakin_generated::visit_mechanism(name, visitor(k))
+                .unwrap_or_else(|| panic!("`{name}` is in MECHANISMS but not registered"));
+            (name, output)
+        })
+        .collect()
+}
+
 /// The kernels of the specs that are not reference mechanisms (`oracle_general`,
 /// `embed_robot`), compiled by this crate's build script through the build API.
 pub mod test_mechanisms {

@@ -171,10 +171,7 @@ impl parakin_kernel::MechanismVisitor for AgainstInterpreter {
 
 #[test]
 fn every_spec_in_model_specs_agrees_with_the_interpreter() {
-    for (k, name) in parakin_generated::MECHANISMS.iter().enumerate() {
-        parakin_generated::visit_mechanism(name, AgainstInterpreter(0x3100 + k as u64))
-            .expect("every name of MECHANISMS is registered");
-    }
+    parakin_tests::for_every_spec(|k| AgainstInterpreter(0x3100 + k as u64));
 }
 
 fn spec(relative: &str) -> parakin_model::Mechanism {

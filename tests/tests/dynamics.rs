@@ -348,9 +348,7 @@ impl parakin_kernel::MechanismVisitor for AgainstLagrangian {
 
 #[test]
 fn every_spec_in_model_specs_matches_its_numeric_lagrangian() {
-    for (k, name) in parakin_generated::MECHANISMS.iter().enumerate() {
-        let worst = parakin_generated::visit_mechanism(name, AgainstLagrangian(0x2100 + k as u64))
-            .expect("every name of MECHANISMS is registered");
+    for (name, worst) in parakin_tests::for_every_spec(|k| AgainstLagrangian(0x2100 + k as u64)) {
         eprintln!("{name}: τ against the numeric Lagrangian, worst {worst:e}");
     }
 }

@@ -9,7 +9,7 @@
 //! mechanism's forces and energies; the steps are those measured best there.
 
 use nalgebra::{Cholesky, SMatrix, SVector};
-use parakin_generated::{MECHANISMS, Mechanism, visit_mechanism};
+use parakin_generated::{MECHANISMS, Mechanism};
 use parakin_kernel::MechanismVisitor;
 use parakin_tests::{QD_MAX, Rng, central, elementwise_error, five_point, norm_error};
 
@@ -272,8 +272,7 @@ fn every_mechanism(check: Check, seed: u64) {
         MECHANISMS.len() >= 4,
         "model/specs/ compiled to {MECHANISMS:?}"
     );
-    for name in MECHANISMS {
-        let worst = visit_mechanism(name, Visit(check, seed)).expect("a registered name");
+    for (name, worst) in parakin_tests::for_every_spec(|_| Visit(check, seed)) {
         eprintln!("{name}: worst {worst:e}");
     }
 }

@@ -142,9 +142,7 @@ impl parakin_kernel::MechanismVisitor for RoundTrip {
 #[test]
 fn every_spec_in_model_specs_round_trips() {
     // Every mechanism compiled into parakin-generated, through its registry: 1e-9 in q.
-    for (k, name) in parakin_generated::MECHANISMS.iter().enumerate() {
-        let worst = parakin_generated::visit_mechanism(name, RoundTrip(0xf1_1000 + k as u64))
-            .expect("every name of MECHANISMS is registered");
+    for (name, worst) in parakin_tests::for_every_spec(|k| RoundTrip(0xf1_1000 + k as u64)) {
         assert_accurate(name, worst);
     }
 }

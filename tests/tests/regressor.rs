@@ -122,9 +122,7 @@ impl parakin_kernel::MechanismVisitor for RegressorCheck {
 
 #[test]
 fn every_spec_in_model_specs_has_a_regressor_of_its_inverse_dynamics() {
-    for (k, name) in parakin_generated::MECHANISMS.iter().enumerate() {
-        let worst = parakin_generated::visit_mechanism(name, RegressorCheck(0x4f00 + k as u64))
-            .expect("every name of MECHANISMS is registered");
+    for (name, worst) in parakin_tests::for_every_spec(|k| RegressorCheck(0x4f00 + k as u64)) {
         eprintln!("{name}: worst ‖Y·π − τ‖∞/‖τ‖∞ = {worst:e}");
     }
 }
