@@ -71,6 +71,13 @@ pub enum DistributionError {
     Numerical(LinalgError),
     /// A weight of We or Wu is not positive and finite.
     BadWeight,
+    /// An input (J_r or τ_req) holds a NaN or an infinity: nothing is computed from it.
+    NonFinite {
+        /// `"J_r"` or `"tau_req"`.
+        what: &'static str,
+        /// The index of the first non-finite value (row-major for J_r).
+        index: usize,
+    },
 }
 
 impl core::fmt::Display for DistributionError {
@@ -94,6 +101,9 @@ impl core::fmt::Display for DistributionError {
             ),
             DistributionError::Numerical(e) => write!(f, "numerical failure: {e}"),
             DistributionError::BadWeight => write!(f, "weights must be positive and finite"),
+            DistributionError::NonFinite { what, index } => {
+                write!(f, "{what}: value {} is not finite", index + 1)
+            }
         }
     }
 }
@@ -184,6 +194,24 @@ fn check(dims: &Dims<'_>) -> Result<(), DistributionError> {
     Ok(())
 }
 
+/// The guard on the inputs: J_r (its A×N values) and τ_req (its N values) must be finite,
+/// so that a NaN never turns into forces.
+#[inline(always)]
+fn check_finite(jr: &[f64], dims: &Dims<'_>, tau: &[f64]) -> Result<(), DistributionError> {
+    let jr = jr.get(..dims.actuators * dims.dof).unwrap_or(jr);
+    if let Some(index) = jr.iter().position(|x| !x.is_finite()) {
+        return Err(DistributionError::NonFinite { what: "J_r", index });
+    }
+    let tau = tau.get(..dims.dof).unwrap_or(tau);
+    if let Some(index) = tau.iter().position(|x| !x.is_finite()) {
+        return Err(DistributionError::NonFinite {
+            what: "tau_req",
+            index,
+        });
+    }
+    Ok(())
+}
+
 /// LU factors of J_nr (the position rows of `jr`), checked for singularity.
 #[inline(always)]
 fn factor_non_redundant(
@@ -260,6 +288,7 @@ pub fn non_redundant_forces(
     settings: &DistributionSettings,
     f_nr: &mut [f64],
 ) -> Result<(), DistributionError> {
+    check_finite(jr, dims, tau)?;
     let mut lu = [0.0; MAX_DIM * MAX_DIM];
     let mut pivots = [0; MAX_DIM];
     factor_non_redundant(jr, dims, settings, &mut lu, &mut pivots)?;
@@ -278,6 +307,7 @@ pub fn minimum_norm_forces(
     settings: &DistributionSettings,
     f_r: &mut [f64],
 ) -> Result<(), DistributionError> {
+    check_finite(jr, dims, tau)?;
     let mut l = [0.0; MAX_DIM * MAX_DIM];
     factor_gram(jr, dims, settings, &mut l)?;
     let n = dims.dof;
@@ -291,12 +321,21 @@ pub fn minimum_norm_forces(
 }
 
 /// The paper's force protection: each force clipped to ±limit. Breaks J_rᵀ·f = τ_req
-/// wherever it clips.
+/// wherever it clips. Returns how many forces were clipped. Never panics: a NaN limit
+/// clips nothing (where `f64::clamp` would panic), a NaN force stays NaN.
 #[inline(always)]
-pub fn clip_to_limits(f: &mut [f64], limits: &[f64]) {
-    for (o, l) in f.iter_mut().zip(limits) {
-        *o = o.clamp(-l, *l);
+pub fn clip_to_limits(f: &mut [f64], limits: &[f64]) -> usize {
+    let mut clipped = 0;
+    for (o, &l) in f.iter_mut().zip(limits) {
+        if *o > l {
+            *o = l;
+            clipped += 1;
+        } else if *o < -l {
+            *o = -l;
+            clipped += 1;
+        }
     }
+    clipped
 }
 
 /// K_c = J_d⁻ᵀ·J_Rᵀ (N×R, row-major): Δτ_d = −K_c·Δτ_R keeps J_rᵀ·f unchanged.
@@ -307,6 +346,7 @@ pub fn coordination_matrix(
     settings: &DistributionSettings,
     kc: &mut [f64],
 ) -> Result<(), DistributionError> {
+    check_finite(jr, dims, &[])?;
     let mut lu = [0.0; MAX_DIM * MAX_DIM];
     let mut pivots = [0; MAX_DIM];
     factor_non_redundant(jr, dims, settings, &mut lu, &mut pivots)?;
@@ -346,6 +386,7 @@ pub fn non_redundant_and_coordination(
     f_nr: &mut [f64],
     kc: &mut [f64],
 ) -> Result<(), DistributionError> {
+    check_finite(jr, dims, tau)?;
     let mut lu = [0.0; MAX_DIM * MAX_DIM];
     let mut pivots = [0; MAX_DIM];
     factor_non_redundant(jr, dims, settings, &mut lu, &mut pivots)?;

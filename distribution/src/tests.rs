@@ -296,3 +296,54 @@ fn one_factorisation_gives_the_same_non_redundant_forces_and_coordination() {
         (f_nr, kc)
     );
 }
+
+#[test]
+fn a_non_finite_jacobian_or_force_is_refused_not_propagated() {
+    // The guard on the inputs: NaN or ∞ in J_r or τ_req is a typed error naming the value,
+    // never NaN forces.
+    let (jr, tau) = state();
+    let d = distributor();
+    let mut bad_jr = jr;
+    bad_jr[3][1] = f64::NAN;
+    assert_eq!(
+        d.minimum_norm(&bad_jr, &tau),
+        Err(DistributionError::NonFinite {
+            what: "J_r",
+            index: 3 * N + 1
+        })
+    );
+    assert!(matches!(
+        d.non_redundant_and_coordination(&bad_jr, &tau),
+        Err(DistributionError::NonFinite { what: "J_r", .. })
+    ));
+    assert!(matches!(
+        d.coordination(&bad_jr),
+        Err(DistributionError::NonFinite { what: "J_r", .. })
+    ));
+    let mut bad_tau = tau;
+    bad_tau[4] = f64::INFINITY;
+    assert_eq!(
+        d.non_redundant(&jr, &bad_tau),
+        Err(DistributionError::NonFinite {
+            what: "tau_req",
+            index: 4
+        })
+    );
+    let limits = ThreePlatform::LIMITS;
+    assert!(matches!(
+        d.bounded(&jr, &bad_tau, &limits),
+        Err(DistributionError::NonFinite { .. })
+    ));
+}
+
+#[test]
+fn clipping_counts_what_it_clips_and_never_panics() {
+    let mut f = [5.0, -7.0, 1.0, f64::NAN];
+    assert_eq!(clip_to_limits(&mut f, &[2.0, 2.0, 2.0, 2.0]), 2);
+    assert_eq!(&f[..3], &[2.0, -2.0, 1.0]);
+    assert!(f[3].is_nan());
+    // A NaN limit (where `f64::clamp` panics) clips nothing.
+    let mut g = [5.0];
+    assert_eq!(clip_to_limits(&mut g, &[f64::NAN]), 0);
+    assert_eq!(g, [5.0]);
+}

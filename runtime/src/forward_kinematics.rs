@@ -235,6 +235,14 @@ pub enum FkError {
         /// The iteration's end; `report.residual` is the least-squares residual.
         report: FkReport,
     },
+    /// A measured coordinate jumped by more than [`FkGuard::max_jump`] since the last
+    /// accepted measurement.
+    Jump {
+        /// The actuator (0-based).
+        index: usize,
+        /// The jump (units of L).
+        jump: f64,
+    },
     /// No tolerance was met within [`FkOptions::max_iterations`] trial steps.
     NoConvergence {
         /// The iteration's end (the last accepted iterate).
@@ -274,6 +282,11 @@ impl core::fmt::Display for FkError {
                 "inconsistent actuator coordinates: no q produces them (least-squares residual \
                  ‖L(q) − L‖₂ = {:e} > {tolerance:e} after {} iterations)",
                 report.residual, report.iterations
+            ),
+            FkError::Jump { index, jump } => write!(
+                f,
+                "measured coordinate {} jumped by {jump:e} since the last accepted measurement",
+                index + 1
             ),
             FkError::NoConvergence { report } => write!(
                 f,
@@ -672,5 +685,119 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>
             trial: &mut trial,
         };
         solve_in_place(&self.kinematics, measured, q, &self.options, &mut workspace)
+    }
+}
+
+/// The guard of forward kinematics in a control loop ([`ForwardKinematics::solve_guarded`]):
+/// the last safe q, the bounds, and the counts of what it refused.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FkGuard<const N: usize, const A: usize> {
+    /// Largest plausible change of each measured actuator coordinate from one call to the
+    /// next (m or rad); a larger jump is a spike. Default infinite (no check).
+    pub max_jump: [f64; A],
+    /// σ_min(J_r) under which the pose counts as too close to a singularity and is
+    /// refused (raises [`FkOptions::singular_threshold`] when larger). Default 1e-3.
+    pub singular_threshold: f64,
+    last_q: Option<[f64; N]>,
+    last_measured: Option<[f64; A]>,
+    counts: crate::guard::GuardCounts,
+}
+
+impl<const N: usize, const A: usize> Default for FkGuard<N, A> {
+    fn default() -> Self {
+        Self {
+            max_jump: [f64::INFINITY; A],
+            singular_threshold: 1e-3,
+            last_q: None,
+            last_measured: None,
+            counts: crate::guard::GuardCounts::default(),
+        }
+    }
+}
+
+impl<const N: usize, const A: usize> FkGuard<N, A> {
+    /// The counts (`non_finite_measurement`, `spike`, `singular_pose`, `fk_rejected`).
+    pub fn counts(&self) -> crate::guard::GuardCounts {
+        self.counts
+    }
+
+    /// The last safe q, if any.
+    pub fn last_safe(&self) -> Option<[f64; N]> {
+        self.last_q
+    }
+}
+
+/// What [`ForwardKinematics::solve_guarded`] gives: a q to use, and whether it is new.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GuardedFk<const N: usize> {
+    /// The fresh solution, or the last safe q when `refused` is set.
+    pub q: [f64; N],
+    /// Why this call's measurement was refused (`None`: `q` is fresh).
+    pub refused: Option<FkError>,
+}
+
+impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>
+    ForwardKinematics<M, N, A, P>
+{
+    /// [`ForwardKinematics::solve`] behind `guard`: from the last safe q (or `start` the
+    /// first time), a non-finite measurement, a jump beyond `guard.max_jump`, a pose with
+    /// σ_min(J_r) under the guard's threshold, an inconsistent or unconverged solve are
+    /// refused and counted, and the last safe q is returned. Errors only while no q has
+    /// been safe yet.
+    pub fn solve_guarded(
+        &self,
+        measured: &[f64; A],
+        start: &[f64; N],
+        guard: &mut FkGuard<N, A>,
+    ) -> Result<GuardedFk<N>, FkError> {
+        use crate::guard::bump;
+        let refusal = if let Some(index) = measured.iter().position(|x| !x.is_finite()) {
+            bump(&mut guard.counts.non_finite_measurement);
+            FkError::NonFinite {
+                what: Quantity::Measured,
+                index,
+            }
+        } else if let Some(index) = guard.last_measured.and_then(|last| {
+            (0..A).find(|&i| !((measured[i] - last[i]).abs() <= guard.max_jump[i]))
+        }) {
+            bump(&mut guard.counts.spike);
+            FkError::Jump {
+                index,
+                jump: measured[index] - guard.last_measured.map_or(0.0, |l| l[index]),
+            }
+        } else {
+            let mut options = self.options;
+            if guard.singular_threshold > options.singular_threshold {
+                options.singular_threshold = guard.singular_threshold;
+            }
+            let solver = Self {
+                options,
+                kinematics: MechanismKinematics(core::marker::PhantomData),
+            };
+            let mut q = guard.last_q.unwrap_or(*start);
+            match solver.solve_in_place(measured, &mut q) {
+                Ok(_) => {
+                    guard.last_q = Some(q);
+                    guard.last_measured = Some(*measured);
+                    return Ok(GuardedFk { q, refused: None });
+                }
+                Err(e @ FkError::Singular { .. }) => {
+                    bump(&mut guard.counts.singular_pose);
+                    e
+                }
+                Err(e @ (FkError::Inconsistent { .. } | FkError::NoConvergence { .. })) => {
+                    bump(&mut guard.counts.fk_rejected);
+                    e
+                }
+                Err(e) => return Err(e),
+            }
+        };
+        match guard.last_q {
+            Some(q) => Ok(GuardedFk {
+                q,
+                refused: Some(refusal),
+            }),
+            None => Err(refusal),
+        }
     }
 }

@@ -29,7 +29,13 @@
 //! 5. `NnSynchronousCoordination`: strategy 3 with Δτ_R,j scaled by λ_j ∈ (0, λ_max) from a
 //!    5–10–2 network on the scaled e_d, trained online on ½·‖e_d‖² with ∂e_d/∂Δτ_R = −K_c.
 
+//!
+//! Every strategy runs behind the guards of [`crate::guard`]: rejected readings hold the
+//! drive's feedback, the commands respect the drives' force and torque limits with
+//! anti-windup in every integrator, and a diverging network falls back to the fixed gains.
+
 use crate::drive::DriveSet;
+use crate::guard::{ChannelReference, GuardConfig, GuardCounts, MeasurementScreen, bump};
 use crate::measurement::Measurement;
 use crate::network::Network;
 use crate::plan::Plan;
@@ -174,6 +180,8 @@ pub trait Controller<const N: usize, const A: usize, const R: usize> {
     fn update(&mut self, plan: &Plan<N, A, R>, measurement: &Measurement<A>, dt: f64) -> [f64; A];
     /// The largest absolute network weight (0 without networks).
     fn max_abs_weight(&self) -> f64;
+    /// The events the guards handled so far ([`crate::guard`]).
+    fn guard_counts(&self) -> GuardCounts;
 }
 
 /// The drive constants the controller believes in.
@@ -209,6 +217,35 @@ pub struct HybridController<const N: usize, const A: usize, const R: usize> {
     coordination_network: Network<N, 10, R>,
     lambda: [f64; R],
     coordination_pending: Option<[f64; R]>,
+    guards: GuardConfig<A>,
+    screen: MeasurementScreen<A>,
+    counts: GuardCounts,
+    /// The feedback part of each drive's last safe command (held while its sensors are
+    /// rejected).
+    held_feedback: [f64; A],
+    /// The last safe command of each drive.
+    last_command: [f64; A],
+    /// Whether each PID network, and the coordination network, fell back to fixed gains.
+    pid_fallback: [bool; R],
+    coordination_fallback: bool,
+    /// Exponential mean squares of the networks' errors (divergence guard).
+    pid_error_ms: [f64; R],
+    coordination_error_ms: f64,
+}
+
+/// The weight of the newest sample in the networks' exponential mean square error.
+const ERROR_MEAN_RATE: f64 = 0.01;
+
+/// x limited to ±bound, and whether it was limited; a NaN bound limits nothing (never
+/// panics, unlike `f64::clamp`).
+fn limit(x: f64, bound: f64) -> (f64, bool) {
+    if x > bound {
+        (bound, true)
+    } else if x < -bound {
+        (-bound, true)
+    } else {
+        (x, false)
+    }
 }
 
 impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
@@ -282,7 +319,84 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
             coordination_network,
             lambda: [1.0; R],
             coordination_pending: None,
+            guards: GuardConfig::for_drives(drives),
+            screen: MeasurementScreen::new(),
+            counts: GuardCounts::default(),
+            held_feedback: [0.0; A],
+            last_command: [0.0; A],
+            pid_fallback: [false; R],
+            coordination_fallback: false,
+            pid_error_ms: [0.0; R],
+            coordination_error_ms: 0.0,
         }
+    }
+
+    /// The same controller with guard settings `guards` (the default:
+    /// [`GuardConfig::for_drives`] of the drives given to [`HybridController::new`]).
+    pub fn with_guards(mut self, guards: GuardConfig<A>) -> Self {
+        self.guards = guards;
+        self
+    }
+
+    /// The guard settings.
+    pub fn guards(&self) -> &GuardConfig<A> {
+        &self.guards
+    }
+
+    /// The largest accepted change of a measurement channel against the plan's, in σ of
+    /// its noise ([`MeasurementScreen::peak_innovation`]).
+    pub fn peak_innovation(&self) -> f64 {
+        self.screen.peak_innovation()
+    }
+
+    /// Whether branch j's PID network (`Some(j)`) or the coordination network (`None`)
+    /// has fallen back to the fixed gains.
+    pub fn network_fell_back(&self, branch: Option<usize>) -> bool {
+        match branch {
+            Some(j) => self.pid_fallback.get(j).copied().unwrap_or(false),
+            None => self.coordination_fallback,
+        }
+    }
+
+    /// The divergence guard of a network after a learning step: non-finite or too large
+    /// weights, or an error whose mean square has grown beyond the bound. On divergence the
+    /// weights are clamped and the caller falls back to the fixed gains.
+    fn diverged<const I: usize, const H: usize, const O: usize>(
+        network: &mut Network<I, H, O>,
+        error_ms: f64,
+        guards: &GuardConfig<A>,
+        counts: &mut GuardCounts,
+    ) -> bool {
+        let bound = guards.weight_bound;
+        let growing = !(math::sqrt(error_ms) <= guards.divergence_error);
+        if network.is_bounded(bound) && !growing {
+            return false;
+        }
+        network.clamp_weights(bound);
+        bump(&mut counts.network_fallback);
+        true
+    }
+
+    /// Drive i's command `torque` (of which `feedforward` is the model's part) into
+    /// `torques`, saturated at the torque limit; a non-finite command is replaced by the last
+    /// safe one. True when the command was changed (the caller undoes its integrators).
+    fn commit(&mut self, i: usize, torque: f64, feedforward: f64, torques: &mut [f64; A]) -> bool {
+        if !torque.is_finite() {
+            bump(&mut self.counts.non_finite_command);
+            torques[i] = self.last_command[i];
+            return true;
+        }
+        let (limited, saturated) = limit(torque, self.guards.torque_limit[i]);
+        if saturated {
+            bump(&mut self.counts.command_saturated);
+        }
+        torques[i] = limited;
+        self.last_command[i] = limited;
+        let feedback = limited - feedforward;
+        if feedback.is_finite() {
+            self.held_feedback[i] = feedback;
+        }
+        saturated
     }
 
     /// The model feed-forward torque of drive i for force `force` along the plan.
@@ -311,8 +425,10 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
         });
         let ksync_e: [f64; R] =
             core::array::from_fn(|j| (0..N).map(|k| plan.ksync[j][k] * e[k]).sum());
-        if self.strategy == Strategy::NnSynchronousCoordination {
+        if self.strategy == Strategy::NnSynchronousCoordination && !self.coordination_fallback {
             let scale = self.config.network_error_scale;
+            let e2: f64 = e.iter().map(|v| v * v).sum();
+            self.coordination_error_ms += ERROR_MEAN_RATE * (e2 - self.coordination_error_ms);
             // Learn from the previous step's effect: E = ½‖e_d‖², ∂e_d/∂Δτ_R = −K_c, and the
             // previous step changed Δτ_R,j by κ·λ_j·(K_sync·e)_j.
             if let Some(previous) = self.coordination_pending.take() {
@@ -324,16 +440,37 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
                 });
                 self.coordination_network.learn(&grad);
             }
-            let x: [f64; N] = core::array::from_fn(|k| e[k] / scale);
-            let y = self.coordination_network.forward(&x);
-            self.lambda = y.map(|v| v * self.config.network_lambda_max);
-            self.coordination_pending = Some(ksync_e);
+            if Self::diverged(
+                &mut self.coordination_network,
+                self.coordination_error_ms,
+                &self.guards,
+                &mut self.counts,
+            ) {
+                // The fixed gains from now on: strategy 3's λ = 1.
+                self.coordination_fallback = true;
+                self.lambda = [1.0; R];
+                self.coordination_pending = None;
+            } else {
+                let x: [f64; N] = core::array::from_fn(|k| e[k] / scale);
+                let y = self.coordination_network.forward(&x);
+                self.lambda = y.map(|v| v * self.config.network_lambda_max);
+                self.coordination_pending = Some(ksync_e);
+            }
         }
         let bound = self.config.coordination_bound;
         for j in 0..R {
             let updated = (1.0 - self.config.coordination_leak) * self.correction[j]
                 + self.config.coordination_rate * self.lambda[j] * ksync_e[j];
-            self.correction[j] = updated.clamp(-bound, bound);
+            let (limited, clamped) = limit(updated, bound);
+            if clamped {
+                bump(&mut self.counts.integrator_clamped);
+            }
+            // A non-finite update (a bad plan) leaves the correction where it was.
+            if limited.is_finite() {
+                self.correction[j] = limited;
+            } else {
+                bump(&mut self.counts.integrator_clamped);
+            }
         }
     }
 
@@ -345,7 +482,9 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
         let e = set - measured;
         let (e1, e2) = (self.previous_force_error[j], self.older_force_error[j]);
         let terms = [e - e1, e * dt, (e - 2.0 * e1 + e2) / dt];
-        let (kp, ki, kd) = if self.strategy == Strategy::NnActiveInternalForce {
+        let mut networked =
+            self.strategy == Strategy::NnActiveInternalForce && !self.pid_fallback[j];
+        if networked {
             let s = self.config.network_error_scale;
             // Learn from the last increment: E = ½·(e/s)², ∂e/∂u ≈ −1 (more command, more
             // force), ∂u/∂K = the terms the gains multiplied; the outputs are K/K_max.
@@ -353,6 +492,19 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
             let grad: [f64; 3] =
                 core::array::from_fn(|k| -(e / s) * g[k] * self.config.network_gain_max[k] / s);
             self.pid_networks[j].learn(&grad);
+            self.pid_error_ms[j] += ERROR_MEAN_RATE * (e * e - self.pid_error_ms[j]);
+            if Self::diverged(
+                &mut self.pid_networks[j],
+                self.pid_error_ms[j],
+                &self.guards,
+                &mut self.counts,
+            ) {
+                self.pid_fallback[j] = true;
+                networked = false;
+            }
+        }
+        let (kp, ki, kd) = if networked {
+            let s = self.config.network_error_scale;
             let f = self.config.network_force_scale;
             let y = self.pid_networks[j].forward(&[set / f, measured / f, e / s]);
             let m = self.config.network_gain_max;
@@ -381,43 +533,141 @@ impl<const N: usize, const A: usize, const R: usize> Controller<N, A, R>
 
     fn update(&mut self, plan: &Plan<N, A, R>, measurement: &Measurement<A>, dt: f64) -> [f64; A] {
         let c = self.config;
+        let reference = ChannelReference {
+            position: core::array::from_fn(|i| {
+                plan.position[i] + plan.forces[i] / self.drives[i].stiffness
+            }),
+            velocity: plan.rate,
+            force: plan.forces,
+        };
+        let screened = self
+            .screen
+            .screen(measurement, &reference, &self.guards, &mut self.counts);
         if self.strategy.coordination() {
-            self.coordinate(plan, measurement);
+            if screened.all_valid() {
+                self.coordinate(plan, measurement);
+            } else {
+                // Hold Δτ_R; do not learn across the rejected sample.
+                self.coordination_pending = None;
+            }
         }
+        let force_limit = self.guards.force_limit;
+        let torque_limit = self.guards.torque_limit;
         let mut torques = [0.0; A];
-        for (k, &i) in self.position_index.iter().enumerate() {
+        let position_index = self.position_index;
+        for (k, &i) in position_index.iter().enumerate() {
             // The coordination moves the whole split: the redundant drives carry Δτ_R more,
             // the position drives −K_c·Δτ_R, in their feed-forward and in the drivetrain
             // deflection their position loops hold (x_d = L_d + F/k) — otherwise the
             // position loops would insist on the old split.
             let shift: f64 = (0..R).map(|j| plan.kc[k][j] * self.correction[j]).sum();
-            let force = plan.forces[i] - shift;
+            let (force, saturated) = limit(plan.forces[i] - shift, force_limit[i]);
+            if saturated {
+                bump(&mut self.counts.command_saturated);
+            }
             let d = self.drives[i];
+            if !screened.valid[i] {
+                let feedforward = self.feedforward(i, plan, force);
+                self.commit(
+                    i,
+                    feedforward + self.held_feedback[i],
+                    feedforward,
+                    &mut torques,
+                );
+                continue;
+            }
+            let (position_before, velocity_before) =
+                (self.position_integral[i], self.velocity_integral[i]);
             let x_d = plan.position[i] + force / d.stiffness;
             let e = (x_d - measurement.position[i]) / d.r;
-            self.position_integral[i] += e * dt;
             let kpp = c.position_bandwidth;
             let kip = kpp * kpp / 5.0;
-            let omega_cmd = plan.rate[i] / d.r + kpp * e + kip * self.position_integral[i];
-            let e_omega = omega_cmd - measurement.velocity[i] / d.r;
-            self.velocity_integral[i] += e_omega * dt;
             let kpv = c.inertia_margin * d.rotor_inertia * c.velocity_bandwidth;
             let kiv = kpv * c.velocity_bandwidth / 5.0;
-            torques[i] =
-                self.feedforward(i, plan, force) + kpv * e_omega + kiv * self.velocity_integral[i];
+            // Anti-windup bounds: neither integral alone may ask for more than the drive's
+            // torque limit.
+            let (p, p_clamped) = limit(
+                self.position_integral[i] + e * dt,
+                torque_limit[i] / (kpv * kip),
+            );
+            self.position_integral[i] = p;
+            let omega_cmd = plan.rate[i] / d.r + kpp * e + kip * self.position_integral[i];
+            let e_omega = omega_cmd - measurement.velocity[i] / d.r;
+            let (v, v_clamped) = limit(
+                self.velocity_integral[i] + e_omega * dt,
+                torque_limit[i] / kiv,
+            );
+            self.velocity_integral[i] = v;
+            if p_clamped || v_clamped {
+                bump(&mut self.counts.integrator_clamped);
+            }
+            let feedforward = self.feedforward(i, plan, force);
+            let torque = feedforward + kpv * e_omega + kiv * self.velocity_integral[i];
+            if self.commit(i, torque, feedforward, &mut torques) {
+                // Conditional integration: a saturated (or failed) period does not wind up.
+                self.position_integral[i] = position_before;
+                self.velocity_integral[i] = velocity_before;
+                bump(&mut self.counts.integrator_clamped);
+            }
         }
         for j in 0..R {
             let i = self.force_index[j];
             let d = self.drives[i];
             let set = plan.forces[i] + self.correction[j];
             let mut force = set;
+            if !screened.valid[i] {
+                if self.strategy.force_loop() {
+                    force += self.force_output[j];
+                }
+                let (force, saturated) = limit(force, force_limit[i]);
+                if saturated {
+                    bump(&mut self.counts.command_saturated);
+                }
+                let feedforward = self.feedforward(i, plan, force);
+                self.commit(
+                    i,
+                    feedforward + self.held_feedback[i],
+                    feedforward,
+                    &mut torques,
+                );
+                continue;
+            }
+            let before = (
+                self.force_output[j],
+                self.previous_force_error[j],
+                self.older_force_error[j],
+                self.pid_gradients[j],
+            );
             if self.strategy.force_loop() {
                 force += self.force_loop(j, set, measurement.force[i], dt);
             }
-            torques[i] = self.feedforward(i, plan, force)
+            let (limited, saturated) = limit(force, force_limit[i]);
+            if saturated {
+                bump(&mut self.counts.command_saturated);
+                if self.strategy.force_loop() {
+                    // Back-calculation: the PID's output keeps the set-point at the limit.
+                    self.force_output[j] = limited - set;
+                    bump(&mut self.counts.integrator_clamped);
+                }
+            }
+            let feedforward = self.feedforward(i, plan, limited);
+            let torque = feedforward
                 + d.servo_damping * (plan.rate[i] / d.r - measurement.velocity[i] / d.r);
+            if self.commit(i, torque, feedforward, &mut torques) && self.strategy.force_loop() {
+                (
+                    self.force_output[j],
+                    self.previous_force_error[j],
+                    self.older_force_error[j],
+                    self.pid_gradients[j],
+                ) = before;
+                bump(&mut self.counts.integrator_clamped);
+            }
         }
         torques
+    }
+
+    fn guard_counts(&self) -> GuardCounts {
+        self.counts
     }
 
     fn max_abs_weight(&self) -> f64 {

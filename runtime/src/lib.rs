@@ -10,7 +10,10 @@
 //! * [`Network`] is the back-propagation network of the paper's Section 5;
 //! * [`ForwardKinematics`] recovers q from the measured coordinates of all actuators
 //!   (damped Gauss–Newton from the previous period's q), with typed errors for singular
-//!   poses and inconsistent measurements.
+//!   poses and inconsistent measurements;
+//! * the [`guard`]s: non-finite, spiking and frozen readings, singular plans and poses,
+//!   force and torque limits with anti-windup, diverging networks — handled without a
+//!   panic and counted in [`GuardCounts`].
 //!
 //! Everything is generic over any generated mechanism (`parakin_kernel::Mechanism`),
 //! `no_std` without the default `std` feature, and allocation-free: a controller and a
@@ -25,6 +28,7 @@
 pub mod cycle;
 pub mod drive;
 pub mod forward_kinematics;
+pub mod guard;
 pub mod hybrid;
 pub mod measurement;
 pub mod network;
@@ -35,13 +39,15 @@ pub mod state;
 pub use cycle::{KernelCycle, kernel_cycle};
 pub use drive::{DriveError, DriveModel, DriveSet};
 pub use forward_kinematics::{
-    FkError, FkOptions, FkReport, FkSolution, ForwardKinematics, Kinematics, MechanismKinematics,
+    FkError, FkGuard, FkOptions, FkReport, FkSolution, ForwardKinematics, GuardedFk, Kinematics,
+    MechanismKinematics,
 };
+pub use guard::{GuardConfig, GuardCounts, MeasurementScreen};
 pub use hybrid::{ControlConfig, Controller, HybridController, Strategy};
 pub use measurement::Measurement;
 pub use network::Network;
 pub use parakin_distribution as distribution;
 pub use parakin_kernel::{Mechanism, Role};
-pub use plan::{Plan, Planner};
+pub use plan::{Plan, PlanGuard, Planner};
 pub use rng::SplitMix64;
 pub use state::State;

@@ -97,6 +97,35 @@ impl<const I: usize, const H: usize, const O: usize> Network<I, H, O> {
         }
     }
 
+    /// Whether every weight is finite and within ±`bound`.
+    pub fn is_bounded(&self, bound: f64) -> bool {
+        self.hidden
+            .iter()
+            .flatten()
+            .chain(self.output.iter().flatten())
+            .all(|w| w.is_finite() && w.abs() <= bound)
+    }
+
+    /// Clamps every weight to ±`bound` (a non-finite weight becomes 0, a NaN bound is
+    /// taken as 0) and clears the momentum.
+    pub fn clamp_weights(&mut self, bound: f64) {
+        let bound = if bound >= 0.0 { bound } else { 0.0 };
+        for w in self
+            .hidden
+            .iter_mut()
+            .flatten()
+            .chain(self.output.iter_mut().flatten())
+        {
+            *w = if w.is_finite() {
+                w.max(-bound).min(bound)
+            } else {
+                0.0
+            };
+        }
+        self.hidden_momentum = [[0.0; I]; H];
+        self.output_momentum = [[0.0; H]; O];
+    }
+
     /// The largest absolute weight (for boundedness checks).
     pub fn max_abs_weight(&self) -> f64 {
         self.hidden
@@ -126,6 +155,18 @@ mod tests {
         }
         let after = cost(&net.forward(&x));
         assert!(after < 0.1 * before, "{after} vs {before}");
+    }
+
+    #[test]
+    fn clamping_bounds_every_weight_and_clears_non_finite_ones() {
+        let mut net = Network::<3, 4, 3>::new(&mut SplitMix64::new(1), 0.01, 0.9);
+        assert!(net.is_bounded(0.5));
+        net.hidden[0][0] = f64::NAN;
+        net.output[1][2] = 50.0;
+        assert!(!net.is_bounded(20.0));
+        net.clamp_weights(20.0);
+        assert!(net.is_bounded(20.0));
+        assert_eq!((net.hidden[0][0], net.output[1][2]), (0.0, 20.0));
     }
 
     #[test]

@@ -12,7 +12,10 @@ use crate::plant::{ParameterError, Plant, PlantError, add_point_mass, scale_mass
 use crate::trajectory::{SwingTrajectory, Trajectory};
 use parakin_kernel::{Mechanism, Role};
 use parakin_runtime::distribution::DistributionError;
-use parakin_runtime::{ControlConfig, Controller, HybridController, Plan, Planner, Strategy};
+use parakin_runtime::{
+    ControlConfig, Controller, GuardConfig, GuardCounts, HybridController, Plan, PlanGuard,
+    Planner, Strategy,
+};
 
 /// What differs between the plant and the controllers' model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -119,6 +122,11 @@ pub struct RunResult {
     pub metrics: Metrics,
     /// Recorded time series.
     pub series: Series,
+    /// The events the controller's and the planner's guards handled.
+    pub guards: GuardCounts,
+    /// The largest accepted change of a force reading against the plan's, in σ of its
+    /// noise (how close the run came to the spike guard's bound).
+    pub peak_innovation: f64,
 }
 
 /// Why a run failed.
@@ -215,14 +223,17 @@ where
     M: Mechanism<N, A, P>,
 {
     let planner = Planner::<M, N, A, P, R>::new()?;
-    let mut plan = planner.plan(&trajectory.sample(options.start))?;
+    let mut plan_guard = PlanGuard::<N, A, R>::default();
+    let mut plan = planner.plan_guarded(&trajectory.sample(options.start), &mut plan_guard)?;
     let mut plant = scenario_plant::<M, N, A, P, R>(&scenario, options, &plan)?;
     let control = ControlConfig {
         known_friction: scenario.known_friction && control.known_friction,
         ..control
     };
+    let guards = guard_config::<M, N, A, P>(&plant);
     let mut controller =
-        HybridController::<N, A, R>::new(strategy, control, plant.drives(), &M::ROLES);
+        HybridController::<N, A, R>::new(strategy, control, plant.drives(), &M::ROLES)
+            .with_guards(guards);
     let force_drives: Vec<usize> = (0..A).filter(|&i| M::ROLES[i] == Role::Force).collect();
 
     let mut measurement = *plant.measurement();
@@ -234,7 +245,7 @@ where
         let torques = controller.update(&plan, &measurement, options.dt);
         measurement = plant.step(&torques, options.dt)?;
         let t = options.start + (k + 1) as f64 * options.dt;
-        plan = planner.plan(&trajectory.sample(t))?;
+        plan = planner.plan_guarded(&trajectory.sample(t), &mut plan_guard)?;
         let true_forces = plant.limb_forces();
         let error: [f64; A] = core::array::from_fn(|i| true_forces[i] - plan.forces[i]);
         if t < -1e-12 {
@@ -261,12 +272,40 @@ where
     m.internal_force_error_rms = (internal_sq / internal_n.max(1) as f64).sqrt();
     m.drive_error_rms = (drive_sq / drive_n.max(1) as f64).sqrt();
     m.max_abs_weight = controller.max_abs_weight();
+    let mut guards = controller.guard_counts();
+    guards.add(&plan_guard.counts());
     Ok(RunResult {
         strategy,
         scenario,
         metrics: m,
         series,
+        guards,
+        peak_innovation: controller.peak_innovation(),
     })
+}
+
+/// The controllers' guards for `plant`'s drives and sensors: the spike check on the force
+/// readings scaled by their noise σ (force sensors, current estimates; off without noise),
+/// none on the encoders (quantised, not noisy); the drives' limits.
+pub fn guard_config<M, const N: usize, const A: usize, const P: usize>(
+    plant: &Plant<M, N, A, P>,
+) -> GuardConfig<A>
+where
+    M: Mechanism<N, A, P>,
+{
+    let sensors = plant.sensors();
+    let mut guards = GuardConfig::for_drives(plant.drives());
+    if sensors.noise {
+        guards.force_sigma = core::array::from_fn(|i| {
+            let sigma = match M::ROLES[i] {
+                Role::Force => sensors.force_sensor_sigma[i],
+                Role::Position => sensors.current_estimate_sigma[i],
+            };
+            // A noiseless reading has no scale for a bound: no check.
+            if sigma > 0.0 { sigma } else { f64::INFINITY }
+        });
+    }
+    guards
 }
 
 /// The reference robot's run: `run` with the three-platform kernels and the swing.

@@ -695,6 +695,11 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
         self.measurement = m;
     }
 
+    /// The sensors' configuration.
+    pub fn sensors(&self) -> &SensorConfig<A> {
+        &self.sensors
+    }
+
     /// The latest sample (the one [`Plant::step`] returned, or the start-up one).
     pub fn measurement(&self) -> &Measurement<A> {
         &self.measurement
