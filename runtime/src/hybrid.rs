@@ -1,4 +1,5 @@
-//! The force–position hybrid controller and its five strategies (paper Sections 4–5).
+//! The force–position hybrid controller: the paper's five strategies (Sections 4–5) and a
+//! sixth that controls with an identified model.
 //!
 //! Every strategy shares the servo layer:
 //!
@@ -28,6 +29,12 @@
 //!    (the classic BP-PID), so that changing gains never makes the command jump.
 //! 5. `NnSynchronousCoordination`: strategy 3 with Δτ_R,j scaled by λ_j ∈ (0, λ_max) from a
 //!    5–10–2 network on the scaled e_d, trained online on ½·‖e_d‖² with ∂e_d/∂Δτ_R = −K_c.
+//! 6. `IdentifiedModel`: strategy 3's loops (force PID and coordination) on top of a model
+//!    identified from the plant's sensors: the plan's inertial parameters and the drive
+//!    model of the feed-forward (rotor inertia, viscous and Coulomb friction) are the
+//!    identified ones. The controller itself runs strategy 3's law; what differs is what the
+//!    caller passes in: a `Planner` whose `parameters` are the identified π and a
+//!    `DriveSet` of the identified drives (see `parakin_sim::identification`).
 
 //!
 //! Every strategy runs behind the guards of [`crate::guard`]: rejected readings hold the
@@ -42,7 +49,7 @@ use crate::plan::Plan;
 use crate::rng::SplitMix64;
 use parakin_kernel::{Role, math};
 
-/// The five strategies.
+/// The strategies: the paper's five, then the identified model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Strategy {
     /// Force–position hybrid baseline.
@@ -55,16 +62,29 @@ pub enum Strategy {
     SynchronousCoordination,
     /// Network coordination weights λ_d (paper 5.2).
     NnSynchronousCoordination,
+    /// Force loop and coordination on an identified plan and drive model (not in the
+    /// paper).
+    IdentifiedModel,
 }
 
 impl Strategy {
-    /// All strategies, in the order of the paper's tables.
-    pub const ALL: [Strategy; 5] = [
+    /// The paper's five strategies, in the order of its tables.
+    pub const PAPER: [Strategy; 5] = [
         Strategy::ForcePositionHybrid,
         Strategy::ActiveInternalForce,
         Strategy::NnActiveInternalForce,
         Strategy::SynchronousCoordination,
         Strategy::NnSynchronousCoordination,
+    ];
+
+    /// Every strategy: the paper's five, then [`Strategy::IdentifiedModel`].
+    pub const ALL: [Strategy; 6] = [
+        Strategy::ForcePositionHybrid,
+        Strategy::ActiveInternalForce,
+        Strategy::NnActiveInternalForce,
+        Strategy::SynchronousCoordination,
+        Strategy::NnSynchronousCoordination,
+        Strategy::IdentifiedModel,
     ];
 
     /// The key used in `paper.json`.
@@ -75,6 +95,7 @@ impl Strategy {
             Strategy::NnActiveInternalForce => "nn_active_internal_force",
             Strategy::SynchronousCoordination => "synchronous_coordination",
             Strategy::NnSynchronousCoordination => "nn_synchronous_coordination",
+            Strategy::IdentifiedModel => "identified_model",
         }
     }
 
@@ -85,7 +106,9 @@ impl Strategy {
     fn coordination(self) -> bool {
         matches!(
             self,
-            Strategy::SynchronousCoordination | Strategy::NnSynchronousCoordination
+            Strategy::SynchronousCoordination
+                | Strategy::NnSynchronousCoordination
+                | Strategy::IdentifiedModel
         )
     }
 }

@@ -17,6 +17,7 @@ pub fn paper_figures(strategy: Strategy) -> (Option<f64>, Option<f64>) {
         Strategy::NnActiveInternalForce => (Some(0.26), None),
         Strategy::SynchronousCoordination => (None, Some(0.46)),
         Strategy::NnSynchronousCoordination => (None, Some(0.23)),
+        Strategy::IdentifiedModel => (None, None),
     }
 }
 
@@ -215,6 +216,7 @@ pub fn plots(
         Strategy::ForcePositionHybrid,
         Strategy::ActiveInternalForce,
         Strategy::NnActiveInternalForce,
+        Strategy::IdentifiedModel,
     ] {
         if let Some(r) = results.iter().find(|r| r.strategy == strategy) {
             let mut panel = Panel::new(strategy.key(), "t (s)", "true − desired (N)");
@@ -232,7 +234,7 @@ pub fn plots(
         &dir.join(format!("fig13_{scenario}.png")),
         &fig13,
         1200,
-        1400,
+        1700,
     )
     .map_err(|e| e.to_string())?;
 
@@ -254,6 +256,7 @@ pub fn plots(
         Strategy::ForcePositionHybrid,
         Strategy::SynchronousCoordination,
         Strategy::NnSynchronousCoordination,
+        Strategy::IdentifiedModel,
     ] {
         if let Some(r) = results.iter().find(|r| r.strategy == strategy) {
             let mut panel = Panel::new(strategy.key(), "t (s)", "true − desired (N, N·m)");
@@ -271,7 +274,7 @@ pub fn plots(
         &dir.join(format!("fig14_{scenario}.png")),
         &fig14,
         1200,
-        1400,
+        1700,
     )
     .map_err(|e| e.to_string())
 }

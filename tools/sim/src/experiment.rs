@@ -8,13 +8,22 @@
 //! values against the plan: limb force (N) or joint torque (N·m) minus the desired force of
 //! the distribution at the same instant.
 
+//!
+//! **The controllers' model.** The paper's five strategies plan with the spec's nominal
+//! inertial parameters and feed forward the spec's drive model ([`ControllerModel::nominal`]);
+//! [`Strategy::IdentifiedModel`] first identifies the plant of the same scenario from its
+//! sensors ([`crate::identification::identified_model`]) and plans and feeds forward with
+//! what was identified. Each strategy's errors are measured against the plan its own
+//! controller follows.
+
+use crate::identification::{self, IdentificationError};
 use crate::plant::{ParameterError, Plant, PlantError, add_point_mass, scale_masses};
 use crate::trajectory::{SwingTrajectory, Trajectory};
 use parakin_kernel::{Mechanism, Role};
 use parakin_runtime::distribution::DistributionError;
 use parakin_runtime::{
-    ControlConfig, Controller, GuardConfig, GuardCounts, HybridController, Plan, PlanGuard,
-    Planner, Strategy,
+    ControlConfig, Controller, DriveSet, GuardConfig, GuardCounts, HybridController, Plan,
+    PlanGuard, Planner, Strategy,
 };
 
 /// What differs between the plant and the controllers' model.
@@ -138,6 +147,8 @@ pub enum ExperimentError {
     Plant(PlantError),
     /// Bad scenario parameters.
     Parameters(ParameterError),
+    /// The identification of the plant for [`Strategy::IdentifiedModel`] failed.
+    Identification(Box<IdentificationError>),
 }
 
 impl std::fmt::Display for ExperimentError {
@@ -146,6 +157,7 @@ impl std::fmt::Display for ExperimentError {
             ExperimentError::Plan(e) => write!(f, "plan: {e}"),
             ExperimentError::Plant(e) => write!(f, "plant: {e}"),
             ExperimentError::Parameters(e) => write!(f, "scenario: {e}"),
+            ExperimentError::Identification(e) => write!(f, "identification: {e}"),
         }
     }
 }
@@ -211,7 +223,35 @@ where
     )?)
 }
 
-/// Runs `strategy` in `scenario` along `trajectory` for mechanism `M`.
+/// What the controllers believe of the plant: the inertial parameters they plan with and
+/// the drive model of their feed-forward.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerModel<const A: usize, const P: usize> {
+    /// π of the planner.
+    pub parameters: [f64; P],
+    /// The drives of the feed-forward (rotor inertia, viscous and Coulomb friction).
+    pub drives: DriveSet<A>,
+    /// Whether the feed-forward compensates the Coulomb friction.
+    pub known_friction: bool,
+}
+
+impl<const A: usize, const P: usize> ControllerModel<A, P> {
+    /// The spec's model: nominal π and drives; the Coulomb friction as far as `scenario`
+    /// lets the controllers know it.
+    pub fn nominal<M: Mechanism<N, A, P>, const N: usize>(
+        scenario: &Scenario,
+    ) -> Result<Self, ExperimentError> {
+        Ok(Self {
+            parameters: M::NOMINAL_PARAMETERS,
+            drives: DriveSet::<A>::of::<M, N, P>().map_err(PlantError::from)?,
+            known_friction: scenario.known_friction,
+        })
+    }
+}
+
+/// Runs `strategy` in `scenario` along `trajectory` for mechanism `M`: with the nominal
+/// model, or for [`Strategy::IdentifiedModel`] with the model identified on the plant of
+/// `scenario` (default identification options, `options`' sensor noise).
 pub fn run<M, const N: usize, const A: usize, const P: usize, const R: usize>(
     strategy: Strategy,
     scenario: Scenario,
@@ -222,17 +262,43 @@ pub fn run<M, const N: usize, const A: usize, const P: usize, const R: usize>(
 where
     M: Mechanism<N, A, P>,
 {
-    let planner = Planner::<M, N, A, P, R>::new()?;
+    let model = if strategy == Strategy::IdentifiedModel {
+        let identification = identification::Options {
+            noise: options.noise,
+            ..identification::Options::default()
+        };
+        identification::identified_model::<M, N, A, P, R>(&scenario, &identification)
+            .map_err(|e| ExperimentError::Identification(Box::new(e)))?
+    } else {
+        ControllerModel::nominal::<M, N>(&scenario)?
+    };
+    run_with_model::<M, N, A, P, R>(strategy, scenario, trajectory, control, options, &model)
+}
+
+/// Runs `strategy` in `scenario` along `trajectory` with the controllers' model `model`.
+pub fn run_with_model<M, const N: usize, const A: usize, const P: usize, const R: usize>(
+    strategy: Strategy,
+    scenario: Scenario,
+    trajectory: &impl Trajectory<N>,
+    control: ControlConfig,
+    options: &RunOptions,
+    model: &ControllerModel<A, P>,
+) -> Result<RunResult, ExperimentError>
+where
+    M: Mechanism<N, A, P>,
+{
+    let mut planner = Planner::<M, N, A, P, R>::new()?;
+    planner.parameters = model.parameters;
     let mut plan_guard = PlanGuard::<N, A, R>::default();
     let mut plan = planner.plan_guarded(&trajectory.sample(options.start), &mut plan_guard)?;
     let mut plant = scenario_plant::<M, N, A, P, R>(&scenario, options, &plan)?;
     let control = ControlConfig {
-        known_friction: scenario.known_friction && control.known_friction,
+        known_friction: model.known_friction && control.known_friction,
         ..control
     };
     let guards = guard_config::<M, N, A, P>(&plant);
     let mut controller =
-        HybridController::<N, A, R>::new(strategy, control, plant.drives(), &M::ROLES)
+        HybridController::<N, A, R>::new(strategy, control, &model.drives, &M::ROLES)
             .with_guards(guards);
     let force_drives: Vec<usize> = (0..A).filter(|&i| M::ROLES[i] == Role::Force).collect();
 

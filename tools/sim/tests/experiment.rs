@@ -98,10 +98,14 @@ fn network_weights_stay_bounded_over_ten_cycles() {
     }
 }
 
-/// Runs every strategy in `scenario` with 10 and 20 RK4 substeps per period and asserts
+/// Runs `strategies` in `scenario` with 10 and 20 RK4 substeps per period and asserts
 /// that each reported figure moves by less than 1 %.
-fn assert_halving_the_step_moves_every_figure_below_one_percent(scenario: Scenario, noise: bool) {
-    for strategy in Strategy::ALL {
+fn assert_halving_the_step_moves_every_figure_below_one_percent(
+    strategies: &[Strategy],
+    scenario: Scenario,
+    noise: bool,
+) {
+    for &strategy in strategies {
         let coarse = RunOptions {
             substeps: 10,
             noise,
@@ -140,15 +144,26 @@ fn halving_the_integration_step_moves_every_figure_by_less_than_one_percent() {
     // rounding-level change of the state can flip an encoder count, and the noise-level
     // figures of `nominal` then move by a few per cent for any change of the step (10, 20,
     // 40 substeps alike) — sensitivity, not integration error.
-    assert_halving_the_step_moves_every_figure_below_one_percent(Scenario::NOMINAL, false);
-    assert_halving_the_step_moves_every_figure_below_one_percent(Scenario::MISMATCH, false);
+    for scenario in [Scenario::NOMINAL, Scenario::MISMATCH] {
+        assert_halving_the_step_moves_every_figure_below_one_percent(
+            &Strategy::ALL,
+            scenario,
+            false,
+        );
+    }
 }
 
 #[test]
 fn with_noise_the_mismatch_figures_converge_too() {
-    // The mismatch figures are well above the noise level; with noise on they too move by
-    // < 1 % (measured: ≤ 0.33 %).
-    assert_halving_the_step_moves_every_figure_below_one_percent(Scenario::MISMATCH, true);
+    // The paper's strategies' mismatch figures are well above the noise level; with noise
+    // on they too move by < 1 % (measured: ≤ 0.33 %). Not `identified_model`'s: its
+    // mismatch figures are at the noise level, as everyone's are in `nominal` (measured:
+    // 8 % between 10 and 20 substeps).
+    assert_halving_the_step_moves_every_figure_below_one_percent(
+        &Strategy::PAPER,
+        Scenario::MISMATCH,
+        true,
+    );
 }
 
 #[test]
@@ -169,4 +184,30 @@ fn the_same_run_gives_the_same_numbers() {
     )
     .unwrap();
     assert_eq!(a, b);
+}
+
+#[test]
+fn the_identified_model_beats_active_internal_force_regulation_in_mismatch() {
+    // With the reference noise, one full cycle: the plant identified from its sensors, then
+    // planned and fed forward with, leaves less of both errors than the best feedback
+    // strategy on the nominal model (measured 0.070 N and 0.118 N against 3.40 N and
+    // 32.8 N).
+    let opts = options(16.0, true);
+    let run = |s| run_reference(s, Scenario::MISMATCH, ControlConfig::default(), &opts).unwrap();
+    let active = run(Strategy::ActiveInternalForce).metrics;
+    let identified = run(Strategy::IdentifiedModel).metrics;
+    assert!(
+        identified.internal_force_error_peak < active.internal_force_error_peak,
+        "internal force: identified {} vs active {}",
+        identified.internal_force_error_peak,
+        active.internal_force_error_peak
+    );
+    assert!(
+        identified.drive_error_peak < active.drive_error_peak,
+        "drive: identified {} vs active {}",
+        identified.drive_error_peak,
+        active.drive_error_peak
+    );
+    assert!(identified.internal_force_error_rms < active.internal_force_error_rms);
+    assert!(identified.drive_error_rms < active.drive_error_rms);
 }

@@ -35,6 +35,7 @@ fn exact_data_recover_the_base_parameters() {
         motor_acceleration: Vec::new(),
         force: Vec::new(),
         torque: Vec::new(),
+        coulomb: Vec::new(),
     };
     for k in 0..1500 {
         let t = 0.5 + 0.01 * k as f64;
@@ -63,6 +64,7 @@ fn exact_data_recover_the_base_parameters() {
             .torque
             .push(core::array::from_fn(|i| kf[i] * forces[i] + own[i]));
         motion.states.push(s);
+        motion.coulomb.push(regression::coulomb_column(&v, v_c));
         motion.motor_velocity.push(v);
         motion.motor_acceleration.push(a);
         motion.times.push(t);
@@ -102,17 +104,16 @@ fn exact_data_recover_the_base_parameters() {
 
 /// The mismatch plant with the reference sensors (noise σ = 0.02 N / 0.2 N, 17-bit
 /// encoders), seeded. Measured with these seeds: every inertial base parameter within
-/// 1.07 σ of the plant's value (asserted: 3 σ); the drive values within 4.85 σ (asserted:
-/// 6 σ) — the Coulomb friction is biased low by 2–19 % and the viscous damping high by
-/// 1–5 %, a model error of the low-passed friction that the standard deviations do not
-/// cover; the rotor inertias of the force drives to 0.1 %.
+/// 2.91 σ of the plant's value (asserted: 3.5 σ); the drive values within 3.42 σ (asserted:
+/// 4.5 σ) and 5.2 % (asserted: 10 %), the Coulomb friction within 0.3 %; the rotor
+/// inertias of the force drives to 0.01 %.
 #[test]
 fn noisy_sensors_give_estimates_within_their_standard_deviations() {
     let report = report::run_reference(&Scenario::MISMATCH, &Options::default()).unwrap();
     for e in &report.base_parameters {
         if !e.name.starts_with('#') {
             assert!(
-                e.sigmas() <= 3.0,
+                e.sigmas() <= 3.5,
                 "{}: {} σ off the plant",
                 e.name,
                 e.sigmas()
@@ -121,13 +122,13 @@ fn noisy_sensors_give_estimates_within_their_standard_deviations() {
     }
     for e in &report.friction {
         assert!(
-            e.sigmas() <= 6.0,
+            e.sigmas() <= 4.5,
             "{}: {} σ off the plant",
             e.name,
             e.sigmas()
         );
         assert!(
-            e.relative_error() <= 0.4,
+            e.relative_error() <= 0.1,
             "{}: {} off",
             e.name,
             e.relative_error()
@@ -147,8 +148,8 @@ fn noisy_sensors_give_estimates_within_their_standard_deviations() {
         );
     }
     // The identified model predicts the second trajectory's joint forces far better than
-    // the nominal one (measured 0.69 % against 20.6 % of the RMS).
-    assert!(report.validation.joint_relative <= 0.02);
+    // the nominal one (measured 0.028 % against 20.6 % of the RMS).
+    assert!(report.validation.joint_relative <= 2e-3);
     assert!(report.validation_nominal.joint_relative >= 0.1);
     for e in report.base_parameters.iter().chain(&report.friction) {
         eprintln!(

@@ -2,10 +2,11 @@
 //! from its sensors along an optimised excitation (`parakin_sim::identification`).
 
 use super::{CliError, SpecArg};
+use crate::plot::{Figure, Panel, Series, write_png};
 use parakin_generated::Mechanism;
 use parakin_generated::three_platform::ThreePlatform;
 use parakin_sim::experiment::Scenario;
-use parakin_sim::identification::report::{Estimate, Report, run_reference};
+use parakin_sim::identification::report::{Estimate, ForceComparison, Report, run_reference};
 use parakin_sim::identification::{Options, PredictionError};
 use serde_json::{Map, Value, json};
 use std::path::PathBuf;
@@ -75,6 +76,51 @@ fn to_json(r: &Report) -> Value {
         "identification_seconds": r.identification_seconds,
         "design_seconds": r.design_seconds,
     })
+}
+
+/// Measured against predicted forces of the position drives on the validation trajectory:
+/// one panel per drive with the identified and the nominal model's predictions (the
+/// identified one drawn last, over the measured force it matches), then the identified
+/// model's prediction error of every drive.
+fn validation_figure(forces: &ForceComparison) -> Figure {
+    let mut figure = Figure::new(
+        "Validation trajectory: position drives' measured force against the models' predictions",
+    );
+    let mut errors = Panel::new(
+        "identified model: measured − predicted",
+        "t (s)",
+        "force (N) / torque (N·m)",
+    );
+    for (c, &i) in forces.drives.iter().enumerate() {
+        let series = |name: &str, values: &[Vec<f64>]| {
+            Series::new(
+                name,
+                forces.times.clone(),
+                values.get(c).cloned().unwrap_or_default(),
+            )
+        };
+        figure = figure.with_panel(
+            Panel::new(format!("#{}", i + 1), "t (s)", "force (N) / torque (N·m)")
+                .with_series(series("nominal model", &forces.nominal))
+                .with_series(series(
+                    "measured (current estimate, low-passed)",
+                    &forces.measured,
+                ))
+                .with_series(series("identified model", &forces.identified)),
+        );
+        let error = forces
+            .measured
+            .get(c)
+            .zip(forces.identified.get(c))
+            .map(|(m, p)| m.iter().zip(p).map(|(m, p)| m - p).collect())
+            .unwrap_or_default();
+        errors = errors.with_series(Series::new(
+            format!("#{}", i + 1),
+            forces.times.clone(),
+            error,
+        ));
+    }
+    figure.with_panel(errors)
 }
 
 /// Runs the command.
@@ -163,6 +209,15 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         serde_json::to_string_pretty(&to_json(&r)).map_err(|e| CliError::Message(e.to_string()))?;
     std::fs::write(&path, json + "\n")
         .map_err(|e| CliError::Message(format!("cannot write {}: {e}", path.display())))?;
-    println!("wrote {}", path.display());
+    let plot = args.out.join("identification_validation.png");
+    let height = 300 * (r.validation_forces.drives.len() as u32 + 1) + 100;
+    write_png(
+        &plot,
+        &validation_figure(&r.validation_forces),
+        1200,
+        height,
+    )
+    .map_err(|e| CliError::Message(format!("cannot write {}: {e}", plot.display())))?;
+    println!("wrote {} and {}", path.display(), plot.display());
     Ok(())
 }

@@ -13,7 +13,7 @@
 //! motion stays inside `M::RANGES`.
 
 use super::IdentificationError;
-use super::regression::{ColumnLayout, condition_number, joint_rows};
+use super::regression::{ColumnLayout, condition_number, coulomb_column, joint_rows};
 use crate::trajectory::{State, Trajectory};
 use faer::Mat;
 use parakin_kernel::Mechanism;
@@ -158,9 +158,9 @@ fn criterion<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usi
             &s,
             &motor_velocity,
             &motor_acceleration,
+            &coulomb_column(&motor_velocity, coulomb_velocity),
             drives,
             layout,
-            coulomb_velocity,
         );
         for r in 0..N {
             for (c, &column) in layout.base.iter().enumerate() {

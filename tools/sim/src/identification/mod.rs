@@ -28,6 +28,7 @@
 //! the report uses for its `truth_error` and nothing else.
 
 pub mod excitation;
+pub mod model;
 pub mod regression;
 pub mod report;
 pub mod signal;
@@ -37,9 +38,11 @@ use crate::plant::{Plant, PlantError};
 use crate::trajectory::{State, Trajectory};
 pub use excitation::{Excitation, ExcitationOptions, FourierTrajectory};
 use faer::Mat;
-use parakin_kernel::Mechanism;
+pub use model::{PlantIdentification, identified_model, identify_plant};
+use parakin_kernel::{Mechanism, Role};
 use parakin_runtime::{
-    ControlConfig, Controller, DriveSet, HybridController, Measurement, Planner, Strategy,
+    ControlConfig, Controller, DriveModel, DriveSet, HybridController, Measurement, Planner,
+    Strategy,
 };
 pub use regression::{ColumnLayout, Fit};
 use signal::LowPass;
@@ -256,6 +259,13 @@ pub struct Motion<const N: usize, const A: usize> {
     pub force: Vec<[f64; A]>,
     /// Motor torque commands, low-passed.
     pub torque: Vec<[f64; A]>,
+    /// The Coulomb column of every drive: tanh(θ̇m/v_c) of the encoder-derived motor
+    /// velocity at every sample, low-passed like the torques. The friction torque steps at
+    /// each reversal, and the low-passed torque and current signals carry that step smeared
+    /// over ≈ 1/(2·f_c); tanh of the low-passed velocity would not (it stays a step), and
+    /// the Coulomb friction would come out 5–20 % low. Filtering the column as the signals
+    /// it explains are keeps the regression consistent.
+    pub coulomb: Vec<[f64; A]>,
 }
 
 /// The motion from a record (see the module doc of [`signal`]); `guess` starts the first
@@ -283,13 +293,25 @@ pub fn estimate_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, co
     let positions = channel(&|i| record.measurements.iter().map(|m| m.position[i]).collect());
     let forces = channel(&|i| record.measurements.iter().map(|m| m.force[i]).collect());
     let torques = channel(&|i| record.torques.iter().map(|t| t[i]).collect());
+    let r = drives.output_per_motor_radian();
+    let coulomb_samples = channel(&|i| {
+        record
+            .measurements
+            .iter()
+            .map(|m| {
+                let motor_velocity = m.velocity[i] / r[i];
+                DriveModel::friction_regressor(motor_velocity, 0.0, options.coulomb_velocity)[2]
+            })
+            .collect()
+    });
     let low_pass = LowPass::new(record.first, record.dt, n, options.cutoff)?;
     let q_series = low_pass.project(&coordinates, 0.0);
     let x_series = low_pass.project(&positions, 0.0);
     let f_series = low_pass.project(&forces, 0.0);
-    // The command of the period ending at sample k is held over (t_k − dt, t_k].
+    // The command of the period ending at sample k is held over (t_k − dt, t_k]; the
+    // encoder velocity is the mean over the same period.
     let u_series = low_pass.project(&torques, -0.5);
-    let r = drives.output_per_motor_radian();
+    let c_series = low_pass.project(&coulomb_samples, -0.5);
     let mut motion = Motion {
         times: Vec::new(),
         states: Vec::new(),
@@ -297,6 +319,7 @@ pub fn estimate_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, co
         motor_acceleration: Vec::new(),
         force: Vec::new(),
         torque: Vec::new(),
+        coulomb: Vec::new(),
     };
     let end = record.first + (n as f64 - 1.0) * record.dt - options.edge;
     let mut t = record.first + options.edge;
@@ -328,6 +351,9 @@ pub fn estimate_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, co
         motion.torque.push(core::array::from_fn(|i| {
             low_pass.evaluate(&u_series[i], t)[0]
         }));
+        motion.coulomb.push(core::array::from_fn(|i| {
+            low_pass.evaluate(&c_series[i], t)[0]
+        }));
         motion.times.push(t);
         t += options.row_step;
     }
@@ -345,7 +371,6 @@ fn joint_problem<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P:
     motion: &Motion<N, A>,
     layout: &ColumnLayout,
     drives: &DriveSet<A>,
-    coulomb_velocity: f64,
 ) -> (Vec<Vec<f64>>, Vec<f64>) {
     let mut w = Vec::with_capacity(motion.times.len() * N);
     let mut b = Vec::with_capacity(motion.times.len() * N);
@@ -355,9 +380,9 @@ fn joint_problem<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P:
             s,
             &motion.motor_velocity[k],
             &motion.motor_acceleration[k],
+            &motion.coulomb[k],
             drives,
             layout,
-            coulomb_velocity,
         ));
         let mut jacobian = [[0.0; N]; A];
         M::actuator_jacobian(&s.q, &mut jacobian);
@@ -373,17 +398,15 @@ fn motor_problem<const N: usize, const A: usize>(
     motion: &Motion<N, A>,
     i: usize,
     drives: &DriveSet<A>,
-    coulomb_velocity: f64,
 ) -> (Vec<Vec<f64>>, Vec<f64>) {
     let kf = drives.torque_per_force()[i];
     let rows = (0..motion.times.len())
         .map(|k| {
-            parakin_runtime::DriveModel::friction_regressor(
-                motion.motor_velocity[k][i],
+            vec![
                 motion.motor_acceleration[k][i],
-                coulomb_velocity,
-            )
-            .to_vec()
+                motion.motor_velocity[k][i],
+                motion.coulomb[k][i],
+            ]
         })
         .collect();
     let b = (0..motion.times.len())
@@ -417,7 +440,7 @@ pub fn identify<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: 
     options: &Options,
 ) -> Result<Identified, IdentificationError> {
     let inflation = (1.0 / (2.0 * options.cutoff * options.row_step)).max(1.0);
-    let (w, b) = joint_problem::<M, N, A, P>(motion, layout, drives, options.coulomb_velocity);
+    let (w, b) = joint_problem::<M, N, A, P>(motion, layout, drives);
     let first = regression::solve(matrix(&w, &layout.base, &|_| 1.0).as_ref(), &b, inflation)?;
     let weights: Vec<f64> = (0..N)
         .map(|j| {
@@ -443,7 +466,7 @@ pub fn identify<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: 
     )?;
     let mut force_drive_friction = Vec::new();
     for &i in &layout.force_drives {
-        let (rows, rhs) = motor_problem(motion, i, drives, options.coulomb_velocity);
+        let (rows, rhs) = motor_problem(motion, i, drives);
         let fit = regression::solve(
             matrix(&rows, &[0, 1, 2], &|_| 1.0).as_ref(),
             &rhs,
@@ -492,6 +515,62 @@ pub fn column_values<const A: usize, const P: usize>(
     theta
 }
 
+/// The forces of every drive a model predicts along `motion`: the force drives' as
+/// measured, and the position drives' as their current estimates should read them,
+///
+/// ```text
+///     f̂_nr = J_nrᵀ⁻¹·(W·θ − J_Rᵀ·f_R),
+/// ```
+///
+/// W the joint-space rows (Y, then the position drives' own motor columns, which the
+/// current estimate includes), θ the model's column values, J_nr and J_R the rows of J_r of
+/// the position and force drives. `None` at an instant where J_nr is singular.
+pub fn predicted_drive_forces<
+    M: Mechanism<N, A, P>,
+    const N: usize,
+    const A: usize,
+    const P: usize,
+>(
+    motion: &Motion<N, A>,
+    layout: &ColumnLayout,
+    drives: &DriveSet<A>,
+    theta: &[f64],
+) -> Vec<Option<[f64; A]>> {
+    let position: Vec<usize> = (0..A).filter(|&i| M::ROLES[i] == Role::Position).collect();
+    (0..motion.times.len())
+        .map(|k| {
+            let s = &motion.states[k];
+            let rows = regression::joint_rows::<M, N, A, P>(
+                s,
+                &motion.motor_velocity[k],
+                &motion.motor_acceleration[k],
+                &motion.coulomb[k],
+                drives,
+                layout,
+            );
+            let mut jacobian = [[0.0; N]; A];
+            M::actuator_jacobian(&s.q, &mut jacobian);
+            let measured = motion.force[k];
+            let rhs = nalgebra::DVector::from_fn(N, |r, _| {
+                let model: f64 = rows[r].iter().zip(theta).map(|(w, t)| w * t).sum();
+                let redundant: f64 = (0..A)
+                    .filter(|i| !position.contains(i))
+                    .map(|i| jacobian[i][r] * measured[i])
+                    .sum();
+                model - redundant
+            });
+            let jnr_t =
+                nalgebra::DMatrix::from_fn(N, position.len(), |r, c| jacobian[position[c]][r]);
+            let forces = jnr_t.lu().solve(&rhs)?;
+            let mut out = measured;
+            for (c, &i) in position.iter().enumerate() {
+                out[i] = forces[c];
+            }
+            Some(out)
+        })
+        .collect()
+}
+
 /// Prediction errors of a model on a motion.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct PredictionError {
@@ -514,10 +593,9 @@ pub fn prediction_error<M: Mechanism<N, A, P>, const N: usize, const A: usize, c
     drives: &DriveSet<A>,
     theta: &[f64],
     force_drive: &[[f64; 3]],
-    coulomb_velocity: f64,
 ) -> PredictionError {
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
-    let (w, b) = joint_problem::<M, N, A, P>(motion, layout, drives, coulomb_velocity);
+    let (w, b) = joint_problem::<M, N, A, P>(motion, layout, drives);
     let error: Vec<f64> = w
         .iter()
         .zip(&b)
@@ -526,7 +604,7 @@ pub fn prediction_error<M: Mechanism<N, A, P>, const N: usize, const A: usize, c
     let mut torque_error = Vec::new();
     let mut torque = Vec::new();
     for (&i, values) in layout.force_drives.iter().zip(force_drive) {
-        let (rows, rhs) = motor_problem(motion, i, drives, coulomb_velocity);
+        let (rows, rhs) = motor_problem(motion, i, drives);
         for (row, v) in rows.iter().zip(&rhs) {
             torque_error.push(v - row.iter().zip(values).map(|(a, t)| a * t).sum::<f64>());
         }

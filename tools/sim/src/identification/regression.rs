@@ -101,15 +101,17 @@ impl ColumnLayout {
 }
 
 /// The joint-space rows at one instant (N rows of [`ColumnLayout::len`] columns): Y(q, q̇,
-/// q̈), then J_r,iᵀ/K_f,i·φ_i per friction drive, φ_i from the motor velocity and
-/// acceleration of drive i.
+/// q̈), then J_r,iᵀ/K_f,i·φ_i per friction drive, φ_i = (θ̈m, θ̇m, c) from the motor
+/// acceleration and velocity of drive i and its Coulomb column c (tanh(θ̇m/v_c) along a
+/// planned motion, its low-passed measured value along a recorded one, see
+/// [`super::Motion::coulomb`]).
 pub fn joint_rows<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
     s: &State<N>,
     motor_velocity: &[f64; A],
     motor_acceleration: &[f64; A],
+    coulomb: &[f64; A],
     drives: &DriveSet<A>,
     layout: &ColumnLayout,
-    coulomb_velocity: f64,
 ) -> Vec<Vec<f64>> {
     let mut y = [[0.0; P]; N];
     M::inverse_dynamics_regressor(&s.q, &s.qd, &s.qdd, &mut y);
@@ -121,16 +123,21 @@ pub fn joint_rows<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P
             let mut row = Vec::with_capacity(layout.len());
             row.extend_from_slice(&y[r]);
             for &i in &layout.friction_drives {
-                let phi = DriveModel::friction_regressor(
-                    motor_velocity[i],
-                    motor_acceleration[i],
-                    coulomb_velocity,
-                );
+                let phi = [motor_acceleration[i], motor_velocity[i], coulomb[i]];
                 row.extend(phi.iter().map(|p| jacobian[i][r] / kf[i] * p));
             }
             row
         })
         .collect()
+}
+
+/// The Coulomb column tanh(θ̇m/v_c) of every drive at motor velocities `motor_velocity`
+/// ([`DriveModel::friction_regressor`]'s third column).
+pub fn coulomb_column<const A: usize>(
+    motor_velocity: &[f64; A],
+    coulomb_velocity: f64,
+) -> [f64; A] {
+    motor_velocity.map(|w| DriveModel::friction_regressor(w, 0.0, coulomb_velocity)[2])
 }
 
 /// The column layout of mechanism `M` with drives `drives`: the base parameters from the
@@ -176,7 +183,8 @@ pub fn layout<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: us
             qdd: core::array::from_fn(|_| 2.0 * rng.uniform() - 1.0),
         };
         let (v, a) = super::excitation::motor_motion::<M, N, A, P>(&s, drives);
-        let rows = joint_rows::<M, N, A, P>(&s, &v, &a, drives, &layout, coulomb_velocity);
+        let c = coulomb_column(&v, coulomb_velocity);
+        let rows = joint_rows::<M, N, A, P>(&s, &v, &a, &c, drives, &layout);
         for (r, row) in rows.iter().enumerate() {
             for (c, x) in row.iter().enumerate() {
                 w[(k * N + r, c)] = *x;

@@ -2,6 +2,56 @@
 
 use super::*;
 
+/// Measured against predicted forces of the position drives along the validation
+/// trajectory ([`predicted_drive_forces`]).
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct ForceComparison {
+    /// The position drives (0-based actuator indices).
+    pub drives: Vec<usize>,
+    /// The instants, s.
+    pub times: Vec<f64>,
+    /// Per drive of `drives`: the measured force (low-passed current estimate), N or N·m.
+    pub measured: Vec<Vec<f64>>,
+    /// Per drive: the identified model's prediction.
+    pub identified: Vec<Vec<f64>>,
+    /// Per drive: the nominal (spec) model's prediction.
+    pub nominal: Vec<Vec<f64>>,
+}
+
+impl ForceComparison {
+    fn new<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
+        motion: &Motion<N, A>,
+        layout: &ColumnLayout,
+        drives: &DriveSet<A>,
+        identified: &[f64],
+        nominal: &[f64],
+    ) -> Self {
+        let position: Vec<usize> = (0..A).filter(|&i| M::ROLES[i] == Role::Position).collect();
+        let by_identified =
+            predicted_drive_forces::<M, N, A, P>(motion, layout, drives, identified);
+        let by_nominal = predicted_drive_forces::<M, N, A, P>(motion, layout, drives, nominal);
+        let mut out = Self {
+            measured: vec![Vec::new(); position.len()],
+            identified: vec![Vec::new(); position.len()],
+            nominal: vec![Vec::new(); position.len()],
+            drives: position,
+            times: Vec::new(),
+        };
+        for (k, (a, b)) in by_identified.iter().zip(&by_nominal).enumerate() {
+            let (Some(a), Some(b), Some(&t)) = (a, b, motion.times.get(k)) else {
+                continue;
+            };
+            out.times.push(t);
+            for (c, &i) in out.drives.iter().enumerate() {
+                out.measured[c].push(motion.force[k][i]);
+                out.identified[c].push(a[i]);
+                out.nominal[c].push(b[i]);
+            }
+        }
+        out
+    }
+}
+
 /// One identified value with its standard deviation and the plant's own value.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Estimate {
@@ -60,6 +110,8 @@ pub struct Report {
     pub validation: PredictionError,
     /// The same with the spec's nominal model (π and drives of the spec).
     pub validation_nominal: PredictionError,
+    /// Measured and predicted position-drive forces on the validation trajectory.
+    pub validation_forces: ForceComparison,
     /// Largest relative truth error of the base parameters (relative to |β_true| floored at
     /// 1e-3·max|β_true|).
     pub truth_error_base: f64,
@@ -86,27 +138,19 @@ pub fn run<M, const N: usize, const A: usize, const P: usize, const R: usize>(
 where
     M: Mechanism<N, A, P>,
 {
-    let drives = DriveSet::<A>::of::<M, N, P>().map_err(PlantError::from)?;
+    let plant = identify_plant::<M, N, A, P, R>(scenario, options)?;
+    let PlantIdentification {
+        drives,
+        layout,
+        excitation,
+        motion,
+        identified,
+        theta,
+        nominal_theta,
+        force_drive_values: identified_force_drives,
+        ..
+    } = &plant;
     let v_c = options.coulomb_velocity;
-    let clock = std::time::Instant::now();
-    let layout = regression::layout::<M, N, A, P>(&drives, v_c, options.layout_states, 0x1a70)?;
-    let excitation = excitation::design::<M, N, A, P>(&layout, &drives, &options.excitation, v_c)?;
-    let design_seconds = clock.elapsed().as_secs_f64();
-    let recorded = record::<M, N, A, P, R>(&excitation.trajectory, scenario, options)?;
-
-    let clock = std::time::Instant::now();
-    let guess = excitation.trajectory.sample(recorded.first).q;
-    let motion = estimate_motion::<M, N, A, P>(&recorded, &drives, &guess, options)?;
-    let identified = identify::<M, N, A, P>(&motion, &layout, &drives, options)?;
-    let identification_seconds = clock.elapsed().as_secs_f64();
-
-    let nominal_theta = column_values(&layout, &M::NOMINAL_PARAMETERS, &drives);
-    let theta = full_parameters(&layout, &identified, &nominal_theta);
-    let identified_force_drives: Vec<[f64; 3]> = identified
-        .force_drive_friction
-        .iter()
-        .map(|(_, f)| [f.values[0], f.values[1], f.values[2]])
-        .collect();
     let nominal_force_drives: Vec<[f64; 3]> = layout
         .force_drives
         .iter()
@@ -116,15 +160,9 @@ where
                 .map_or([0.0; 3], |m| m.friction_parameters())
         })
         .collect();
-    let residual_rms = prediction_error::<M, N, A, P>(
-        &motion,
-        &layout,
-        &drives,
-        &theta,
-        &identified_force_drives,
-        v_c,
-    )
-    .joint_rms;
+    let residual_rms =
+        prediction_error::<M, N, A, P>(motion, layout, drives, theta, identified_force_drives)
+            .joint_rms;
 
     // Validation: a second trajectory, a random one of the same family (not optimised).
     let validation_options = ExcitationOptions {
@@ -133,7 +171,7 @@ where
         sweeps: 0,
         ..options.excitation
     };
-    let second = excitation::design::<M, N, A, P>(&layout, &drives, &validation_options, v_c)?;
+    let second = excitation::design::<M, N, A, P>(layout, drives, &validation_options, v_c)?;
     let second_record = record::<M, N, A, P, R>(
         &second.trajectory,
         scenario,
@@ -144,27 +182,28 @@ where
     )?;
     let second_guess = second.trajectory.sample(second_record.first).q;
     let second_motion =
-        estimate_motion::<M, N, A, P>(&second_record, &drives, &second_guess, options)?;
+        estimate_motion::<M, N, A, P>(&second_record, drives, &second_guess, options)?;
     let validation = prediction_error::<M, N, A, P>(
         &second_motion,
-        &layout,
-        &drives,
-        &theta,
-        &identified_force_drives,
-        v_c,
+        layout,
+        drives,
+        theta,
+        identified_force_drives,
     );
     let validation_nominal = prediction_error::<M, N, A, P>(
         &second_motion,
-        &layout,
-        &drives,
-        &nominal_theta,
+        layout,
+        drives,
+        nominal_theta,
         &nominal_force_drives,
-        v_c,
     );
+
+    let validation_forces =
+        ForceComparison::new::<M, N, A, P>(&second_motion, layout, drives, theta, nominal_theta);
 
     // The plant's own values: for the report, never used above.
     let truth = truth::<M, N, A, P>(scenario)?;
-    let true_theta = column_values(&layout, &truth.parameters, &truth.drives);
+    let true_theta = column_values(layout, &truth.parameters, &truth.drives);
     let true_base = layout.base_values(&true_theta);
     let base_parameters: Vec<Estimate> = (0..layout.base.len())
         .map(|b| Estimate {
@@ -213,7 +252,12 @@ where
     Ok(Report {
         mechanism: M::NAME.to_string(),
         scenario: scenario.name,
-        parameters: layout.names.iter().cloned().zip(theta).collect(),
+        parameters: layout
+            .names
+            .iter()
+            .cloned()
+            .zip(theta.iter().copied())
+            .collect(),
         truth_error_base: worst(&base_parameters, &base_relative),
         truth_error_sigmas: worst(&base_parameters, &Estimate::sigmas),
         truth_error_friction: worst(&friction, &Estimate::relative_error),
@@ -224,10 +268,11 @@ where
         residual_rms,
         validation,
         validation_nominal,
+        validation_forces,
         rows: motion.times.len() * N,
-        samples: recorded.measurements.len(),
-        identification_seconds,
-        design_seconds,
+        samples: plant.samples,
+        identification_seconds: plant.identification_seconds,
+        design_seconds: plant.design_seconds,
     })
 }
 
