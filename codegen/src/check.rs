@@ -74,6 +74,155 @@ pub fn mass_matrix_at_home(m: &Mechanism, set: &KernelSet) -> Result<(), SpecErr
     ))
 }
 
+/// Smallest singular value of J_nr at home below which the spec is refused: the default
+/// singularity threshold of the force distribution (`DistributionSettings`), so that a spec
+/// that passes can be commanded at home.
+const SINGULAR_AT_HOME: f64 = 1e-6;
+/// Length of a limb at home below which it counts as zero, m.
+const ZERO_LENGTH: f64 = 1e-9;
+
+/// Checks the kinematics at home: every actuator coordinate finite, every limb of non-zero
+/// length (its direction, and so its row of J_r, is undefined otherwise), and J_nr — the
+/// rows of the position actuators — far from singular (smallest singular value at least
+/// [`SINGULAR_AT_HOME`]), so that the position actuators can hold the home configuration.
+///
+/// The command line runs it on every spec it loads. The build API does not: the kernels of
+/// a mechanism that is singular at home are still right (the code generator's oracle
+/// mechanism is one), and the runtime refuses to command it there.
+pub fn kinematics_at_home(m: &Mechanism, set: &KernelSet) -> Result<(), SpecError> {
+    let n = m.dof();
+    let na = m.actuators.len();
+    let missing = || {
+        m.locations.error_at_coordinates(
+            &[],
+            "the derivation produced no actuator kinematics",
+            "this is a parakin bug; please report it with the spec",
+        )
+    };
+    let home = m.home();
+    let params: Vec<f64> = set.parameters.iter().map(|p| p.nominal).collect();
+    let inputs = Inputs {
+        q: &home,
+        params: &params,
+        ..Inputs::default()
+    };
+    let lengths = Tape::new(
+        &set.graph,
+        &set.kernel("actuator_coordinates")
+            .ok_or_else(missing)?
+            .exprs(),
+    )
+    .eval(&inputs);
+    let jr = Tape::new(
+        &set.graph,
+        &set.kernel("actuator_jacobian").ok_or_else(missing)?.exprs(),
+    )
+    .eval(&inputs);
+    if lengths.len() != na || jr.len() != na * n {
+        return Err(missing());
+    }
+    let unknown: Vec<usize> = (0..na)
+        .filter(|&i| !lengths.get(i).is_some_and(|l| l.is_finite()))
+        .collect();
+    if !unknown.is_empty() {
+        return Err(m.locations.error_at_actuators(
+            &unknown,
+            "the actuator coordinates at home are not finite",
+            "check the spec's dimensions for huge or degenerate values",
+        ));
+    }
+    let short: Vec<usize> = m
+        .actuators
+        .iter()
+        .enumerate()
+        .filter(|(i, a)| {
+            matches!(a.driven, parakin_model::Driven::Limb(_))
+                && lengths.get(*i).is_some_and(|l| l.abs() < ZERO_LENGTH)
+        })
+        .map(|(i, _)| i)
+        .collect();
+    if let Some(&first) = short.first() {
+        let limb = match m.actuators.get(first).map(|a| a.driven) {
+            Some(parakin_model::Driven::Limb(l)) => m.limbs.get(l).map_or("?", |l| &l.name),
+            _ => "?",
+        };
+        // The first one: each limb's diagnostic names it.
+        return Err(m.locations.error_at_actuators(
+            &[first],
+            &format!(
+                "limb `{limb}` of actuator #{} has zero length at home (its ends coincide), \
+                 so its direction is undefined",
+                first + 1
+            ),
+            "move the limb's `from` or `to` point, or the home configuration, so that its \
+             two ends are apart",
+        ));
+    }
+    let bad: Vec<usize> = (0..na)
+        .filter(|&i| {
+            jr.get(i * n..(i + 1) * n)
+                .is_none_or(|row| row.iter().any(|x| !x.is_finite()))
+        })
+        .collect();
+    if !bad.is_empty() {
+        return Err(m.locations.error_at_actuators(
+            &bad,
+            "the actuator Jacobian at home is not finite",
+            "check the spec's dimensions for huge or degenerate values",
+        ));
+    }
+    let position: Vec<&[f64]> = m
+        .actuators
+        .iter()
+        .enumerate()
+        .filter(|(_, a)| a.role == parakin_model::Role::Position)
+        .filter_map(|(i, _)| jr.get(i * n..(i + 1) * n))
+        .collect();
+    if position.len() != n {
+        // Validation requires one position actuator per coordinate.
+        return Ok(());
+    }
+    // J_nrᵀ·J_nr: its eigenvalues are the squared singular values of J_nr.
+    let gram: Vec<Vec<f64>> = (0..n)
+        .map(|i| {
+            (0..n)
+                .map(|j| position.iter().map(|row| row[i] * row[j]).sum())
+                .collect()
+        })
+        .collect();
+    let (eigenvalues, eigenvectors) = symmetric_eigen(gram);
+    let (smallest, k) =
+        eigenvalues
+            .iter()
+            .enumerate()
+            .fold(
+                (f64::INFINITY, 0),
+                |(s, k), (i, &l)| if l < s { (l, i) } else { (s, k) },
+            );
+    let sigma_min = smallest.max(0.0).sqrt();
+    if sigma_min >= SINGULAR_AT_HOME {
+        return Ok(());
+    }
+    let named: Vec<usize> = (0..n)
+        .filter(|&i| {
+            eigenvectors
+                .get(i)
+                .and_then(|v| v.get(k))
+                .is_some_and(|w| w.abs() > NAMED_WEIGHT)
+        })
+        .collect();
+    Err(m.locations.error_at_coordinates(
+        &named,
+        &format!(
+            "the home configuration is singular: J_nr (the position actuators' rows of the \
+             actuator Jacobian) has smallest singular value {sigma_min:e}, below \
+             {SINGULAR_AT_HOME:e}"
+        ),
+        "the position actuators cannot hold or move the mechanism there; move `home` away \
+         from the singularity or change the geometry",
+    ))
+}
+
 /// Eigenvalues and eigenvectors (as the columns of the second result) of a symmetric
 /// matrix, by cyclic Jacobi rotations: A ← Jᵀ·A·J with each rotation zeroing one
 /// off-diagonal entry, until the off-diagonal mass is below 1e-30 of the total (at most

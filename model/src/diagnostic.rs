@@ -10,6 +10,9 @@ use std::sync::Arc;
 
 use miette::{LabeledSpan, NamedSource, SourceCode};
 
+/// The longest source line, in bytes, that a rendered diagnostic shows as a snippet.
+const MAX_SNIPPET_LINE: usize = 4096;
+
 /// A byte range in the spec source.
 pub(crate) type Span = Range<usize>;
 
@@ -30,6 +33,10 @@ pub struct Diagnostic {
     pub hint: Option<String>,
     /// Whether the diagnostic points into the source (false for an unreadable file).
     located: bool,
+    /// Whether `miette` may render the source lines around the span: not where they are
+    /// longer than [`MAX_SNIPPET_LINE`] (a snippet of them helps no one, and `miette`
+    /// cannot pad columns beyond 65 535).
+    snippet: bool,
     /// The whole source, for rendering.
     source: Arc<NamedSource<String>>,
 }
@@ -72,7 +79,7 @@ impl miette::Diagnostic for Diagnostic {
     }
 
     fn source_code(&self) -> Option<&dyn SourceCode> {
-        if self.located {
+        if self.snippet {
             Some(&*self.source)
         } else {
             None
@@ -80,7 +87,7 @@ impl miette::Diagnostic for Diagnostic {
     }
 
     fn labels(&self) -> Option<Box<dyn Iterator<Item = LabeledSpan> + '_>> {
-        if !self.located {
+        if !self.snippet {
             return None;
         }
         let label = LabeledSpan::new_primary_with_span(
@@ -126,6 +133,7 @@ impl SpecError {
                 message: format!("cannot read the {what} file: {error}"),
                 hint: None,
                 located: false,
+                snippet: false,
                 source,
             }],
         }
@@ -227,6 +235,7 @@ impl Diags {
             .map(|(span, message, hint)| {
                 let span = source.clamp(span);
                 let (line, column) = source.line_col(span.start);
+                let snippet = source.longest_line_around(&span) <= MAX_SNIPPET_LINE;
                 Diagnostic {
                     file: source.name.clone(),
                     line,
@@ -235,6 +244,7 @@ impl Diags {
                     message,
                     hint,
                     located: true,
+                    snippet,
                     source: Arc::clone(&shared),
                 }
             })
@@ -290,6 +300,29 @@ impl<'a> Source<'a> {
             .get(start..offset)
             .map_or(1, |s| s.chars().count() + 1);
         (line, column)
+    }
+
+    /// The length in bytes of the longest line a snippet of `span` shows: the lines it
+    /// covers and the one before and after.
+    fn longest_line_around(&self, span: &Span) -> usize {
+        let first = self.line_col(span.start).0.saturating_sub(1).max(1);
+        let last = self.line_col(span.end).0 + 1;
+        (first..=last)
+            .map(|line| {
+                let start = self
+                    .line_starts
+                    .get(line - 1)
+                    .copied()
+                    .unwrap_or(self.text.len());
+                let end = self
+                    .line_starts
+                    .get(line)
+                    .copied()
+                    .unwrap_or(self.text.len());
+                end.saturating_sub(start)
+            })
+            .max()
+            .unwrap_or(0)
     }
 
     /// 1-based line of a byte offset.

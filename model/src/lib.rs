@@ -11,7 +11,7 @@
 //!   carries the tool or payload; default the deepest body of the tree).
 //! - Wherever a number is expected, a TOML number or a string holding an expression of
 //!   parameters: `+ - * / ^`, parentheses, `sqrt sin cos tan atan atan2(y, x) abs`, `pi`.
-//!   A non-finite result (`1/0`) is an error.
+//!   A non-finite result (`1/0`) is an error, and so is a magnitude above 1e9.
 //! - `[parameters]`: `name = value`, in any order; cycles are errors.
 //! - `[[coordinate]]`: `name`, `home`, optional `range = [min, max]` (default home ± 0.2).
 //! - `[[body]]`: `name` and either `fixed = true` (exactly one; it becomes body 0) or `mass`
@@ -35,7 +35,7 @@
 //!   `limb` or `coordinate`, `role` (`position` or `force`), `limit`, optional `drive`,
 //!   optional `stroke = [min, max]` (the range of the actuator coordinate: m for a limb's
 //!   length, m or rad for a coordinate; min < max, both finite). At least one actuator per
-//!   coordinate. Whether home lies within a stroke needs L(q), so it is checked by the
+//!   coordinate, and exactly one `position` actuator per coordinate. Whether home lies within a stroke needs L(q), so it is checked by the
 //!   tools that evaluate the kinematics (`parakin workspace`), not by the model.
 //!
 //! Every name is an identifier (`[A-Za-z_][A-Za-z0-9_]*`), unique within its kind.
@@ -70,9 +70,70 @@ pub const REFERENCE_SPEC: &str = include_str!("../specs/three_platform.toml");
 /// The file name the embedded reference spec is reported under.
 pub const REFERENCE_SPEC_NAME: &str = "model/specs/three_platform.toml";
 
+/// The largest spec (or trajectory) file parakin reads, in bytes (1 MiB: the largest
+/// built-in spec is 10 kB). A larger file is refused before it is parsed, at the byte where
+/// it crosses the limit.
+pub const MAX_SPEC_BYTES: usize = 1 << 20;
+
+/// Parses, resolves and validates a spec given as bytes, as read from a file (see
+/// [`spec_text`] for text that is not UTF-8).
+pub fn parse_bytes(bytes: &[u8], file_name: &str) -> Result<Mechanism, SpecError> {
+    parse(spec_text(bytes, file_name)?, file_name)
+}
+
+/// The bytes of a spec (or trajectory) file as text: bytes that are not UTF-8 are an error
+/// located at the first invalid byte (the line:column of the valid text before it, and the
+/// byte offset in the message).
+pub fn spec_text<'a>(bytes: &'a [u8], file_name: &str) -> Result<&'a str, SpecError> {
+    std::str::from_utf8(bytes).map_err(|e| {
+        let text = String::from_utf8_lossy(bytes);
+        let src = Source::new(&text, file_name);
+        let offset = e.valid_up_to();
+        let byte = bytes.get(offset).copied().unwrap_or(0);
+        let mut diags = Diags::default();
+        diags.error_hint(
+            offset..offset + 1,
+            format!("invalid UTF-8: byte 0x{byte:02X} at byte offset {offset}"),
+            "parakin reads UTF-8 text; save the file as UTF-8",
+        );
+        diags.into_error(&src)
+    })
+}
+
+/// The checks of the raw text before TOML sees it: its size ([`MAX_SPEC_BYTES`]) and NUL
+/// bytes (TOML forbids control characters; a NUL usually means a binary file).
+pub(crate) fn check_text(src: &Source<'_>) -> Result<(), SpecError> {
+    let text = src.text;
+    let mut diags = Diags::default();
+    if text.len() > MAX_SPEC_BYTES {
+        let at = MAX_SPEC_BYTES;
+        diags.error_hint(
+            at..at,
+            format!(
+                "the file is {} bytes, more than the {MAX_SPEC_BYTES} parakin reads \
+                 (byte offset {at} is past the limit)",
+                text.len()
+            ),
+            "a spec or trajectory takes a few kB; is this the right file?",
+        );
+    } else if let Some(at) = text.find('\0') {
+        diags.error_hint(
+            at..at + 1,
+            format!("NUL byte at byte offset {at}"),
+            "parakin reads text; a NUL byte usually means a binary or corrupted file",
+        );
+    }
+    if diags.is_empty() {
+        Ok(())
+    } else {
+        Err(diags.into_error(src))
+    }
+}
+
 /// Parses, resolves and validates a spec; `file_name` is what diagnostics call the file.
 pub fn parse(source: &str, file_name: &str) -> Result<Mechanism, SpecError> {
     let src = Source::new(source, file_name);
+    check_text(&src)?;
     let mut diags = Diags::default();
     let Some(spec) = raw::parse(source, &mut diags) else {
         return Err(diags.into_error(&src));
@@ -83,8 +144,8 @@ pub fn parse(source: &str, file_name: &str) -> Result<Mechanism, SpecError> {
 
 /// Reads and parses a spec file; an unreadable file is a [`SpecError`] naming the path.
 pub fn load(path: &std::path::Path) -> Result<Mechanism, SpecError> {
-    let text = std::fs::read_to_string(path).map_err(|e| SpecError::unreadable(path, &e))?;
-    parse(&text, &path.display().to_string())
+    let bytes = std::fs::read(path).map_err(|e| SpecError::unreadable(path, &e))?;
+    parse_bytes(&bytes, &path.display().to_string())
 }
 
 /// The reference mechanism, from the embedded [`REFERENCE_SPEC`].

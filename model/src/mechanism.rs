@@ -54,6 +54,8 @@ pub struct SpecLocations {
     pub(crate) coordinates: Vec<std::ops::Range<usize>>,
     /// Span of each body's `name` value, in body order (the base first).
     pub(crate) bodies: Vec<std::ops::Range<usize>>,
+    /// Span of each actuator's `number` value, in actuator numbering order.
+    pub(crate) actuators: Vec<std::ops::Range<usize>>,
     /// Span of the mechanism's name, for problems of the whole spec.
     pub(crate) whole: std::ops::Range<usize>,
 }
@@ -86,6 +88,21 @@ impl SpecLocations {
         let spans: Vec<_> = bodies
             .iter()
             .filter_map(|&i| self.bodies.get(i).cloned())
+            .collect();
+        self.error_at(spans, message, hint)
+    }
+
+    /// An error at the `[[actuator]]` entries of `actuators` (indices in actuator
+    /// numbering order: 0 for #1).
+    pub fn error_at_actuators(
+        &self,
+        actuators: &[usize],
+        message: &str,
+        hint: &str,
+    ) -> crate::SpecError {
+        let spans: Vec<_> = actuators
+            .iter()
+            .filter_map(|&i| self.actuators.get(i).cloned())
             .collect();
         self.error_at(spans, message, hint)
     }

@@ -15,6 +15,12 @@ use crate::mechanism::{Driven, EndJoint, Role};
 use crate::raw::{self, SStr, SVal, SVec, Value};
 use crate::suggest;
 
+/// The largest magnitude of a value in a spec (after evaluating its expression). SI values
+/// of a mechanism stay far below it (a drive's stiffness, the largest, is about 1e8 N/m);
+/// above it, squares and products in the kinematics and the mass matrix lose all precision
+/// or overflow, and the failure would show far from its cause.
+pub(crate) const MAX_MAGNITUDE: f64 = 1e9;
+
 /// A number with the span it was written at.
 #[derive(Debug, Clone)]
 pub(crate) struct Num {
@@ -187,6 +193,8 @@ pub(crate) struct DActuator {
     pub(crate) name: Named,
     pub(crate) driven: Driven,
     pub(crate) role: Role,
+    /// Span of the `role` value.
+    pub(crate) role_span: Span,
     pub(crate) limit: Num,
     /// Index into [`Draft::drives`].
     pub(crate) drive: Option<usize>,
@@ -402,27 +410,35 @@ impl Resolver<'_, '_> {
         }
     }
 
-    /// A number or expression value.
+    /// A number or expression value, finite and at most [`MAX_MAGNITUDE`] in magnitude.
     fn num(&mut self, value: &SVal) -> Option<Num> {
         let span = value.span();
-        match value.get_ref() {
+        let v = match value.get_ref() {
             Value::Number(v) => {
-                if v.is_finite() {
-                    Some(Num { v: *v, span })
-                } else {
+                if !v.is_finite() {
                     self.diags.error(span, format!("value `{v}` is not finite"));
-                    None
+                    return None;
                 }
+                *v
             }
             Value::Expr(text) => {
                 let (e, base) = self.parse_expr(text, &span)?;
                 if !self.check_names(&e, base, &span) {
                     return None;
                 }
-                let v = self.eval(&e, base, &span)?;
-                Some(Num { v, span })
+                self.eval(&e, base, &span)?
             }
+        };
+        if v.abs() > MAX_MAGNITUDE {
+            self.diags.error_hint(
+                span,
+                format!("value {v:e} is too large: magnitudes above {MAX_MAGNITUDE:e} are refused"),
+                "parakin's units are SI (m, kg, s, N, rad); a value this large is no physical \
+                 dimension and would overflow the kinematics and dynamics",
+            );
+            return None;
         }
+        Some(Num { v, span })
     }
 
     /// An optional `what = [min, max]`: `Some(None)` when not given, `Some(Some(..))` with
@@ -1234,6 +1250,7 @@ impl Resolver<'_, '_> {
                     name: named(&name),
                     driven,
                     role,
+                    role_span: a.role.span(),
                     limit,
                     drive,
                     stroke,

@@ -10,9 +10,9 @@ use std::collections::{BinaryHeap, HashMap};
 use crate::diagnostic::{Diags, Source, Span};
 use crate::mechanism::{
     Actuator, Attachment, Body, Coordinate, Drive, Joint, JointKind, Limb, LimbLink, Mechanism,
-    RigidInertia, SpecLocations, Transmission,
+    RigidInertia, Role, SpecLocations, Transmission,
 };
-use crate::resolve::{DJointKind, DLink, DTransmission, Draft, Num, Vec3};
+use crate::resolve::{DActuator, DJointKind, DLink, DTransmission, Draft, Num, Vec3};
 
 /// Rust keywords (strict, reserved and edition-dependent), which cannot name a module.
 const KEYWORDS: &[&str] = &[
@@ -585,7 +585,8 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
             format!("efficiency of drive `{n}` must be in (0, 1], found {}", e.v),
             "an efficiency is a fraction: 0.9 for 90 %",
         );
-        v.non_negative(&format!("rotor_inertia of drive `{n}`"), &dr.rotor_inertia);
+        // The motor's equation of motion divides by it (the runtime's drive model refuses 0).
+        v.positive(&format!("rotor_inertia of drive `{n}`"), &dr.rotor_inertia);
         v.non_negative(
             &format!("viscous_damping of drive `{n}`"),
             &dr.viscous_damping,
@@ -687,7 +688,46 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
         })
         .collect();
     actuators.sort_by_key(|a| a.number);
-    // Fewer position actuators than degrees of freedom is allowed: not reported.
+    // The position actuators' rows form J_nr, which the controllers invert: exactly one
+    // position actuator per degree of freedom.
+    let position: Vec<&DActuator> = d
+        .actuators
+        .iter()
+        .filter(|a| a.role == Role::Position)
+        .collect();
+    if n >= dof && position.len() != dof {
+        let (span, message) = match position.get(dof) {
+            Some(extra) => (
+                extra.role_span.clone(),
+                format!(
+                    "{} position actuators for {dof} degrees of freedom: actuator #{} is one \
+                     too many",
+                    position.len(),
+                    extra.number.0
+                ),
+            ),
+            None => (
+                position
+                    .last()
+                    .copied()
+                    .or(d.actuators.last())
+                    .map_or(d.whole.clone(), |a| a.role_span.clone()),
+                format!(
+                    "{} position actuator{} for {dof} degrees of freedom",
+                    position.len(),
+                    if position.len() == 1 { "" } else { "s" }
+                ),
+            ),
+        };
+        v.diags.error_hint(
+            span,
+            message,
+            format!(
+                "exactly {dof} actuators (one per coordinate) have `role = \"position\"`; \
+                 the others are redundant and have `role = \"force\"`"
+            ),
+        );
+    }
 
     // The end effector: named, or the deepest body of the tree (the last of equals).
     let end_effector = match &d.end_effector {
@@ -721,6 +761,12 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
             .iter()
             .map(|&i| d.bodies[i].name.span.clone())
             .collect(),
+        actuators: {
+            let mut spans: Vec<(i64, Span)> =
+                d.actuators.iter().map(|a| a.number.clone()).collect();
+            spans.sort_by_key(|(number, _)| *number);
+            spans.into_iter().map(|(_, span)| span).collect()
+        },
         whole: d.name.span.clone(),
     };
     Some(Mechanism {

@@ -38,7 +38,7 @@ coordinate = "q"
 [[actuator]]
 number = 1
 coordinate = "q"
-role = "force"
+role = "position"
 limit = 10
 "#;
 
@@ -82,7 +82,7 @@ fn minimal_spec() {
     let a = &m.actuators[0];
     assert_eq!(a.name, "q");
     assert_eq!(a.driven, Driven::Coordinate(0));
-    assert_eq!(a.role, Role::Force);
+    assert_eq!(a.role, Role::Position);
     assert!(a.drive.is_none());
     assert!(m.limbs.is_empty());
 }
@@ -203,7 +203,7 @@ fn joints_are_ordered_parent_first() {
     );
     let spec = spec + "[[actuator]]\nnumber = 1\nlimb = \"strut\"\nrole = \"position\"\nlimit = 1\n"
         + &(2..=10)
-            .map(|n| format!("[[actuator]]\nnumber = {n}\nname = \"m{n}\"\ncoordinate = \"{}\"\nrole = \"force\"\nlimit = 1\n",
+            .map(|n| format!("[[actuator]]\nnumber = {n}\nname = \"m{n}\"\ncoordinate = \"{}\"\nrole = \"position\"\nlimit = 1\n",
                 ["u1", "u2", "x", "y", "z", "rx", "ry", "rz", "q"][n - 2]))
             .collect::<String>();
     let m = parse(&spec, "tree.toml").unwrap_or_else(|e| panic!("{e}"));

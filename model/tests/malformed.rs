@@ -356,9 +356,10 @@ fn unused_coordinate() {
         "[[body]]\nname = \"D\"",
         "[[coordinate]]\nname = \"spare\"\nhome = 0\n\n[[body]]\nname = \"D\"",
     );
+    // And, counted as a degree of freedom, it has no position actuator.
     expect(
         &src,
-        1,
+        2,
         "coordinate `spare` is not used by any joint",
         at(&src, "\"spare\"", 0),
     );

@@ -172,7 +172,8 @@ fn pathological_inputs() {
     );
     let long_expr = REFERENCE_SPEC.replacen(
         "g = 9.81",
-        &format!("g = \"{}\"", vec!["0.0000981"; 100_000].join(" + ")),
+        // 50 000 terms: 600 kB, within `MAX_SPEC_BYTES`.
+        &format!("g = \"{}\"", vec!["0.0001962"; 50_000].join(" + ")),
         1,
     );
     let chain: String = (0..20_000)

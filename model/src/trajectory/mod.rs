@@ -193,6 +193,7 @@ pub fn parse(
     mechanism: &Mechanism,
 ) -> Result<Trajectory, SpecError> {
     let src = Source::new(source, file_name);
+    crate::check_text(&src)?;
     let mut diags = Diags::default();
     let Some(raw) = parse::raw(source, &mut diags) else {
         return Err(diags.into_error(&src));
@@ -203,7 +204,8 @@ pub fn parse(
 /// Reads and parses a trajectory file for `mechanism`; an unreadable file is a
 /// [`SpecError`] naming the path.
 pub fn load(path: &std::path::Path, mechanism: &Mechanism) -> Result<Trajectory, SpecError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| SpecError::unreadable_file(path, "trajectory", &e))?;
-    parse(&text, &path.display().to_string(), mechanism)
+    let bytes =
+        std::fs::read(path).map_err(|e| SpecError::unreadable_file(path, "trajectory", &e))?;
+    let name = path.display().to_string();
+    parse(crate::spec_text(&bytes, &name)?, &name, mechanism)
 }

@@ -150,7 +150,8 @@ fn a_redundant_actuator_off_by_1_mm_is_inconsistent() {
 #[test]
 fn a_mechanism_whose_actuators_do_not_determine_q_is_singular() {
     // The oracle's test mechanism: 10 actuators that leave J_r rank-deficient. Its L at home
-    // from the interpreter (`parakin eval` refuses the spec: its J_nr is not square).
+    // from the interpreter (the command line refuses the spec, located at its coordinates:
+    // J_nr is singular at home).
     use parakin_sim::evaluator::{Evaluator, Interpreted};
     let path = spec("codegen/tests/oracle/general.toml");
     let mechanism = parakin_model::load(std::path::Path::new(&path)).expect("the oracle's spec");
@@ -158,6 +159,6 @@ fn a_mechanism_whose_actuators_do_not_determine_q_is_singular() {
     let l = interpreted.actuator_coordinates(&interpreted.home());
     refused(
         &["fk", "--spec", &path, "--actuators", &list(l.as_slice())],
-        "singular pose",
+        "error: the home configuration is singular: J_nr",
     );
 }

@@ -96,11 +96,14 @@ impl SpecArg {
                 parakin_model::REFERENCE_SPEC.to_string(),
                 parakin_model::REFERENCE_SPEC_NAME.to_string(),
             )),
-            Some(path) => std::fs::read_to_string(path)
-                .map(|t| (t, path.display().to_string()))
-                .map_err(|e| {
+            Some(path) => {
+                let bytes = std::fs::read(path).map_err(|e| {
                     CliError::Message(format!("cannot read spec {}: {e}", path.display()))
-                }),
+                })?;
+                let name = path.display().to_string();
+                let text = parakin_model::spec_text(&bytes, &name)?;
+                Ok((text.to_string(), name))
+            }
         }
     }
 
@@ -110,6 +113,7 @@ impl SpecArg {
         let (text, name) = self.source()?;
         let mechanism = parakin_model::parse(&text, &name)?;
         let set = parakin_codegen::derive::kernel_set(&mechanism);
+        parakin_codegen::check::kinematics_at_home(&mechanism, &set)?;
         parakin_codegen::check::mass_matrix_at_home(&mechanism, &set)?;
         Ok(mechanism)
     }
@@ -195,6 +199,11 @@ pub fn run_with<R: Registry>() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(CliError::Spec(e)) => {
+            // Unwrapped, so that each `file:line:column: error: message` stays on one line
+            // for editors and scripts (the terminal wraps it for a reader).
+            let _ = miette::set_hook(Box::new(|_| {
+                Box::new(miette::MietteHandlerOpts::new().wrap_lines(false).build())
+            }));
             let report = miette::Report::new(e);
             eprintln!("{report:?}");
             ExitCode::from(2)
