@@ -81,6 +81,49 @@ fn the_reference_robot_gives_the_experiment_s_figures() {
         );
     }
     assert!(out.join("mismatch_active_internal_force.csv").is_file());
+    // No guard acted: every count in simulate.json is zero.
+    let guards = got["guards"].as_object().expect("guards");
+    assert_eq!(guards.len(), 10);
+    assert!(guards.values().all(|c| c == 0), "{guards:?}");
+}
+
+#[test]
+fn the_faults_scenario_reports_what_each_guard_handled() {
+    // One strategy of the reference robot in the faults scenario: finite figures, and
+    // simulate.json counts every injection under its guard.
+    let out = scratch("faults");
+    let o = parakin(&[
+        "simulate",
+        "--strategy",
+        "synchronous_coordination",
+        "--scenario",
+        "faults",
+        "--out",
+        out.to_str().expect("UTF-8 path"),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("guards: events handled"), "{stdout}");
+    let s = summary(&out);
+    assert_eq!(s["scenario"], "faults");
+    let r = &s["strategies"]["synchronous_coordination"];
+    for key in METRICS {
+        assert!(
+            r[key].as_f64().is_some_and(f64::is_finite),
+            "{key}: {}",
+            r[key]
+        );
+    }
+    let g = &r["guards"];
+    assert_eq!(g["non_finite_measurement"], 3);
+    assert_eq!(g["stale_measurement"], 50);
+    assert!(g["spike"].as_u64().is_some_and(|n| n >= 3), "{g}");
+    assert!(
+        g["command_saturated"].as_u64().is_some_and(|n| n >= 1),
+        "{g}"
+    );
+    assert_eq!(r["faults"]["injected"], r["faults"]["handled"]);
+    assert_eq!(r["faults"]["injected"]["dropout"], 50);
 }
 
 #[test]

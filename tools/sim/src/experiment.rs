@@ -16,6 +16,7 @@
 //! what was identified. Each strategy's errors are measured against the plan its own
 //! controller follows.
 
+use crate::faults::{FaultInjector, Injected};
 use crate::identification::{self, IdentificationError};
 use crate::plant::{ParameterError, Plant, PlantError, add_point_mass, scale_masses};
 use crate::trajectory::{SwingTrajectory, Trajectory};
@@ -39,6 +40,8 @@ pub struct Scenario {
     pub payload: f64,
     /// Whether the controllers' drive model knows the Coulomb friction.
     pub known_friction: bool,
+    /// Whether the run injects the faults of [`crate::faults`].
+    pub faults: bool,
 }
 
 impl Scenario {
@@ -48,6 +51,7 @@ impl Scenario {
         mass_scale: 1.0,
         payload: 0.0,
         known_friction: true,
+        faults: false,
     };
     /// Plant masses +15 %, a 1.5 kg payload at the end effector's origin (O_A for the
     /// reference robot), friction unknown to the controllers.
@@ -56,6 +60,15 @@ impl Scenario {
         mass_scale: 1.15,
         payload: 1.5,
         known_friction: false,
+        faults: false,
+    };
+    /// The nominal plant with NaN readings, 100 σ spikes, a 50 ms force-sensor dropout and
+    /// a request beyond a drive's limit injected between the plant and the controller
+    /// ([`crate::faults`]).
+    pub const FAULTS: Scenario = Scenario {
+        name: "faults",
+        faults: true,
+        ..Scenario::NOMINAL
     };
 }
 
@@ -136,6 +149,11 @@ pub struct RunResult {
     /// The largest accepted change of a force reading against the plan's, in σ of its
     /// noise (how close the run came to the spike guard's bound).
     pub peak_innovation: f64,
+    /// What the `faults` scenario injected (zero elsewhere).
+    pub injected: Injected,
+    /// Of those, what the guards handled in the period of the injection (counted by the
+    /// guard of its kind).
+    pub handled: Injected,
 }
 
 /// Why a run failed.
@@ -301,14 +319,31 @@ where
         HybridController::<N, A, R>::new(strategy, control, &model.drives, &M::ROLES)
             .with_guards(guards);
     let force_drives: Vec<usize> = (0..A).filter(|&i| M::ROLES[i] == Role::Force).collect();
+    let mut faults = scenario.faults.then(|| {
+        FaultInjector::new(
+            &M::ROLES,
+            &guards.force_sigma,
+            plant.drives().limits(),
+            options.dt,
+        )
+    });
 
     let mut measurement = *plant.measurement();
+    let mut handled = Injected::default();
     let steps = ((options.end - options.start) / options.dt).round() as usize;
     let mut m = Metrics::default();
     let (mut internal_sq, mut internal_n, mut drive_sq, mut drive_n) = (0.0, 0usize, 0.0, 0usize);
     let mut series = Series::default();
     for k in 0..steps {
-        let torques = controller.update(&plan, &measurement, options.dt);
+        let mut request = plan;
+        let mut injected = Injected::default();
+        if let Some(f) = faults.as_mut() {
+            injected = f.measurement(&mut measurement);
+            injected.add(&f.plan(measurement.time, &mut request));
+        }
+        let before = controller.guard_counts();
+        let torques = controller.update(&request, &measurement, options.dt);
+        handled.add(&injected.handled(&before, &controller.guard_counts()));
         measurement = plant.step(&torques, options.dt)?;
         let t = options.start + (k + 1) as f64 * options.dt;
         plan = planner.plan_guarded(&trajectory.sample(t), &mut plan_guard)?;
@@ -347,6 +382,8 @@ where
         series,
         guards,
         peak_innovation: controller.peak_innovation(),
+        injected: faults.map(|f| f.injected()).unwrap_or_default(),
+        handled,
     })
 }
 

@@ -4,6 +4,7 @@
 //!   mechanism, integrated with RK4;
 //! * [`trajectory`]: reference trajectories, the paper's swing among them;
 //! * [`experiment`]: the paper's closed loop, a strategy of `parakin-runtime` on the plant;
+//! * [`faults`]: the `faults` scenario's injections between the plant and the controller;
 //! * [`evaluator`] and [`cycle`]: the kernels and the kernel cycle behind one interface,
 //!   compiled, interpreted from any spec at run time, or naive (nalgebra and finite
 //!   differences) — the baselines and the `--spec` path of the command line.
@@ -19,6 +20,7 @@
 pub mod cycle;
 pub mod evaluator;
 pub mod experiment;
+pub mod faults;
 pub mod identification;
 pub mod plant;
 pub mod trajectory;

@@ -11,8 +11,9 @@ use super::runs::{Progress, run_jobs};
 use super::{CliError, SpecArg};
 use crate::report;
 use parakin_kernel::{Mechanism, MechanismVisitor, Role};
-use parakin_runtime::{ControlConfig, Strategy};
+use parakin_runtime::{ControlConfig, GuardCounts, Strategy};
 use parakin_sim::experiment::{RunOptions, RunResult, Scenario, run};
+use parakin_sim::faults::Injected;
 use parakin_sim::trajectory::{DescribedTrajectory, State, SwingTrajectory, Trajectory};
 use serde_json::{Map, Value, json};
 use std::path::PathBuf;
@@ -31,8 +32,10 @@ pub struct Args {
     /// `nn_synchronous_coordination`) or `all`.
     #[arg(long, default_value = "all")]
     strategy: String,
-    /// `nominal` (plant = model) or `mismatch` (plant masses +15 %, a 1.5 kg payload on the
-    /// end effector, friction unknown to the controllers).
+    /// `nominal` (plant = model), `mismatch` (plant masses +15 %, a 1.5 kg payload on the
+    /// end effector, friction unknown to the controllers) or `faults` (the nominal plant with
+    /// NaN readings, 100 σ spikes, a 50 ms force-sensor dropout and a request beyond a
+    /// drive's limit injected between the plant and the controllers).
     #[arg(long, default_value = "nominal")]
     scenario: String,
     /// Directory for simulate.json, the CSV time series and the PNG plots.
@@ -68,8 +71,9 @@ fn scenario(name: &str) -> Result<Scenario, CliError> {
     match name {
         "nominal" => Ok(Scenario::NOMINAL),
         "mismatch" => Ok(Scenario::MISMATCH),
+        "faults" => Ok(Scenario::FAULTS),
         other => Err(CliError::Message(format!(
-            "unknown scenario `{other}`: give `nominal` or `mismatch`"
+            "unknown scenario `{other}`: give `nominal`, `mismatch` or `faults`"
         ))),
     }
 }
@@ -175,8 +179,15 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
     );
     println!(
         "{}",
-        report::table_for(scenario.name, &rows, &outcome.force, reference)
+        // The paper has no figures of the faults.
+        report::table_for(
+            scenario.name,
+            &rows,
+            &outcome.force,
+            reference && !scenario.faults
+        )
     );
+    println!("{}", guards_table(&outcome.results, scenario.faults));
     for result in &outcome.results {
         let path = args.out.join(format!(
             "{}_{}.csv",
@@ -201,14 +212,76 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
     Ok(())
 }
 
-/// `simulate.json`: `{"mechanism", "scenario", "strategies": {KEY: {metric: value}}}`.
+/// The events the guards handled per strategy (`parakin_runtime::GuardCounts`), and in
+/// the `faults` scenario what was injected and how much of it its guard handled.
+fn guards_table(results: &[RunResult], faults: bool) -> String {
+    use std::fmt::Write as _;
+    let mut out = String::from("guards: events handled\n");
+    let names = GuardCounts::NAMES;
+    let _ = write!(out, "{:<28} |", "strategy");
+    for name in names {
+        let _ = write!(out, " {name:>w$}", w = name.len().max(5));
+    }
+    if faults {
+        let _ = write!(out, " | handled/injected: nan spike dropout over_limit");
+    }
+    out.push('\n');
+    for r in results {
+        let _ = write!(out, "{:<28} |", r.strategy.key());
+        for (name, count) in r.guards.entries() {
+            let _ = write!(out, " {count:>w$}", w = name.len().max(5));
+        }
+        if faults {
+            let (h, i) = (r.handled, r.injected);
+            let _ = write!(
+                out,
+                " | {}/{} {}/{} {}/{} {}/{}",
+                h.nan, i.nan, h.spike, i.spike, h.dropout, i.dropout, h.over_limit, i.over_limit
+            );
+        }
+        out.push('\n');
+    }
+    out
+}
+
+fn counts_json(entries: impl IntoIterator<Item = (&'static str, u32)>) -> Value {
+    Value::Object(
+        entries
+            .into_iter()
+            .map(|(name, count)| (name.to_string(), json!(count)))
+            .collect(),
+    )
+}
+
+fn injected_json(i: &Injected) -> Value {
+    counts_json([
+        ("nan", i.nan),
+        ("spike", i.spike),
+        ("dropout", i.dropout),
+        ("over_limit", i.over_limit),
+    ])
+}
+
+/// `simulate.json`: `{"mechanism", "scenario", "strategies": {KEY: {metric: value, …,
+/// "guards": {EVENT: COUNT}}}}`; in the `faults` scenario each strategy also has
+/// `"faults": {"injected": {KIND: N}, "handled": {KIND: N}}`.
 fn summary(mechanism: &str, scenario: Scenario, results: &[RunResult]) -> Value {
     let mut strategies = Map::new();
     for r in results {
-        strategies.insert(
-            r.strategy.key().to_string(),
-            report::metrics_json(&r.metrics),
-        );
+        let mut entry = report::metrics_json(&r.metrics);
+        if let Value::Object(map) = &mut entry {
+            map.insert("guards".into(), counts_json(r.guards.entries()));
+            if scenario.faults {
+                map.insert(
+                    "faults".into(),
+                    json!({
+                        "injected": injected_json(&r.injected),
+                        "handled": injected_json(&r.handled),
+                    }),
+                );
+            }
+        }
+        strategies.insert(r.strategy.key().to_string(), entry);
     }
     json!({
         "mechanism": mechanism,
