@@ -610,6 +610,7 @@ struct Control {
     plant_step: f64,
     forward_kinematics: f64,
     experiment: Option<(Strategy, f64)>,
+    identification: Option<f64>,
 }
 
 /// Runs timed of the experiment; the figure is their median.
@@ -632,6 +633,63 @@ fn experiment_run() -> Result<(Strategy, f64), CliError> {
         *s = start.elapsed().as_secs_f64();
     }
     Ok((strategy, median(&mut seconds)))
+}
+
+/// Timed identifications from one recorded excitation; the figure is their median.
+const IDENTIFICATION_RUNS: usize = 3;
+
+/// The identification of the reference robot's mismatch plant from 16 s of 1 kHz data
+/// (motion estimation from the sensors' record and the least-squares solves; the
+/// excitation design and its simulated run are not timed): the median of
+/// [`IDENTIFICATION_RUNS`], in s.
+fn identification_run() -> Result<f64, CliError> {
+    use parakin_sim::identification::{
+        Options, estimate_motion, excitation, identify, record, regression,
+    };
+    use parakin_sim::trajectory::Trajectory;
+    let failed = |e: parakin_sim::identification::IdentificationError| {
+        CliError::Message(format!("identification: {e}"))
+    };
+    let options = Options::default();
+    let v_c = options.coulomb_velocity;
+    let drives = parakin_runtime::DriveSet::<ACTUATORS>::of::<ThreePlatform, DOF, PARAMETERS>()
+        .map_err(|e| CliError::Message(e.to_string()))?;
+    let layout = regression::layout::<ThreePlatform, DOF, ACTUATORS, PARAMETERS>(
+        &drives,
+        v_c,
+        options.layout_states,
+        0x1a70,
+    )
+    .map_err(failed)?;
+    let design = excitation::design::<ThreePlatform, DOF, ACTUATORS, PARAMETERS>(
+        &layout,
+        &drives,
+        &options.excitation,
+        v_c,
+    )
+    .map_err(failed)?;
+    let recorded = record::<ThreePlatform, DOF, ACTUATORS, PARAMETERS, { ACTUATORS - DOF }>(
+        &design.trajectory,
+        &Scenario::MISMATCH,
+        &options,
+    )
+    .map_err(failed)?;
+    let guess = design.trajectory.sample(recorded.first).q;
+    let mut seconds = [0.0; IDENTIFICATION_RUNS];
+    for s in &mut seconds {
+        let start = Instant::now();
+        let motion = estimate_motion::<ThreePlatform, DOF, ACTUATORS, PARAMETERS>(
+            &recorded, &drives, &guess, &options,
+        )
+        .map_err(failed)?;
+        let identified = identify::<ThreePlatform, DOF, ACTUATORS, PARAMETERS>(
+            &motion, &layout, &drives, &options,
+        )
+        .map_err(failed)?;
+        black_box(&identified);
+        *s = start.elapsed().as_secs_f64();
+    }
+    Ok(median(&mut seconds))
 }
 
 /// The machine: CPU model, logical CPUs, today's date (UTC).
@@ -819,6 +877,11 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                 } else {
                     Some(experiment_run()?)
                 },
+                identification: if args.quick {
+                    None
+                } else {
+                    Some(identification_run()?)
+                },
             })
         }
     };
@@ -891,6 +954,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                 "plant_step_ns": c.plant_step,
                 "forward_kinematics_ns": c.forward_kinematics,
                 "experiment_run_s": c.experiment.map(|(_, s)| s),
+                "identification_s": c.identification,
             });
         }
         println!("{value:#}");
@@ -959,6 +1023,12 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             ),
             None => println!("| experiment run | skipped (--quick) |"),
         }
+        match c.identification {
+            Some(secs) => println!(
+                "| identification from 16 s of 1 kHz data (mismatch plant; motion estimation + solves; median of {IDENTIFICATION_RUNS}) | {secs:.3} s |"
+            ),
+            None => println!("| identification | skipped (--quick) |"),
+        }
         println!();
     }
     println!("| target | measured | |");
@@ -1004,6 +1074,12 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         println!(
             "| one strategy's 16 s experiment ≤ 0.2 s | {secs:.3} s | {} |",
             met(secs <= 0.2)
+        );
+    }
+    if let Some(secs) = control.as_ref().and_then(|c| c.identification) {
+        println!(
+            "| identification from 16 s of 1 kHz data ≤ 1 s | {secs:.3} s | {} |",
+            met(secs <= 1.0)
         );
     }
     Ok(())
