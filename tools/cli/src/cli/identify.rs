@@ -1,12 +1,12 @@
 //! `parakin identify`: identification of the plant's inertial parameters and drive friction
 //! from its sensors along an optimised excitation (`parakin_sim::identification`).
 
-use super::{CliError, SpecArg};
+use super::compiled::Either;
+use super::{CliError, Registry, SpecArg};
 use crate::plot::{Figure, Panel, Series, write_png};
-use parakin_generated::Mechanism;
-use parakin_generated::three_platform::ThreePlatform;
+use parakin_kernel::{Mechanism, MechanismVisitor};
 use parakin_sim::experiment::Scenario;
-use parakin_sim::identification::report::{Estimate, ForceComparison, Report, run_reference};
+use parakin_sim::identification::report::{self, Estimate, ForceComparison, Report};
 use parakin_sim::identification::{Options, PredictionError};
 use serde_json::{Map, Value, json};
 use std::path::PathBuf;
@@ -15,7 +15,7 @@ use std::path::PathBuf;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
-    spec: SpecArg,
+    pub spec: SpecArg,
     /// The plant: `mismatch` (masses +15 %, payload 1.5 kg on A) or `nominal`.
     #[arg(long, default_value = "mismatch")]
     scenario: String,
@@ -123,15 +123,34 @@ fn validation_figure(forces: &ForceComparison) -> Figure {
     figure.with_panel(errors)
 }
 
-/// Runs the command.
-pub fn run(args: &Args) -> Result<(), CliError> {
-    let (text, name) = args.spec.source()?;
-    if parakin_codegen::emit::spec_hash(&text) != ThreePlatform::SPEC_HASH {
-        return Err(CliError::Message(format!(
-            "{name}: identification runs on the compiled reference robot only for now \
-             (the interpreted kernels of another spec are not wired to it yet)"
-        )));
+/// The identification of the compiled mechanism the visitor is called with.
+struct Identification {
+    scenario: Scenario,
+    options: Options,
+}
+
+impl MechanismVisitor for Identification {
+    type Output = Result<Report, CliError>;
+
+    fn visit<
+        M: Mechanism<N, A, P>,
+        const N: usize,
+        const A: usize,
+        const P: usize,
+        const R: usize,
+    >(
+        self,
+    ) -> Self::Output {
+        report::run::<M, N, A, P, R>(&self.scenario, &self.options)
+            .map_err(|e| CliError::Message(format!("{}: {e}", M::NAME)))
     }
+}
+
+/// Runs the command on the compiled kernels of the spec (those of `R` or the reference
+/// mechanisms'; [`super::run_with`] builds a parakin with them first for any other spec).
+pub fn run<R: Registry>(args: &Args) -> Result<(), CliError> {
+    let (text, name) = args.spec.source()?;
+    args.spec.mechanism()?;
     let scenario = match args.scenario.as_str() {
         "mismatch" => Scenario::MISMATCH,
         "nominal" => Scenario::NOMINAL,
@@ -145,7 +164,11 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         noise: !args.no_noise,
         ..Options::default()
     };
-    let r = run_reference(&scenario, &options).map_err(|e| CliError::Message(e.to_string()))?;
+    let r = Either::<R>::visit(
+        parakin_codegen::emit::spec_hash(&text),
+        Identification { scenario, options },
+    )
+    .ok_or_else(|| CliError::Message(format!("{name}: no compiled kernels for this spec")))??;
     println!(
         "identification — {} ({} plant), {} samples at 1 kHz, {} rows, {} base parameters",
         r.mechanism,

@@ -3,6 +3,7 @@
 
 mod bench;
 mod codegen;
+mod compiled;
 mod desired;
 mod eval;
 mod export;
@@ -185,6 +186,9 @@ pub fn run_with<R: Registry>() -> ExitCode {
         Command::Simulate(ref args) if simulate::needs_build::<R>(args) => {
             return jit::run_in_build(args.spec_path(), "simulate");
         }
+        Command::Identify(ref args) if compiled::needs_build::<R>(&args.spec) => {
+            return jit::run_in_build(args.spec.spec.as_deref(), "identify");
+        }
         Command::Bench(args) => bench::run(&args),
         Command::Codegen(args) => codegen::run(&args),
         Command::Eval(args) => eval::run(&args),
@@ -192,7 +196,7 @@ pub fn run_with<R: Registry>() -> ExitCode {
         Command::Fk(args) => fk::run(&args),
         Command::Paper(args) => paper::run(&args),
         Command::Simulate(args) => simulate::run_command::<R>(&args),
-        Command::Identify(args) => identify::run(&args),
+        Command::Identify(args) => identify::run::<R>(&args),
         Command::Swing(args) => swing::run(&args),
         Command::Workspace(args) => workspace::run(&args),
     };

@@ -6,6 +6,7 @@
 //! compile time; the mechanism is picked at run time from the registry of the generated
 //! crate (`parakin_generated::visit_spec`, by the FNV-1a hash of the spec's text).
 
+use super::compiled::Either;
 use super::desired::Desired;
 use super::runs::{Progress, run_jobs};
 use super::{CliError, SpecArg};
@@ -78,37 +79,6 @@ fn scenario(name: &str) -> Result<Scenario, CliError> {
     }
 }
 
-/// A registry holding the compiled kernels of `R` or of the reference mechanisms.
-struct Either<R>(core::marker::PhantomData<R>);
-
-impl<R: super::Registry> Either<R> {
-    fn visit<V: MechanismVisitor>(hash: u64, visitor: V) -> Option<V::Output> {
-        // `visit_spec` consumes the visitor; probe first with a visitor that does nothing.
-        if R::visit_spec(hash, Probe).is_some() {
-            R::visit_spec(hash, visitor)
-        } else {
-            parakin_generated::visit_spec(hash, visitor)
-        }
-    }
-}
-
-/// A visitor that only tells that a mechanism was found.
-struct Probe;
-
-impl MechanismVisitor for Probe {
-    type Output = ();
-    fn visit<
-        M: Mechanism<N, A, P>,
-        const N: usize,
-        const A: usize,
-        const P: usize,
-        const R: usize,
-    >(
-        self,
-    ) {
-    }
-}
-
 impl Args {
     /// The `--spec` file, if given.
     pub fn spec_path(&self) -> Option<&std::path::Path> {
@@ -116,21 +86,10 @@ impl Args {
     }
 }
 
-/// Whether `args` name a valid spec that no registry of this parakin has compiled: then a
-/// parakin with its kernels must be built ([`super::jit`]). Specs that do not load are
-/// left to the command, which reports their errors.
+/// Whether `args` name a valid spec that no registry of this parakin has compiled
+/// ([`super::compiled::needs_build`]).
 pub fn needs_build<R: super::Registry>(args: &Args) -> bool {
-    if R::EXTENDED || args.spec.spec.is_none() {
-        return false;
-    }
-    let Ok((text, _)) = args.spec.source() else {
-        return false;
-    };
-    if args.spec.mechanism().is_err() {
-        return false;
-    }
-    let hash = parakin_codegen::emit::spec_hash(&text);
-    Either::<R>::visit(hash, Probe).is_none()
+    super::compiled::needs_build::<R>(&args.spec)
 }
 
 /// Runs the command.
