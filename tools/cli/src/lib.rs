@@ -7,6 +7,7 @@
 // `!(x >= threshold)` is deliberate: it is true for NaN, which must fail the check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod atomic;
 pub mod cli;
 pub mod export;
 pub mod plot;

@@ -284,8 +284,7 @@ fn write_with(
     draw: impl FnOnce(&Path, (u32, u32)) -> Result<(), PlotError>,
 ) -> Result<(), PlotError> {
     faces()?;
-    let name = path
-        .file_name()
+    path.file_name()
         .ok_or_else(|| PlotError::BadPath(path.to_path_buf()))?;
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
@@ -297,26 +296,17 @@ fn write_with(
             message: format!("no directory {}", dir.display()),
         });
     }
-    // The backends choose the format by extension, so the temporary name ends in it.
-    let tmp = path.with_file_name(format!(
-        ".{}.{}.partial.{ext}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    // The backend is dropped inside `draw`, so the temporary file is closed when it returns.
-    match draw(&tmp, (width, height)) {
-        Ok(()) => std::fs::rename(&tmp, path).map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            PlotError::Io {
-                path: path.to_path_buf(),
-                message: e.to_string(),
-            }
-        }),
-        Err(e) => {
-            let _ = std::fs::remove_file(&tmp);
-            Err(e)
-        }
-    }
+    // The backends choose the format by extension: the temporary name ends in it. The
+    // backend is dropped inside `draw`, so the temporary file is closed when it returns.
+    crate::atomic::write_by(
+        path,
+        ext,
+        |tmp| draw(tmp, (width, height)),
+        |e| PlotError::Io {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        },
+    )
 }
 
 /// Whether `width`×`height` is a size the writers accept.

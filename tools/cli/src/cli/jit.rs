@@ -40,8 +40,7 @@ fn write_if_changed(path: &Path, text: &str) -> Result<(), CliError> {
     if std::fs::read_to_string(path).is_ok_and(|old| old == text) {
         return Ok(());
     }
-    std::fs::write(path, text)
-        .map_err(|e| CliError::Message(format!("cannot write {}: {e}", path.display())))
+    crate::atomic::write(path, text).map_err(CliError::Message)
 }
 
 /// The binary of the parakin for spec `text` named `name`: a name of its own, since all

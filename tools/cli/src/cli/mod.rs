@@ -181,6 +181,7 @@ pub fn run() -> ExitCode {
 
 /// Runs the command line with the compiled mechanisms of `R` (the reference ones too).
 pub fn run_with<R: Registry>() -> ExitCode {
+    quiet_on_closed_pipes();
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Simulate(ref args) if simulate::needs_build::<R>(args) => {
@@ -216,5 +217,18 @@ pub fn run_with<R: Registry>() -> ExitCode {
             eprintln!("error: {m}");
             ExitCode::from(2)
         }
+    }
+}
+
+/// A closed stdout (or stderr) pipe — `parakin eval | head -c 600` — ends the process
+/// quietly, as it ends a Unix tool: the default action of SIGPIPE, which the Rust runtime
+/// ignores at startup (so that a write returns `BrokenPipe`, and `println!` then panics).
+/// The shell reports status 141 (128 + SIGPIPE), and nothing is printed.
+fn quiet_on_closed_pipes() {
+    #[cfg(unix)]
+    // SAFETY: `signal` with `SIG_DFL` only changes the disposition of SIGPIPE; it runs
+    // before any thread is spawned and installs no handler.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
     }
 }

@@ -51,8 +51,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             result.scenario.name,
             result.strategy.key()
         ));
-        std::fs::write(&path, report::csv(result))
-            .map_err(|e| CliError::Message(format!("cannot write {}: {e}", path.display())))?;
+        crate::atomic::write(&path, report::csv(result)).map_err(CliError::Message)?;
     }
     let force: Vec<usize> = (0..ThreePlatform::ROLES.len())
         .filter(|&i| ThreePlatform::ROLES[i] == parakin_generated::Role::Force)
@@ -68,8 +67,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let json = serde_json::to_string_pretty(&report::json(&results))
         .map_err(|e| CliError::Message(e.to_string()))?;
     let path = args.out.join("paper.json");
-    std::fs::write(&path, json + "\n")
-        .map_err(|e| CliError::Message(format!("cannot write {}: {e}", path.display())))?;
+    crate::atomic::write(&path, json + "\n").map_err(CliError::Message)?;
     println!(
         "errors: true plant force − desired force of the distribution, over t ∈ [0, 16] s; \
          wrote {}",

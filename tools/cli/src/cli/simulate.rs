@@ -153,15 +153,13 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
             result.scenario.name,
             result.strategy.key()
         ));
-        std::fs::write(&path, report::csv(result))
-            .map_err(|e| CliError::Message(format!("cannot write {}: {e}", path.display())))?;
+        crate::atomic::write(&path, report::csv(result)).map_err(CliError::Message)?;
     }
     report::plots(&args.out, scenario.name, &rows, &outcome.force).map_err(CliError::Message)?;
     let json = serde_json::to_string_pretty(&summary(&mechanism.name, scenario, &outcome.results))
         .map_err(|e| CliError::Message(e.to_string()))?;
     let path = args.out.join("simulate.json");
-    std::fs::write(&path, json + "\n")
-        .map_err(|e| CliError::Message(format!("cannot write {}: {e}", path.display())))?;
+    crate::atomic::write(&path, json + "\n").map_err(CliError::Message)?;
     println!(
         "errors: true plant force − desired force of the distribution, over t ∈ [0, {}] s; \
          wrote {}",

@@ -314,16 +314,24 @@ pub fn format_float(v: f64) -> String {
 fn write_csv(table: &SwingTable) -> Result<(), CliError> {
     let stdout = std::io::stdout();
     let mut out = std::io::BufWriter::new(stdout.lock());
-    let failed = |e: std::io::Error| CliError::Message(format!("cannot write the CSV: {e}"));
-    writeln!(out, "{}", table.header()).map_err(failed)?;
-    for (t, row) in table.t.iter().zip(&table.rows) {
-        write!(out, "{}", format_float(*t)).map_err(failed)?;
-        for v in row {
-            write!(out, ",{}", format_float(*v)).map_err(failed)?;
+    let written = (|| {
+        writeln!(out, "{}", table.header())?;
+        for (t, row) in table.t.iter().zip(&table.rows) {
+            write!(out, "{}", format_float(*t))?;
+            for v in row {
+                write!(out, ",{}", format_float(*v))?;
+            }
+            writeln!(out)?;
         }
-        writeln!(out).map_err(failed)?;
+        out.flush()
+    })();
+    match written {
+        // Whoever reads the CSV has stopped (`| head`; where SIGPIPE does not end the
+        // process first): a quiet end, as a Unix tool's.
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(CliError::Message(format!("cannot write the CSV: {e}"))),
+        Ok(()) => Ok(()),
     }
-    out.flush().map_err(failed)
 }
 
 #[cfg(test)]

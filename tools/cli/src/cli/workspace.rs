@@ -294,17 +294,12 @@ fn force_unit(mechanism: &Mechanism) -> &'static str {
     }
 }
 
-/// Writes a file through a buffer, the error naming it.
+/// Writes a file atomically through a buffer, the error naming it.
 fn write_file(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), CliError> {
-    let failed =
-        |e: std::io::Error| CliError::Message(format!("cannot write {}: {e}", path.display()));
-    let file = std::fs::File::create(path).map_err(failed)?;
-    let mut out = std::io::BufWriter::new(file);
-    write(&mut out).map_err(failed)?;
-    out.flush().map_err(failed)
+    crate::atomic::write_with(path, write).map_err(CliError::Message)
 }
 
 /// Runs `work` with a progress bar on stderr, when stderr is a terminal and the work takes
