@@ -7,7 +7,6 @@
 //! start transient stays out of them (it is reported separately). Errors are *true* plant
 //! values against the plan: limb force (N) or joint torque (N·m) minus the desired force of
 //! the distribution at the same instant.
-
 //!
 //! **The controllers' model.** The paper's five strategies plan with the spec's nominal
 //! inertial parameters and feed forward the spec's drive model ([`ControllerModel::nominal`]);
