@@ -150,8 +150,9 @@ fn lex(text: &str) -> Result<Vec<(Tok, Span)>, ExprError> {
     let bytes = text.as_bytes();
     let mut toks = Vec::new();
     let mut i = 0;
-    while i < bytes.len() {
-        let c = bytes[i];
+    // The byte at `i` satisfies `test` (false past the end).
+    let at = |i: usize, test: fn(u8) -> bool| bytes.get(i).copied().is_some_and(test);
+    while let Some(&c) = bytes.get(i) {
         let start = i;
         let single = match c {
             b' ' | b'\t' | b'\n' | b'\r' => {
@@ -172,23 +173,24 @@ fn lex(text: &str) -> Result<Vec<(Tok, Span)>, ExprError> {
             toks.push((tok, start..start + 1));
             i += 1;
         } else if c.is_ascii_digit() || c == b'.' {
-            while i < bytes.len() && (bytes[i].is_ascii_digit() || bytes[i] == b'.') {
+            while at(i, |b| b.is_ascii_digit() || b == b'.') {
                 i += 1;
             }
-            if i < bytes.len() && (bytes[i] == b'e' || bytes[i] == b'E') {
+            if at(i, |b| b == b'e' || b == b'E') {
                 i += 1;
-                if i < bytes.len() && (bytes[i] == b'+' || bytes[i] == b'-') {
+                if at(i, |b| b == b'+' || b == b'-') {
                     i += 1;
                 }
-                while i < bytes.len() && bytes[i].is_ascii_digit() {
+                while at(i, |b| b.is_ascii_digit()) {
                     i += 1;
                 }
             }
             // Letters glued to a number (`2pi`) are a malformed number, not an implicit product.
-            while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_') {
+            while at(i, |b| b.is_ascii_alphanumeric() || b == b'_') {
                 i += 1;
             }
-            let literal = &text[start..i];
+            // Every byte of start..i is ASCII, so both ends are char boundaries.
+            let literal = text.get(start..i).unwrap_or_default();
             let value: f64 = literal.parse().map_err(|_| ExprError {
                 span: start..i,
                 message: format!("malformed number `{literal}`"),
@@ -201,13 +203,17 @@ fn lex(text: &str) -> Result<Vec<(Tok, Span)>, ExprError> {
             }
             toks.push((Tok::Num(value), start..i));
         } else if c.is_ascii_alphabetic() || c == b'_' {
-            while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_') {
+            while at(i, |b| b.is_ascii_alphanumeric() || b == b'_') {
                 i += 1;
             }
-            toks.push((Tok::Ident(text[start..i].to_string()), start..i));
+            let name = text.get(start..i).unwrap_or_default();
+            toks.push((Tok::Ident(name.to_string()), start..i));
         } else {
             // `start` is a char boundary: every byte consumed so far was ASCII.
-            let ch = text[start..].chars().next().unwrap_or('?');
+            let ch = text
+                .get(start..)
+                .and_then(|t| t.chars().next())
+                .unwrap_or('?');
             return Err(ExprError {
                 span: start..start + ch.len_utf8(),
                 message: format!("unexpected character `{ch}` in expression"),
@@ -233,7 +239,8 @@ struct Parser {
 impl Parser {
     fn peek(&self) -> &(Tok, Span) {
         // The token list always ends with `End`, and `pos` never moves past it.
-        &self.toks[self.pos.min(self.toks.len() - 1)]
+        const END: &(Tok, Span) = &(Tok::End, 0..0);
+        self.toks.get(self.pos).or(self.toks.last()).unwrap_or(END)
     }
 
     fn advance(&mut self) -> (Tok, Span) {

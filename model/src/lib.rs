@@ -49,6 +49,11 @@
 //! assert_eq!(m.dof(), 5);
 //! ```
 #![deny(missing_docs)]
+// No panics on user input: no unwrap, expect or unchecked index outside tests.
+#![cfg_attr(
+    not(test),
+    warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
+)]
 
 mod diagnostic;
 mod expr;
@@ -149,7 +154,7 @@ pub fn load(path: &std::path::Path) -> Result<Mechanism, SpecError> {
 }
 
 /// The reference mechanism, from the embedded [`REFERENCE_SPEC`].
+#[allow(clippy::expect_used)] // Invariant: the embedded spec parses (tests/reference.rs).
 pub fn reference() -> Mechanism {
-    // Invariant: the embedded reference spec parses (tested by `tests/reference.rs`).
     parse(REFERENCE_SPEC, REFERENCE_SPEC_NAME).expect("the embedded reference spec is valid")
 }

@@ -504,6 +504,10 @@ impl Resolver<'_, '_> {
 
     // ---- parameters ----------------------------------------------------------------------
 
+    // The indices are those of `entries`, into vectors of its length (`defs`, `deps`,
+    // `values`, `state`, ...), and the depth-first search's own stack positions: an
+    // invariant of the algorithm, whatever the spec says.
+    #[allow(clippy::indexing_slicing)]
     fn parameters(&mut self, entries: &raw::Entries<SVal>) -> Option<Vec<(String, f64)>> {
         let entries = &entries.0;
         let mut defs: Vec<ParamDef> = Vec::with_capacity(entries.len());
@@ -742,8 +746,9 @@ impl Resolver<'_, '_> {
             let ends = self.end_joints(l);
             let lower = self.limb_link(l, "lower", &l.lower_link, &default_lower);
             let upper = self.limb_link(l, "upper", &l.upper_link, &default_upper);
-            let from = from.and_then(|r| points[r.index].clone().map(|p| (p, r.span)));
-            let to = to.and_then(|r| points[r.index].clone().map(|p| (p, r.span)));
+            let end = |r: Ref| points.get(r.index).cloned().flatten().map(|p| (p, r.span));
+            let from = from.and_then(end);
+            let to = to.and_then(end);
             if let (Some(from), Some(to), Some(end_joints), Some(lower), Some(upper)) =
                 (from, to, ends, lower, upper)
             {

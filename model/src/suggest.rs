@@ -6,17 +6,23 @@ const LISTED: usize = 12;
 /// Edit (Levenshtein) distance between two strings, in characters.
 pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
     let b: Vec<char> = b.chars().collect();
+    // row[j]: the distance between the prefix of `a` read so far and b[..j].
     let mut row: Vec<usize> = (0..=b.len()).collect();
     for (i, ca) in a.chars().enumerate() {
-        let mut diagonal = row[0];
-        row[0] = i + 1;
-        for (j, &cb) in b.iter().enumerate() {
+        // The previous row's entry j (diagonal) and the new row's entry j (left).
+        let mut diagonal = i;
+        let mut left = i + 1;
+        if let Some(first) = row.first_mut() {
+            *first = left;
+        }
+        for (&cb, slot) in b.iter().zip(row.iter_mut().skip(1)) {
             let substitution = diagonal + usize::from(ca != cb);
-            diagonal = row[j + 1];
-            row[j + 1] = substitution.min(row[j] + 1).min(diagonal + 1);
+            diagonal = *slot;
+            left = substitution.min(left + 1).min(diagonal + 1);
+            *slot = left;
         }
     }
-    row[b.len()]
+    row.last().copied().unwrap_or(0)
 }
 
 /// The known name closest to `name`, if one is close enough to be a likely typo.

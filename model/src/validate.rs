@@ -178,6 +178,12 @@ pub(crate) fn validate(d: Draft, source: &Source) -> Result<Mechanism, Diags> {
     }
 }
 
+// The indices are into the draft's lists, as resolution produced them: a reference's
+// `index` is the position of the named item in its own list (bodies, joints, coordinates,
+// points), and the per-body and per-joint vectors here have those lists' lengths. An
+// invariant of resolution, whatever the spec says (the seeded mutations of
+// tests/robustness.rs and the fuzzer exercise it).
+#[allow(clippy::indexing_slicing)]
 fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
     if !is_snake_case_identifier(&d.name.name) {
         v.diags.error_hint(

@@ -60,7 +60,10 @@ impl Waypoints {
     /// increase; `None` otherwise.
     pub fn new(points: Vec<(f64, f64)>) -> Option<Self> {
         let finite = points.iter().all(|(t, q)| t.is_finite() && q.is_finite());
-        let increasing = points.windows(2).all(|w| w[0].0 < w[1].0);
+        let increasing = points.windows(2).all(|w| match w {
+            [a, b] => a.0 < b.0,
+            _ => true,
+        });
         (finite && increasing && !points.is_empty()).then_some(Waypoints { points })
     }
 
@@ -91,7 +94,11 @@ impl Waypoints {
         }
         // The segment [t_k, t_{k+1}) holding t: t0 < t < tn, so 1 ≤ k + 1 < len.
         let next = self.points.partition_point(|&(tk, _)| tk <= t);
-        let ((ta, qa), (tb, qb)) = (self.points[next - 1], self.points[next]);
+        let (Some(&(ta, qa)), Some(&(tb, qb))) =
+            (self.points.get(next.wrapping_sub(1)), self.points.get(next))
+        else {
+            return rest(qn);
+        };
         let h = tb - ta;
         let tau = (t - ta) / h;
         let delta = qb - qa;

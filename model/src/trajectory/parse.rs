@@ -111,10 +111,10 @@ impl Resolver<'_, '_, '_> {
                 ok = false;
                 continue;
             };
-            let coordinate = &self.mechanism.coordinates[index];
-            match self.motion(entry, Some(coordinate)) {
-                Some(motion) => motions[index] = motion,
-                None => ok = false,
+            let coordinate = self.mechanism.coordinates.get(index);
+            match (self.motion(entry, coordinate), motions.get_mut(index)) {
+                (Some(motion), Some(slot)) => *slot = motion,
+                _ => ok = false,
             }
         }
 
