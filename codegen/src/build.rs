@@ -229,7 +229,7 @@ impl Builder {
         .to_string();
         let text = String::from_utf8(text).map_err(|e| {
             let offset = e.utf8_error().valid_up_to();
-            let valid = &e.as_bytes()[..offset];
+            let valid = e.as_bytes().get(..offset).unwrap_or_default();
             let line_start = valid.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
             BuildError::NotUtf8 {
                 spec: shown.clone(),

@@ -48,19 +48,22 @@ pub fn mass_matrix_at_home(m: &Mechanism, set: &KernelSet) -> Result<(), SpecErr
     for (k, &lambda) in eigenvalues.iter().enumerate() {
         if lambda <= NULL_EIGENVALUE * largest || largest == 0.0 {
             for (i, flag) in carry_none.iter_mut().enumerate() {
-                if eigenvectors[i][k].abs() > NAMED_WEIGHT {
+                if weight(&eigenvectors, i, k) > NAMED_WEIGHT {
                     *flag = true;
                 }
             }
         }
     }
-    let named: Vec<usize> = (0..n).filter(|&i| carry_none[i]).collect();
+    let named: Vec<usize> = (0..n)
+        .filter(|&i| carry_none.get(i) == Some(&true))
+        .collect();
     if named.is_empty() {
         return Ok(());
     }
     let names: Vec<String> = named
         .iter()
-        .map(|&i| format!("`{}`", m.coordinates[i].name))
+        .filter_map(|&i| m.coordinates.get(i))
+        .map(|c| format!("`{}`", c.name))
         .collect();
     Err(m.locations.error_at_coordinates(
         &named,
@@ -186,7 +189,12 @@ pub fn kinematics_at_home(m: &Mechanism, set: &KernelSet) -> Result<(), SpecErro
     let gram: Vec<Vec<f64>> = (0..n)
         .map(|i| {
             (0..n)
-                .map(|j| position.iter().map(|row| row[i] * row[j]).sum())
+                .map(|j| {
+                    position
+                        .iter()
+                        .map(|row| row.get(i).zip(row.get(j)).map_or(0.0, |(a, b)| a * b))
+                        .sum()
+                })
                 .collect()
         })
         .collect();
@@ -223,10 +231,21 @@ pub fn kinematics_at_home(m: &Mechanism, set: &KernelSet) -> Result<(), SpecErro
     ))
 }
 
+/// |weight| of coordinate `i` in eigenvector `k` (the columns of `vectors`); 0 outside.
+fn weight(vectors: &[Vec<f64>], i: usize, k: usize) -> f64 {
+    vectors
+        .get(i)
+        .and_then(|v| v.get(k))
+        .map_or(0.0, |w| w.abs())
+}
+
 /// Eigenvalues and eigenvectors (as the columns of the second result) of a symmetric
 /// matrix, by cyclic Jacobi rotations: A ← Jᵀ·A·J with each rotation zeroing one
 /// off-diagonal entry, until the off-diagonal mass is below 1e-30 of the total (at most
 /// 100 sweeps; N is a mechanism's number of coordinates).
+// `a` and `v` are n×n, built here or by the callers from n-vectors, and every index is
+// below n: an invariant of the loops, whatever the spec says.
+#[allow(clippy::indexing_slicing)]
 fn symmetric_eigen(mut a: Vec<Vec<f64>>) -> (Vec<f64>, Vec<Vec<f64>>) {
     let n = a.len();
     let mut v: Vec<Vec<f64>> = (0..n)

@@ -16,7 +16,8 @@ pub struct InputNames {
 
 impl InputNames {
     fn ident(&self, input: Input, index: usize) -> Ident {
-        format_ident!("{}", self.names[&input][index])
+        let name = self.names.get(&input).and_then(|n| n.get(index));
+        format_ident!("{}", name.map_or("unnamed", String::as_str))
     }
 }
 
@@ -126,7 +127,12 @@ impl Emitter<'_> {
 /// A readable name for sin/cos of a node: `sin_beta` for a coordinate, `sin_t12` otherwise.
 fn trig_names(g: &Graph, names: &InputNames, arg: Id) -> (Ident, Ident) {
     let base = match g.node(arg) {
-        Node::Var(v) => names.names[&v.input][v.index as usize].clone(),
+        Node::Var(v) => names
+            .names
+            .get(&v.input)
+            .and_then(|n| n.get(usize::from(v.index)))
+            .cloned()
+            .unwrap_or_else(|| format!("t{}", arg.0)),
         _ => format!("t{}", arg.0),
     };
     (format_ident!("sin_{base}"), format_ident!("cos_{base}"))
@@ -205,7 +211,7 @@ pub fn kernel_body(g: &Graph, names: &InputNames, kernel: &Kernel) -> TokenStrea
                 }
             }
             _ => {
-                if schedule.uses[id.index()] >= 2 {
+                if schedule.uses.get(id.index()).is_some_and(|&n| n >= 2) {
                     let name = format_ident!("t{}", id.0);
                     let value = emitter.inline(id);
                     statements.push(quote!(let #name = #value;));
@@ -219,8 +225,10 @@ pub fn kernel_body(g: &Graph, names: &InputNames, kernel: &Kernel) -> TokenStrea
         let name = format_ident!("{}", output.name);
         match output.shape {
             Shape::Scalar => {
-                let value = emitter.operand(output.exprs[0], 0, false);
-                statements.push(quote!(#value));
+                if let Some(&e) = output.exprs.first() {
+                    let value = emitter.operand(e, 0, false);
+                    statements.push(quote!(#value));
+                }
             }
             Shape::Vector(_) => {
                 for (i, &e) in output.exprs.iter().enumerate() {

@@ -114,7 +114,7 @@ fn kernel_fn(set: &KernelSet, names: &InputNames, kernel: &Kernel) -> TokenStrea
         quote!(#arg: &[f64; #len])
     });
     let body = kernel_body(&set.graph, names, kernel);
-    let scalar = kernel.outputs.len() == 1 && kernel.outputs[0].shape == Shape::Scalar;
+    let scalar = matches!(kernel.outputs.as_slice(), [only] if only.shape == Shape::Scalar);
     if scalar {
         quote! {
             #[doc = #doc]
@@ -222,10 +222,16 @@ fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
         .actuators
         .iter()
         .map(|a| match a.driven {
-            Driven::Limb(l) => format!("#{}: length of limb `{}`", a.number, m.limbs[l].name),
-            Driven::Coordinate(c) => {
-                format!("#{}: coordinate `{}`", a.number, m.coordinates[c].name)
-            }
+            Driven::Limb(l) => format!(
+                "#{}: length of limb `{}`",
+                a.number,
+                m.limbs.get(l).map_or("?", |l| l.name.as_str())
+            ),
+            Driven::Coordinate(c) => format!(
+                "#{}: coordinate `{}`",
+                a.number,
+                m.coordinates.get(c).map_or("?", |c| c.name.as_str())
+            ),
         })
         .collect();
     let actuator_doc = format!(
