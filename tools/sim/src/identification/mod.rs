@@ -365,6 +365,27 @@ pub fn estimate_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, co
     Ok(motion)
 }
 
+/// The joint-space rows of `motion`'s instant `k` and J_r there.
+fn instant<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
+    motion: &Motion<N, A>,
+    k: usize,
+    layout: &ColumnLayout,
+    drives: &DriveSet<A>,
+) -> (Vec<Vec<f64>>, [[f64; N]; A]) {
+    let s = &motion.states[k];
+    let rows = regression::joint_rows::<M, N, A, P>(
+        s,
+        &motion.motor_velocity[k],
+        &motion.motor_acceleration[k],
+        &motion.coulomb[k],
+        drives,
+        layout,
+    );
+    let mut jacobian = [[0.0; N]; A];
+    M::actuator_jacobian(&s.q, &mut jacobian);
+    (rows, jacobian)
+}
+
 /// The joint-space problem over `motion`: all columns of the layout (rows N per instant)
 /// and the right-hand side J_rᵀ·f.
 fn joint_problem<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
@@ -375,17 +396,8 @@ fn joint_problem<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P:
     let mut w = Vec::with_capacity(motion.times.len() * N);
     let mut b = Vec::with_capacity(motion.times.len() * N);
     for k in 0..motion.times.len() {
-        let s = &motion.states[k];
-        w.extend(regression::joint_rows::<M, N, A, P>(
-            s,
-            &motion.motor_velocity[k],
-            &motion.motor_acceleration[k],
-            &motion.coulomb[k],
-            drives,
-            layout,
-        ));
-        let mut jacobian = [[0.0; N]; A];
-        M::actuator_jacobian(&s.q, &mut jacobian);
+        let (rows, jacobian) = instant::<M, N, A, P>(motion, k, layout, drives);
+        w.extend(rows);
         for r in 0..N {
             b.push((0..A).map(|i| jacobian[i][r] * motion.force[k][i]).sum());
         }
@@ -539,17 +551,7 @@ pub fn predicted_drive_forces<
     let position: Vec<usize> = (0..A).filter(|&i| M::ROLES[i] == Role::Position).collect();
     (0..motion.times.len())
         .map(|k| {
-            let s = &motion.states[k];
-            let rows = regression::joint_rows::<M, N, A, P>(
-                s,
-                &motion.motor_velocity[k],
-                &motion.motor_acceleration[k],
-                &motion.coulomb[k],
-                drives,
-                layout,
-            );
-            let mut jacobian = [[0.0; N]; A];
-            M::actuator_jacobian(&s.q, &mut jacobian);
+            let (rows, jacobian) = instant::<M, N, A, P>(motion, k, layout, drives);
             let measured = motion.force[k];
             let rhs = nalgebra::DVector::from_fn(N, |r, _| {
                 let model: f64 = rows[r].iter().zip(theta).map(|(w, t)| w * t).sum();
