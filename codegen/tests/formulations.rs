@@ -4,11 +4,15 @@
 //! limb lengths. Both are evaluated by the interpreter at random states and inertial
 //! parameters, on three mechanisms: the reference robot, the MuJoCo check's hexapod (a
 //! free platform) and `oracle/general.toml` (skew axes, offsets, two branches, limbs between
-//! moving bodies and to the base).
+//! moving bodies and to the base); and the three dyad mechanisms of `model/specs/`
+//! (planar RRR arms, a Delta's RSS arms), whose cranks and distal links the oracle
+//! differentiates through the closed-form crank angle.
 
 mod oracle;
 
+use parakin_codegen::derive::dyads::DyadFrame;
 use parakin_codegen::derive::dynamics::{all_parameters, parameters};
+use parakin_codegen::derive::frames::Frames;
 use parakin_codegen::derive::{KernelSet, Kinematics, kernel_set};
 use parakin_codegen::symbolic::{
     Differentiator, Graph, Id, Input, Inputs, Tape, Var, time_derivative,
@@ -56,12 +60,16 @@ impl Reference {
                 })
             })
             .collect();
-        // L of the base-frame limb lengths; J_r = ∂L/∂q and J̇_r·q̇ by differentiation.
+        // L of the base-frame limb lengths and of the dyads' closed-form crank angles;
+        // J_r = ∂L/∂q and J̇_r·q̇ by differentiation.
+        let frames = Frames::new(&mut g, m, &k.q);
+        let dyads = DyadFrame::all(&mut g, m, &k, &frames);
         let lengths: Vec<Id> = m
             .actuators
             .iter()
             .map(|a| match a.driven {
                 parakin_model::Driven::Limb(l) => k.limb_length[l],
+                parakin_model::Driven::Dyad(d) => dyads[d].angle,
                 parakin_model::Driven::Coordinate(c) => k.q[c],
             })
             .collect();
@@ -272,4 +280,25 @@ fn general_mechanism_matches_the_natural_coordinates_derivation() {
     let m = parakin_model::parse(text, "general.toml").unwrap_or_else(|e| panic!("{e}"));
     let worst = compare(&m, 200, 0x5003);
     println!("{worst:?}");
+}
+
+/// A spec of `model/specs/` by file name.
+fn spec(name: &str) -> Mechanism {
+    let path = format!("{}/../model/specs/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    parakin_model::parse(&text, name).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn dyad_mechanisms_match_the_natural_coordinates_derivation() {
+    for name in [
+        "five_bar_redundant.toml",
+        "planar_4rrr.toml",
+        "delta_redundant.toml",
+    ] {
+        let m = spec(name);
+        assert!(!m.dyads.is_empty(), "{name} has dyads");
+        let worst = compare(&m, 40, 0xd1ad);
+        eprintln!("{name}: {worst:?}");
+    }
 }

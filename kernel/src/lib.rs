@@ -87,6 +87,9 @@ pub trait Mechanism<const N: usize, const A: usize, const P: usize>: 'static {
     const STROKES: [[f64; 2]; A];
     /// Drivetrain of each actuator, where the spec gives one.
     const DRIVES: [Option<Drive>; A];
+    /// Which actuator coordinates are angles wrapped to (−π, π] (a dyad's crank angle):
+    /// differences of them are taken modulo 2π.
+    const WRAPPED: [bool; A];
     /// Names of the inertial parameters π (those that are zero in the spec are not inputs:
     /// the kernels use the constant 0 for them).
     const PARAMETER_NAMES: [&'static str; P];
@@ -96,8 +99,10 @@ pub trait Mechanism<const N: usize, const A: usize, const P: usize>: 'static {
     const BODY_NAMES: &'static [&'static str];
     /// The body that carries the tool or payload (index into [`Mechanism::BODY_NAMES`]).
     const END_EFFECTOR: usize;
-    /// Limb names.
+    /// Limb names (the length limbs).
     const LIMB_NAMES: &'static [&'static str];
+    /// Dyad limb names.
+    const DYAD_NAMES: &'static [&'static str];
     /// Gravitational acceleration in the base frame, m/s².
     const GRAVITY: [f64; 3];
 
@@ -168,6 +173,10 @@ pub trait Mechanism<const N: usize, const A: usize, const P: usize>: 'static {
     fn body_jacobian(q: &[f64; N], body: usize) -> Option<[[f64; N]; 6]>;
     /// Ends (`from`, `to`) and unit axis of limb `limb`.
     fn limb_pose(q: &[f64; N], limb: usize) -> Option<([[f64; 3]; 2], [f64; 3])>;
+    /// Points (B the driven joint's centre, C the crank tip, P the far joint; m, base frame)
+    /// and reach margin of dyad `dyad`: (ρ² − k²)/b², negative where P is out of reach
+    /// (then C is NaN), 0 where the crank and the distal link are aligned (the fold).
+    fn dyad_pose(q: &[f64; N], dyad: usize) -> Option<([[f64; 3]; 3], f64)>;
 
     /// The generalised force J_extᵀ·w of a wrench w = (f, n) on body `body`: force f (N)
     /// applied at the body's origin and moment n (N·m), both in the base frame, with J_ext
@@ -182,6 +191,21 @@ pub trait Mechanism<const N: usize, const A: usize, const P: usize>: 'static {
             }
         }
         Some(out)
+    }
+}
+
+/// a − b, taken modulo 2π into (−π, π] if `wrapped` (see [`Mechanism::WRAPPED`]).
+pub fn coordinate_difference(a: f64, b: f64, wrapped: bool) -> f64 {
+    let d = a - b;
+    if !wrapped {
+        return d;
+    }
+    let tau = 2.0 * core::f64::consts::PI;
+    let r = d - tau * math::floor(d / tau + 0.5);
+    if r <= -core::f64::consts::PI {
+        r + tau
+    } else {
+        r
     }
 }
 

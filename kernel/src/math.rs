@@ -121,6 +121,19 @@ pub fn sqrt(x: f64) -> f64 {
     }
 }
 
+/// ⌊x⌋
+#[inline(always)]
+pub fn floor(x: f64) -> f64 {
+    #[cfg(feature = "std")]
+    {
+        x.floor()
+    }
+    #[cfg(not(feature = "std"))]
+    {
+        libm::floor(x)
+    }
+}
+
 /// atan2(y, x)
 #[inline(always)]
 pub fn atan2(y: f64, x: f64) -> f64 {

@@ -27,7 +27,12 @@
 //! - `[limb_links]`: optional default `lower` and `upper` links
 //!   (`{ mass, com, inertia_perpendicular }`); `[[limb]]`: `name`, `from`, `to` (points on two
 //!   different bodies), `joints` (two of `revolute`, `universal`, `spherical`), optional
-//!   `lower_link` and `upper_link`.
+//!   `lower_link` and `upper_link`. With `kind = "dyad"` (default `"length"`) a limb is a
+//!   crank driven at `from` (on the fixed body) about `axis` from `zero`, of length
+//!   `proximal`, and a distal link of length `distal` to `to`, in the assembly `branch`
+//!   (`positive`/`negative`), with three `joints` (the first revolute), `proximal_link =
+//!   { mass, com, inertia }` and `distal_link = { mass, com, inertia_perpendicular }`; its
+//!   actuator drives the crank angle ([`Dyad`]).
 //! - `[drives.NAME]`: `transmission` (`ball_screw` with `lead`, or `gear` with `ratio`),
 //!   `efficiency`, `rotor_inertia`, `viscous_damping`, `coulomb_friction`, `stiffness`,
 //!   `damping`.

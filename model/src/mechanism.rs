@@ -11,6 +11,8 @@ pub type BodyId = usize;
 pub type CoordinateId = usize;
 /// Index of a limb in [`Mechanism::limbs`].
 pub type LimbId = usize;
+/// Index of a dyad limb in [`Mechanism::dyads`].
+pub type DyadId = usize;
 
 /// A whole mechanism, ready for code generation.
 #[derive(Debug, Clone, PartialEq)]
@@ -28,8 +30,10 @@ pub struct Mechanism {
     /// The kinematic tree: every moving body is the child of exactly one joint. Ordered so
     /// that a joint's parent is the base or the child of an earlier joint.
     pub joints: Vec<Joint>,
-    /// Length elements closing the loops.
+    /// Length elements closing the loops (`kind = "length"`).
     pub limbs: Vec<Limb>,
+    /// Crank-driven dyads closing the loops (`kind = "dyad"`), in spec order.
+    pub dyads: Vec<Dyad>,
     /// Actuators in their numbering order (#1 first).
     pub actuators: Vec<Actuator>,
     /// Gravitational acceleration in the base frame, m/s².
@@ -261,11 +265,97 @@ pub struct LimbLink {
     pub inertia_perpendicular: f64,
 }
 
+/// Which of a dyad's two assemblies the mechanism is in (see [`Dyad`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Branch {
+    /// n · (crank × (P − crank tip)) > 0.
+    Positive,
+    /// n · (crank × (P − crank tip)) < 0.
+    Negative,
+}
+
+impl Branch {
+    /// +1 for [`Branch::Positive`], −1 for [`Branch::Negative`].
+    pub fn sign(self) -> f64 {
+        match self {
+            Branch::Positive => 1.0,
+            Branch::Negative => -1.0,
+        }
+    }
+}
+
+/// A dyad's crank: a rigid link turning about the driven joint's axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CrankLink {
+    /// Mass, kg.
+    pub mass: f64,
+    /// Distance of the centre of mass from the pivot, along the crank, m.
+    pub com_distance: f64,
+    /// Inertia about the axis through the centre of mass parallel to the driven axis, kg·m².
+    pub inertia: f64,
+}
+
+/// A rotary-actuated limb: a driven revolute at the point B (`from`, on the fixed base), a
+/// crank of length a (`proximal`) and a distal link of length b (`distal`) to the point P
+/// (`to`, on a moving body).
+///
+/// The crank is a·(cos θ·z + sin θ·(n × z)) with n = `axis` and z = `zero` (unit,
+/// perpendicular, in the base frame); θ is the actuator coordinate, in (−π, π]. P fixes θ
+/// through |P − (B + crank)| = b, a circle–sphere intersection with two solutions:
+/// [`Branch`] picks one.
+///
+/// The driven joint's body must be the fixed base: the crank then turns about a fixed
+/// axis, its dynamics are those of (m·d, I_pivot) alone.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Dyad {
+    /// Name as written in the spec.
+    pub name: String,
+    /// B, the driven joint's centre, on the base.
+    pub from: Attachment,
+    /// P, the distal link's far joint centre.
+    pub to: Attachment,
+    /// n, the unit axis of the driven joint (base frame).
+    pub axis: [f64; 3],
+    /// z, the unit direction of the crank at θ = 0, perpendicular to n.
+    pub zero: [f64; 3],
+    /// a, the crank's length, m (> 0).
+    pub proximal: f64,
+    /// b, the distal link's length, m (> 0).
+    pub distal: f64,
+    /// The assembly mode.
+    pub branch: Branch,
+    /// The joints at B, at the crank tip and at P (the first is revolute; they are kept for
+    /// export and documentation, the distal link is a two-force member).
+    pub joints: [EndJoint; 3],
+    /// The crank.
+    pub proximal_link: CrankLink,
+    /// The distal link (spin-free, axisymmetric; its `com_distance` from the crank tip).
+    pub distal_link: LimbLink,
+}
+
+impl Dyad {
+    /// The reach margin of the dyad with its far point at `p` (base frame):
+    /// (ρ² − k²)/b², with d = p − B, ρ² = |d|² − (n·d)², k = (|d|² + a² − b²)/(2a).
+    /// Negative: P is out of reach; 0: crank and distal link in one plane with the axis
+    /// (folded or stretched, the dyad's own singularity); otherwise the squared sine of
+    /// the distal link's angle to that plane.
+    pub fn margin(&self, p: [f64; 3]) -> f64 {
+        let d: [f64; 3] = std::array::from_fn(|i| p[i] - self.from.point[i]);
+        let dd: f64 = d.iter().map(|x| x * x).sum();
+        let dn: f64 = (0..3).map(|i| d[i] * self.axis[i]).sum();
+        let (a, b) = (self.proximal, self.distal);
+        let k = (dd + a * a - b * b) / (2.0 * a);
+        (dd - dn * dn - k * k) / (b * b)
+    }
+}
+
 /// What an actuator drives.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Driven {
     /// The length of a limb.
     Limb(LimbId),
+    /// The crank angle θ of a dyad limb (rad; the actuator's force is a torque, N·m).
+    Dyad(DyadId),
     /// A generalised coordinate directly (a motor in a tree joint).
     Coordinate(CoordinateId),
 }

@@ -200,11 +200,25 @@ pub(crate) struct LimbLink {
     pub(crate) inertia_perpendicular: SVal,
 }
 
-/// `[[limb]]`.
+/// A dyad's crank: mass, centre of mass along the crank from the pivot, and the inertia
+/// about the axis through the centre of mass parallel to the driven joint's axis.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct CrankLink {
+    pub(crate) mass: SVal,
+    pub(crate) com: SVal,
+    pub(crate) inertia: SVal,
+}
+
+/// `[[limb]]`: a length limb (`kind = "length"`, the default) or a dyad (`kind = "dyad"`,
+/// which takes `axis`, `zero`, `proximal`, `distal`, `branch`, `proximal_link` and
+/// `distal_link` instead of `lower_link` and `upper_link`).
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct Limb {
     pub(crate) name: SStr,
+    #[serde(default)]
+    pub(crate) kind: Option<SStr>,
     pub(crate) from: SStr,
     pub(crate) to: SStr,
     pub(crate) joints: Spanned<Vec<SStr>>,
@@ -212,6 +226,20 @@ pub(crate) struct Limb {
     pub(crate) lower_link: Option<Spanned<LimbLink>>,
     #[serde(default)]
     pub(crate) upper_link: Option<Spanned<LimbLink>>,
+    #[serde(default)]
+    pub(crate) axis: Option<SVec>,
+    #[serde(default)]
+    pub(crate) zero: Option<SVec>,
+    #[serde(default)]
+    pub(crate) proximal: Option<SVal>,
+    #[serde(default)]
+    pub(crate) distal: Option<SVal>,
+    #[serde(default)]
+    pub(crate) branch: Option<SStr>,
+    #[serde(default)]
+    pub(crate) proximal_link: Option<Spanned<CrankLink>>,
+    #[serde(default)]
+    pub(crate) distal_link: Option<Spanned<LimbLink>>,
 }
 
 /// `[drives.NAME]`.

@@ -9,10 +9,12 @@ use std::collections::{BinaryHeap, HashMap};
 
 use crate::diagnostic::{Diags, Source, Span};
 use crate::mechanism::{
-    Actuator, Attachment, Body, Coordinate, Drive, Joint, JointKind, Limb, LimbLink, Mechanism,
-    RigidInertia, Role, SpecLocations, Transmission,
+    Actuator, Attachment, Body, Coordinate, CrankLink, Drive, Driven, Dyad, Joint, JointKind, Limb,
+    LimbLink, Mechanism, RigidInertia, Role, SpecLocations, Transmission,
 };
-use crate::resolve::{DActuator, DJointKind, DLink, DTransmission, Draft, Num, Vec3};
+use crate::resolve::{
+    DActuator, DDyad, DJointKind, DLimbKind, DLink, DTransmission, Draft, Num, Vec3,
+};
 
 /// Rust keywords (strict, reserved and edition-dependent), which cannot name a module.
 const KEYWORDS: &[&str] = &[
@@ -537,8 +539,11 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
         }
     }
 
-    // Limbs.
+    // Limbs: length limbs and dyads, each in spec order; `limb_index[i]` is what the
+    // spec's limb i became.
     let mut limbs = Vec::with_capacity(d.limbs.len());
+    let mut dyads = Vec::new();
+    let mut limb_index: Vec<Driven> = Vec::with_capacity(d.limbs.len());
     for l in &d.limbs {
         if l.from.0.body == l.to.0.body {
             v.diags.error_hint(
@@ -550,23 +555,91 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
                 "a limb connects two different bodies",
             );
         }
-        let lower = v.link(&l.name.name, "lower", &l.lower);
-        let upper = v.link(&l.name.name, "upper", &l.upper);
-        if let (Some(lower_link), Some(upper_link)) = (lower, upper) {
-            limbs.push(Limb {
-                name: l.name.name.clone(),
-                from: Attachment {
-                    body: remap[l.from.0.body],
-                    point: l.from.0.at,
-                },
-                to: Attachment {
-                    body: remap[l.to.0.body],
-                    point: l.to.0.at,
-                },
-                end_joints: l.end_joints,
-                lower_link,
-                upper_link,
-            });
+        let from = Attachment {
+            body: remap[l.from.0.body],
+            point: l.from.0.at,
+        };
+        let to = Attachment {
+            body: remap[l.to.0.body],
+            point: l.to.0.at,
+        };
+        match &l.kind {
+            DLimbKind::Length {
+                end_joints,
+                lower,
+                upper,
+            } => {
+                limb_index.push(Driven::Limb(limbs.len()));
+                let lower = v.link(&l.name.name, "lower", lower);
+                let upper = v.link(&l.name.name, "upper", upper);
+                if let (Some(lower_link), Some(upper_link)) = (lower, upper) {
+                    limbs.push(Limb {
+                        name: l.name.name.clone(),
+                        from,
+                        to,
+                        end_joints: *end_joints,
+                        lower_link,
+                        upper_link,
+                    });
+                }
+            }
+            DLimbKind::Dyad(dy) => {
+                limb_index.push(Driven::Dyad(dyads.len()));
+                if from.body != 0 {
+                    v.diags.error_hint(
+                        l.from.1.clone(),
+                        format!(
+                            "the driven joint of dyad `{}` is on the moving body `{}`",
+                            l.name.name, d.bodies[l.from.0.body].name.name
+                        ),
+                        "a dyad's `from` point is on the fixed body: its motor is on the base",
+                    );
+                }
+                if let Some(dyad) = dyad(v, &l.name.name, from, to, dy) {
+                    dyads.push(dyad);
+                }
+            }
+        }
+    }
+    // Each dyad's home: P at home within reach and away from the fold.
+    if v.diags.is_empty() {
+        let home: Vec<f64> = coordinates.iter().map(|c| c.home).collect();
+        let dyad_specs = d
+            .limbs
+            .iter()
+            .filter(|l| matches!(l.kind, DLimbKind::Dyad(_)));
+        for (dy, l) in dyads.iter().zip(dyad_specs) {
+            let p = home_point(&joints, &home, dy.to);
+            let margin = dy.margin(p);
+            let dist = (0..3)
+                .map(|i| (p[i] - dy.from.point[i]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            let (a, b) = (dy.proximal, dy.distal);
+            if margin < 0.0 {
+                v.diags.error_hint(
+                    l.name.span.clone(),
+                    format!(
+                        "at home, dyad `{}` cannot reach its far point: |P − B| = {dist:.6} m, \
+                         its reach is [{:.6}, {:.6}] m (|a − b|, a + b) and the circle of the \
+                         crank tip misses the sphere of radius b = {b} about P",
+                        l.name.name,
+                        (a - b).abs(),
+                        a + b
+                    ),
+                    "change `proximal`, `distal`, the points or the home coordinates",
+                );
+            } else if margin < 1e-8 {
+                v.diags.error_hint(
+                    l.name.span.clone(),
+                    format!(
+                        "at home, dyad `{}` is at its own singularity: the crank and the distal \
+                         link are aligned (in one plane with the axis), θ(q) has no derivative",
+                        l.name.name
+                    ),
+                    "choose a home where the crank and the distal link make an angle",
+                );
+            }
         }
     }
 
@@ -686,7 +759,10 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
         .map(|a| Actuator {
             number: u32::try_from(a.number.0).unwrap_or(0),
             name: a.name.name.clone(),
-            driven: a.driven,
+            driven: match a.driven {
+                Driven::Limb(i) | Driven::Dyad(i) => limb_index.get(i).copied().unwrap_or(a.driven),
+                Driven::Coordinate(c) => Driven::Coordinate(c),
+            },
             role: a.role,
             limit: a.limit.v,
             drive: a.drive.and_then(|i| drives.get(i).copied()),
@@ -783,11 +859,120 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
         bodies,
         joints,
         limbs,
+        dyads,
         actuators,
         gravity: d.gravity,
         end_effector,
         locations,
     })
+}
+
+/// A dyad from its resolved fields: unit axis and zero direction (perpendicular), positive
+/// lengths, non-negative masses and inertias; `None` after an error.
+fn dyad(
+    v: &mut Validator,
+    name: &str,
+    from: Attachment,
+    to: Attachment,
+    dy: &DDyad,
+) -> Option<Dyad> {
+    let axis = v.unit(&dy.axis);
+    let zero = v.unit(&dy.zero);
+    let mut ok = v.positive(&format!("proximal length of dyad `{name}`"), &dy.proximal)
+        & v.positive(&format!("distal length of dyad `{name}`"), &dy.distal);
+    ok &= v.non_negative(
+        &format!("proximal link mass of dyad `{name}`"),
+        &dy.crank.mass,
+    ) & v.non_negative(
+        &format!("proximal link inertia of dyad `{name}`"),
+        &dy.crank.inertia,
+    );
+    let distal_link = v.link(name, "distal", &dy.distal_link);
+    let (axis, zero) = (axis?, zero?);
+    let cos = (0..3).map(|i| axis[i] * zero[i]).sum::<f64>();
+    if cos.abs() > 1e-9 {
+        v.diags.error_hint(
+            dy.zero.span.clone(),
+            format!(
+                "`zero` of dyad `{name}` is not perpendicular to its `axis`: the angle between \
+                 them is {:.6}°",
+                cos.clamp(-1.0, 1.0).acos().to_degrees()
+            ),
+            "`zero` is the crank's direction at θ = 0, in the plane the crank turns in",
+        );
+        ok = false;
+    }
+    let distal_link = distal_link?;
+    ok.then(|| Dyad {
+        name: name.to_string(),
+        from,
+        to,
+        axis,
+        zero,
+        proximal: dy.proximal.v,
+        distal: dy.distal.v,
+        branch: dy.branch,
+        joints: dy.joints.0,
+        proximal_link: CrankLink {
+            mass: dy.crank.mass.v,
+            com_distance: dy.crank.com.v,
+            inertia: dy.crank.inertia.v,
+        },
+        distal_link,
+    })
+}
+
+/// R·x for a rotation by `angle` about the unit `axis` (Rodrigues).
+fn rotate(axis: [f64; 3], angle: f64, x: [f64; 3]) -> [f64; 3] {
+    let (s, c) = angle.sin_cos();
+    let dot = (0..3).map(|i| axis[i] * x[i]).sum::<f64>();
+    let cross = [
+        axis[1] * x[2] - axis[2] * x[1],
+        axis[2] * x[0] - axis[0] * x[2],
+        axis[0] * x[1] - axis[1] * x[0],
+    ];
+    std::array::from_fn(|i| x[i] * c + cross[i] * s + axis[i] * dot * (1.0 - c))
+}
+
+/// The base-frame position at the coordinates `q` of the point `at` (numeric forward
+/// kinematics of the tree, for the checks of the home pose): each joint maps a point x of
+/// its child to Trans(parent_point)·Motion(q)·Trans(−child_point)·x in its parent.
+fn home_point(joints: &[Joint], q: &[f64], at: Attachment) -> [f64; 3] {
+    const AXES: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let (mut body, mut x) = (at.body, at.point);
+    while body != 0 {
+        let Some(j) = joints.iter().find(|j| j.child == body) else {
+            break;
+        };
+        x = std::array::from_fn(|i| x[i] - j.child_point[i]);
+        let motions: Vec<(bool, [f64; 3], usize)> = match j.kind {
+            JointKind::Revolute { axis, coordinate } => vec![(true, axis, coordinate)],
+            JointKind::Prismatic { axis, coordinate } => vec![(false, axis, coordinate)],
+            JointKind::Universal { axes, coordinates } => vec![
+                (true, axes[0], coordinates[0]),
+                (true, axes[1], coordinates[1]),
+            ],
+            JointKind::Free { coordinates: c } => vec![
+                (false, AXES[0], c[0]),
+                (false, AXES[1], c[1]),
+                (false, AXES[2], c[2]),
+                (true, AXES[0], c[3]),
+                (true, AXES[1], c[4]),
+                (true, AXES[2], c[5]),
+            ],
+        };
+        // The motions compose left to right, so a point is carried through the last first.
+        for &(rotation, axis, k) in motions.iter().rev() {
+            x = if rotation {
+                rotate(axis, q[k], x)
+            } else {
+                std::array::from_fn(|i| x[i] + axis[i] * q[k])
+            };
+        }
+        x = std::array::from_fn(|i| x[i] + j.parent_point[i]);
+        body = j.parent;
+    }
+    x
 }
 
 #[cfg(test)]

@@ -76,6 +76,12 @@ pub trait Kinematics {
     fn actuator_coordinates(&self, q: &[f64], coordinates: &mut [f64]);
     /// J_r(q) = ∂L/∂q (A×N, row-major) into `jacobian`.
     fn actuator_jacobian(&self, q: &[f64], jacobian: &mut [f64]);
+    /// Whether actuator coordinate `i` is an angle in (−π, π] (a dyad's crank), whose
+    /// residual is taken modulo 2π.
+    fn wrapped(&self, i: usize) -> bool {
+        let _ = i;
+        false
+    }
 }
 
 /// The tolerances, limits and damping of the solver.
@@ -417,7 +423,7 @@ pub fn solve_in_place<K: Kinematics + ?Sized>(
             index,
         });
     }
-    subtract(ws.residual, measured);
+    subtract(kinematics, ws.residual, measured);
     let mut cost = half_squared_norm(ws.residual);
     jacobian_at(kinematics, q, ws.jacobian)?;
 
@@ -459,7 +465,7 @@ pub fn solve_in_place<K: Kinematics + ?Sized>(
                 *t = x + h;
             }
             kinematics.actuator_coordinates(ws.trial, ws.trial_residual);
-            subtract(ws.trial_residual, measured);
+            subtract(kinematics, ws.trial_residual, measured);
             let trial_cost = half_squared_norm(ws.trial_residual);
             // ½·hᵀ·(μ·h − g): the decrease the Gauss–Newton model predicts.
             let predicted = 0.5
@@ -531,10 +537,10 @@ fn jacobian_at<K: Kinematics + ?Sized>(
     }
 }
 
-/// a ← a − b.
-fn subtract(a: &mut [f64], b: &[f64]) {
-    for (x, y) in a.iter_mut().zip(b) {
-        *x -= y;
+/// a ← a − b, wrapped angles modulo 2π ([`Kinematics::wrapped`]).
+fn subtract<K: Kinematics + ?Sized>(kinematics: &K, a: &mut [f64], b: &[f64]) {
+    for (i, (x, y)) in a.iter_mut().zip(b).enumerate() {
+        *x = parakin_kernel::coordinate_difference(*x, *y, kinematics.wrapped(i));
     }
 }
 
@@ -617,6 +623,9 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Kine
             (Ok(q), Ok(out)) => M::actuator_coordinates(q, out),
             _ => coordinates.fill(f64::NAN),
         }
+    }
+    fn wrapped(&self, i: usize) -> bool {
+        M::WRAPPED.get(i).copied().unwrap_or(false)
     }
     fn actuator_jacobian(&self, q: &[f64], jacobian: &mut [f64]) {
         let mut j = [[0.0; N]; A];

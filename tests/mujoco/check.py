@@ -178,6 +178,42 @@ class Limb:
         self.rest = quat_to_mat(model.body_quat[self.lower])
 
 
+class Dyad:
+    """Indices and geometry of one dyad's MuJoCo elements (named by the export's
+    convention): the crank on a hinge at the pivot, the distal link on a ball joint."""
+
+    def __init__(self, model, name, geometry):
+        def ident(kind, suffix):
+            i = mujoco.mj_name2id(model, kind, f"{name}.{suffix}")
+            if i < 0:
+                raise ValueError(f"dyad {name}: no {suffix} in the model")
+            return i
+
+        self.name = name
+        hinge = ident(mujoco.mjtObj.mjOBJ_JOINT, "crank")
+        ball = ident(mujoco.mjtObj.mjOBJ_JOINT, "ball")
+        self.hinge = hinge
+        self.crank_q, self.crank_v = model.jnt_qposadr[hinge], model.jnt_dofadr[hinge]
+        self.ball_q, self.ball_v = model.jnt_qposadr[ball], model.jnt_dofadr[ball]
+        self.crank = ident(mujoco.mjtObj.mjOBJ_BODY, "crank")
+        self.distal = ident(mujoco.mjtObj.mjOBJ_BODY, "distal")
+        self.site_to = ident(mujoco.mjtObj.mjOBJ_SITE, "to")
+        self.site_end = ident(mujoco.mjtObj.mjOBJ_SITE, "end")
+        self.a, self.b, self.sigma = float(geometry[0]), float(geometry[1]), float(geometry[2])
+        self.zero = np.array(geometry[3:6])
+        # The link's orientation relative to the crank with the ball at identity.
+        self.rest = quat_to_mat(model.body_quat[self.distal])
+
+    def angle(self, pivot, axis, p):
+        """theta of the far point p: (cos, sin)*rho^2 = (k dz + s dw, k dw - s dz)."""
+        w = np.cross(axis, self.zero)
+        d = p - pivot
+        dz, dw = d @ self.zero, d @ w
+        k = (d @ d + self.a**2 - self.b**2) / (2.0 * self.a)
+        s = self.sigma * math.sqrt(dz * dz + dw * dw - k * k)
+        return math.atan2(k * dw - s * dz, k * dz + s * dw), w
+
+
 class Exported:
     """The MJCF model of a spec with parakin's coordinate map."""
 
@@ -199,8 +235,11 @@ class Exported:
         if len(self.ranges) != self.dof:
             raise ValueError("the model lacks the coordinates' ranges")
         self.limbs = [Limb(m, name) for name in texts(m, "parakin:limb")]
+        self.dyads = [Dyad(m, name, g) for name, g in
+                      zip(texts(m, "parakin:dyad"), numerics(m, "parakin:dyad_geometry"))]
         limb_bodies = {mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, f"{l.name}.{k}")
                        for l in self.limbs for k in ("lower", "upper")}
+        limb_bodies |= {b for y in self.dyads for b in (y.crank, y.distal)}
         # Principal inertias the export raised from zero to its floor, on tree bodies.
         self.tree_floor = [(b, k) for b in range(1, m.nbody) if b not in limb_bodies
                            for k in range(3) if m.body_inertia[b, k] == INERTIA_FLOOR]
@@ -279,6 +318,49 @@ class Exported:
             if acc is not None:
                 qacc[limb.ball_v : limb.ball_v + 3] = acc[0]
                 qacc[limb.slide_v] = acc[1]
+        # Dyads: theta from the far point by the closed form, its rates from
+        # e.(P' - theta' t) = 0 and its derivative; then the distal link from the crank tip
+        # to P, spin-free (the same way as a limb's link).
+        cranks = []
+        for y in self.dyads:
+            pivot, axis = d.xanchor[y.hinge].copy(), d.xaxis[y.hinge].copy()
+            jp_t, _ = self._site_jacobians(y.site_to)
+            p = d.site_xpos[y.site_to].copy()
+            pd = jp_t @ tree_qvel
+            theta, w = y.angle(pivot, axis, p)
+            r = y.a * (math.cos(theta) * y.zero + math.sin(theta) * w)
+            t = np.cross(axis, r)
+            e = p - pivot - r
+            et = e @ t
+            thd = (e @ pd) / et
+            ed = pd - thd * t
+            thdd, edd = 0.0, None
+            if qdd is not None:
+                jpd_t, _ = self._site_jacobian_rates(y.site_to)
+                pdd = jp_t @ tree_qacc + jpd_t @ tree_qvel
+                thdd = (e @ pdd + thd * thd * (e @ r) + ed @ ed) / et
+                edd = pdd - (thdd * t - thd * thd * r)
+            cranks.append((y, axis, theta, thd, thdd, e, ed, edd))
+            d.qpos[y.crank_q] = theta
+            d.qvel[y.crank_v] = thd
+            qacc[y.crank_v] = thdd
+        if self.dyads:
+            mujoco.mj_kinematics(m, d)
+        for y, axis, theta, thd, thdd, e, ed, edd in cranks:
+            n = e / y.b
+            nd = ed / y.b
+            omega = np.cross(n, nd)
+            omega_parent = thd * axis
+            rot_parent = d.xmat[y.crank].reshape(3, 3) @ y.rest
+            ball = shortest_arc(np.array([0.0, 0.0, 1.0]), rot_parent.T @ n)
+            rot_link = rot_parent @ quat_to_mat(ball)
+            d.qpos[y.ball_q : y.ball_q + 4] = ball
+            d.qvel[y.ball_v : y.ball_v + 3] = rot_link.T @ (omega - omega_parent)
+            if edd is not None:
+                alpha = np.cross(n, edd / y.b)
+                alpha_parent = thdd * axis
+                qacc[y.ball_v : y.ball_v + 3] = rot_link.T @ (
+                    alpha - alpha_parent + np.cross(omega, omega_parent))
         return qacc if qdd is not None else None
 
     def velocity_map(self, q):
@@ -328,6 +410,13 @@ class Exported:
             jp_t, _ = self._site_jacobians(limb.site_to)
             jpd_e, _ = self._site_jacobian_rates(limb.site_end)
             jpd_t, _ = self._site_jacobian_rates(limb.site_to)
+            rows.append(jp_e - jp_t)
+            bias.append((jpd_e - jpd_t) @ d.qvel)
+        for y in self.dyads:
+            jp_e, _ = self._site_jacobians(y.site_end)
+            jp_t, _ = self._site_jacobians(y.site_to)
+            jpd_e, _ = self._site_jacobian_rates(y.site_end)
+            jpd_t, _ = self._site_jacobian_rates(y.site_to)
             rows.append(jp_e - jp_t)
             bias.append((jpd_e - jpd_t) @ d.qvel)
         return np.vstack(rows), np.concatenate(bias)
@@ -521,7 +610,9 @@ def self_check(exported):
         worst = max(worst, max(abs((b - a) / (2 * h) - c) for a, b, c in zip(qdm, qdp, qdd)))
     m, d = exported.model, exported.data
     spin = [limb.ball_v + 2 for limb in exported.limbs]
-    slides = [limb.slide_v for limb in exported.limbs]
+    spin += [y.ball_v + 2 for y in exported.dyads]
+    # The limbs' slides and the dyads' cranks: their accelerations against differences.
+    slides = [limb.slide_v for limb in exported.limbs] + [y.crank_v for y in exported.dyads]
     rate_err = acc_err = closure_acc = 0.0
     for q, qd, qdd in random_states(exported.ranges, 3, 7):
         qacc = exported.set_state(q, qd, qdd)

@@ -1,8 +1,14 @@
 //! A numeric Lagrangian of any generated mechanism, written only for the tests and
 //! independent of the generated dynamics: it uses the generated *poses* (`body_pose`,
-//! `limb_pose`, which the kinematics tests check against hand-written formulas) and the
+//! `limb_pose`, which the kinematics tests check against hand-written formulas, and
+//! `dyad_pose`, whose crank tip the dyad tests check against the constraint) and the
 //! inertial data of the spec's `parakin_model::Mechanism` in their physical form (mass, centre of mass, inertia at the
-//! centre of mass; limb link mass, CoM distance, I⊥) — not the generated π.
+//! centre of mass; limb link mass, CoM distance, I⊥; a dyad's crank mass, CoM distance
+//! and inertia about its axis, its distal link like a limb link) — not the generated π.
+//!
+//! A dyad's crank turns about its fixed axis n through B: its CoM is B + d·(C − B)/a and its
+//! angular velocity per unit q̇ₖ is n·(n·(r × ∂r/∂qₖ))/a², r = C − B; its distal link is a
+//! spin-free link from C (CoM at C + d·nₑ, nₑ = (P − C)/|P − C|).
 //!
 //! Velocities come from finite differences of the poses: for each coordinate k, the CoM
 //! velocity per unit q̇ₖ is ∂c/∂qₖ and the angular velocity per unit q̇ₖ is vee(∂R/∂qₖ·Rᵀ)
@@ -44,6 +50,20 @@ enum Element {
         limb: usize,
         /// Lower link (at `from`, CoM at from + d·n) or upper (at `to`, CoM at to − d·n).
         lower: bool,
+        mass: f64,
+        distance: f64,
+        inertia: f64,
+    },
+    Crank {
+        dyad: usize,
+        axis: Vector3<f64>,
+        length: f64,
+        mass: f64,
+        distance: f64,
+        inertia: f64,
+    },
+    Distal {
+        dyad: usize,
         mass: f64,
         distance: f64,
         inertia: f64,
@@ -98,6 +118,29 @@ impl<K: Kernels<N, A, P>, const N: usize, const A: usize, const P: usize>
                 });
             }
         }
+        let dyad_index = |name: &str| {
+            K::DYAD_NAMES
+                .iter()
+                .position(|l| *l == name)
+                .unwrap_or_else(|| panic!("no dyad `{name}` in {}", K::NAME))
+        };
+        for dyad in &m.dyads {
+            let index = dyad_index(&dyad.name);
+            elements.push(Element::Crank {
+                dyad: index,
+                axis: Vector3::from(dyad.axis),
+                length: dyad.proximal,
+                mass: dyad.proximal_link.mass,
+                distance: dyad.proximal_link.com_distance,
+                inertia: dyad.proximal_link.inertia,
+            });
+            elements.push(Element::Distal {
+                dyad: index,
+                mass: dyad.distal_link.mass,
+                distance: dyad.distal_link.com_distance,
+                inertia: dyad.distal_link.inertia_perpendicular,
+            });
+        }
         Self {
             elements,
             gravity: Vector3::from(m.gravity),
@@ -123,6 +166,19 @@ impl<K: Kernels<N, A, P>, const N: usize, const A: usize, const P: usize>
         )
     }
 
+    /// B, C and P of dyad `index` at q.
+    fn dyad(q: &SVector<f64, N>, index: usize) -> [Vector3<f64>; 3] {
+        let q: [f64; N] = (*q).into();
+        let (points, _) = K::dyad_pose(&q, index).unwrap_or_else(|| panic!("dyad index {index}"));
+        points.map(Vector3::from)
+    }
+
+    /// The unit axis of a dyad's distal link, from C to P.
+    fn distal_axis(q: &SVector<f64, N>, index: usize) -> Vector3<f64> {
+        let [_, c, p] = Self::dyad(q, index);
+        (p - c).normalize()
+    }
+
     /// World CoM of an element.
     fn com(e: &Element, q: &SVector<f64, N>) -> Vector3<f64> {
         match *e {
@@ -142,6 +198,19 @@ impl<K: Kernels<N, A, P>, const N: usize, const A: usize, const P: usize>
                 } else {
                     to - n * distance
                 }
+            }
+            Element::Crank {
+                dyad,
+                length,
+                distance,
+                ..
+            } => {
+                let [b, c, _] = Self::dyad(q, dyad);
+                b + (c - b) * (distance / length)
+            }
+            Element::Distal { dyad, distance, .. } => {
+                let [_, c, _] = Self::dyad(q, dyad);
+                c + Self::distal_axis(q, dyad) * distance
             }
         }
     }
@@ -187,6 +256,38 @@ impl<K: Kernels<N, A, P>, const N: usize, const A: usize, const P: usize>
                     }
                     m += jc.transpose() * jc * mass + jw.transpose() * jw * inertia;
                 }
+                Element::Crank {
+                    dyad,
+                    axis,
+                    length,
+                    mass,
+                    inertia,
+                    ..
+                } => {
+                    let [b, c, _] = Self::dyad(q, dyad);
+                    let r = c - b;
+                    for k in 0..N {
+                        let ek = unit::<N>(k);
+                        let dr = five_point(|t| Self::dyad(&(q + ek * t), dyad)[1], h);
+                        let rate = axis.dot(&r.cross(&dr)) / (length * length);
+                        jw.set_column(k, &(axis * rate));
+                    }
+                    m += jc.transpose() * jc * mass + jw.transpose() * jw * inertia;
+                }
+                Element::Distal {
+                    dyad,
+                    mass,
+                    inertia,
+                    ..
+                } => {
+                    let n = Self::distal_axis(q, dyad);
+                    for k in 0..N {
+                        let ek = unit::<N>(k);
+                        let dn = five_point(|t| Self::distal_axis(&(q + ek * t), dyad), h);
+                        jw.set_column(k, &n.cross(&dn));
+                    }
+                    m += jc.transpose() * jc * mass + jw.transpose() * jw * inertia;
+                }
             }
         }
         m
@@ -198,7 +299,10 @@ impl<K: Kernels<N, A, P>, const N: usize, const A: usize, const P: usize>
             .iter()
             .map(|e| {
                 let mass = match *e {
-                    Element::Body { mass, .. } | Element::Link { mass, .. } => mass,
+                    Element::Body { mass, .. }
+                    | Element::Link { mass, .. }
+                    | Element::Crank { mass, .. }
+                    | Element::Distal { mass, .. } => mass,
                 };
                 -mass * self.gravity.dot(&Self::com(e, q))
             })

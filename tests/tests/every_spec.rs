@@ -236,9 +236,21 @@ fn free_run<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usiz
             .fold(f64::INFINITY, f64::min)
     };
     let floor = 0.25 * shortest_limb(&q);
+    // A dyad's θ(q) is singular at its fold and undefined beyond its reach: the run also
+    // stops once a dyad's reach margin falls below a quarter of its smallest at the start.
+    let smallest_margin = |q: &SVector<f64, N>| {
+        (0..M::DYAD_NAMES.len())
+            .map(|d| {
+                M::dyad_pose(&(*q).into(), d)
+                    .expect("dyad index in range")
+                    .1
+            })
+            .fold(f64::INFINITY, f64::min)
+    };
+    let margin_floor = 0.25 * smallest_margin(&q);
     let mut steps = 0;
     for _ in 0..5000 {
-        if shortest_limb(&q) < floor {
+        if shortest_limb(&q) < floor || smallest_margin(&q) < margin_floor {
             break;
         }
         steps += 1;
@@ -255,7 +267,7 @@ fn free_run<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usiz
     }
     assert!(
         steps >= 1000,
-        "{}: a limb collapsed after {steps} steps",
+        "{}: a limb collapsed or a dyad folded after {steps} steps",
         M::NAME
     );
     let rel = drift / scale.max(1.0);

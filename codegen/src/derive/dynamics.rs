@@ -55,12 +55,13 @@
 //! the controller can run the same kernels with different masses. A parameter that is zero
 //! in the spec is not an input but the constant 0 ([`is_free`]).
 
+use super::dyads::{DyadFrame, DyadMotion};
 use super::frames::{FrameMotion, Frames, Inertia, Wrench};
 use super::kinematics::Kinematics;
 use super::limbs::{EndMotion, LimbFrame};
 use crate::symbolic::linalg::{Vec3, mat3_vec, vec3_add, vec3_const, vec3_scale, vec3_sub};
 use crate::symbolic::{Graph, Id, Input};
-use parakin_model::{LimbLink, Mechanism, RigidInertia};
+use parakin_model::{CrankLink, LimbLink, Mechanism, RigidInertia};
 
 /// What an inertial parameter is, for documentation and for scaling at run time.
 #[derive(Debug, Clone, PartialEq)]
@@ -94,7 +95,8 @@ pub fn is_free(nominal: f64) -> bool {
 
 /// Every inertial parameter of the spec, zero or not: 10 per moving body (m, h = m·c, and
 /// the inertia tensor I about the body origin in body axes: xx, yy, zz, xy, xz, yz), 3 per
-/// limb link (μ₀, μ₁, μ₂), in body order then limb order (lower link, then upper).
+/// limb link (μ₀, μ₁, μ₂), in body order then limb order (lower link, then upper), then per
+/// dyad 2 of its crank (μ₁, μ₂, [`crank_parameters`]) and 3 of its distal link.
 pub fn all_parameters(m: &Mechanism) -> Vec<Parameter> {
     let mut out = Vec::new();
     for body in &m.bodies {
@@ -120,7 +122,36 @@ pub fn all_parameters(m: &Mechanism) -> Vec<Parameter> {
             }
         }
     }
+    for dyad in &m.dyads {
+        for (n, v) in ["mu1", "mu2"]
+            .iter()
+            .zip(crank_parameters(&dyad.proximal_link))
+        {
+            out.push(Parameter {
+                name: format!("{}.proximal.{n}", dyad.name),
+                nominal: v,
+            });
+        }
+        for (n, v) in ["mu0", "mu1", "mu2"]
+            .iter()
+            .zip(link_parameters(&dyad.distal_link))
+        {
+            out.push(Parameter {
+                name: format!("{}.distal.{n}", dyad.name),
+                nominal: v,
+            });
+        }
+    }
     out
+}
+
+/// (μ₁, μ₂) = (m·d, I + m·d²) of a dyad's crank: its first moment and its inertia about the
+/// pivot, all the dynamics of a link turning about a fixed axis.
+pub fn crank_parameters(c: &CrankLink) -> [f64; 2] {
+    [
+        c.mass * c.com_distance,
+        c.inertia + c.mass * c.com_distance * c.com_distance,
+    ]
 }
 
 /// (m, h, I) of a rigid body: h = m·c and the inertia tensor about the body origin
@@ -208,15 +239,26 @@ struct LimbInertia {
     velocity_b: Id,
 }
 
+/// A dyad's parameters: its crank's (μ₁, μ₂) and its distal link as a limb without an
+/// upper link.
+#[derive(Debug, Clone, Copy)]
+struct DyadInertia {
+    crank_mu1: Id,
+    crank_mu2: Id,
+    link: LimbInertia,
+    link_mu2: Id,
+}
+
 impl Dynamics {
-    /// Derives the dynamics of `m` from its kinematics `k`, frame chain `frames` and limbs
-    /// `limb_frames`.
+    /// Derives the dynamics of `m` from its kinematics `k`, frame chain `frames`, limbs
+    /// `limb_frames` and dyads `dyad_frames`.
     pub fn new(
         g: &mut Graph,
         m: &Mechanism,
         k: &Kinematics,
         frames: &Frames,
         limb_frames: &[LimbFrame],
+        dyad_frames: &[DyadFrame],
     ) -> Self {
         let n = m.dof();
         let qdd: Vec<Id> = (0..n).map(|i| g.var(Input::Qdd, i)).collect();
@@ -262,6 +304,19 @@ impl Dynamics {
                 .map(|link| link_parameters(link).map(|x| param(g, x)));
             limbs.push(limb_inertia(g, limb.inverse_length, lower, upper));
         }
+        let mut dyads = Vec::new();
+        for (dyad, spec) in dyad_frames.iter().zip(&m.dyads) {
+            let [crank_mu1, crank_mu2] = crank_parameters(&spec.proximal_link).map(|x| param(g, x));
+            let lower = link_parameters(&spec.distal_link).map(|x| param(g, x));
+            let r = g.constant(1.0 / dyad.distal);
+            let zero = g.zero();
+            dyads.push(DyadInertia {
+                crank_mu1,
+                crank_mu2,
+                link: limb_inertia(g, r, lower, [zero; 3]),
+                link_mu2: lower[2],
+            });
+        }
         // The generalised forces of the bodies and limbs at the frame motions `motion`:
         // inertial forces if `inertial`, else the static gravity forces (at rest, the base
         // accelerated by −g).
@@ -273,12 +328,18 @@ impl Dynamics {
             }
             for (limb, p) in limb_frames.iter().zip(&limbs) {
                 let e = limb.end_motion(g, frames, motion);
+                let (n, r) = (limb.axis, limb.inverse_length);
                 let (fa, fb) = if inertial {
-                    limb_inertial_forces(g, limb, p, &e)
+                    limb_inertial_forces(g, n, r, p, &e)
                 } else {
-                    limb_gravity_forces(g, limb, p, &e)
+                    limb_gravity_forces(g, n, r, p, &e)
                 };
                 limb.apply(g, &mut w, Some(fa), Some(fb));
+            }
+            for (dyad, p) in dyad_frames.iter().zip(&dyads) {
+                let e = dyad.motion(g, k, motion, !inertial);
+                let force = dyad_force(g, dyad, p, &e, motion[0].acceleration, inertial);
+                dyad.apply(g, frames, &mut w, force);
             }
             frames.backward(g, n, w)
         };
@@ -295,7 +356,17 @@ impl Dynamics {
         let motion = frames.forward(g, &rest, None, minus_g);
         let gravity_forces = forces(g, &motion, false);
 
-        let mass_matrix = mass_matrix(g, m, k, frames, &bodies, limb_frames, &limbs);
+        let point_masses: Vec<_> = dyad_frames
+            .iter()
+            .zip(&dyads)
+            .filter(|(d, _)| d.to_body != 0)
+            .map(|(d, p)| (d.anchor, dyad_point_mass(g, d, p)))
+            .collect();
+        let mut mass_matrix =
+            mass_matrix(g, m, k, frames, &bodies, limb_frames, &limbs, &point_masses);
+        for (dyad, p) in dyad_frames.iter().zip(&dyads) {
+            dyad_mass_matrix(g, frames, dyad, p, &mut mass_matrix);
+        }
         let mut inverse_dynamics_from_parts = Vec::with_capacity(n);
         for i in 0..n {
             let mq = g.dot(&mass_matrix[i], &qdd);
@@ -316,6 +387,21 @@ impl Dynamics {
             let sum = vec3_add(g, wa, wb);
             let sum = vec3_add(g, sum, wn);
             weighted = vec3_add(g, weighted, sum);
+        }
+        // Dyads: (μ₁ᶜ/a)·r + m_c·B for the crank (its mass is not a parameter: B is fixed),
+        // μ₀·C + μ₁·nₑ for the distal link.
+        for (dyad, (p, spec)) in dyad_frames.iter().zip(dyads.iter().zip(&m.dyads)) {
+            let scale = g.constant(1.0 / dyad.proximal);
+            let c1 = g.mul(p.crank_mu1, scale);
+            let crank = vec3_scale(g, c1, dyad.crank);
+            let pivot = spec.from.point.map(|x| x * spec.proximal_link.mass);
+            let pivot = vec3_const(g, pivot);
+            let tip = dyad.tip(g);
+            let wc = vec3_scale(g, p.link.mu0_lower, tip);
+            let wn = vec3_scale(g, p.link.mu1_lower, dyad.link_axis);
+            for v in [crank, pivot, wc, wn] {
+                weighted = vec3_add(g, weighted, v);
+            }
         }
         let gv = g.dot(&gravity, &weighted);
         let potential = g.neg(gv);
@@ -379,16 +465,15 @@ fn limb_inertia(g: &mut Graph, r: Id, lower: [Id; 3], upper: [Id; 3]) -> LimbIne
     }
 }
 
-/// The inertial forces (F_a, F_b) the limb needs at its ends moving with `e` (see the
-/// module doc), in the axes of its `to` body.
+/// The inertial forces (F_a, F_b) the limb with the unit axis `n` and the inverse length
+/// `r` needs at its ends moving with `e` (see the module doc), in the axes of `n` and `e`.
 fn limb_inertial_forces(
     g: &mut Graph,
-    limb: &LimbFrame,
+    n: Vec3,
+    r: Id,
     p: &LimbInertia,
     e: &EndMotion,
 ) -> (Vec3, Vec3) {
-    let n = limb.axis;
-    let r = limb.inverse_length;
     let (add, bdd) = (e.from_acceleration, e.to_acceleration);
     let dd = vec3_sub(g, e.to_velocity, e.from_velocity);
     let ldot = g.dot(&n, &dd);
@@ -446,13 +531,13 @@ fn limb_inertial_forces(
 /// F_b = (μ₀ᵘ + γ)·ℓ − γ·(n·ℓ)·n.
 fn limb_gravity_forces(
     g: &mut Graph,
-    limb: &LimbFrame,
+    n: Vec3,
+    r: Id,
     p: &LimbInertia,
     e: &EndMotion,
 ) -> (Vec3, Vec3) {
-    let n = limb.axis;
     let dmu = g.sub(p.mu1_lower, p.mu1_upper);
-    let gamma = g.mul(dmu, limb.inverse_length);
+    let gamma = g.mul(dmu, r);
     let mut end_force = |lift: Vec3, mu0: Id, lower: bool| {
         let nl = g.dot(&n, &lift);
         let along = g.mul(gamma, nl);
@@ -473,8 +558,10 @@ fn limb_gravity_forces(
 }
 
 /// The mass matrix: the composite-rigid-body algorithm over the frames, each limb end x
-/// adding a point mass λ_x at its constant point in its body's frame, plus the limb terms
+/// adding a point mass λ_x at its constant point in its body's frame (and each of
+/// `point_masses`, ((frame, point), mass), its own), plus the limb terms
 /// −κ_a·j_a·j_aᵀ − κ_b·j_b·j_bᵀ − κ_ab·(j_a·j_bᵀ + j_b·j_aᵀ) + κ_ab·(J_aᵀ·J_b + J_bᵀ·J_a).
+#[allow(clippy::too_many_arguments)]
 fn mass_matrix(
     g: &mut Graph,
     m: &Mechanism,
@@ -483,6 +570,7 @@ fn mass_matrix(
     bodies: &[Body],
     limb_frames: &[LimbFrame],
     limbs: &[LimbInertia],
+    point_masses: &[((usize, [f64; 3]), Id)],
 ) -> Vec<Vec<Id>> {
     let n = m.dof();
     let zero = g.zero();
@@ -501,6 +589,10 @@ fn mass_matrix(
             let point = Inertia::point(g, lambda, end.point);
             inertia[f] = Inertia::add(g, &inertia[f], &point);
         }
+    }
+    for &((f, point), lambda) in point_masses {
+        let point = Inertia::point(g, lambda, point);
+        inertia[f] = Inertia::add(g, &inertia[f], &point);
     }
     let mut mm = frames.composite_mass_matrix(g, n, inertia);
 
@@ -548,4 +640,93 @@ fn mass_matrix(
         }
     }
     mm
+}
+
+/// The force a dyad needs at P (base frame, see [`super::dyads`]): F_P + (τ_c + t·F_C)·f,
+/// with the distal link's inertial (or, if not `inertial`, static) forces F_C, F_P and the
+/// crank's torque τ_c = μ₂·θ̈ + (μ₁/a)·t·ℓ, ℓ the base's acceleration `base`.
+fn dyad_force(
+    g: &mut Graph,
+    dyad: &DyadFrame,
+    p: &DyadInertia,
+    e: &DyadMotion,
+    base: Vec3,
+    inertial: bool,
+) -> Vec3 {
+    let ends = EndMotion {
+        from_velocity: e.tip_velocity,
+        from_acceleration: e.tip_acceleration,
+        to_velocity: e.far_velocity,
+        to_acceleration: e.far_acceleration,
+    };
+    let r = g.constant(1.0 / dyad.distal);
+    let (fc, fp) = if inertial {
+        limb_inertial_forces(g, dyad.link_axis, r, &p.link, &ends)
+    } else {
+        limb_gravity_forces(g, dyad.link_axis, r, &p.link, &ends)
+    };
+    let spin = g.mul(p.crank_mu2, e.acceleration);
+    let lift = g.dot(&dyad.tangent, &base);
+    let scale = g.constant(1.0 / dyad.proximal);
+    let c1 = g.mul(p.crank_mu1, scale);
+    let weight = g.mul(c1, lift);
+    let tip = g.dot(&dyad.tangent, &fc);
+    let torque = g.add(spin, weight);
+    let torque = g.add(torque, tip);
+    let along = vec3_scale(g, torque, dyad.rate_force);
+    vec3_add(g, fp, along)
+}
+
+/// κ_b = μ₂r² of a dyad's distal link: the point mass at P in M.
+fn dyad_point_mass(g: &mut Graph, dyad: &DyadFrame, p: &DyadInertia) -> Id {
+    let r2 = g.constant(1.0 / (dyad.distal * dyad.distal));
+    g.mul(p.link_mu2, r2)
+}
+
+/// Adds a dyad's rank-one share of M (see [`super::dyads`]) to `mm` (full, symmetric): the
+/// terms of J_θ, j_n and j_t (its point mass at P is in the composite-rigid-body pass).
+fn dyad_mass_matrix(
+    g: &mut Graph,
+    frames: &Frames,
+    dyad: &DyadFrame,
+    p: &DyadInertia,
+    mm: &mut [Vec<Id>],
+) {
+    let n = mm.len();
+    let a = dyad.proximal;
+    let kappa_b = dyad_point_mass(g, dyad, p);
+    let jtheta = dyad.project(g, frames, n, dyad.rate_force);
+    let jn = dyad.project(g, frames, n, dyad.link_axis);
+    let nt = g.dot(&dyad.link_axis, &dyad.tangent);
+    let along = vec3_scale(g, nt, dyad.link_axis);
+    let perp = vec3_sub(g, dyad.tangent, along);
+    let jt = dyad.project(g, frames, n, perp);
+    // c_θθ = μ₂ᶜ + μ₀a² + κ_a·(a² − (nₑ·t)²)
+    let c_tt = {
+        let m0 = g.scale(a * a, p.link.mu0_lower);
+        let nt2 = g.mul(nt, nt);
+        let a2 = g.constant(a * a);
+        let off = g.sub(a2, nt2);
+        let ka = g.mul(p.link.kappa_a, off);
+        let s = g.add(p.crank_mu2, m0);
+        g.add(s, ka)
+    };
+    let wt: Vec<Id> = jtheta.iter().map(|&x| g.mul(c_tt, x)).collect();
+    let wn: Vec<Id> = jn.iter().map(|&x| g.mul(kappa_b, x)).collect();
+    let xt: Vec<Id> = jtheta.iter().map(|&x| g.mul(p.link.kappa_ab, x)).collect();
+    for i in 0..n {
+        for c in 0..=i {
+            let t1 = g.mul(jtheta[i], wt[c]);
+            let t2 = g.mul(jn[i], wn[c]);
+            let t3 = g.mul(xt[i], jt[c]);
+            let t4 = g.mul(jt[i], xt[c]);
+            let s = g.sub(t1, t2);
+            let s = g.add(s, t3);
+            let s = g.add(s, t4);
+            mm[i][c] = g.add(mm[i][c], s);
+            if c != i {
+                mm[c][i] = mm[i][c];
+            }
+        }
+    }
 }

@@ -1,12 +1,13 @@
 //! The kernel set of a mechanism: every function the generated crate exposes, as named
 //! outputs over one shared expression graph.
 
+use super::dyads::DyadFrame;
 use super::dynamics::{self, Dynamics, Parameter};
 use super::frames::Frames;
 use super::kinematics::Kinematics;
 use super::limbs::LimbFrame;
 use crate::naming::identifier;
-use crate::symbolic::linalg::Mat3;
+use crate::symbolic::linalg::{Mat3, vec3_const};
 use crate::symbolic::{Differentiator, Graph, Id, Input, Var};
 use parakin_model::{Driven, Mechanism};
 
@@ -133,11 +134,13 @@ pub fn kernel_set(m: &Mechanism) -> KernelSet {
     let mut kernels = Vec::new();
     let frames = Frames::new(&mut g, m, &k.q);
     let limbs = LimbFrame::all(&mut g, m, &k, &frames);
+    let dyads = DyadFrame::all(&mut g, m, &k, &frames);
     let actuator_coordinates: Vec<Id> = m
         .actuators
         .iter()
         .map(|a| match a.driven {
             Driven::Limb(l) => limbs[l].length,
+            Driven::Dyad(d) => dyads[d].angle,
             Driven::Coordinate(c) => k.q[c],
         })
         .collect();
@@ -218,11 +221,41 @@ pub fn kernel_set(m: &Mechanism) -> KernelSet {
         });
     }
 
+    for (d, dyad) in m.dyads.iter().enumerate() {
+        let mut points = vec3_const(&mut g, dyad.from.point).to_vec();
+        points.extend(dyads[d].tip(&mut g));
+        points.extend(dyads[d].far);
+        kernels.push(Kernel {
+            name: format!("dyad_pose_{}", identifier(&dyad.name)),
+            doc: format!(
+                "Pose of dyad `{}`: `points` (3×3, m, base frame) holds the driven joint's \
+                 centre B, the crank tip C and the far joint P; `margin` (1) is its reach \
+                 margin (ρ² − k²)/b²: negative where P is out of reach (then C is NaN), 0 at \
+                 the fold (crank and distal link aligned), otherwise the squared sine of the \
+                 distal link's angle to the plane of the crank and the axis.",
+                dyad.name
+            ),
+            inputs: vec![Input::Q],
+            outputs: vec![
+                Output {
+                    name: "points".into(),
+                    shape: Shape::Matrix(3, 3),
+                    exprs: points,
+                },
+                Output {
+                    name: "margin".into(),
+                    shape: Shape::Vector(1),
+                    exprs: vec![dyads[d].margin],
+                },
+            ],
+        });
+    }
+
     kernels.push(Kernel {
         name: "actuator_coordinates".into(),
         doc: format!(
             "Actuator coordinates L(q) ({na}), in actuator numbering: limb lengths in m, \
-             driven joint coordinates in rad or m."
+             dyad crank angles in rad (−π, π], driven joint coordinates in rad or m."
         ),
         inputs: vec![Input::Q],
         outputs: vec![Output {
@@ -239,6 +272,10 @@ pub fn kernel_set(m: &Mechanism) -> KernelSet {
                 for (x, y) in jb.into_iter().zip(ja) {
                     jr.push(g.sub(x, y));
                 }
+            }
+            Driven::Dyad(d) => {
+                let row = dyads[d].project(&mut g, &frames, n, dyads[d].rate_force);
+                jr.extend(row);
             }
             Driven::Coordinate(c) => {
                 for j in 0..n {
@@ -271,6 +308,7 @@ pub fn kernel_set(m: &Mechanism) -> KernelSet {
                 let e = limbs[l].end_motion(&mut g, &frames, &bias_motion);
                 limbs[l].length_bias_acceleration(&mut g, &e)
             }
+            Driven::Dyad(d) => dyads[d].rate_bias(&mut g, &k, &bias_motion),
             Driven::Coordinate(_) => g.zero(),
         })
         .collect();
@@ -288,7 +326,7 @@ pub fn kernel_set(m: &Mechanism) -> KernelSet {
         }],
     });
 
-    let dynamics = Dynamics::new(&mut g, m, &k, &frames, &limbs);
+    let dynamics = Dynamics::new(&mut g, m, &k, &frames, &limbs, &dyads);
     kernels.push(Kernel {
         name: "mass_matrix".into(),
         doc: format!(

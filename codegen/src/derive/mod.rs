@@ -1,5 +1,6 @@
 //! From a mechanism to symbols: kinematics, dynamics and the kernel set.
 
+pub mod dyads;
 pub mod dynamics;
 pub mod frames;
 pub mod kernels;

@@ -213,10 +213,16 @@ fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
             }))
         }
     });
+    let wrapped = m
+        .actuators
+        .iter()
+        .map(|a| matches!(a.driven, Driven::Dyad(_)));
     let parameter_names = strings(set.parameters.iter().map(|p| p.name.as_str()));
     let nominal = numbers(set.parameters.iter().map(|p| p.nominal));
     let body_names = strings(m.bodies.iter().map(|b| b.name.as_str()));
     let limb_names = strings(m.limbs.iter().map(|l| l.name.as_str()));
+    let dyad_names = strings(m.dyads.iter().map(|d| d.name.as_str()));
+    let nd = Literal::usize_unsuffixed(m.dyads.len());
     let gravity = numbers(m.gravity);
     let driven_docs: Vec<String> = m
         .actuators
@@ -226,6 +232,11 @@ fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
                 "#{}: length of limb `{}`",
                 a.number,
                 m.limbs.get(l).map_or("?", |l| l.name.as_str())
+            ),
+            Driven::Dyad(d) => format!(
+                "#{}: crank angle of dyad `{}`",
+                a.number,
+                m.dyads.get(d).map_or("?", |d| d.name.as_str())
             ),
             Driven::Coordinate(c) => format!(
                 "#{}: coordinate `{}`",
@@ -271,6 +282,8 @@ fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
         pub const STROKES: [[f64; 2]; ACTUATORS] = [#(#strokes),*];
         /// Drivetrain of each actuator.
         pub const DRIVES: [Option<::parakin_kernel::Drive>; ACTUATORS] = [#(#drives),*];
+        /// Which actuator coordinates are angles wrapped to (−π, π] (dyad cranks).
+        pub const WRAPPED: [bool; ACTUATORS] = [#(#wrapped),*];
         /// Names of the inertial parameters π: per body m, h = m·c (body frame) and the
         /// inertia tensor I about the body origin (body axes: xx, yy, zz, xy, xz, yz); per
         /// limb link μ₀ = m, μ₁ = m·d, μ₂ = I⊥ + m·d². Those that are zero in the spec are
@@ -284,6 +297,8 @@ fn constants(m: &Mechanism, set: &KernelSet) -> TokenStream {
         pub const END_EFFECTOR: usize = #end_effector;
         /// Limb names.
         pub const LIMB_NAMES: [&str; #nl] = #limb_names;
+        /// Dyad limb names.
+        pub const DYAD_NAMES: [&str; #nd] = #dyad_names;
         /// Gravitational acceleration in the base frame, m/s².
         pub const GRAVITY: [f64; 3] = #gravity;
     }
@@ -308,6 +323,48 @@ fn trait_impl(m: &Mechanism, module_name: &str, spec_name: &str, hash: u64) -> T
         let f = format_ident!("limb_pose_{}", identifier(&l.name));
         quote!(#i => #f(q, &mut ends, &mut axis),)
     });
+    let dyad_arms = m.dyads.iter().enumerate().map(|(i, d)| {
+        let f = format_ident!("dyad_pose_{}", identifier(&d.name));
+        quote!(#i => #f(q, &mut points, &mut margin),)
+    });
+    let limb_pose = if m.limbs.is_empty() {
+        quote! {
+            fn limb_pose(_: &[f64; DOF], _: usize) -> Option<([[f64; 3]; 2], [f64; 3])> {
+                None
+            }
+        }
+    } else {
+        quote! {
+            fn limb_pose(q: &[f64; DOF], limb: usize) -> Option<([[f64; 3]; 2], [f64; 3])> {
+                let mut ends = [[0.0; 3]; 2];
+                let mut axis = [0.0; 3];
+                match limb {
+                    #(#limb_arms)*
+                    _ => return None,
+                }
+                Some((ends, axis))
+            }
+        }
+    };
+    let dyad_pose = if m.dyads.is_empty() {
+        quote! {
+            fn dyad_pose(_: &[f64; DOF], _: usize) -> Option<([[f64; 3]; 3], f64)> {
+                None
+            }
+        }
+    } else {
+        quote! {
+            fn dyad_pose(q: &[f64; DOF], dyad: usize) -> Option<([[f64; 3]; 3], f64)> {
+                let mut points = [[0.0; 3]; 3];
+                let mut margin = [0.0; 1];
+                match dyad {
+                    #(#dyad_arms)*
+                    _ => return None,
+                }
+                Some((points, margin[0]))
+            }
+        }
+    };
     quote! {
         #[doc = #type_doc]
         #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -325,11 +382,13 @@ fn trait_impl(m: &Mechanism, module_name: &str, spec_name: &str, hash: u64) -> T
             const LIMITS: [f64; ACTUATORS] = LIMITS;
             const STROKES: [[f64; 2]; ACTUATORS] = STROKES;
             const DRIVES: [Option<::parakin_kernel::Drive>; ACTUATORS] = DRIVES;
+            const WRAPPED: [bool; ACTUATORS] = WRAPPED;
             const PARAMETER_NAMES: [&'static str; PARAMETERS] = PARAMETER_NAMES;
             const NOMINAL_PARAMETERS: [f64; PARAMETERS] = NOMINAL_PARAMETERS;
             const BODY_NAMES: &'static [&'static str] = &BODY_NAMES;
             const END_EFFECTOR: usize = END_EFFECTOR;
             const LIMB_NAMES: &'static [&'static str] = &LIMB_NAMES;
+            const DYAD_NAMES: &'static [&'static str] = &DYAD_NAMES;
             const GRAVITY: [f64; 3] = GRAVITY;
 
             fn actuator_coordinates(q: &[f64; DOF], coordinates: &mut [f64; ACTUATORS]) {
@@ -442,15 +501,8 @@ fn trait_impl(m: &Mechanism, module_name: &str, spec_name: &str, hash: u64) -> T
                 }
                 Some(jacobian)
             }
-            fn limb_pose(q: &[f64; DOF], limb: usize) -> Option<([[f64; 3]; 2], [f64; 3])> {
-                let mut ends = [[0.0; 3]; 2];
-                let mut axis = [0.0; 3];
-                match limb {
-                    #(#limb_arms)*
-                    _ => return None,
-                }
-                Some((ends, axis))
-            }
+            #limb_pose
+            #dyad_pose
         }
     }
 }

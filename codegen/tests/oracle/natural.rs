@@ -29,6 +29,8 @@
 #![allow(clippy::needless_range_loop)]
 
 use parakin_codegen::derive::Kinematics;
+use parakin_codegen::derive::dyads::DyadFrame;
+use parakin_codegen::derive::frames::Frames;
 use parakin_codegen::symbolic::linalg::{Vec3, vec3_const};
 use parakin_codegen::symbolic::{Differentiator, Graph, Id, Input, Var};
 use parakin_model::Mechanism;
@@ -197,6 +199,56 @@ impl Dynamics {
                 let gv = g.dot(&gravity, &weighted);
                 potential = g.sub(potential, gv);
             }
+        }
+
+        // Dyads (an addition to the first derivation): the crank with y = r, the crank
+        // vector, T = ½·(μ₂/a²)·|ṙ|² (|ṙ| = a·|θ̇|), V = −g·((μ₁/a)·r + m·B); the distal link as
+        // a lower limb link with y = (C, nₑ), C = B + r, nₑ = (P − C)/b. r(q) is the closed
+        // form of the crank angle; everything else is differentiated here.
+        let frames = Frames::new(g, m, &k.q);
+        for (dyad, spec) in DyadFrame::all(g, m, k, &frames).iter().zip(&m.dyads) {
+            let a = spec.proximal;
+            let mu1 = next_param(g);
+            let mu2 = next_param(g);
+            let (jr, ar) = jacobian_and_bias(g, &mut diffs, &k.qd, dyad.crank);
+            let spin = g.scale(1.0 / (a * a), mu2);
+            elements.push(Element {
+                jac: vec![jr],
+                bias: vec![ar],
+                metric: vec![vec![Block::Scalar(spin)]],
+            });
+            let first = g.scale(1.0 / a, mu1);
+            let pivot = vec3_const(g, spec.from.point.map(|x| x * spec.proximal_link.mass));
+            let mut weighted = pivot;
+            for i in 0..3 {
+                let t = g.mul(first, dyad.crank[i]);
+                weighted[i] = g.add(weighted[i], t);
+            }
+            let gv = g.dot(&gravity, &weighted);
+            potential = g.sub(potential, gv);
+
+            let mu0 = next_param(g);
+            let mu1 = next_param(g);
+            let mu2 = next_param(g);
+            let tip = dyad.tip(g);
+            let (jc, ac) = jacobian_and_bias(g, &mut diffs, &k.qd, tip);
+            let (jn, an) = jacobian_and_bias(g, &mut diffs, &k.qd, dyad.link_axis);
+            elements.push(Element {
+                jac: vec![jc, jn],
+                bias: vec![ac, an],
+                metric: vec![
+                    vec![Block::Scalar(mu0), Block::Scalar(mu1)],
+                    vec![Block::Scalar(mu1), Block::Scalar(mu2)],
+                ],
+            });
+            let mut weighted = [g.zero(); 3];
+            for i in 0..3 {
+                let x = g.mul(mu0, tip[i]);
+                let y = g.mul(mu1, dyad.link_axis[i]);
+                weighted[i] = g.add(x, y);
+            }
+            let gv = g.dot(&gravity, &weighted);
+            potential = g.sub(potential, gv);
         }
 
         let mut mass_matrix = vec![vec![g.zero(); n]; n];

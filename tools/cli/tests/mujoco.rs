@@ -118,7 +118,9 @@ fn reference_robot_agrees_with_mujoco() {
 #[test]
 fn every_spec_in_model_specs_agrees_with_mujoco() {
     // Every mechanism of `model/specs/` (the reference robot, the hexapod on a free joint,
-    // the planar 3-RPR on massless carriages, the Tricept-like U-P chain), over the check's
+    // the planar 3-RPR on massless carriages, the Tricept-like U-P chain, and the dyad
+    // machines: the planar 4-RRR, the redundant five-bar, the Delta with four RSS arms,
+    // their cranks on hinges and distal links on ball joints), over the check's
     // seeded random states, against the same thresholds as the reference robot's.
     if !mujoco_available() {
         return;

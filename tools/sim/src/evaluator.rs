@@ -28,6 +28,8 @@ pub trait Evaluator {
     fn limits(&self) -> Vec<f64>;
     /// Actuator strokes `[min, max]` of L; `[−∞, +∞]` where the spec gives none.
     fn strokes(&self) -> Vec<[f64; 2]>;
+    /// Which actuator coordinates are angles in (−π, π] (dyad cranks).
+    fn wrapped(&self) -> Vec<bool>;
     /// Body names; body 0 is the fixed base.
     fn body_names(&self) -> Vec<String>;
     /// Gravitational acceleration in the base frame, m/s².
@@ -96,6 +98,9 @@ impl<K: Kernels<N, A, P>, const N: usize, const A: usize, const P: usize> Evalua
     }
     fn strokes(&self) -> Vec<[f64; 2]> {
         K::STROKES.to_vec()
+    }
+    fn wrapped(&self) -> Vec<bool> {
+        K::WRAPPED.to_vec()
     }
     fn body_names(&self) -> Vec<String> {
         K::BODY_NAMES.iter().map(|b| b.to_string()).collect()
@@ -221,6 +226,13 @@ impl Evaluator for Interpreted {
     }
     fn limits(&self) -> Vec<f64> {
         self.mechanism.actuators.iter().map(|a| a.limit).collect()
+    }
+    fn wrapped(&self) -> Vec<bool> {
+        self.mechanism
+            .actuators
+            .iter()
+            .map(|a| matches!(a.driven, parakin_model::Driven::Dyad(_)))
+            .collect()
     }
     fn strokes(&self) -> Vec<[f64; 2]> {
         self.mechanism

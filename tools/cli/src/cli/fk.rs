@@ -47,6 +47,9 @@ impl Kinematics for EvaluatorKinematics<'_> {
             *out = *value;
         }
     }
+    fn wrapped(&self, i: usize) -> bool {
+        self.0.wrapped().get(i).copied().unwrap_or(false)
+    }
     fn actuator_jacobian(&self, q: &[f64], jacobian: &mut [f64]) {
         let j = self.0.actuator_jacobian(q);
         let n = j.ncols();

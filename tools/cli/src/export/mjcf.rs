@@ -32,6 +32,15 @@
 //!   point `from` on F; the equality `<connect name="l" site1="l.end" site2="l.to"/>` closes
 //!   the loop. The ball joint has a spin degree of freedom the model does not have; with the
 //!   links axisymmetric it carries (almost) no inertia and no coupling.
+//! - **Dyads.** A dyad `d` becomes a body `d.crank` in the world at its pivot B, its x axis
+//!   along the crank and z along the driven axis at home, on a `hinge` `d.crank` about z
+//!   (`ref` = θ at home, so **qpos of `d.crank` is the crank angle θ**), its mass at
+//!   `(com, 0, 0)` and inertia `diag(floor, I, I)`; in it a body `d.distal` at the crank
+//!   tip `(a, 0, 0)`, its z axis along the distal link at home, on a `ball` joint `d.ball`,
+//!   with the link's mass at `(0, 0, com)`, inertia `diag(I⊥, I⊥, floor)` and the site
+//!   `d.end` at `(0, 0, b)`; the site `d.to` is P on its body, and `<connect name="d">`
+//!   closes the loop. A dyad actuator is a `<motor>` on `d.crank` (ctrl the torque).
+//!   `<custom>` holds `parakin:dyad:i` and `parakin:dyad_geometry:i` = (a, b, σ, zero).
 //! - **Actuators.** In numbering order (so `ctrl[i]` is actuator #i+1): a limb actuator is a
 //!   `<motor>` on `l.slide` with gear 1, so ctrl is the axial force, positive pushing the
 //!   ends apart; a coordinate actuator is a `<motor>` on that coordinate's joint (torque or
@@ -285,6 +294,22 @@ fn vector(v: &Vector3<f64>) -> String {
     numbers(&[v.x, v.y, v.z])
 }
 
+/// The crank angle θ of `dyad` with its far point at `p` (base frame), by the closed form
+/// of docs/spec.md; `None` out of reach.
+fn dyad_angle(dyad: &parakin_model::Dyad, p: &Vector3<f64>) -> Option<f64> {
+    let (n, z) = (Vector3::from(dyad.axis), Vector3::from(dyad.zero));
+    let w = n.cross(&z);
+    let d = p - Vector3::from(dyad.from.point);
+    let (a, b) = (dyad.proximal, dyad.distal);
+    let (dz, dw) = (d.dot(&z), d.dot(&w));
+    let k = (d.norm_squared() + a * a - b * b) / (2.0 * a);
+    let disc = dz * dz + dw * dw - k * k;
+    (disc >= 0.0).then(|| {
+        let s = dyad.branch.sign() * disc.sqrt();
+        (k * dw - s * dz).atan2(k * dz + s * dw)
+    })
+}
+
 /// The rotation taking e_z onto the unit vector `n` by the shortest arc.
 fn z_onto(n: &Vector3<f64>) -> Rotation3<f64> {
     Rotation3::rotation_between(&Vector3::z(), n).unwrap_or_else(|| {
@@ -387,6 +412,9 @@ struct Plan<'a> {
     local: Vec<Pose>,
     /// Per limb: the home axis in the `from` body's frame and the home length.
     limb_axis: Vec<(Vector3<f64>, f64)>,
+    /// Per dyad: θ at home and the crank's home frame (x along the crank, z along the
+    /// axis; base frame), and the distal link's home direction in that frame.
+    dyad_home: Vec<(f64, Rotation3<f64>, Vector3<f64>)>,
 }
 
 impl<'a> Plan<'a> {
@@ -429,9 +457,29 @@ impl<'a> Plan<'a> {
             let n_local = world[limb.from.body].rotation.inverse() * ((to - from) / length);
             limb_axis.push((n_local, length));
         }
+        let mut dyad_home = Vec::with_capacity(m.dyads.len());
+        for dyad in &m.dyads {
+            let bad = |what: String| ExportError::Invalid(format!("dyad `{}`: {what}", dyad.name));
+            if dyad.from.body != 0 || dyad.to.body >= m.bodies.len() {
+                return Err(bad(
+                    "its pivot is not on the base or its far point on no body".into(),
+                ));
+            }
+            let p = world[dyad.to.body].apply(&Vector3::from(dyad.to.point));
+            let theta = dyad_angle(dyad, &p)
+                .ok_or_else(|| bad("its far point is out of reach at home".into()))?;
+            let (n, z) = (Vector3::from(dyad.axis), Vector3::from(dyad.zero));
+            let u = z * theta.cos() + n.cross(&z) * theta.sin();
+            let frame =
+                Rotation3::from_matrix_unchecked(Matrix3::from_columns(&[u, n.cross(&u), n]));
+            let tip = Vector3::from(dyad.from.point) + u * dyad.proximal;
+            let link = (p - tip) / dyad.distal;
+            dyad_home.push((theta, frame, frame.inverse() * link));
+        }
         for (i, a) in m.actuators.iter().enumerate() {
             let ok = match a.driven {
                 Driven::Limb(l) => l < m.limbs.len(),
+                Driven::Dyad(d) => d < m.dyads.len(),
                 Driven::Coordinate(c) => c < m.coordinates.len(),
             };
             if !ok {
@@ -446,6 +494,7 @@ impl<'a> Plan<'a> {
             options,
             local,
             limb_axis,
+            dyad_home,
         })
     }
 
@@ -470,14 +519,35 @@ impl<'a> Plan<'a> {
             }
             names.add("equality", &l.name)?;
         }
+        for d in &m.dyads {
+            names.add("body", &format!("{}.crank", d.name))?;
+            names.add("body", &format!("{}.distal", d.name))?;
+            names.add("joint", &format!("{}.crank", d.name))?;
+            names.add("joint", &format!("{}.ball", d.name))?;
+            for s in ["to", "end"] {
+                names.add("site", &format!("{}.{s}", d.name))?;
+            }
+            names.add("equality", &d.name)?;
+        }
         for a in &m.actuators {
             names.add("actuator", &a.name)?;
         }
         Ok(())
     }
 
-    /// Sites of the limb ends that lie on body `b`.
+    /// Sites of the limb ends (and the dyads' far points) that lie on body `b`.
     fn sites(&self, w: &mut XmlWriter, b: usize) {
+        for d in &self.m.dyads {
+            if d.to.body == b {
+                w.empty(
+                    "site",
+                    &[
+                        ("name", format!("{}.to", d.name)),
+                        ("pos", numbers(&d.to.point)),
+                    ],
+                );
+            }
+        }
         for l in &self.m.limbs {
             if l.from.body == b {
                 w.empty(
@@ -512,7 +582,103 @@ impl<'a> Plan<'a> {
                 self.limb(w, l);
             }
         }
+        for (d, dyad) in self.m.dyads.iter().enumerate() {
+            if dyad.from.body == b {
+                self.dyad(w, d);
+            }
+        }
         Ok(())
+    }
+
+    /// A dyad: the crank body on a hinge at its pivot, written at its home angle (`ref` =
+    /// θ at home, so qpos of `d.crank` is θ), its x axis along the crank and z along the
+    /// driven axis; in it the distal link on a ball joint at the crank tip, its z axis
+    /// along the link at home, site `d.end` at its far end.
+    fn dyad(&self, w: &mut XmlWriter, d: usize) {
+        let dyad = &self.m.dyads[d];
+        let (theta, frame, link) = &self.dyad_home[d];
+        let floor = self.options.min_inertia;
+        let crank = dyad.proximal_link;
+        let radius = number(self.options.limb_radius);
+        w.start(
+            "body",
+            &[
+                ("name", format!("{}.crank", dyad.name)),
+                ("pos", numbers(&dyad.from.point)),
+                ("quat", quaternion(frame)),
+            ],
+        );
+        w.empty(
+            "inertial",
+            &[
+                ("pos", numbers(&[crank.com_distance, 0.0, 0.0])),
+                ("mass", number(crank.mass.max(floor))),
+                (
+                    "diaginertia",
+                    numbers(&[floor, crank.inertia.max(floor), crank.inertia.max(floor)]),
+                ),
+            ],
+        );
+        w.empty(
+            "joint",
+            &[
+                ("name", format!("{}.crank", dyad.name)),
+                ("type", "hinge".to_string()),
+                ("pos", "0 0 0".to_string()),
+                ("axis", "0 0 1".to_string()),
+                ("ref", number(*theta)),
+            ],
+        );
+        w.empty(
+            "geom",
+            &[
+                ("type", "capsule".to_string()),
+                ("fromto", numbers(&[0.0, 0.0, 0.0, dyad.proximal, 0.0, 0.0])),
+                ("size", radius.clone()),
+            ],
+        );
+        let link_inertia = dyad.distal_link.inertia_perpendicular.max(floor);
+        w.start(
+            "body",
+            &[
+                ("name", format!("{}.distal", dyad.name)),
+                ("pos", numbers(&[dyad.proximal, 0.0, 0.0])),
+                ("quat", quaternion(&z_onto(link))),
+            ],
+        );
+        w.empty(
+            "inertial",
+            &[
+                ("pos", numbers(&[0.0, 0.0, dyad.distal_link.com_distance])),
+                ("mass", number(dyad.distal_link.mass.max(floor))),
+                ("diaginertia", numbers(&[link_inertia, link_inertia, floor])),
+            ],
+        );
+        w.empty(
+            "joint",
+            &[
+                ("name", format!("{}.ball", dyad.name)),
+                ("type", "ball".to_string()),
+                ("pos", "0 0 0".to_string()),
+            ],
+        );
+        w.empty(
+            "geom",
+            &[
+                ("type", "capsule".to_string()),
+                ("fromto", numbers(&[0.0, 0.0, 0.0, 0.0, 0.0, dyad.distal])),
+                ("size", number(0.7 * self.options.limb_radius)),
+            ],
+        );
+        w.empty(
+            "site",
+            &[
+                ("name", format!("{}.end", dyad.name)),
+                ("pos", numbers(&[0.0, 0.0, dyad.distal])),
+            ],
+        );
+        w.end();
+        w.end();
     }
 
     fn tree_body(&self, w: &mut XmlWriter, j: usize) -> Result<(), ExportError> {
@@ -739,6 +905,27 @@ impl<'a> Plan<'a> {
                 ],
             );
         }
+        for (i, d) in m.dyads.iter().enumerate() {
+            w.empty(
+                "text",
+                &[
+                    ("name", format!("parakin:dyad:{i}")),
+                    ("data", d.name.clone()),
+                ],
+            );
+            let z = d.zero;
+            w.empty(
+                "numeric",
+                &[
+                    ("name", format!("parakin:dyad_geometry:{i}")),
+                    ("size", "6".to_string()),
+                    (
+                        "data",
+                        numbers(&[d.proximal, d.distal, d.branch.sign(), z[0], z[1], z[2]]),
+                    ),
+                ],
+            );
+        }
         for (i, a) in m.actuators.iter().enumerate() {
             w.empty(
                 "text",
@@ -766,11 +953,24 @@ impl<'a> Plan<'a> {
                 ],
             );
         }
+        for d in &m.dyads {
+            w.empty(
+                "connect",
+                &[
+                    ("name", d.name.clone()),
+                    ("site1", format!("{}.end", d.name)),
+                    ("site2", format!("{}.to", d.name)),
+                    ("solref", numbers(&o.solref)),
+                    ("solimp", numbers(&o.solimp)),
+                ],
+            );
+        }
         w.end();
         w.start("actuator", &[]);
         for a in &m.actuators {
             let joint = match a.driven {
                 Driven::Limb(l) => format!("{}.slide", m.limbs[l].name),
+                Driven::Dyad(d) => format!("{}.crank", m.dyads[d].name),
                 Driven::Coordinate(c) => m.coordinates[c].name.clone(),
             };
             w.empty(

@@ -40,19 +40,35 @@ pub struct Kinematics {
     pub bodies: Vec<(Matrix3<f64>, Vector3<f64>)>,
     /// Ends of every limb.
     pub limbs: Vec<(Vector3<f64>, Vector3<f64>)>,
+    /// Every dyad's crank tip C, far point P and crank angle θ (NaN out of reach).
+    pub dyads: Vec<(Vector3<f64>, Vector3<f64>, f64)>,
+}
+
+/// What a rigid element turns with: a body of the tree, or a dyad's crank (rotation by θ
+/// about its axis, its origin at the pivot).
+#[derive(Debug, Clone, Copy)]
+enum Carrier {
+    Body(usize),
+    Crank(usize),
+}
+
+/// Which spin-free link: a limb's (lower or upper), or a dyad's distal link (from C to P).
+#[derive(Debug, Clone, Copy)]
+enum Segment {
+    Limb { limb: usize, lower: bool },
+    Distal(usize),
 }
 
 #[derive(Debug, Clone, Copy)]
 enum Element {
     Body {
-        index: usize,
+        index: Carrier,
         mass: f64,
         com: Vector3<f64>,
         inertia: Matrix3<f64>,
     },
     Link {
-        limb: usize,
-        lower: bool,
+        segment: Segment,
         mass: f64,
         distance: f64,
         inertia: f64,
@@ -136,7 +152,7 @@ impl NaiveModel {
         for (index, body) in mechanism.bodies.iter().enumerate() {
             if let Some(i) = &body.inertia {
                 elements.push(Element::Body {
-                    index,
+                    index: Carrier::Body(index),
                     mass: i.mass,
                     com: Vector3::from(i.com),
                     inertia: Matrix3::from_fn(|r, c| i.inertia_com[r][c]),
@@ -146,13 +162,31 @@ impl NaiveModel {
         for (limb, l) in mechanism.limbs.iter().enumerate() {
             for (lower, link) in [(true, &l.lower_link), (false, &l.upper_link)] {
                 elements.push(Element::Link {
-                    limb,
-                    lower,
+                    segment: Segment::Limb { limb, lower },
                     mass: link.mass,
                     distance: link.com_distance,
                     inertia: link.inertia_perpendicular,
                 });
             }
+        }
+        for (d, dyad) in mechanism.dyads.iter().enumerate() {
+            // The crank in its own frame (Rot(n, θ) from the base's, origin at B): mass on
+            // the zero direction, the spec's inertia about the axis through the centre of
+            // mass (the others do not enter: it turns about n only).
+            let (n, z) = (Vector3::from(dyad.axis), Vector3::from(dyad.zero));
+            let link = dyad.proximal_link;
+            elements.push(Element::Body {
+                index: Carrier::Crank(d),
+                mass: link.mass,
+                com: z * link.com_distance,
+                inertia: n * n.transpose() * link.inertia,
+            });
+            elements.push(Element::Link {
+                segment: Segment::Distal(d),
+                mass: dyad.distal_link.mass,
+                distance: dyad.distal_link.com_distance,
+                inertia: dyad.distal_link.inertia_perpendicular,
+            });
         }
         let roles = |role| {
             (0..mechanism.actuators.len())
@@ -220,7 +254,29 @@ impl NaiveModel {
                 )
             })
             .collect();
-        Kinematics { bodies, limbs }
+        let dyads = m
+            .dyads
+            .iter()
+            .map(|d| {
+                let p = place(d.to.body, d.to.point);
+                let (n, z) = (Vector3::from(d.axis), Vector3::from(d.zero));
+                let w = n.cross(&z);
+                let dv = p - Vector3::from(d.from.point);
+                let (a, b) = (d.proximal, d.distal);
+                let (dz, dw) = (dv.dot(&z), dv.dot(&w));
+                let k = (dv.norm_squared() + a * a - b * b) / (2.0 * a);
+                let s = d.branch.sign() * (dz * dz + dw * dw - k * k).sqrt();
+                // (cos θ, sin θ)·ρ² = (k·dz + σs·dw, k·dw − σs·dz), σs = σ·√(ρ² − k²).
+                let theta = (k * dw - s * dz).atan2(k * dz + s * dw);
+                let tip = Vector3::from(d.from.point) + (z * theta.cos() + w * theta.sin()) * a;
+                (tip, p, theta)
+            })
+            .collect();
+        Kinematics {
+            bodies,
+            limbs,
+            dyads,
+        }
     }
 
     /// L from kinematics at `q`.
@@ -229,6 +285,7 @@ impl NaiveModel {
             self.mechanism.actuators.len(),
             self.mechanism.actuators.iter().map(|a| match a.driven {
                 Driven::Limb(l) => (k.limbs[l].1 - k.limbs[l].0).norm(),
+                Driven::Dyad(d) => k.dyads[d].2,
                 Driven::Coordinate(c) => q[c],
             }),
         )
@@ -239,16 +296,23 @@ impl NaiveModel {
             .iter()
             .map(|e| match *e {
                 Element::Body { index, com, .. } => {
-                    let (r, o) = k.bodies[index];
+                    let (r, o) = match index {
+                        Carrier::Body(b) => k.bodies[b],
+                        Carrier::Crank(d) => {
+                            let dyad = &self.mechanism.dyads[d];
+                            let r = Rotation3::from_axis_angle(&unit_axis(dyad.axis), k.dyads[d].2);
+                            (r.into_inner(), Vector3::from(dyad.from.point))
+                        }
+                    };
                     Placement::Body(o + r * com, r)
                 }
                 Element::Link {
-                    limb,
-                    lower,
-                    distance,
-                    ..
+                    segment, distance, ..
                 } => {
-                    let (from, to) = k.limbs[limb];
+                    let (from, to, lower) = match segment {
+                        Segment::Limb { limb, lower } => (k.limbs[limb].0, k.limbs[limb].1, lower),
+                        Segment::Distal(d) => (k.dyads[d].0, k.dyads[d].1, true),
+                    };
                     let n = (to - from).normalize();
                     let c = if lower {
                         from + n * distance
