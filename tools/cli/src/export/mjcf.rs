@@ -36,7 +36,8 @@
 //!   along the crank and z along the driven axis at home, on a `hinge` `d.crank` about z
 //!   (`ref` = θ at home, so **qpos of `d.crank` is the crank angle θ**), its mass at
 //!   `(com, 0, 0)` and inertia `diag(floor, I, I)`; in it a body `d.distal` at the crank
-//!   tip `(a, 0, 0)`, its z axis along the distal link at home, on a `ball` joint `d.ball`,
+//!   tip `(a, 0, 0)`, its z axis along the distal link at home, on a `ball` joint `d.ball`
+//!   (also for an RRR dyad: a hinge would make the connect's rows dependent),
 //!   with the link's mass at `(0, 0, com)`, inertia `diag(I⊥, I⊥, floor)` and the site
 //!   `d.end` at `(0, 0, b)`; the site `d.to` is P on its body, and `<connect name="d">`
 //!   closes the loop. A dyad actuator is a `<motor>` on `d.crank` (ctrl the torque).
