@@ -334,6 +334,11 @@ pub struct Dyad {
 }
 
 impl Dyad {
+    /// The reach margin below which a dyad counts as folded, its crank and distal link
+    /// aligned ([`Dyad::margin`] is the squared sine of the angle: 1e-6 is 0.06°): the
+    /// home pose must be above it, and the tools report a pose below it.
+    pub const FOLD_MARGIN: f64 = 1e-6;
+
     /// The reach margin of the dyad with its far point at `p` (base frame):
     /// (ρ² − k²)/b², with d = p − B, ρ² = |d|² − (n·d)², k = (|d|² + a² − b²)/(2a).
     /// Negative: P is out of reach; 0: crank and distal link in one plane with the axis

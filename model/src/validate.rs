@@ -629,7 +629,7 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
                     ),
                     "change `proximal`, `distal`, the points or the home coordinates",
                 );
-            } else if margin < 1e-8 {
+            } else if margin < Dyad::FOLD_MARGIN {
                 v.diags.error_hint(
                     l.name.span.clone(),
                     format!(

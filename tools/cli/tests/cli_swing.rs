@@ -482,3 +482,44 @@ fn a_singular_pose_along_the_trajectory_is_named() {
     );
     std::fs::remove_dir_all(&dir).expect("cleanup");
 }
+
+#[test]
+fn a_dyad_out_of_reach_along_the_trajectory_is_named() {
+    // The five-bar with its z range widened to ±0.3 m: at z = 0.25 m the end effector is at
+    // the first motor, closer than |a − b| = 0.05 m — out of arm1's reach — though still
+    // within the range.
+    let dir = temp_dir("dyad");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let text = std::fs::read_to_string(root.join("model/specs/five_bar_redundant.toml"))
+        .expect("the five-bar spec");
+    let wide = text.replacen(
+        "name = \"z\"\nhome = 0\nrange = [-0.06, 0.06]",
+        "name = \"z\"\nhome = 0\nrange = [-0.3, 0.3]",
+        1,
+    );
+    assert_ne!(wide, text, "the z range is where the test expects it");
+    let spec = dir.join("five_bar.toml");
+    std::fs::write(&spec, wide).expect("write spec");
+    let trajectory = dir.join("up.toml");
+    std::fs::write(
+        &trajectory,
+        "[[coordinate]]\nname = \"z\"\nwaypoints = [[0, 0], [8, 0.25]]\n",
+    )
+    .expect("write trajectory");
+    let out = parakin(&[
+        "swing",
+        "--spec",
+        path_str(&spec),
+        "--trajectory",
+        path_str(&trajectory),
+    ]);
+    let stderr = expect_failure(&out);
+    // Closing in on |a − b| it folds first, then leaves the reach: whichever a sample
+    // meets first is named.
+    assert!(
+        stderr.contains("leaves the reach of dyad `arm1`") || stderr.contains("folds dyad `arm1`"),
+        "not in: {stderr}"
+    );
+    assert!(stderr.contains("at t = "), "no time in: {stderr}");
+    std::fs::remove_dir_all(&dir).expect("cleanup");
+}

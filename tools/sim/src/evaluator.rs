@@ -30,6 +30,9 @@ pub trait Evaluator {
     fn strokes(&self) -> Vec<[f64; 2]>;
     /// Which actuator coordinates are angles in (−π, π] (dyad cranks).
     fn wrapped(&self) -> Vec<bool>;
+    /// The reach margin of every dyad at q (negative out of reach, 0 at the fold; see
+    /// `parakin_kernel::Mechanism::dyad_pose`), in the spec's order of dyads.
+    fn dyad_margins(&self, q: &[f64]) -> Vec<f64>;
     /// Body names; body 0 is the fixed base.
     fn body_names(&self) -> Vec<String>;
     /// Gravitational acceleration in the base frame, m/s².
@@ -101,6 +104,12 @@ impl<K: Kernels<N, A, P>, const N: usize, const A: usize, const P: usize> Evalua
     }
     fn wrapped(&self) -> Vec<bool> {
         K::WRAPPED.to_vec()
+    }
+    fn dyad_margins(&self, q: &[f64]) -> Vec<f64> {
+        let q = array::<N>(q);
+        (0..K::DYAD_NAMES.len())
+            .map(|d| K::dyad_pose(&q, d).map_or(f64::NAN, |(_, margin)| margin))
+            .collect()
     }
     fn body_names(&self) -> Vec<String> {
         K::BODY_NAMES.iter().map(|b| b.to_string()).collect()
@@ -232,6 +241,21 @@ impl Evaluator for Interpreted {
             .actuators
             .iter()
             .map(|a| matches!(a.driven, parakin_model::Driven::Dyad(_)))
+            .collect()
+    }
+    fn dyad_margins(&self, q: &[f64]) -> Vec<f64> {
+        let inputs = Inputs {
+            q,
+            ..Inputs::default()
+        };
+        self.mechanism
+            .dyads
+            .iter()
+            .map(|d| {
+                let name = format!("dyad_pose_{}", parakin_codegen::naming::identifier(&d.name));
+                // The kernel's outputs: B, C, P (9), then the margin.
+                self.run(&name, inputs).get(9).copied().unwrap_or(f64::NAN)
+            })
             .collect()
     }
     fn strokes(&self) -> Vec<[f64; 2]> {

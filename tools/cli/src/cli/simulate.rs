@@ -92,6 +92,23 @@ pub fn needs_build<R: super::Registry>(args: &Args) -> bool {
     super::compiled::needs_build::<R>(&args.spec)
 }
 
+/// Every 10 ms of `desired`, the dyads of `mechanism` within reach and away from their
+/// folds ([`super::swing::check_dyads`]); the first time they are not is an error.
+fn dyads_along(mechanism: &parakin_model::Mechanism, desired: &Desired) -> Result<(), CliError> {
+    if mechanism.dyads.is_empty() {
+        return Ok(());
+    }
+    let steps = (desired.duration() / 0.01).ceil().max(1.0) as usize;
+    for k in 0..=steps {
+        let t = desired.duration() * k as f64 / steps as f64;
+        let q = desired.sample(t).q;
+        super::swing::check_dyads(mechanism, &q).map_err(|why| {
+            CliError::Message(format!("{} {why} at t = {t} s, q = {q:?}", desired.label()))
+        })?;
+    }
+    Ok(())
+}
+
 /// Runs the command.
 pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
     if args.substeps == 0 {
@@ -102,6 +119,7 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
     let (text, _) = args.spec.source()?;
     let mechanism = args.spec.mechanism()?;
     let desired = Desired::choose(&mechanism, args.trajectory.as_deref())?;
+    dyads_along(&mechanism, &desired)?;
     let options = RunOptions {
         substeps: args.substeps,
         noise: !args.no_noise,

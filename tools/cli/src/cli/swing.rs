@@ -156,6 +156,8 @@ pub fn swing_table(
                 format_float(t)
             ))
         })?;
+        check_dyads(mechanism, &state.q)
+            .map_err(|why| CliError::Message(format!("{} {why} {}", traj.label(), at())))?;
         let failed = |what: &str, err: DistributionError| {
             CliError::Message(format!("{what} {}: {err}", at()))
         };
@@ -210,6 +212,39 @@ fn check_ranges(mechanism: &Mechanism, q: &[f64]) -> Result<(), String> {
                 c.name,
                 c.name,
                 format_float(*v)
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Whether every dyad of `mechanism` reaches its far point at `q`, away from its fold
+/// ([`parakin_model::Dyad::margin`] ≥ [`parakin_model::Dyad::FOLD_MARGIN`]); the first that does not, said.
+pub fn check_dyads(mechanism: &Mechanism, q: &[f64]) -> Result<(), String> {
+    if mechanism.dyads.is_empty() {
+        return Ok(());
+    }
+    let poses = crate::export::mjcf::body_poses(mechanism, q).map_err(|e| e.to_string())?;
+    for dyad in &mechanism.dyads {
+        let p = poses[dyad.to.body].apply(&nalgebra::Vector3::from(dyad.to.point));
+        let margin = dyad.margin([p.x, p.y, p.z]);
+        if margin < 0.0 {
+            let d = (p - nalgebra::Vector3::from(dyad.from.point)).norm();
+            return Err(format!(
+                "leaves the reach of dyad `{}` (reach margin {}: |P − B| = {} m, crank {} m, \
+                 distal link {} m)",
+                dyad.name,
+                format_float(margin),
+                format_float(d),
+                dyad.proximal,
+                dyad.distal
+            ));
+        }
+        if margin < parakin_model::Dyad::FOLD_MARGIN {
+            return Err(format!(
+                "folds dyad `{}`: its crank and distal link are aligned (reach margin {})",
+                dyad.name,
+                format_float(margin)
             ));
         }
     }

@@ -19,11 +19,17 @@ pub enum Blocker {
     SingularRedundant,
     /// Holding the payload needs more than actuator `i`'s limit.
     Force(usize),
+    /// Dyad `i` (0-based, spec order) cannot reach its far point.
+    OutOfReach(usize),
+    /// Dyad `i` is folded: its crank and distal link aligned (reach margin below
+    /// [`parakin_model::Dyad::FOLD_MARGIN`]).
+    Folded(usize),
 }
 
 impl Blocker {
     /// Its token in the CSV: `non_finite`, `stroke#3`, `singular_J_nr`, `singular_J_r`,
-    /// `force#6` (actuator numbers 1-based).
+    /// `force#6` (actuator numbers 1-based), `out_of_reach@2`, `folded@2` (dyad numbers,
+    /// 1-based in the spec's order of dyads).
     pub fn token(&self) -> String {
         match self {
             Blocker::NonFinite => "non_finite".into(),
@@ -31,6 +37,8 @@ impl Blocker {
             Blocker::SingularNonRedundant => "singular_J_nr".into(),
             Blocker::SingularRedundant => "singular_J_r".into(),
             Blocker::Force(i) => format!("force#{}", i + 1),
+            Blocker::OutOfReach(i) => format!("out_of_reach@{}", i + 1),
+            Blocker::Folded(i) => format!("folded@{}", i + 1),
         }
     }
 
@@ -42,6 +50,8 @@ impl Blocker {
             Blocker::SingularNonRedundant => "J_nr singular",
             Blocker::SingularRedundant => "J_r singular",
             Blocker::Force(_) => "over a force limit",
+            Blocker::OutOfReach(_) => "out of a dyad's reach",
+            Blocker::Folded(_) => "a dyad folded",
         }
     }
 }
@@ -188,6 +198,17 @@ impl<'a> Probe<'a> {
             redundant: None,
             holding: None,
         };
+        // A dyad out of reach has no crank angle: nothing else is defined there.
+        for (d, margin) in self.evaluator.dyad_margins(q).into_iter().enumerate() {
+            if !(margin >= 0.0) {
+                report.blockers.push(Blocker::OutOfReach(d));
+            } else if margin < parakin_model::Dyad::FOLD_MARGIN {
+                report.blockers.push(Blocker::Folded(d));
+            }
+        }
+        if !report.blockers.is_empty() {
+            return report;
+        }
         match self.stroke_violations(q) {
             Ok(outside) => report
                 .blockers

@@ -101,7 +101,7 @@ pub fn coordinate_units(mechanism: &Mechanism) -> Vec<&'static str> {
 }
 
 /// The unit of each actuator's coordinate L and of its force: (`m`, `N`) for a limb or a
-/// translation, (`rad`, `N·m`) for a rotation.
+/// translation, (`rad`, `N·m`) for a rotation or a dyad's crank.
 pub fn actuator_units(mechanism: &Mechanism) -> Vec<(&'static str, &'static str)> {
     let units = coordinate_units(mechanism);
     mechanism
@@ -109,6 +109,7 @@ pub fn actuator_units(mechanism: &Mechanism) -> Vec<(&'static str, &'static str)
         .iter()
         .map(|a| match a.driven {
             parakin_model::Driven::Coordinate(c) if units[c] == "rad" => ("rad", "N·m"),
+            parakin_model::Driven::Dyad(_) => ("rad", "N·m"),
             _ => ("m", "N"),
         })
         .collect()
