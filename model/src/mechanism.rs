@@ -345,9 +345,11 @@ impl Dyad {
     /// (folded or stretched, the dyad's own singularity); otherwise the squared sine of
     /// the distal link's angle to that plane.
     pub fn margin(&self, p: [f64; 3]) -> f64 {
-        let d: [f64; 3] = std::array::from_fn(|i| p[i] - self.from.point[i]);
+        let [px, py, pz] = p;
+        let [bx, by, bz] = self.from.point;
+        let d = [px - bx, py - by, pz - bz];
         let dd: f64 = d.iter().map(|x| x * x).sum();
-        let dn: f64 = (0..3).map(|i| d[i] * self.axis[i]).sum();
+        let dn: f64 = d.iter().zip(&self.axis).map(|(x, n)| x * n).sum();
         let (a, b) = (self.proximal, self.distal);
         let k = (dd + a * a - b * b) / (2.0 * a);
         (dd - dn * dn - k * k) / (b * b)

@@ -1193,8 +1193,9 @@ impl Resolver<'_, '_> {
                         Some(([EndJoint::Revolute, b, c], l.joints.span()))
                     }
                     (Some(_), Some(_), Some(_)) => {
+                        let first = l.joints.get_ref().first().map(|j| j.span());
                         self.diags.error_hint(
-                            l.joints.get_ref()[0].span(),
+                            first.unwrap_or_else(|| l.joints.span()),
                             format!("the driven joint of dyad `{name}` is not revolute"),
                             "a dyad is driven at a revolute: `joints = [\"revolute\", …]`",
                         );

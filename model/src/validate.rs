@@ -889,7 +889,7 @@ fn dyad(
     );
     let distal_link = v.link(name, "distal", &dy.distal_link);
     let (axis, zero) = (axis?, zero?);
-    let cos = (0..3).map(|i| axis[i] * zero[i]).sum::<f64>();
+    let cos = axis.iter().zip(&zero).map(|(a, z)| a * z).sum::<f64>();
     if cos.abs() > 1e-9 {
         v.diags.error_hint(
             dy.zero.span.clone(),
@@ -925,13 +925,22 @@ fn dyad(
 /// R·x for a rotation by `angle` about the unit `axis` (Rodrigues).
 fn rotate(axis: [f64; 3], angle: f64, x: [f64; 3]) -> [f64; 3] {
     let (s, c) = angle.sin_cos();
-    let dot = (0..3).map(|i| axis[i] * x[i]).sum::<f64>();
-    let cross = [
-        axis[1] * x[2] - axis[2] * x[1],
-        axis[2] * x[0] - axis[0] * x[2],
-        axis[0] * x[1] - axis[1] * x[0],
-    ];
-    std::array::from_fn(|i| x[i] * c + cross[i] * s + axis[i] * dot * (1.0 - c))
+    let [ax, ay, az] = axis;
+    let [x0, x1, x2] = x;
+    let dot = ax * x0 + ay * x1 + az * x2;
+    let cross = [ay * x2 - az * x1, az * x0 - ax * x2, ax * x1 - ay * x0];
+    let mut out = [0.0; 3];
+    for (((o, xi), ci), ai) in out.iter_mut().zip(x).zip(cross).zip(axis) {
+        *o = xi * c + ci * s + ai * dot * (1.0 - c);
+    }
+    out
+}
+
+/// a + s·b.
+fn add_scaled(a: [f64; 3], s: f64, b: [f64; 3]) -> [f64; 3] {
+    let [a0, a1, a2] = a;
+    let [b0, b1, b2] = b;
+    [a0 + s * b0, a1 + s * b1, a2 + s * b2]
 }
 
 /// The base-frame position at the coordinates `q` of the point `at` (numeric forward
@@ -944,7 +953,7 @@ fn home_point(joints: &[Joint], q: &[f64], at: Attachment) -> [f64; 3] {
         let Some(j) = joints.iter().find(|j| j.child == body) else {
             break;
         };
-        x = std::array::from_fn(|i| x[i] - j.child_point[i]);
+        x = add_scaled(x, -1.0, j.child_point);
         let motions: Vec<(bool, [f64; 3], usize)> = match j.kind {
             JointKind::Revolute { axis, coordinate } => vec![(true, axis, coordinate)],
             JointKind::Prismatic { axis, coordinate } => vec![(false, axis, coordinate)],
@@ -963,13 +972,15 @@ fn home_point(joints: &[Joint], q: &[f64], at: Attachment) -> [f64; 3] {
         };
         // The motions compose left to right, so a point is carried through the last first.
         for &(rotation, axis, k) in motions.iter().rev() {
+            // Validation built every joint's coordinates from the coordinate list.
+            let value = q.get(k).copied().unwrap_or(0.0);
             x = if rotation {
-                rotate(axis, q[k], x)
+                rotate(axis, value, x)
             } else {
-                std::array::from_fn(|i| x[i] + axis[i] * q[k])
+                add_scaled(x, value, axis)
             };
         }
-        x = std::array::from_fn(|i| x[i] + j.parent_point[i]);
+        x = add_scaled(x, 1.0, j.parent_point);
         body = j.parent;
     }
     x
