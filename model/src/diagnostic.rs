@@ -44,21 +44,37 @@ pub struct Diagnostic {
 impl Diagnostic {
     /// The one-line form `file:line:column: error: message — hint: hint`, as
     /// [`SpecError`]'s `Display` prints it.
+    /// Control characters (a name written `"a\nb"` and quoted in a message) are escaped,
+    /// so that the form stays one line.
     pub fn to_line(&self) -> String {
+        let message = one_line(&self.message);
         let mut line = if self.located {
             format!(
-                "{}:{}:{}: error: {}",
-                self.file, self.line, self.column, self.message
+                "{}:{}:{}: error: {message}",
+                self.file, self.line, self.column
             )
         } else {
-            format!("{}: error: {}", self.file, self.message)
+            format!("{}: error: {message}", self.file)
         };
         if let Some(hint) = &self.hint {
             line.push_str(" — hint: ");
-            line.push_str(hint);
+            line.push_str(&one_line(hint));
         }
         line
     }
+}
+
+/// `text` with its control characters escaped (`\n`, `\u{0}`), on one line.
+fn one_line(text: &str) -> String {
+    text.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }
 
 /// Only the message: the location and the hint are the source snippet and the help of the
