@@ -219,6 +219,13 @@ struct DriveBelief {
     /// K_d,drive = 2·ζ·ω₀·Jm, ω₀² = K_f·k·r/Jm: the servo damping of a force drive
     /// (0 for an ideal source).
     servo_damping: f64,
+    /// min(1, (ω_v/ω₀)²): the factor on the force PID's output. The force loop closes
+    /// through the motor–drivetrain mode ω₀; above the velocity bandwidth ω_v (which the
+    /// 1 kHz sampling still supports) the period's delay makes the loop unstable at ω₀, so
+    /// its gain is held at what it is for ω₀ = ω_v (1 for the reference robot's ball
+    /// screws, ω₀ ≈ 265 rad/s; 0.03 for the 4-RRR's gear of 2·10⁴ N·m/rad, ω₀ ≈ 1700 rad/s,
+    /// whose force loop ran to the torque limits with the unscaled gains).
+    force_gain_scale: f64,
 }
 
 /// The force–position hybrid controller of N coordinates, A actuators, R redundant.
@@ -287,6 +294,7 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
             coulomb: 0.0,
             stiffness: f64::INFINITY,
             servo_damping: 0.0,
+            force_gain_scale: 1.0,
         }; A];
         for (i, b) in beliefs.iter_mut().enumerate() {
             if let Some(m) = drives.model(i) {
@@ -302,10 +310,15 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
                     },
                     stiffness: m.drive.stiffness,
                     servo_damping: 0.0,
+                    force_gain_scale: 1.0,
                 };
                 let omega0 = math::sqrt(b.kf * b.stiffness * b.r / b.rotor_inertia);
                 let damping = 2.0 * config.drive_damping_ratio * omega0 * b.rotor_inertia;
                 b.servo_damping = if damping.is_finite() { damping } else { 0.0 };
+                let ratio = config.velocity_bandwidth / omega0;
+                if ratio.is_finite() && ratio < 1.0 {
+                    b.force_gain_scale = ratio * ratio;
+                }
             }
         }
         let force_controlled = roles.map(|r| r == Role::Force);
@@ -539,7 +552,12 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
                 self.config.force_kd,
             )
         };
-        self.force_output[j] += kp * terms[0] + ki * terms[1] + kd * terms[2];
+        let scale = self
+            .force_index
+            .get(j)
+            .and_then(|&i| self.drives.get(i))
+            .map_or(1.0, |d| d.force_gain_scale);
+        self.force_output[j] += scale * (kp * terms[0] + ki * terms[1] + kd * terms[2]);
         self.pid_gradients[j] = terms;
         self.older_force_error[j] = e1;
         self.previous_force_error[j] = e;

@@ -182,3 +182,47 @@ fn bad_arguments_exit_with_2() {
         assert!(!stderr.contains("panicked"), "{stderr}");
     }
 }
+
+#[test]
+fn the_force_loop_of_a_stiff_gear_drive_stays_stable() {
+    // The 4-RRR's redundant drive is a gear whose motor–drivetrain mode (≈ 1700 rad/s) lies
+    // above what the 1 kHz loop supports; with the force PID's gain held as for ω₀ = ω_v
+    // its force loop stays within 2× the baseline's error (measured 0.33 N·m against
+    // 0.23 N·m) and never saturates a motor. Unscaled, it ran to the torque limits (85 N·m,
+    // 12 730 saturated commands).
+    let dir = scratch("geared");
+    let spec = root().join("model/specs/planar_4rrr.toml");
+    let out = parakin(&[
+        "simulate",
+        "--spec",
+        spec.to_str().expect("a UTF-8 path"),
+        "--scenario",
+        "nominal",
+        "--strategy",
+        "all",
+        "--out",
+        dir.to_str().expect("a UTF-8 path"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json = summary(&dir);
+    let strategies = &json["strategies"];
+    let base = strategies["force_position_hybrid"]["internal_force_error_peak"]
+        .as_f64()
+        .expect("a number");
+    for key in ["active_internal_force", "synchronous_coordination"] {
+        let entry = &strategies[key];
+        let peak = entry["internal_force_error_peak"]
+            .as_f64()
+            .expect("a number");
+        assert!(
+            peak < 2.0 * base,
+            "{key}: {peak} against the baseline's {base}"
+        );
+        assert_eq!(entry["guards"]["command_saturated"], 0, "{key}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

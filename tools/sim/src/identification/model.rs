@@ -108,8 +108,10 @@ impl<const N: usize, const A: usize> PlantIdentification<N, A> {
     /// Coulomb friction known.
     ///
     /// Damping and friction are clipped at 0 (a noisy estimate of a small friction can come
-    /// out slightly negative; physically it cannot be). A rotor inertia that is not
-    /// positive is an error: the servo layer divides by it.
+    /// out slightly negative; physically it cannot be). A rotor inertia that does not come
+    /// out positive keeps the spec's value: the servo layer divides by it, and a geared
+    /// motor's own inertia can be too small beside the links' to be identified (the 4-RRR's
+    /// and the Delta's came out negative).
     pub fn controller_model<const P: usize>(
         &self,
     ) -> Result<ControllerModel<A, P>, IdentificationError> {
@@ -126,11 +128,11 @@ impl<const N: usize, const A: usize> PlantIdentification<N, A> {
             let Some([rotor_inertia, viscous, coulomb]) = self.drive_values(i) else {
                 continue;
             };
-            if !(rotor_inertia.is_finite() && rotor_inertia > 0.0) {
-                return Err(IdentificationError::Signal {
-                    reason: "an identified rotor inertia is not positive",
-                });
-            }
+            let rotor_inertia = if rotor_inertia.is_finite() && rotor_inertia > 0.0 {
+                rotor_inertia
+            } else {
+                model.drive.rotor_inertia
+            };
             *slot = Some(Drive {
                 rotor_inertia,
                 viscous_damping: viscous.max(0.0),
