@@ -224,8 +224,16 @@ struct DriveBelief {
     /// 1 kHz sampling still supports) the period's delay makes the loop unstable at ω₀, so
     /// its gain is held at what it is for ω₀ = ω_v (1 for the reference robot's ball
     /// screws, ω₀ ≈ 265 rad/s; 0.03 for the 4-RRR's gear of 2·10⁴ N·m/rad, ω₀ ≈ 1700 rad/s,
-    /// whose force loop ran to the torque limits with the unscaled gains).
+    /// whose force loop ran to the torque limits with the unscaled gains; 0 for an ideal
+    /// source).
     force_gain_scale: f64,
+    /// The inertia the velocity loop acts on (K_pv = m·J·ω_v): the rotor inertia of a
+    /// drive; for an ideal source (no drive) the mechanism's inertia seen along the
+    /// actuator, given by [`HybridController::with_ideal_source_inertia`] (0 without it:
+    /// no position feedback).
+    loop_inertia: f64,
+    /// Whether the actuator has a drive.
+    driven: bool,
 }
 
 /// The force–position hybrid controller of N coordinates, A actuators, R redundant.
@@ -294,7 +302,12 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
             coulomb: 0.0,
             stiffness: f64::INFINITY,
             servo_damping: 0.0,
-            force_gain_scale: 1.0,
+            // An ideal source applies its command exactly (ω₀ = ∞): a force loop around it
+            // would only feed the sensor's noise back, with a loop gain of K_p over a
+            // one-period delay (marginal at K_p = 1).
+            force_gain_scale: 0.0,
+            loop_inertia: 0.0,
+            driven: false,
         }; A];
         for (i, b) in beliefs.iter_mut().enumerate() {
             if let Some(m) = drives.model(i) {
@@ -311,6 +324,8 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
                     stiffness: m.drive.stiffness,
                     servo_damping: 0.0,
                     force_gain_scale: 1.0,
+                    loop_inertia: m.drive.rotor_inertia,
+                    driven: true,
                 };
                 let omega0 = math::sqrt(b.kf * b.stiffness * b.r / b.rotor_inertia);
                 let damping = 2.0 * config.drive_damping_ratio * omega0 * b.rotor_inertia;
@@ -365,6 +380,22 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
             pid_error_ms: [0.0; R],
             coordination_error_ms: 0.0,
         }
+    }
+
+    /// The same controller with `inertia[i]` (kg or kg·m²) as the inertia the position
+    /// cascade of each actuator *without a drive* (an ideal force source) acts on; drives
+    /// keep their rotor inertia. An ideal source has no motor whose inertia sets the
+    /// velocity loop's gain, so without this its position loop has none: pass the
+    /// mechanism's inertia seen along each actuator, m_i = 1/(J_r·M⁻¹·J_rᵀ)_ii at the
+    /// working pose (what `parakin_sim::experiment::ideal_source_inertia` computes).
+    /// Non-finite or negative values are ignored.
+    pub fn with_ideal_source_inertia(mut self, inertia: &[f64; A]) -> Self {
+        for (d, &m) in self.drives.iter_mut().zip(inertia) {
+            if !d.driven && m.is_finite() && m >= 0.0 {
+                d.loop_inertia = m;
+            }
+        }
+        self
     }
 
     /// The same controller with guard settings `guards` (the default:
@@ -623,7 +654,7 @@ impl<const N: usize, const A: usize, const R: usize> Controller<N, A, R>
             let e = (x_d - measurement.position[i]) / d.r;
             let kpp = c.position_bandwidth;
             let kip = kpp * kpp / 5.0;
-            let kpv = c.inertia_margin * d.rotor_inertia * c.velocity_bandwidth;
+            let kpv = c.inertia_margin * d.loop_inertia * c.velocity_bandwidth;
             let kiv = kpv * c.velocity_bandwidth / 5.0;
             // Anti-windup bounds: neither integral alone may ask for more than the drive's
             // torque limit.

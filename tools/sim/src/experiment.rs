@@ -292,6 +292,39 @@ where
     run_with_model::<M, N, A, P, R>(strategy, scenario, trajectory, control, options, &model)
 }
 
+/// The mechanism's inertia seen along each actuator at `q` with parameters `parameters`,
+/// m_i = 1/(J_r·M⁻¹·J_rᵀ)_ii (kg, or kg·m² for a rotary actuator): the load a position
+/// loop on actuator i alone moves. [`HybridController::with_ideal_source_inertia`] sets
+/// the position cascades of ideal sources with it. 0 where M is singular or the row of
+/// J_r is zero.
+pub fn ideal_source_inertia<
+    M: Mechanism<N, A, P>,
+    const N: usize,
+    const A: usize,
+    const P: usize,
+>(
+    q: &[f64; N],
+    parameters: &[f64; P],
+) -> [f64; A] {
+    let mut mass = [[0.0; N]; N];
+    M::mass_matrix(q, parameters, &mut mass);
+    let mut jacobian = [[0.0; N]; A];
+    M::actuator_jacobian(q, &mut jacobian);
+    let m = nalgebra::DMatrix::from_fn(N, N, |r, c| mass[r][c]);
+    let Some(inverse) = m.try_inverse() else {
+        return [0.0; A];
+    };
+    core::array::from_fn(|i| {
+        let row = nalgebra::DVector::from_fn(N, |c, _| jacobian[i][c]);
+        let mobility = (row.transpose() * &inverse * &row)[(0, 0)];
+        if mobility > 0.0 && mobility.is_finite() {
+            1.0 / mobility
+        } else {
+            0.0
+        }
+    })
+}
+
 /// Runs `strategy` in `scenario` along `trajectory` with the controllers' model `model`.
 pub fn run_with_model<M, const N: usize, const A: usize, const P: usize, const R: usize>(
     strategy: Strategy,
@@ -316,7 +349,11 @@ where
     let guards = guard_config::<M, N, A, P>(&plant);
     let mut controller =
         HybridController::<N, A, R>::new(strategy, control, &model.drives, &M::ROLES)
-            .with_guards(guards);
+            .with_guards(guards)
+            .with_ideal_source_inertia(&ideal_source_inertia::<M, N, A, P>(
+                &plan.state.q,
+                &model.parameters,
+            ));
     let force_drives: Vec<usize> = (0..A).filter(|&i| M::ROLES[i] == Role::Force).collect();
     let mut faults = scenario.faults.then(|| {
         FaultInjector::new(

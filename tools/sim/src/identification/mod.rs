@@ -222,7 +222,11 @@ where
         control,
         &drives,
         &M::ROLES,
-    );
+    )
+    .with_ideal_source_inertia(&crate::experiment::ideal_source_inertia::<M, N, A, P>(
+        &plan.state.q,
+        &M::NOMINAL_PARAMETERS,
+    ));
     let mut measurement = *plant.measurement();
     let steps = ((options.duration - options.start) / options.dt).round() as usize;
     let mut out = Record {
