@@ -11,7 +11,7 @@
 //!   carries the tool or payload; default the deepest body of the tree).
 //! - Wherever a number is expected, a TOML number or a string holding an expression of
 //!   parameters: `+ - * / ^`, parentheses, `sqrt sin cos tan atan atan2(y, x) abs`, `pi`.
-//!   A non-finite result (`1/0`) is an error, and so is a magnitude above 1e9.
+//!   A non-finite result (`1/0`) is an error, and so is a magnitude above 1e12.
 //! - `[parameters]`: `name = value`, in any order; cycles are errors.
 //! - `[[coordinate]]`: `name`, `home`, optional `range = [min, max]` (default home ± 0.2).
 //! - `[[body]]`: `name` and either `fixed = true` (exactly one; it becomes body 0) or `mass`

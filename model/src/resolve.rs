@@ -16,10 +16,11 @@ use crate::raw::{self, SStr, SVal, SVec, Value};
 use crate::suggest;
 
 /// The largest magnitude of a value in a spec (after evaluating its expression). SI values
-/// of a mechanism stay far below it (a drive's stiffness, the largest, is about 1e8 N/m);
-/// above it, squares and products in the kinematics and the mass matrix lose all precision
-/// or overflow, and the failure would show far from its cause.
-pub(crate) const MAX_MAGNITUDE: f64 = 1e9;
+/// of a mechanism stay far below it: a drive's stiffness, the largest, reaches 1e9 N/m on a
+/// stiff machine axis, and the bound leaves three decades above that; above it, squares
+/// and products in the kinematics and the mass matrix lose all precision or overflow, and
+/// the failure would show far from its cause.
+pub(crate) const MAX_MAGNITUDE: f64 = 1e12;
 
 /// A number with the span it was written at.
 #[derive(Debug, Clone)]
