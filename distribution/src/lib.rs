@@ -24,6 +24,11 @@
 //! `parakin::distribution` and `parakin::linalg`.
 #![no_std]
 #![deny(missing_docs)]
+// No panics on user input: no unwrap, expect or unchecked index outside tests.
+#![cfg_attr(
+    not(test),
+    warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
+)]
 // Index loops mirror the matrix equations they implement.
 #![allow(clippy::needless_range_loop)]
 // `!(x >= threshold)` is deliberate: it is true for NaN, which must fail the check.
@@ -78,6 +83,16 @@ pub enum DistributionError {
         /// The index of the first non-finite value (row-major for J_r).
         index: usize,
     },
+    /// A slice is shorter than the dimensions need, or an actuator index is not below
+    /// the actuator count.
+    Length {
+        /// Which slice: `"J_r"`, `"tau_req"`, `"f"`, `"K_c"`, `"limits"`, `"position"`, ...
+        what: &'static str,
+        /// The length (or, for an index list, the bound) the dimensions need.
+        needed: usize,
+        /// The slice's length (or the offending index).
+        len: usize,
+    },
 }
 
 impl core::fmt::Display for DistributionError {
@@ -104,6 +119,9 @@ impl core::fmt::Display for DistributionError {
             DistributionError::NonFinite { what, index } => {
                 write!(f, "{what}: value {} is not finite", index + 1)
             }
+            DistributionError::Length { what, needed, len } => {
+                write!(f, "{what}: {len} where the dimensions need {needed}")
+            }
         }
     }
 }
@@ -129,6 +147,9 @@ pub struct Partition<const N: usize, const R: usize> {
 
 impl<const N: usize, const R: usize> Partition<N, R> {
     /// The partition given by `force_controlled[i]` for each actuator.
+    // `p` counts the position actuators (exactly N, checked) and `r` the force ones
+    // (exactly N + R − N = R): each index is below its array's length.
+    #[allow(clippy::indexing_slicing)]
     pub fn from_roles(force_controlled: &[bool]) -> Result<Self, DistributionError> {
         let position_count = force_controlled.iter().filter(|f| !**f).count();
         if position_count != N || force_controlled.len() != N + R {
@@ -194,6 +215,38 @@ fn check(dims: &Dims<'_>) -> Result<(), DistributionError> {
     Ok(())
 }
 
+/// `len` ≥ `needed`, or [`DistributionError::Length`] naming `what`.
+#[inline(always)]
+fn check_len(what: &'static str, len: usize, needed: usize) -> Result<(), DistributionError> {
+    if len < needed {
+        Err(DistributionError::Length { what, needed, len })
+    } else {
+        Ok(())
+    }
+}
+
+/// The shapes every public function checks on entry, so that the index arithmetic below
+/// stays in bounds: A, N ≤ [`MAX_DIM`], J_r holds A·N values, τ_req N (where it is
+/// used), and every position and force index is an actuator (< A).
+#[inline(always)]
+fn check_shapes(jr: &[f64], dims: &Dims<'_>, tau: Option<&[f64]>) -> Result<(), DistributionError> {
+    check(dims)?;
+    check_len("J_r", jr.len(), dims.actuators * dims.dof)?;
+    if let Some(tau) = tau {
+        check_len("tau_req", tau.len(), dims.dof)?;
+    }
+    for (what, list) in [("position", dims.position), ("force", dims.force)] {
+        if let Some(&i) = list.iter().find(|&&i| i >= dims.actuators) {
+            return Err(DistributionError::Length {
+                what,
+                needed: dims.actuators,
+                len: i,
+            });
+        }
+    }
+    Ok(())
+}
+
 /// The guard on the inputs: J_r (its A×N values) and τ_req (its N values) must be finite,
 /// so that a NaN never turns into forces.
 #[inline(always)]
@@ -214,6 +267,9 @@ fn check_finite(jr: &[f64], dims: &Dims<'_>, tau: &[f64]) -> Result<(), Distribu
 
 /// LU factors of J_nr (the position rows of `jr`), checked for singularity.
 #[inline(always)]
+// Its callers ran `check_shapes`: N ≤ MAX_DIM, J_r holds A·N values and every position
+// index is < A, so each row slice is in bounds of `jr` and of the MAX_DIM² scratch.
+#[allow(clippy::indexing_slicing)]
 fn factor_non_redundant(
     jr: &[f64],
     dims: &Dims<'_>,
@@ -248,6 +304,9 @@ fn factor_non_redundant(
 
 /// Cholesky factor of J_rᵀ·J_r, checked for rank loss of J_r.
 #[inline(always)]
+// `check` (run first) gives N ≤ MAX_DIM: every index is < N·N ≤ MAX_DIM², and the rows of
+// `chunks_exact(n)` hold N values.
+#[allow(clippy::indexing_slicing)]
 fn factor_gram(
     jr: &[f64],
     dims: &Dims<'_>,
@@ -281,6 +340,8 @@ fn factor_gram(
 
 /// f_nr = J_nr⁻ᵀ·τ_req (N): the unique forces of the position actuators alone.
 #[inline(always)]
+// N ≤ MAX_DIM, τ_req and f_nr hold N values: checked on entry.
+#[allow(clippy::indexing_slicing)]
 pub fn non_redundant_forces(
     jr: &[f64],
     dims: &Dims<'_>,
@@ -288,6 +349,8 @@ pub fn non_redundant_forces(
     settings: &DistributionSettings,
     f_nr: &mut [f64],
 ) -> Result<(), DistributionError> {
+    check_shapes(jr, dims, Some(tau))?;
+    check_len("f_nr", f_nr.len(), dims.dof)?;
     check_finite(jr, dims, tau)?;
     let mut lu = [0.0; MAX_DIM * MAX_DIM];
     let mut pivots = [0; MAX_DIM];
@@ -300,6 +363,8 @@ pub fn non_redundant_forces(
 
 /// f_r = J_r·(J_rᵀ·J_r)⁻¹·τ_req (A): the minimum-norm forces of all actuators.
 #[inline(always)]
+// N ≤ MAX_DIM and τ_req holds N values: checked on entry.
+#[allow(clippy::indexing_slicing)]
 pub fn minimum_norm_forces(
     jr: &[f64],
     dims: &Dims<'_>,
@@ -307,6 +372,7 @@ pub fn minimum_norm_forces(
     settings: &DistributionSettings,
     f_r: &mut [f64],
 ) -> Result<(), DistributionError> {
+    check_shapes(jr, dims, Some(tau))?;
     check_finite(jr, dims, tau)?;
     let mut l = [0.0; MAX_DIM * MAX_DIM];
     factor_gram(jr, dims, settings, &mut l)?;
@@ -346,6 +412,8 @@ pub fn coordination_matrix(
     settings: &DistributionSettings,
     kc: &mut [f64],
 ) -> Result<(), DistributionError> {
+    check_shapes(jr, dims, None)?;
+    check_len("K_c", kc.len(), dims.dof * dims.force.len())?;
     check_finite(jr, dims, &[])?;
     let mut lu = [0.0; MAX_DIM * MAX_DIM];
     let mut pivots = [0; MAX_DIM];
@@ -356,6 +424,9 @@ pub fn coordination_matrix(
 
 /// K_c = J_d⁻ᵀ·J_Rᵀ from the LU factors of J_d = J_nr: one transposed solve per force row.
 #[inline(always)]
+// Its callers ran `check_shapes` and checked K_c's N·R values: N ≤ MAX_DIM, every force
+// index j < A so row j of J_r is in bounds, and i·R + c < N·R.
+#[allow(clippy::indexing_slicing)]
 fn coordination_from_factors(
     jr: &[f64],
     dims: &Dims<'_>,
@@ -378,6 +449,8 @@ fn coordination_from_factors(
 /// factorisation and singularity check of J_nr — the kernel cycle's form; the results are
 /// bit-identical to the two separate calls.
 #[inline(always)]
+// N ≤ MAX_DIM, τ_req and f_nr hold N values: checked on entry.
+#[allow(clippy::indexing_slicing)]
 pub fn non_redundant_and_coordination(
     jr: &[f64],
     dims: &Dims<'_>,
@@ -386,6 +459,9 @@ pub fn non_redundant_and_coordination(
     f_nr: &mut [f64],
     kc: &mut [f64],
 ) -> Result<(), DistributionError> {
+    check_shapes(jr, dims, Some(tau))?;
+    check_len("f_nr", f_nr.len(), dims.dof)?;
+    check_len("K_c", kc.len(), dims.dof * dims.force.len())?;
     check_finite(jr, dims, tau)?;
     let mut lu = [0.0; MAX_DIM * MAX_DIM];
     let mut pivots = [0; MAX_DIM];
@@ -400,6 +476,9 @@ pub fn non_redundant_and_coordination(
 /// K_sync = (K_cᵀ·We·K_c + Wu)⁻¹·K_cᵀ·We (R×N, row-major), We = diag(`we`) (N),
 /// Wu = diag(`wu`) (R), from K_c (N×R).
 #[inline(always)]
+// N, R ≤ MAX_DIM and K_c, K_sync hold N·R values, checked on entry: every index below is
+// < N·R, < R·R or < N.
+#[allow(clippy::indexing_slicing)]
 pub fn synchronous_gain(
     kc: &[f64],
     we: &[f64],
@@ -412,6 +491,8 @@ pub fn synchronous_gain(
             dim: n.max(r),
         }));
     }
+    check_len("K_c", kc.len(), n * r)?;
+    check_len("K_sync", ksync.len(), r * n)?;
     if we.iter().chain(wu).any(|w| !(*w > 0.0 && w.is_finite())) {
         return Err(DistributionError::BadWeight);
     }
@@ -452,6 +533,10 @@ pub const MAX_REDUNDANCY: usize = 4;
 /// so enumerating the active sets of size ≤ R (R = 2 for the reference robot: 1 + 14 + 91
 /// candidates) finds the exact optimum, or proves that the polytope is empty.
 #[inline]
+// A, N ≤ MAX_DIM, R ≤ MAX_REDUNDANCY, limits and f hold A values: checked on entry. The
+// constraint index k < 2·A gives i = k/2 < A; `active` holds `size` ≤ R slots and the
+// combination step keeps each below `total`.
+#[allow(clippy::indexing_slicing)]
 pub fn bounded_forces(
     jr: &[f64],
     dims: &Dims<'_>,
@@ -467,6 +552,9 @@ pub fn bounded_forces(
             dim: r,
         }));
     }
+    check_shapes(jr, dims, Some(tau))?;
+    check_len("limits", limits.len(), a_count)?;
+    check_len("f", f.len(), a_count)?;
     let mut f0 = [0.0; MAX_DIM];
     minimum_norm_forces(jr, dims, tau, settings, &mut f0[..a_count])?;
     f[..a_count].copy_from_slice(&f0[..a_count]);
@@ -542,6 +630,9 @@ pub fn bounded_forces(
 /// The least-norm λ with cₖ·λ = dₖ for the constraints in `active`: λ = Cᵀ·(C·Cᵀ)⁻¹·d;
 /// `None` when the active normals are linearly dependent.
 #[inline]
+// `active` holds m ≤ R ≤ MAX_REDUNDANCY constraints (its caller's slots), so every index
+// is < MAX_REDUNDANCY or < m·m ≤ MAX_REDUNDANCY².
+#[allow(clippy::indexing_slicing)]
 fn least_norm_on_active(
     constraint: &impl Fn(usize) -> ([f64; MAX_REDUNDANCY], f64),
     active: &[usize],
@@ -584,6 +675,9 @@ fn least_norm_on_active(
 /// An orthonormal basis Z (A×R, row i = Zᵢ) of the null space of J_rᵀ: Gram–Schmidt with
 /// pivoting on the columns of the projector I − J_r·(J_rᵀ·J_r)⁻¹·J_rᵀ.
 #[inline]
+// Its caller checked A, N ≤ MAX_DIM, R ≤ MAX_REDUNDANCY and J_r's A·N values: row k < A of
+// J_r is in bounds, `best.0` is a column index < A, and b < R.
+#[allow(clippy::indexing_slicing)]
 fn null_space_basis(
     jr: &[f64],
     dims: &Dims<'_>,

@@ -28,6 +28,15 @@ pub enum LinalgError {
         /// The dimension.
         dim: usize,
     },
+    /// A slice is shorter than the dimension needs.
+    Length {
+        /// Which slice: `"matrix"` or `"pivots"`.
+        what: &'static str,
+        /// The length the dimension needs.
+        needed: usize,
+        /// The slice's length.
+        len: usize,
+    },
 }
 
 impl core::fmt::Display for LinalgError {
@@ -42,6 +51,9 @@ impl core::fmt::Display for LinalgError {
             LinalgError::Singular { index } => write!(f, "matrix singular at column {index}"),
             LinalgError::TooLarge { dim } => {
                 write!(f, "dimension {dim} exceeds the supported {MAX_DIM}")
+            }
+            LinalgError::Length { what, needed, len } => {
+                write!(f, "{what} holds {len} values where {needed} are needed")
             }
         }
     }
@@ -59,11 +71,43 @@ fn check_dim(n: usize) -> Result<(), LinalgError> {
     }
 }
 
+/// `slice` holds at least `needed` values.
+#[inline(always)]
+fn check_len(what: &'static str, slice: usize, needed: usize) -> Result<(), LinalgError> {
+    if slice < needed {
+        Err(LinalgError::Length {
+            what,
+            needed,
+            len: slice,
+        })
+    } else {
+        Ok(())
+    }
+}
+
+/// Whether an n×n matrix and an n-vector fit `a` and `b` (and n the scratch arrays):
+/// the routines that return no `Result` check this on entry and, where it fails, fill
+/// what they can of their output with NaN (or return NaN) instead of indexing out of
+/// bounds. Every index below is then < n·n into `a` and < n into `b`.
+#[inline(always)]
+fn fits(a: &[f64], n: usize, b: usize) -> bool {
+    n <= MAX_DIM && a.len() >= n * n && b >= n
+}
+
+/// Pivots from [`lu_in_place`]: at least n of them, each a row < n.
+#[inline(always)]
+fn pivots_fit(pivots: &[usize], n: usize) -> bool {
+    pivots.get(..n).is_some_and(|p| p.iter().all(|&r| r < n))
+}
+
 /// Overwrites the lower triangle of the symmetric positive definite n×n matrix `a` with
 /// its Cholesky factor L (A = L·Lᵀ); the strict upper triangle is left untouched.
 #[inline(always)]
+// Indices < n·n into `a`, checked on entry.
+#[allow(clippy::indexing_slicing)]
 pub fn cholesky_in_place(a: &mut [f64], n: usize) -> Result<(), LinalgError> {
     check_dim(n)?;
+    check_len("matrix", a.len(), n * n)?;
     for j in 0..n {
         let mut d = a[j * n + j];
         for k in 0..j {
@@ -86,8 +130,15 @@ pub fn cholesky_in_place(a: &mut [f64], n: usize) -> Result<(), LinalgError> {
 }
 
 /// Solves L·Lᵀ·x = b in place (`b` becomes x), with L from [`cholesky_in_place`].
+/// Lengths that do not fit n fill `b` with NaN.
 #[inline(always)]
+// Indices < n·n into `l` and < n into `b`, checked on entry ([`fits`]).
+#[allow(clippy::indexing_slicing)]
 pub fn cholesky_solve_in_place(l: &[f64], n: usize, b: &mut [f64]) {
+    if !fits(l, n, b.len()) {
+        b.fill(f64::NAN);
+        return;
+    }
     for i in 0..n {
         let mut s = b[i];
         for k in 0..i {
@@ -109,8 +160,14 @@ pub fn cholesky_solve_in_place(l: &[f64], n: usize, b: &mut [f64]) {
 /// `iterations` solves from a fixed start (deterministic). The estimate converges from
 /// above at the rate λ_min/λ₂, fastest exactly when λ_min is small, which is when the
 /// estimate is used (singularity checks).
+/// NaN where `l` does not hold an n×n matrix or n > [`MAX_DIM`].
 #[inline]
+// Indices < n ≤ MAX_DIM into the scratch arrays and < n·n into `l`, checked on entry.
+#[allow(clippy::indexing_slicing)]
 pub fn smallest_eigenvalue_spd(l: &[f64], n: usize, iterations: usize) -> f64 {
+    if !fits(l, n, n) {
+        return f64::NAN;
+    }
     let inverse = reciprocal_diagonal(l, n);
     let mut x = [0.0; MAX_DIM];
     // A fixed start with no symmetry, so that it is not orthogonal to any eigenvector of
@@ -150,6 +207,8 @@ pub fn smallest_eigenvalue_spd(l: &[f64], n: usize, iterations: usize) -> f64 {
 
 /// The reciprocals of the diagonal of the n×n matrix `a` (n ≤ [`MAX_DIM`]).
 #[inline(always)]
+// Its callers checked `fits(a, n, n)`: i < n ≤ MAX_DIM, i·n + i < n·n.
+#[allow(clippy::indexing_slicing)]
 fn reciprocal_diagonal(a: &[f64], n: usize) -> [f64; MAX_DIM] {
     let mut inverse = [0.0; MAX_DIM];
     for (i, v) in inverse.iter_mut().enumerate().take(n) {
@@ -167,8 +226,12 @@ fn norm(x: &[f64]) -> f64 {
 /// LU factorisation with partial pivoting in place: `a` (n×n) becomes L (unit lower,
 /// below the diagonal) and U; `pivots[i]` is the row swapped into row i.
 #[inline(always)]
+// Indices < n·n into `a` and < n into `pivots`, checked on entry.
+#[allow(clippy::indexing_slicing)]
 pub fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> Result<(), LinalgError> {
     check_dim(n)?;
+    check_len("matrix", a.len(), n * n)?;
+    check_len("pivots", pivots.len(), n)?;
     let scale = a[..n * n].iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let tiny = scale * f64::EPSILON * n as f64;
     for k in 0..n {
@@ -199,9 +262,16 @@ pub fn lu_in_place(a: &mut [f64], n: usize, pivots: &mut [usize]) -> Result<(), 
     Ok(())
 }
 
-/// Solves A·x = b in place with the factors of [`lu_in_place`].
+/// Solves A·x = b in place with the factors of [`lu_in_place`]. Lengths that do not fit
+/// n, or pivots that are not rows < n, fill `b` with NaN.
 #[inline(always)]
+// Indices < n·n into `lu`, < n into `b` and `pivots`, pivots < n: checked on entry.
+#[allow(clippy::indexing_slicing)]
 pub fn lu_solve_in_place(lu: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) {
+    if !fits(lu, n, b.len()) || !pivots_fit(pivots, n) {
+        b.fill(f64::NAN);
+        return;
+    }
     for k in 0..n {
         b.swap(k, pivots[k]);
     }
@@ -222,9 +292,16 @@ pub fn lu_solve_in_place(lu: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) 
 }
 
 /// Solves Aᵀ·x = b in place with the factors of A from [`lu_in_place`]
-/// (Aᵀ = Uᵀ·Lᵀ·P).
+/// (Aᵀ = Uᵀ·Lᵀ·P). Lengths that do not fit n, or pivots that are not rows < n, fill `b`
+/// with NaN.
 #[inline(always)]
+// Indices < n·n into `lu`, < n into `b` and `pivots`, pivots < n: checked on entry.
+#[allow(clippy::indexing_slicing)]
 pub fn lu_solve_transpose_in_place(lu: &[f64], n: usize, pivots: &[usize], b: &mut [f64]) {
+    if !fits(lu, n, b.len()) || !pivots_fit(pivots, n) {
+        b.fill(f64::NAN);
+        return;
+    }
     // Uᵀ·y = b
     for i in 0..n {
         let mut s = b[i];
@@ -249,8 +326,14 @@ pub fn lu_solve_transpose_in_place(lu: &[f64], n: usize, pivots: &[usize], b: &m
 
 /// Estimates the smallest singular value of A from its LU factors by inverse iteration on
 /// (Aᵀ·A)⁻¹ = A⁻¹·A⁻ᵀ (see [`smallest_eigenvalue_spd`] for the convergence remark).
+/// NaN where `lu` does not hold an n×n matrix or n > [`MAX_DIM`].
 #[inline]
+// Indices < n ≤ MAX_DIM into the scratch arrays and < n·n into `lu`, checked on entry.
+#[allow(clippy::indexing_slicing)]
 pub fn smallest_singular_value_lu(lu: &[f64], n: usize, iterations: usize) -> f64 {
+    if !fits(lu, n, n) {
+        return f64::NAN;
+    }
     // σ(A) does not depend on the row order (the pivots): (Aᵀ·A)⁻¹ = U⁻¹·L⁻¹·L⁻ᵀ·U⁻ᵀ.
     let inverse = reciprocal_diagonal(lu, n);
     let mut x = [0.0; MAX_DIM];
@@ -305,13 +388,16 @@ pub fn smallest_singular_value_lu(lu: &[f64], n: usize, iterations: usize) -> f6
 /// A lower bound of the smallest singular value of the triangular n×n matrix stored in
 /// `a` (the lower triangle if `lower`, else the upper; with a unit diagonal if `unit`):
 /// σ_min = 1/‖T⁻¹‖₂ ≥ 1/‖T⁻¹‖_F, from the explicit inverse (n³/6 multiplications, its
-/// columns independent). 0 for a zero pivot, NaN for non-finite entries.
+/// columns independent). 0 for a zero pivot, NaN for non-finite entries, and NaN where
+/// `a` does not hold an n×n matrix or n > [`MAX_DIM`].
 #[inline(always)]
+// Indices < n ≤ MAX_DIM into the scratch arrays and < n·n into `a`, checked on entry.
+#[allow(clippy::indexing_slicing)]
 pub fn triangular_singular_value_lower_bound(a: &[f64], n: usize, lower: bool, unit: bool) -> f64 {
     if n == 0 {
         return f64::INFINITY;
     }
-    if n > MAX_DIM {
+    if !fits(a, n, n) {
         return f64::NAN;
     }
     // Entry (i, j) of T, read as a lower triangle (the transpose of an upper one has the

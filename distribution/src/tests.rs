@@ -347,3 +347,51 @@ fn clipping_counts_what_it_clips_and_never_panics() {
     assert_eq!(clip_to_limits(&mut g, &[f64::NAN]), 0);
     assert_eq!(g, [5.0]);
 }
+
+#[test]
+fn slices_too_short_for_the_dimensions_are_length_errors_not_panics() {
+    let (jr, tau) = state();
+    let d = distributor();
+    let dims = d.dims();
+    let flat = jr.as_flattened();
+    let s = &d.settings;
+    let mut f = [0.0; A];
+    let short = |what: &'static str| {
+        move |e: Result<(), DistributionError>| {
+            assert!(
+                matches!(e, Err(DistributionError::Length { what: w, .. }) if w == what),
+                "{what}: {e:?}"
+            );
+        }
+    };
+    short("J_r")(non_redundant_forces(&flat[..N], &dims, &tau, s, &mut f));
+    short("tau_req")(minimum_norm_forces(flat, &dims, &tau[..1], s, &mut f));
+    short("f_nr")(non_redundant_forces(flat, &dims, &tau, s, &mut f[..1]));
+    short("K_c")(coordination_matrix(flat, &dims, s, &mut f[..1]));
+    short("limits")(bounded_forces(flat, &dims, &tau, &[1.0], s, &mut f));
+    short("f")(bounded_forces(flat, &dims, &tau, &[1e9; A], s, &mut f[..1]));
+    let bad = [A; N];
+    let dims = Dims {
+        position: &bad,
+        ..dims
+    };
+    short("position")(non_redundant_forces(flat, &dims, &tau, s, &mut f));
+    let mut k = [0.0; 2];
+    short("K_c")(synchronous_gain(&[1.0], &[1.0; N], &[1.0; R], &mut k));
+    // The solves and estimates of `linalg` answer NaN where the slices do not fit n.
+    let mut b = [1.0; 3];
+    linalg::cholesky_solve_in_place(&[1.0; 4], 3, &mut b);
+    assert!(b.iter().all(|v| v.is_nan()));
+    let mut b = [1.0; 2];
+    linalg::lu_solve_in_place(&[1.0, 0.0, 0.0, 1.0], 2, &[0, 7], &mut b);
+    assert!(b.iter().all(|v| v.is_nan()));
+    assert!(linalg::smallest_singular_value_lu(&[1.0; 3], 2, 4).is_nan());
+    assert_eq!(
+        linalg::lu_in_place(&mut [1.0; 3], 2, &mut [0; 2]),
+        Err(LinalgError::Length {
+            what: "matrix",
+            needed: 4,
+            len: 3
+        })
+    );
+}
