@@ -74,7 +74,9 @@ impl<K, const N: usize, const A: usize, const P: usize> Default for Compiled<K, 
 
 fn array<const N: usize>(v: &[f64]) -> [f64; N] {
     let mut a = [0.0; N];
-    a.copy_from_slice(&v[..N]);
+    for (o, x) in a.iter_mut().zip(v) {
+        *o = *x;
+    }
     a
 }
 
@@ -279,11 +281,9 @@ impl Evaluator for Interpreted {
         let n = self.dof();
         match body {
             0 => Some(DMatrix::zeros(6, n)),
-            b if b < self.mechanism.bodies.len() => {
-                let name = format!(
-                    "body_jacobian_{}",
-                    identifier(&self.mechanism.bodies[b].name)
-                );
+            b => {
+                let body = self.mechanism.bodies.get(b)?;
+                let name = format!("body_jacobian_{}", identifier(&body.name));
                 let v = self.run(
                     &name,
                     Inputs {
@@ -293,7 +293,6 @@ impl Evaluator for Interpreted {
                 );
                 Some(DMatrix::from_row_slice(6, n, &v))
             }
-            _ => None,
         }
     }
     fn nominal_parameters(&self) -> Vec<f64> {

@@ -107,8 +107,15 @@ impl<const A: usize> FaultInjector<A> {
     /// `limits`, control period `dt`. With fewer than two drives of a role, the
     /// injections on the missing ones are skipped.
     pub fn new(roles: &[Role; A], force_sigma: &[f64; A], limits: &[f64; A], dt: f64) -> Self {
-        let mut position = (0..A).filter(|&i| roles[i] == Role::Position);
-        let mut force = (0..A).filter(|&i| roles[i] == Role::Force);
+        let drives = |role: Role| {
+            roles
+                .iter()
+                .enumerate()
+                .filter(move |(_, r)| **r == role)
+                .map(|(i, _)| i)
+        };
+        let mut position = drives(Role::Position);
+        let mut force = drives(Role::Force);
         Self {
             position_drives: [position.next(), position.next()],
             force_drives: [force.next(), force.next()],
@@ -165,17 +172,20 @@ impl<const A: usize> FaultInjector<A> {
             (SPIKE_FORCE_DOWN, f1, -1.0),
             (SPIKE_CURRENT, p0, 1.0),
         ] {
-            if let Some(i) = drive.filter(|_| self.at(t, event)) {
-                m.force[i] += sign * 100.0 * self.force_sigma[i];
+            let slot = drive
+                .filter(|_| self.at(t, event))
+                .and_then(|i| Some((m.force.get_mut(i)?, self.force_sigma.get(i)?)));
+            if let Some((force, sigma)) = slot {
+                *force += sign * 100.0 * sigma;
                 self.injected.spike += 1;
             }
         }
-        if let Some(i) = f0 {
+        if let Some(force) = f0.and_then(|i| m.force.get_mut(i)) {
             if self.within(t, DROPOUT) {
-                m.force[i] = self.held;
+                *force = self.held;
                 self.injected.dropout += 1;
             } else {
-                self.held = m.force[i];
+                self.held = *force;
             }
         }
         self.injected.since(&before)
@@ -189,8 +199,12 @@ impl<const A: usize> FaultInjector<A> {
         plan: &mut Plan<N, A, R>,
     ) -> Injected {
         let before = self.injected;
-        if let Some(i) = self.force_drives[1].filter(|_| self.at(t, OVER_LIMIT)) {
-            plan.forces[i] = 2.0 * self.limits[i];
+        let [_, f1] = self.force_drives;
+        let slot = f1
+            .filter(|_| self.at(t, OVER_LIMIT))
+            .and_then(|i| Some((plan.forces.get_mut(i)?, self.limits.get(i)?)));
+        if let Some((force, limit)) = slot {
+            *force = 2.0 * limit;
             self.injected.over_limit += 1;
         }
         self.injected.since(&before)

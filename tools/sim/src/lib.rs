@@ -18,9 +18,23 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod cycle;
+// No panics on user input: no unwrap, expect or unchecked index outside tests, module by
+// module as each is converted.
+#[cfg_attr(
+    not(test),
+    warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
+)]
 pub mod evaluator;
 pub mod experiment;
+#[cfg_attr(
+    not(test),
+    warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
+)]
 pub mod faults;
 pub mod identification;
 pub mod plant;
+#[cfg_attr(
+    not(test),
+    warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
+)]
 pub mod trajectory;

@@ -155,9 +155,10 @@ impl<const N: usize> Trajectory<N> for DescribedTrajectory<N> {
             qd: [0.0; N],
             qdd: [0.0; N],
         };
-        for (i, motion) in self.description.motions().iter().enumerate().take(N) {
+        let slots = state.q.iter_mut().zip(&mut state.qd).zip(&mut state.qdd);
+        for (((q, qd), qdd), motion) in slots.zip(self.description.motions()) {
             let p = motion.at(t);
-            (state.q[i], state.qd[i], state.qdd[i]) = (p.q, p.qd, p.qdd);
+            (*q, *qd, *qdd) = (p.q, p.qd, p.qdd);
         }
         state
     }
