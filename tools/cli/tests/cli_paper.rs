@@ -1,4 +1,4 @@
-//! `parakin paper`: the ten runs go to the cores in parallel, and every result must still land
+//! `parakin paper`: the twelve runs go to the cores in parallel, and every result must still land
 //! on its own scenario and strategy, the same as a run made alone.
 
 use parakin_runtime::{ControlConfig, Strategy};
