@@ -215,6 +215,53 @@ pub enum JointKind {
     },
 }
 
+/// One elementary motion of a joint: a rotation about or a translation along a unit axis
+/// (in the frame before it) by one coordinate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motion {
+    /// A rotation (else a translation).
+    pub rotation: bool,
+    /// The unit axis.
+    pub axis: [f64; 3],
+    /// The coordinate.
+    pub coordinate: CoordinateId,
+}
+
+impl JointKind {
+    /// The joint's elementary motions in the order they compose (parent side first): one
+    /// for a revolute or prismatic joint, two rotations for a universal joint, three
+    /// translations then the rotations x, y, z for a free joint.
+    pub fn motions(&self) -> Vec<Motion> {
+        const AXES: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        let motion = |rotation, axis, coordinate| Motion {
+            rotation,
+            axis,
+            coordinate,
+        };
+        match *self {
+            JointKind::Revolute { axis, coordinate } => vec![motion(true, axis, coordinate)],
+            JointKind::Prismatic { axis, coordinate } => vec![motion(false, axis, coordinate)],
+            JointKind::Universal { axes, coordinates } => axes
+                .iter()
+                .zip(coordinates)
+                .map(|(&axis, c)| motion(true, axis, c))
+                .collect(),
+            JointKind::Free { coordinates } => {
+                let (translations, rotations) = coordinates.split_at(3);
+                let along = AXES
+                    .iter()
+                    .zip(translations)
+                    .map(|(&a, &c)| motion(false, a, c));
+                let about = AXES
+                    .iter()
+                    .zip(rotations)
+                    .map(|(&a, &c)| motion(true, a, c));
+                along.chain(about).collect()
+            }
+        }
+    }
+}
+
 /// A point fixed on a body.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Attachment {

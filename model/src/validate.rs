@@ -947,37 +947,20 @@ fn add_scaled(a: [f64; 3], s: f64, b: [f64; 3]) -> [f64; 3] {
 /// kinematics of the tree, for the checks of the home pose): each joint maps a point x of
 /// its child to Trans(parent_point)·Motion(q)·Trans(−child_point)·x in its parent.
 fn home_point(joints: &[Joint], q: &[f64], at: Attachment) -> [f64; 3] {
-    const AXES: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
     let (mut body, mut x) = (at.body, at.point);
     while body != 0 {
         let Some(j) = joints.iter().find(|j| j.child == body) else {
             break;
         };
         x = add_scaled(x, -1.0, j.child_point);
-        let motions: Vec<(bool, [f64; 3], usize)> = match j.kind {
-            JointKind::Revolute { axis, coordinate } => vec![(true, axis, coordinate)],
-            JointKind::Prismatic { axis, coordinate } => vec![(false, axis, coordinate)],
-            JointKind::Universal { axes, coordinates } => vec![
-                (true, axes[0], coordinates[0]),
-                (true, axes[1], coordinates[1]),
-            ],
-            JointKind::Free { coordinates: c } => vec![
-                (false, AXES[0], c[0]),
-                (false, AXES[1], c[1]),
-                (false, AXES[2], c[2]),
-                (true, AXES[0], c[3]),
-                (true, AXES[1], c[4]),
-                (true, AXES[2], c[5]),
-            ],
-        };
         // The motions compose left to right, so a point is carried through the last first.
-        for &(rotation, axis, k) in motions.iter().rev() {
+        for m in j.kind.motions().iter().rev() {
             // Validation built every joint's coordinates from the coordinate list.
-            let value = q.get(k).copied().unwrap_or(0.0);
-            x = if rotation {
-                rotate(axis, value, x)
+            let value = q.get(m.coordinate).copied().unwrap_or(0.0);
+            x = if m.rotation {
+                rotate(m.axis, value, x)
             } else {
-                add_scaled(x, value, axis)
+                add_scaled(x, value, m.axis)
             };
         }
         x = add_scaled(x, 1.0, j.parent_point);

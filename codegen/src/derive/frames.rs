@@ -29,7 +29,7 @@ use crate::symbolic::linalg::{
     vec3_cross, vec3_scale, vec3_sub,
 };
 use crate::symbolic::{Graph, Id};
-use parakin_model::{JointKind, Mechanism};
+use parakin_model::{Mechanism, Motion};
 
 /// One elementary step from a frame to its child.
 #[derive(Debug, Clone)]
@@ -231,23 +231,12 @@ impl Frames {
             let mut current = body_frame[joint.parent];
             let mut offset = vec3_const(g, joint.parent_point);
             let mut prismatic = Vec::new();
-            let motions: Vec<(bool, [f64; 3], usize)> = match joint.kind {
-                JointKind::Revolute { axis, coordinate } => vec![(true, axis, coordinate)],
-                JointKind::Prismatic { axis, coordinate } => vec![(false, axis, coordinate)],
-                JointKind::Universal { axes, coordinates } => vec![
-                    (true, axes[0], coordinates[0]),
-                    (true, axes[1], coordinates[1]),
-                ],
-                JointKind::Free { coordinates: c } => vec![
-                    (false, [1.0, 0.0, 0.0], c[0]),
-                    (false, [0.0, 1.0, 0.0], c[1]),
-                    (false, [0.0, 0.0, 1.0], c[2]),
-                    (true, [1.0, 0.0, 0.0], c[3]),
-                    (true, [0.0, 1.0, 0.0], c[4]),
-                    (true, [0.0, 0.0, 1.0], c[5]),
-                ],
-            };
-            for (rotate, axis, k) in motions {
+            for Motion {
+                rotation: rotate,
+                axis,
+                coordinate: k,
+            } in joint.kind.motions()
+            {
                 if rotate {
                     let pending = std::mem::take(&mut prismatic);
                     push_translation(g, &mut frames, &mut current, offset, pending);
