@@ -184,8 +184,8 @@ pub fn run_with<R: Registry>() -> ExitCode {
     quiet_on_closed_pipes();
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Simulate(ref args) if simulate::needs_build::<R>(args) => {
-            return jit::run_in_build(args.spec_path(), "simulate");
+        Command::Simulate(ref args) if compiled::needs_build::<R>(&args.spec) => {
+            return jit::run_in_build(args.spec.spec.as_deref(), "simulate");
         }
         Command::Identify(ref args) if compiled::needs_build::<R>(&args.spec) => {
             return jit::run_in_build(args.spec.spec.as_deref(), "identify");

@@ -23,7 +23,7 @@ use std::path::PathBuf;
 #[derive(Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
-    spec: SpecArg,
+    pub spec: SpecArg,
     /// Trajectory file (TOML); default: the swing for the reference robot's coordinates,
     /// else the spec's default trajectory.
     #[arg(long, value_name = "PATH")]
@@ -77,19 +77,6 @@ fn scenario(name: &str) -> Result<Scenario, CliError> {
             "unknown scenario `{other}`: give `nominal`, `mismatch` or `faults`"
         ))),
     }
-}
-
-impl Args {
-    /// The `--spec` file, if given.
-    pub fn spec_path(&self) -> Option<&std::path::Path> {
-        self.spec.spec.as_deref()
-    }
-}
-
-/// Whether `args` name a valid spec that no registry of this parakin has compiled
-/// ([`super::compiled::needs_build`]).
-pub fn needs_build<R: super::Registry>(args: &Args) -> bool {
-    super::compiled::needs_build::<R>(&args.spec)
 }
 
 /// Every 10 ms of `desired`, the dyads of `mechanism` within reach and away from their
