@@ -635,59 +635,25 @@ fn experiment_run() -> Result<(Strategy, f64), CliError> {
     Ok((strategy, median(&mut seconds)))
 }
 
-/// Timed identifications from one recorded excitation; the figure is their median.
+/// Timed identifications; the figure is their median.
 const IDENTIFICATION_RUNS: usize = 3;
 
-/// The identification of the reference robot's mismatch plant from 16 s of 1 kHz data
-/// (motion estimation from the sensors' record and the least-squares solves; the
-/// excitation design and its simulated run are not timed): the median of
+/// The identification of the reference robot's mismatch plant from 16 s of 1 kHz data:
+/// the motion estimation from the sensors' record and the least-squares solves, as
+/// [`identify_plant`](parakin_sim::identification::identify_plant) times them (the
+/// excitation design and its simulated run are not counted); the median of
 /// [`IDENTIFICATION_RUNS`], in s.
 fn identification_run() -> Result<f64, CliError> {
-    use parakin_sim::identification::{
-        Options, estimate_motion, excitation, identify, record, regression,
-    };
-    use parakin_sim::trajectory::Trajectory;
-    let failed = |e: parakin_sim::identification::IdentificationError| {
-        CliError::Message(format!("identification: {e}"))
-    };
-    let options = Options::default();
-    let v_c = options.coulomb_velocity;
-    let drives = parakin_runtime::DriveSet::<ACTUATORS>::of::<ThreePlatform, DOF, PARAMETERS>()
-        .map_err(|e| CliError::Message(e.to_string()))?;
-    let layout = regression::layout::<ThreePlatform, DOF, ACTUATORS, PARAMETERS>(
-        &drives,
-        v_c,
-        options.layout_states,
-        0x1a70,
-    )
-    .map_err(failed)?;
-    let design = excitation::design::<ThreePlatform, DOF, ACTUATORS, PARAMETERS>(
-        &layout,
-        &drives,
-        &options.excitation,
-        v_c,
-    )
-    .map_err(failed)?;
-    let recorded = record::<ThreePlatform, DOF, ACTUATORS, PARAMETERS, { ACTUATORS - DOF }>(
-        &design.trajectory,
-        &Scenario::MISMATCH,
-        &options,
-    )
-    .map_err(failed)?;
-    let guess = design.trajectory.sample(recorded.first).q;
+    use parakin_sim::identification::{Options, identify_plant};
     let mut seconds = [0.0; IDENTIFICATION_RUNS];
     for s in &mut seconds {
-        let start = Instant::now();
-        let motion = estimate_motion::<ThreePlatform, DOF, ACTUATORS, PARAMETERS>(
-            &recorded, &drives, &guess, &options,
-        )
-        .map_err(failed)?;
-        let identified = identify::<ThreePlatform, DOF, ACTUATORS, PARAMETERS>(
-            &motion, &layout, &drives, &options,
-        )
-        .map_err(failed)?;
-        black_box(&identified);
-        *s = start.elapsed().as_secs_f64();
+        let identified =
+            identify_plant::<ThreePlatform, DOF, ACTUATORS, PARAMETERS, { ACTUATORS - DOF }>(
+                &Scenario::MISMATCH,
+                &Options::default(),
+            )
+            .map_err(|e| CliError::Message(format!("identification: {e}")))?;
+        *s = identified.identification_seconds;
     }
     Ok(median(&mut seconds))
 }
