@@ -22,14 +22,17 @@ pub mod check;
 // with constant indices, and the mechanism's per-body, per-joint, per-coordinate and
 // per-limb lists with the indices validation gave them (a tree, parent first): invariants
 // of a validated `Mechanism`, not user input. Its one `expect` converts a parameter index
-// to u16 (65 536 inertial parameters would be 6 500 bodies, which no spec under the
-// model's 1 MiB limit reaches through a derivation that finishes).
+// to u16: validation caps a mechanism at `MAX_COORDINATES` (16) coordinates, hence at most
+// 17 bodies, and `MAX_LIMBS` (64) limbs: a few hundred parameters (448 for a 16-coordinate
+// serial chain with 64 limbs).
 #[allow(clippy::indexing_slicing, clippy::expect_used)]
 pub mod derive;
 pub mod emit;
 pub mod naming;
 // The symbolic engine indexes its own arena by node ids it handed out (a node's operands
 // exist before it) and const-size matrices by constant indices; its `expect`s are the
-// arena's size limits (2^32 nodes, 2^16 inputs of a kind).
+// arena's size limits (2^32 nodes, 2^16 inputs of a kind), which the mechanisms that
+// validation admits stay far below: the largest, a 16-coordinate serial chain with 64
+// limbs, derives in under 2 s into kernels of at most 12 341 operations.
 #[allow(clippy::indexing_slicing, clippy::expect_used)]
 pub mod symbolic;

@@ -157,6 +157,28 @@ impl Validator<'_, '_> {
     }
 }
 
+/// An error at the first of `spans` past `limit`, if there is one, saying how many there
+/// are and why (`why`) there may be no more.
+fn check_count<'a>(
+    v: &mut Validator,
+    what: &str,
+    spans: impl ExactSizeIterator<Item = &'a Span>,
+    limit: usize,
+    why: &str,
+) {
+    let count = spans.len();
+    if let Some(first_extra) = spans.into_iter().nth(limit) {
+        v.diags.error_hint(
+            first_extra.clone(),
+            format!(
+                "{count} {what}: parakin supports at most {limit}, and this is number {}",
+                limit + 1
+            ),
+            why,
+        );
+    }
+}
+
 /// Validates a draft and builds the mechanism; `Err` with every problem found.
 pub(crate) fn validate(d: Draft, source: &Source) -> Result<Mechanism, Diags> {
     let mut v = Validator {
@@ -198,6 +220,30 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
              e.g. `three_platform`",
         );
     }
+
+    // Sizes: past these the kernels could be derived but not controlled (see
+    // [`crate::MAX_ACTUATORS`]); each first item past a limit is located.
+    check_count(
+        v,
+        "coordinates",
+        d.coordinates.iter().map(|c| &c.name.span),
+        crate::MAX_COORDINATES,
+        "the controllers' solves hold at most this many degrees of freedom",
+    );
+    check_count(
+        v,
+        "actuators",
+        d.actuators.iter().map(|a| &a.number.1),
+        crate::MAX_ACTUATORS,
+        "the redundant force distribution solves in stack scratch of this many rows",
+    );
+    check_count(
+        v,
+        "limbs",
+        d.limbs.iter().map(|l| &l.name.span),
+        crate::MAX_LIMBS,
+        "every limb adds a constraint to the derivation; split the spec or merge passive limbs",
+    );
 
     // Coordinates.
     let mut coordinates = Vec::new();

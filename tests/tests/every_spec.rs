@@ -323,3 +323,12 @@ fn gravity_is_the_gradient_of_the_potential() {
 fn free_simulation_conserves_energy() {
     every_mechanism(Check::Energy, 0x6007);
 }
+
+/// Every mechanism validation admits fits the embeddable path: the distribution and the
+/// coordination solve in scratch of at most `MAX_DIM` rows, and validation caps the
+/// actuators (and so the coordinates) there. Raising one limit without the other fails to
+/// compile.
+const _: () = assert!(
+    parakin_model::MAX_ACTUATORS <= parakin_runtime::distribution::linalg::MAX_DIM
+        && parakin_model::MAX_COORDINATES <= parakin_model::MAX_ACTUATORS
+);
