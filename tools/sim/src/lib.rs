@@ -31,6 +31,10 @@ pub mod experiment;
     warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
 )]
 pub mod faults;
+#[cfg_attr(
+    not(test),
+    warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
+)]
 pub mod identification;
 pub mod plant;
 #[cfg_attr(

@@ -8,7 +8,8 @@ use parakin_runtime::DriveSet;
 use parakin_sim::experiment::Scenario;
 use parakin_sim::identification::excitation::{self, motor_motion};
 use parakin_sim::identification::{
-    Motion, Options, column_values, identify, regression, report, truth,
+    IdentificationError, Motion, Options, column_values, full_parameters, identify, regression,
+    report, signal, truth,
 };
 use parakin_sim::trajectory::Trajectory;
 
@@ -70,7 +71,9 @@ fn exact_data_recover_the_base_parameters() {
         motion.times.push(t);
     }
     let identified = identify::<Robot, N, A, P>(&motion, &layout, &drives, &options).unwrap();
-    let true_base = layout.base_values(&column_values(&layout, &truth.parameters, &truth.drives));
+    let true_base = layout
+        .base_values(&column_values(&layout, &truth.parameters, &truth.drives))
+        .unwrap();
     // Relative to |β_b|, floored at 1e-3·max|β| (a combination can be 0 in truth, as
     // l5.upper.mu0 − l6.upper.mu0 of two equal links).
     let floor = 1e-3 * true_base.iter().fold(0.0f64, |m, v| m.max(v.abs()));
@@ -80,7 +83,7 @@ fn exact_data_recover_the_base_parameters() {
         assert!(
             e <= 1e-6,
             "{}: {value} against {truth} ({e:e})",
-            layout.base_name(b)
+            layout.base_name(b).unwrap()
         );
         worst = worst.max(e);
     }
@@ -171,4 +174,99 @@ fn noisy_sensors_give_estimates_within_their_standard_deviations() {
         report.validation_nominal,
         report.identification_seconds
     );
+}
+
+/// Lengths and indices that do not fit — a channel shorter than the low-pass's window, a
+/// motion whose series differ in length, a layout index past the columns, prior values
+/// shorter than the layout — are typed errors naming what, not panics.
+#[test]
+fn data_that_do_not_fit_are_errors() {
+    let low_pass = signal::LowPass::new(0.0, 1e-3, 100, 4.0).unwrap();
+    let short = low_pass.project(&[vec![0.0; 100], vec![0.0; 99]], 0.0, "the channels");
+    assert_eq!(
+        short.unwrap_err(),
+        IdentificationError::Length {
+            what: "the channels",
+            expected: 100,
+            found: 99
+        }
+    );
+    assert_eq!(
+        low_pass
+            .project(&[vec![1.0; 100]], 0.0, "one")
+            .unwrap()
+            .len(),
+        1
+    );
+
+    let options = Options::default();
+    let drives = DriveSet::<A>::of::<Robot, N, P>().unwrap();
+    let layout =
+        regression::layout::<Robot, N, A, P>(&drives, options.coulomb_velocity, 64, 0x1a70)
+            .unwrap();
+    let s = excitation::design::<Robot, N, A, P>(&layout, &drives, &options.excitation, 0.1)
+        .unwrap()
+        .trajectory
+        .sample(0.3);
+    let (v, a) = motor_motion::<Robot, N, A, P>(&s, &drives);
+    let motion = Motion {
+        times: vec![0.0, 0.01],
+        states: vec![s; 2],
+        motor_velocity: vec![v; 2],
+        motor_acceleration: vec![a; 2],
+        force: vec![[0.0; A]],
+        torque: vec![[0.0; A]; 2],
+        coulomb: vec![[0.0; A]; 2],
+    };
+    assert_eq!(
+        identify::<Robot, N, A, P>(&motion, &layout, &drives, &options).unwrap_err(),
+        IdentificationError::Length {
+            what: "the motion's forces",
+            expected: 2,
+            found: 1
+        }
+    );
+
+    let past = layout.base.len();
+    assert!(matches!(
+        layout.base_name(past),
+        Err(IdentificationError::Index { index, .. }) if index == past
+    ));
+    let theta = column_values(
+        &layout,
+        &truth::<Robot, N, A, P>(&Scenario::MISMATCH)
+            .unwrap()
+            .parameters,
+        &drives,
+    );
+    assert_eq!(layout.base_values(&theta).unwrap().len(), layout.base.len());
+    assert!(matches!(
+        layout.base_values(&theta[..P / 2]),
+        Err(IdentificationError::Index { .. })
+    ));
+    let mut broken = layout.clone();
+    broken.friction_drives.push(A);
+    let rows = regression::joint_rows::<Robot, N, A, P>(&s, &v, &a, &[0.0; A], &drives, &broken);
+    assert_eq!(
+        rows.unwrap_err(),
+        IdentificationError::Index {
+            what: "the layout's friction drive",
+            index: A,
+            len: A
+        }
+    );
+    let identified = parakin_sim::identification::Identified {
+        base: regression::Fit {
+            values: vec![0.0; layout.base.len() - 1],
+            standard_deviations: Vec::new(),
+            residual: Vec::new(),
+            condition_number: 1.0,
+        },
+        force_drive_friction: Vec::new(),
+        weights: Vec::new(),
+    };
+    assert!(matches!(
+        full_parameters(&layout, &identified, &theta),
+        Err(IdentificationError::Length { .. })
+    ));
 }

@@ -40,13 +40,15 @@ impl<const N: usize> Trajectory<N> for FourierTrajectory<N> {
             qd: [0.0; N],
             qdd: [0.0; N],
         };
-        for j in 0..N {
-            for (k, (a, b)) in self.sine[j].iter().zip(&self.cosine[j]).enumerate() {
+        let coordinates = state.q.iter_mut().zip(&mut state.qd).zip(&mut state.qdd);
+        for (((q, qd), qdd), (sine, cosine)) in coordinates.zip(self.sine.iter().zip(&self.cosine))
+        {
+            for (k, (a, b)) in sine.iter().zip(cosine).enumerate() {
                 let w = (k + 1) as f64 * omega;
                 let (s, c) = (w * t).sin_cos();
-                state.q[j] += a * s + b * c;
-                state.qd[j] += w * (a * c - b * s);
-                state.qdd[j] -= w * w * (a * s + b * c);
+                *q += a * s + b * c;
+                *qd += w * (a * c - b * s);
+                *qdd -= w * w * (a * s + b * c);
             }
         }
         state
@@ -109,30 +111,28 @@ fn scaled<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>
     let mut trajectory = FourierTrajectory {
         centre: M::HOME,
         period: options.period,
-        sine: core::array::from_fn(|j| raw[j][0].clone()),
-        cosine: core::array::from_fn(|j| raw[j][1].clone()),
+        sine: raw.each_ref().map(|[sine, _]| sine.clone()),
+        cosine: raw.each_ref().map(|[_, cosine]| cosine.clone()),
     };
     let points = 8 * options.harmonics.max(1) * options.instants.max(1);
     let mut excursion = [0.0f64; N];
     for i in 0..points {
         let t = options.period * i as f64 / points as f64;
         let s = trajectory.sample(t);
-        for j in 0..N {
-            excursion[j] = excursion[j].max((s.q[j] - M::HOME[j]).abs());
+        for ((excursion, q), home) in excursion.iter_mut().zip(&s.q).zip(&M::HOME) {
+            *excursion = excursion.max((q - home).abs());
         }
     }
-    for j in 0..N {
-        let [lo, hi] = M::RANGES[j];
-        let room = (M::HOME[j] - lo).min(hi - M::HOME[j]).max(0.0);
-        let factor = if excursion[j] > 0.0 {
-            options.fill * room / excursion[j]
+    let coefficients = trajectory.sine.iter_mut().zip(&mut trajectory.cosine);
+    let coordinates = excursion.iter().zip(&M::RANGES).zip(&M::HOME);
+    for ((sine, cosine), ((&excursion, &[lo, hi]), &home)) in coefficients.zip(coordinates) {
+        let room = (home - lo).min(hi - home).max(0.0);
+        let factor = if excursion > 0.0 {
+            options.fill * room / excursion
         } else {
             0.0
         };
-        for v in trajectory.sine[j]
-            .iter_mut()
-            .chain(trajectory.cosine[j].iter_mut())
-        {
+        for v in sine.iter_mut().chain(cosine.iter_mut()) {
             *v *= factor;
         }
     }
@@ -161,10 +161,15 @@ fn criterion<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usi
             &coulomb_column(&motor_velocity, coulomb_velocity),
             drives,
             layout,
-        );
-        for r in 0..N {
+        )?;
+        // w is (instants·N) × base columns: i < instants, r < N, c < base columns.
+        for (r, row) in (0..N).zip(&full) {
             for (c, &column) in layout.base.iter().enumerate() {
-                w[(i * N + r, c)] = full[r][column];
+                w[(i * N + r, c)] = *row.get(column).ok_or(IdentificationError::Index {
+                    what: "the layout's base column",
+                    index: column,
+                    len: row.len(),
+                })?;
             }
         }
     }
@@ -183,23 +188,13 @@ pub fn motor_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, const
     M::actuator_jacobian(&s.q, &mut jacobian);
     M::actuator_jacobian_rate_times_qd(&s.q, &s.qd, &mut rate);
     let r = drives.output_per_motor_radian();
-    let velocity = core::array::from_fn(|i| {
-        jacobian[i]
-            .iter()
-            .zip(&s.qd)
-            .map(|(a, b)| a * b)
-            .sum::<f64>()
-            / r[i]
-    });
-    let acceleration = core::array::from_fn(|i| {
-        (jacobian[i]
-            .iter()
-            .zip(&s.qdd)
-            .map(|(a, b)| a * b)
-            .sum::<f64>()
-            + rate[i])
-            / r[i]
-    });
+    let mut velocity = [0.0; A];
+    let mut acceleration = [0.0; A];
+    let motor = velocity.iter_mut().zip(&mut acceleration);
+    for ((v, a), ((j, rate), r)) in motor.zip(jacobian.iter().zip(&rate).zip(r)) {
+        *v = j.iter().zip(&s.qd).map(|(a, b)| a * b).sum::<f64>() / r;
+        *a = (j.iter().zip(&s.qdd).map(|(a, b)| a * b).sum::<f64>() + rate) / r;
+    }
     (velocity, acceleration)
 }
 
@@ -207,6 +202,9 @@ pub fn motor_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, const
 /// uniform in ±1/k, then scaled into the ranges), the best of them refined by `sweeps`
 /// sweeps of a coordinate search (each coefficient in turn tried at ±50 % and ±20 % of its
 /// coordinate's largest coefficient, kept where the criterion falls).
+// j < N, part < 2, h < k: every raw set here is [[Vec<f64>; 2]; N], each Vec the k
+// coefficients drawn below.
+#[allow(clippy::indexing_slicing)]
 pub fn design<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
     layout: &ColumnLayout,
     drives: &DriveSet<A>,

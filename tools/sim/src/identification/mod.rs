@@ -41,11 +41,10 @@ use faer::Mat;
 pub use model::{PlantIdentification, identified_model, identify_plant};
 use parakin_kernel::{Mechanism, Role};
 use parakin_runtime::{
-    ControlConfig, Controller, DriveModel, DriveSet, HybridController, Measurement, Planner,
-    Strategy,
+    ControlConfig, Controller, DriveSet, HybridController, Measurement, Planner, Strategy,
 };
 pub use regression::{ColumnLayout, Fit};
-use signal::LowPass;
+use signal::{LowPass, Series};
 
 /// Why an identification failed.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,6 +68,24 @@ pub enum IdentificationError {
     },
     /// The closed-loop run failed.
     Experiment(ExperimentError),
+    /// A series or a row does not hold as many values as the others or the layout need.
+    Length {
+        /// Which series or row.
+        what: &'static str,
+        /// The length needed.
+        expected: usize,
+        /// Its length.
+        found: usize,
+    },
+    /// An index (a column of the layout, an actuator) is past the values it indexes.
+    Index {
+        /// What is indexed.
+        what: &'static str,
+        /// The index.
+        index: usize,
+        /// How many values there are.
+        len: usize,
+    },
 }
 
 impl std::fmt::Display for IdentificationError {
@@ -81,6 +98,14 @@ impl std::fmt::Display for IdentificationError {
             IdentificationError::Solver(e) => write!(f, "faer: {e}"),
             IdentificationError::Signal { reason } => write!(f, "signals: {reason}"),
             IdentificationError::Experiment(e) => write!(f, "run: {e}"),
+            IdentificationError::Length {
+                what,
+                expected,
+                found,
+            } => write!(f, "{what}: {found} values where {expected} are needed"),
+            IdentificationError::Index { what, index, len } => {
+                write!(f, "{what}: index {index} past the {len} values")
+            }
         }
     }
 }
@@ -285,37 +310,51 @@ pub fn estimate_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, co
     let stiffness: [f64; A] =
         core::array::from_fn(|i| drives.model(i).map_or(f64::INFINITY, |m| m.drive.stiffness));
     let mut q = *guess;
-    let mut coordinates: Vec<Vec<f64>> = vec![Vec::with_capacity(n); N];
+    let mut coordinates: Vec<[f64; N]> = Vec::with_capacity(n);
     for m in &record.measurements {
-        let lengths: [f64; A] = core::array::from_fn(|i| m.position[i] - m.force[i] / stiffness[i]);
-        q = signal::configuration::<M, N, A, P>(&lengths, &q)?;
-        for j in 0..N {
-            coordinates[j].push(q[j]);
+        let mut lengths = [0.0; A];
+        let sensors = m.position.iter().zip(&m.force).zip(&stiffness);
+        for (l, ((x, f), k)) in lengths.iter_mut().zip(sensors) {
+            *l = x - f / k;
         }
+        q = signal::configuration::<M, N, A, P>(&lengths, &q)?;
+        coordinates.push(q);
     }
-    let channel = |f: &dyn Fn(usize) -> Vec<f64>| -> Vec<Vec<f64>> { (0..A).map(f).collect() };
-    let positions = channel(&|i| record.measurements.iter().map(|m| m.position[i]).collect());
-    let forces = channel(&|i| record.measurements.iter().map(|m| m.force[i]).collect());
-    let torques = channel(&|i| record.torques.iter().map(|t| t[i]).collect());
     let r = drives.output_per_motor_radian();
-    let coulomb_samples = channel(&|i| {
-        record
-            .measurements
-            .iter()
-            .map(|m| {
-                let motor_velocity = m.velocity[i] / r[i];
-                DriveModel::friction_regressor(motor_velocity, 0.0, options.coulomb_velocity)[2]
-            })
-            .collect()
-    });
+    let motor_velocity = |m: &Measurement<A>| {
+        let mut v = [0.0; A];
+        for ((v, x), r) in v.iter_mut().zip(&m.velocity).zip(r) {
+            *v = x / r;
+        }
+        v
+    };
     let low_pass = LowPass::new(record.first, record.dt, n, options.cutoff)?;
-    let q_series = low_pass.project(&coordinates, 0.0);
-    let x_series = low_pass.project(&positions, 0.0);
-    let f_series = low_pass.project(&forces, 0.0);
+    let measurements = record.measurements.iter();
+    let q_series = low_pass.project(
+        &channels(coordinates.into_iter()),
+        0.0,
+        "the configurations",
+    )?;
+    let x_series = low_pass.project(
+        &channels(measurements.clone().map(|m| m.position)),
+        0.0,
+        "the drive positions",
+    )?;
+    let f_series = low_pass.project(
+        &channels(measurements.clone().map(|m| m.force)),
+        0.0,
+        "the forces",
+    )?;
     // The command of the period ending at sample k is held over (t_k − dt, t_k]; the
     // encoder velocity is the mean over the same period.
-    let u_series = low_pass.project(&torques, -0.5);
-    let c_series = low_pass.project(&coulomb_samples, -0.5);
+    let u_series = low_pass.project(
+        &channels(record.torques.iter().copied()),
+        -0.5,
+        "the torque commands (one per measurement)",
+    )?;
+    let coulomb = measurements
+        .map(|m| regression::coulomb_column(&motor_velocity(m), options.coulomb_velocity));
+    let c_series = low_pass.project(&channels(coulomb), -0.5, "the Coulomb columns")?;
     let mut motion = Motion {
         times: Vec::new(),
         states: Vec::new(),
@@ -328,36 +367,33 @@ pub fn estimate_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, co
     let end = record.first + (n as f64 - 1.0) * record.dt - options.edge;
     let mut t = record.first + options.edge;
     while t <= end {
-        let xs: Vec<[f64; 3]> = x_series.iter().map(|s| low_pass.evaluate(s, t)).collect();
-        let reversing = (0..A).any(|i| {
-            drives.model(i).is_some() && (xs[i][1] / r[i]).abs() < options.reversal_velocity
+        let xs: [[f64; 3]; A] = evaluate(&low_pass, &x_series, t);
+        let reversing = xs.iter().zip(r).enumerate().any(|(i, (x, r))| {
+            drives.model(i).is_some() && (x[1] / r).abs() < options.reversal_velocity
         });
         if reversing {
             t += options.row_step;
             continue;
         }
-        let qs: Vec<[f64; 3]> = q_series.iter().map(|s| low_pass.evaluate(s, t)).collect();
+        let qs: [[f64; 3]; N] = evaluate(&low_pass, &q_series, t);
         motion.states.push(State {
-            q: core::array::from_fn(|j| qs[j][0]),
-            qd: core::array::from_fn(|j| qs[j][1]),
-            qdd: core::array::from_fn(|j| qs[j][2]),
+            q: qs.map(|q| q[0]),
+            qd: qs.map(|q| q[1]),
+            qdd: qs.map(|q| q[2]),
         });
-        let xs: Vec<[f64; 3]> = x_series.iter().map(|s| low_pass.evaluate(s, t)).collect();
-        motion
-            .motor_velocity
-            .push(core::array::from_fn(|i| xs[i][1] / r[i]));
-        motion
-            .motor_acceleration
-            .push(core::array::from_fn(|i| xs[i][2] / r[i]));
-        motion.force.push(core::array::from_fn(|i| {
-            low_pass.evaluate(&f_series[i], t)[0]
-        }));
-        motion.torque.push(core::array::from_fn(|i| {
-            low_pass.evaluate(&u_series[i], t)[0]
-        }));
-        motion.coulomb.push(core::array::from_fn(|i| {
-            low_pass.evaluate(&c_series[i], t)[0]
-        }));
+        let mut velocity = [0.0; A];
+        let mut acceleration = [0.0; A];
+        let motor = velocity.iter_mut().zip(&mut acceleration);
+        for ((v, a), (x, r)) in motor.zip(xs.iter().zip(r)) {
+            *v = x[1] / r;
+            *a = x[2] / r;
+        }
+        motion.motor_velocity.push(velocity);
+        motion.motor_acceleration.push(acceleration);
+        let value = |series: &[Series]| evaluate::<A>(&low_pass, series, t).map(|x| x[0]);
+        motion.force.push(value(&f_series));
+        motion.torque.push(value(&u_series));
+        motion.coulomb.push(value(&c_series));
         motion.times.push(t);
         t += options.row_step;
     }
@@ -369,25 +405,114 @@ pub fn estimate_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, co
     Ok(motion)
 }
 
-/// The joint-space rows of `motion`'s instant `k` and J_r there.
+/// C channels of the low-pass from samples of C values each: channel c holds value c of
+/// every sample.
+fn channels<const C: usize>(samples: impl ExactSizeIterator<Item = [f64; C]>) -> Vec<Vec<f64>> {
+    let mut out = vec![Vec::with_capacity(samples.len()); C];
+    for sample in samples {
+        for (channel, x) in out.iter_mut().zip(sample) {
+            channel.push(x);
+        }
+    }
+    out
+}
+
+/// [`LowPass::evaluate`] of each of C channels' series at `t` (zero past the series).
+fn evaluate<const C: usize>(low_pass: &LowPass, series: &[Series], t: f64) -> [[f64; 3]; C] {
+    let mut out = [[0.0; 3]; C];
+    for (out, series) in out.iter_mut().zip(series) {
+        *out = low_pass.evaluate(series, t);
+    }
+    out
+}
+
+/// One instant of a [`Motion`].
+struct Instant<'a, const N: usize, const A: usize> {
+    state: &'a State<N>,
+    motor_velocity: &'a [f64; A],
+    motor_acceleration: &'a [f64; A],
+    force: &'a [f64; A],
+    torque: &'a [f64; A],
+    coulomb: &'a [f64; A],
+}
+
+impl<const N: usize, const A: usize> Motion<N, A> {
+    /// Its instants in order, or an error if a series is not as long as `times`.
+    fn instants(&self) -> Result<impl Iterator<Item = Instant<'_, N, A>>, IdentificationError> {
+        let expected = self.times.len();
+        for (what, found) in [
+            ("the motion's states", self.states.len()),
+            ("the motion's motor velocities", self.motor_velocity.len()),
+            (
+                "the motion's motor accelerations",
+                self.motor_acceleration.len(),
+            ),
+            ("the motion's forces", self.force.len()),
+            ("the motion's torques", self.torque.len()),
+            ("the motion's Coulomb columns", self.coulomb.len()),
+        ] {
+            if found != expected {
+                return Err(IdentificationError::Length {
+                    what,
+                    expected,
+                    found,
+                });
+            }
+        }
+        let motor = self.motor_velocity.iter().zip(&self.motor_acceleration);
+        let measured = self.force.iter().zip(&self.torque).zip(&self.coulomb);
+        Ok(self.states.iter().zip(motor).zip(measured).map(
+            |((state, (motor_velocity, motor_acceleration)), ((force, torque), coulomb))| Instant {
+                state,
+                motor_velocity,
+                motor_acceleration,
+                force,
+                torque,
+                coulomb,
+            },
+        ))
+    }
+}
+
+/// The joint-space rows of one instant (N, all columns of the layout) and J_r there.
+type InstantRows<const N: usize, const A: usize> = (Vec<Vec<f64>>, [[f64; N]; A]);
+
+/// The joint-space rows of one instant and J_r there.
 fn instant<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
-    motion: &Motion<N, A>,
-    k: usize,
+    at: &Instant<'_, N, A>,
     layout: &ColumnLayout,
     drives: &DriveSet<A>,
-) -> (Vec<Vec<f64>>, [[f64; N]; A]) {
-    let s = &motion.states[k];
+) -> Result<InstantRows<N, A>, IdentificationError> {
+    let s = at.state;
     let rows = regression::joint_rows::<M, N, A, P>(
         s,
-        &motion.motor_velocity[k],
-        &motion.motor_acceleration[k],
-        &motion.coulomb[k],
+        at.motor_velocity,
+        at.motor_acceleration,
+        at.coulomb,
         drives,
         layout,
-    );
+    )?;
     let mut jacobian = [[0.0; N]; A];
     M::actuator_jacobian(&s.q, &mut jacobian);
-    (rows, jacobian)
+    Ok((rows, jacobian))
+}
+
+/// J_rᵀ·f over the actuators i that `include` accepts: Σ_i J_r,i·f_i, each coordinate
+/// summed in actuator order from −0.0 as [`Iterator::sum`] does.
+fn transposed_times<const N: usize, const A: usize>(
+    jacobian: &[[f64; N]; A],
+    force: &[f64; A],
+    include: impl Fn(usize) -> bool,
+) -> [f64; N] {
+    let mut out = [-0.0; N];
+    for (i, (row, f)) in jacobian.iter().zip(force).enumerate() {
+        if include(i) {
+            for (out, j) in out.iter_mut().zip(row) {
+                *out += j * f;
+            }
+        }
+    }
+    out
 }
 
 /// The joint-space problem over `motion`: all columns of the layout (rows N per instant)
@@ -396,17 +521,15 @@ fn joint_problem<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P:
     motion: &Motion<N, A>,
     layout: &ColumnLayout,
     drives: &DriveSet<A>,
-) -> (Vec<Vec<f64>>, Vec<f64>) {
+) -> Result<(Vec<Vec<f64>>, Vec<f64>), IdentificationError> {
     let mut w = Vec::with_capacity(motion.times.len() * N);
     let mut b = Vec::with_capacity(motion.times.len() * N);
-    for k in 0..motion.times.len() {
-        let (rows, jacobian) = instant::<M, N, A, P>(motion, k, layout, drives);
+    for k in motion.instants()? {
+        let (rows, jacobian) = instant::<M, N, A, P>(&k, layout, drives)?;
         w.extend(rows);
-        for r in 0..N {
-            b.push((0..A).map(|i| jacobian[i][r] * motion.force[k][i]).sum());
-        }
+        b.extend(transposed_times(&jacobian, k.force, |_| true));
     }
-    (w, b)
+    Ok((w, b))
 }
 
 /// The motor-equation problem of force drive `i`: rows φ_i, right-hand side τm − K_f·f.
@@ -414,21 +537,28 @@ fn motor_problem<const N: usize, const A: usize>(
     motion: &Motion<N, A>,
     i: usize,
     drives: &DriveSet<A>,
-) -> (Vec<Vec<f64>>, Vec<f64>) {
-    let kf = drives.torque_per_force()[i];
-    let rows = (0..motion.times.len())
-        .map(|k| {
-            vec![
-                motion.motor_acceleration[k][i],
-                motion.motor_velocity[k][i],
-                motion.coulomb[k][i],
-            ]
-        })
-        .collect();
-    let b = (0..motion.times.len())
-        .map(|k| motion.torque[k][i] - kf * motion.force[k][i])
-        .collect();
-    (rows, b)
+) -> Result<(Vec<Vec<f64>>, Vec<f64>), IdentificationError> {
+    let outside = IdentificationError::Index {
+        what: "the layout's force drive",
+        index: i,
+        len: A,
+    };
+    let kf = *drives
+        .torque_per_force()
+        .get(i)
+        .ok_or_else(|| outside.clone())?;
+    let mut rows = Vec::with_capacity(motion.times.len());
+    let mut b = Vec::with_capacity(motion.times.len());
+    for k in motion.instants()? {
+        let at = |v: &[f64; A]| v.get(i).copied().ok_or_else(|| outside.clone());
+        rows.push(vec![
+            at(k.motor_acceleration)?,
+            at(k.motor_velocity)?,
+            at(k.coulomb)?,
+        ]);
+        b.push(at(k.torque)? - kf * at(k.force)?);
+    }
+    Ok((rows, b))
 }
 
 /// The identified model.
@@ -442,10 +572,27 @@ pub struct Identified {
     pub weights: Vec<f64>,
 }
 
-fn matrix(rows: &[Vec<f64>], columns: &[usize], weights: &dyn Fn(usize) -> f64) -> Mat<f64> {
-    Mat::from_fn(rows.len(), columns.len(), |r, c| {
-        rows[r][columns[c]] * weights(r)
-    })
+/// The matrix of `rows` (all columns of a problem) restricted to `columns`, row r weighted
+/// by the r-th of `weights`.
+fn matrix(
+    rows: &[Vec<f64>],
+    columns: &[usize],
+    weights: impl IntoIterator<Item = f64>,
+) -> Result<Mat<f64>, IdentificationError> {
+    // w is rows × columns: r < rows.len(), c < columns.len().
+    let mut w = Mat::zeros(rows.len(), columns.len());
+    let mut weights = weights.into_iter();
+    for (r, row) in rows.iter().enumerate() {
+        let weight = weights.next().ok_or(IdentificationError::Length {
+            what: "the row weights",
+            expected: rows.len(),
+            found: r,
+        })?;
+        for (c, &column) in columns.iter().enumerate() {
+            w[(r, c)] = regression::value(row, column, "a column of a regressor row")? * weight;
+        }
+    }
+    Ok(w)
 }
 
 /// Solves the identification over `motion` (see the module doc).
@@ -456,8 +603,13 @@ pub fn identify<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: 
     options: &Options,
 ) -> Result<Identified, IdentificationError> {
     let inflation = (1.0 / (2.0 * options.cutoff * options.row_step)).max(1.0);
-    let (w, b) = joint_problem::<M, N, A, P>(motion, layout, drives);
-    let first = regression::solve(matrix(&w, &layout.base, &|_| 1.0).as_ref(), &b, inflation)?;
+    let (w, b) = joint_problem::<M, N, A, P>(motion, layout, drives)?;
+    let unweighted = || std::iter::repeat(1.0);
+    let first = regression::solve(
+        matrix(&w, &layout.base, unweighted())?.as_ref(),
+        &b,
+        inflation,
+    )?;
     let weights: Vec<f64> = (0..N)
         .map(|j| {
             let (sum, count) = first
@@ -470,21 +622,19 @@ pub fn identify<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: 
             if sigma > 0.0 { 1.0 / sigma } else { 1.0 }
         })
         .collect();
-    let weighted_b: Vec<f64> = b
-        .iter()
-        .enumerate()
-        .map(|(r, v)| v * weights[r % N])
-        .collect();
+    // Row r is of coordinate r mod N.
+    let row_weights = || weights.iter().copied().cycle();
+    let weighted_b: Vec<f64> = b.iter().zip(row_weights()).map(|(v, w)| v * w).collect();
     let base = regression::solve(
-        matrix(&w, &layout.base, &|r| weights[r % N]).as_ref(),
+        matrix(&w, &layout.base, row_weights())?.as_ref(),
         &weighted_b,
         inflation,
     )?;
     let mut force_drive_friction = Vec::new();
     for &i in &layout.force_drives {
-        let (rows, rhs) = motor_problem(motion, i, drives);
+        let (rows, rhs) = motor_problem(motion, i, drives)?;
         let fit = regression::solve(
-            matrix(&rows, &[0, 1, 2], &|_| 1.0).as_ref(),
+            matrix(&rows, &[0, 1, 2], unweighted())?.as_ref(),
             &rhs,
             inflation,
         )?;
@@ -500,18 +650,30 @@ pub fn identify<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: 
 /// A full π (and joint-space drive columns) consistent with the identified base
 /// parameters: the dependent columns at `prior` (the spec's values), the base columns
 /// β̂ − K·θ_prior,dependent. Y·π̂ + friction = W_base·β̂ at every motion.
-pub fn full_parameters(layout: &ColumnLayout, identified: &Identified, prior: &[f64]) -> Vec<f64> {
-    let mut theta = prior.to_vec();
-    for (b, &column) in layout.base.iter().enumerate() {
-        theta[column] = identified.base.values[b]
-            - layout
-                .dependent
-                .iter()
-                .enumerate()
-                .map(|(d, &dep)| layout.combination[b][d] * prior[dep])
-                .sum::<f64>();
+pub fn full_parameters(
+    layout: &ColumnLayout,
+    identified: &Identified,
+    prior: &[f64],
+) -> Result<Vec<f64>, IdentificationError> {
+    let values = &identified.base.values;
+    if values.len() != layout.base.len() {
+        return Err(IdentificationError::Length {
+            what: "the identified base parameters (one per base column)",
+            expected: layout.base.len(),
+            found: values.len(),
+        });
     }
-    theta
+    let mut theta = prior.to_vec();
+    for (b, (&column, value)) in layout.base.iter().zip(values).enumerate() {
+        let absorbed = layout.absorbed(b, prior)?;
+        let len = theta.len();
+        *theta.get_mut(column).ok_or(IdentificationError::Index {
+            what: "the layout's base column in the prior values",
+            index: column,
+            len,
+        })? = value - absorbed;
+    }
+    Ok(theta)
 }
 
 /// The columns' values of a model: π, then (J_m, B_m, F_c) of each friction drive.
@@ -551,28 +713,45 @@ pub fn predicted_drive_forces<
     layout: &ColumnLayout,
     drives: &DriveSet<A>,
     theta: &[f64],
-) -> Vec<Option<[f64; A]>> {
-    let position: Vec<usize> = (0..A).filter(|&i| M::ROLES[i] == Role::Position).collect();
-    (0..motion.times.len())
+) -> Result<Vec<Option<[f64; A]>>, IdentificationError> {
+    let is_position = |i: usize| M::ROLES.get(i) == Some(&Role::Position);
+    let positions = (0..A).filter(|&i| is_position(i)).count();
+    if positions != N {
+        return Err(IdentificationError::Length {
+            what: "the position drives (J_nr is square)",
+            expected: N,
+            found: positions,
+        });
+    }
+    motion
+        .instants()?
         .map(|k| {
-            let (rows, jacobian) = instant::<M, N, A, P>(motion, k, layout, drives);
-            let measured = motion.force[k];
-            let rhs = nalgebra::DVector::from_fn(N, |r, _| {
-                let model: f64 = rows[r].iter().zip(theta).map(|(w, t)| w * t).sum();
-                let redundant: f64 = (0..A)
-                    .filter(|i| !position.contains(i))
-                    .map(|i| jacobian[i][r] * measured[i])
-                    .sum();
-                model - redundant
-            });
-            let jnr_t =
-                nalgebra::DMatrix::from_fn(N, position.len(), |r, c| jacobian[position[c]][r]);
-            let forces = jnr_t.lu().solve(&rhs)?;
-            let mut out = measured;
-            for (c, &i) in position.iter().enumerate() {
-                out[i] = forces[c];
+            let (rows, jacobian) = instant::<M, N, A, P>(&k, layout, drives)?;
+            let redundant = transposed_times(&jacobian, k.force, |i| !is_position(i));
+            let rhs: Vec<f64> = rows
+                .iter()
+                .zip(&redundant)
+                .map(|(row, redundant)| {
+                    row.iter().zip(theta).map(|(w, t)| w * t).sum::<f64>() - redundant
+                })
+                .collect();
+            // J_nrᵀ, N × N: column c the row of J_r of the c-th position drive.
+            let jnr_t: Vec<f64> = jacobian
+                .iter()
+                .enumerate()
+                .filter(|&(i, _)| is_position(i))
+                .flat_map(|(_, row)| row.iter().copied())
+                .collect();
+            let jnr_t = nalgebra::DMatrix::from_vec(N, N, jnr_t);
+            let Some(forces) = jnr_t.lu().solve(&nalgebra::DVector::from_vec(rhs)) else {
+                return Ok(None);
+            };
+            let mut out = *k.force;
+            let position_drives = out.iter_mut().enumerate().filter(|&(i, _)| is_position(i));
+            for ((_, out), force) in position_drives.zip(forces.iter()) {
+                *out = *force;
             }
-            Some(out)
+            Ok(Some(out))
         })
         .collect()
 }
@@ -599,9 +778,9 @@ pub fn prediction_error<M: Mechanism<N, A, P>, const N: usize, const A: usize, c
     drives: &DriveSet<A>,
     theta: &[f64],
     force_drive: &[[f64; 3]],
-) -> PredictionError {
+) -> Result<PredictionError, IdentificationError> {
     let rms = |v: &[f64]| (v.iter().map(|x| x * x).sum::<f64>() / v.len().max(1) as f64).sqrt();
-    let (w, b) = joint_problem::<M, N, A, P>(motion, layout, drives);
+    let (w, b) = joint_problem::<M, N, A, P>(motion, layout, drives)?;
     let error: Vec<f64> = w
         .iter()
         .zip(&b)
@@ -610,16 +789,17 @@ pub fn prediction_error<M: Mechanism<N, A, P>, const N: usize, const A: usize, c
     let mut torque_error = Vec::new();
     let mut torque = Vec::new();
     for (&i, values) in layout.force_drives.iter().zip(force_drive) {
-        let (rows, rhs) = motor_problem(motion, i, drives);
+        let (rows, rhs) = motor_problem(motion, i, drives)?;
         for (row, v) in rows.iter().zip(&rhs) {
             torque_error.push(v - row.iter().zip(values).map(|(a, t)| a * t).sum::<f64>());
         }
-        torque.extend((0..motion.times.len()).map(|k| motion.torque[k][i]));
+        // motor_problem checked i < A.
+        torque.extend(motion.torque.iter().filter_map(|t| t.get(i)));
     }
-    PredictionError {
+    Ok(PredictionError {
         joint_rms: rms(&error),
         joint_relative: rms(&error) / rms(&b),
         force_drive_torque_rms: rms(&torque_error),
         force_drive_torque_relative: rms(&torque_error) / rms(&torque),
-    }
+    })
 }

@@ -64,7 +64,7 @@ where
     let identification_seconds = clock.elapsed().as_secs_f64();
 
     let nominal_theta = super::column_values(&layout, &M::NOMINAL_PARAMETERS, &drives);
-    let theta = full_parameters(&layout, &identified, &nominal_theta);
+    let theta = full_parameters(&layout, &identified, &nominal_theta)?;
     let force_drive_values = identified
         .force_drive_friction
         .iter()

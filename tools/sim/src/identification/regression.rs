@@ -54,39 +54,70 @@ pub struct ColumnLayout {
 }
 
 impl ColumnLayout {
+    /// Row `b` of K (one coefficient per dependent column), or an error naming `b`.
+    fn combination_row(&self, b: usize) -> Result<&[f64], IdentificationError> {
+        match self.combination.get(b) {
+            Some(row) if row.len() == self.dependent.len() => Ok(row),
+            Some(row) => Err(IdentificationError::Length {
+                what: "a row of the layout's combination K (one per dependent column)",
+                expected: self.dependent.len(),
+                found: row.len(),
+            }),
+            None => Err(IdentificationError::Index {
+                what: "the layout's base parameter",
+                index: b,
+                len: self.combination.len(),
+            }),
+        }
+    }
+
+    /// K·`theta`[dependent] of base parameter `b`: what its dependent columns add to it.
+    pub(crate) fn absorbed(&self, b: usize, theta: &[f64]) -> Result<f64, IdentificationError> {
+        self.dependent
+            .iter()
+            .zip(self.combination_row(b)?)
+            .map(|(&dep, k)| Ok(k * value(theta, dep, "a dependent column's value")?))
+            .sum()
+    }
+
     /// The base parameters β = θ_base + K·θ_dependent of full column values `theta`.
-    pub fn base_values(&self, theta: &[f64]) -> Vec<f64> {
+    pub fn base_values(&self, theta: &[f64]) -> Result<Vec<f64>, IdentificationError> {
         self.base
             .iter()
             .enumerate()
             .map(|(b, &column)| {
-                theta[column]
-                    + self
-                        .dependent
-                        .iter()
-                        .enumerate()
-                        .map(|(d, &dep)| self.combination[b][d] * theta[dep])
-                        .sum::<f64>()
+                Ok(value(theta, column, "a base column's value")? + self.absorbed(b, theta)?)
             })
             .collect()
     }
 
     /// A readable name of base parameter `b`: its own column plus the dependent columns it
     /// absorbs (coefficients ≥ 1e-12 in magnitude).
-    pub fn base_name(&self, b: usize) -> String {
-        let mut name = self.names[self.base[b]].clone();
-        for (d, &dep) in self.dependent.iter().enumerate() {
-            let k = self.combination[b][d];
+    pub fn base_name(&self, b: usize) -> Result<String, IdentificationError> {
+        let name = |column: usize| {
+            self.names.get(column).ok_or(IdentificationError::Index {
+                what: "the layout's column",
+                index: column,
+                len: self.names.len(),
+            })
+        };
+        let column = *self.base.get(b).ok_or(IdentificationError::Index {
+            what: "the layout's base parameter",
+            index: b,
+            len: self.base.len(),
+        })?;
+        let mut out = name(column)?.clone();
+        for (&dep, &k) in self.dependent.iter().zip(self.combination_row(b)?) {
             if k.abs() >= 1e-12 {
-                name.push_str(&format!(
+                out.push_str(&format!(
                     " {} {:.6}·{}",
                     if k < 0.0 { "−" } else { "+" },
                     k.abs(),
-                    self.names[dep]
+                    name(dep)?
                 ));
             }
         }
-        name
+        Ok(out)
     }
 
     /// Number of columns.
@@ -98,6 +129,22 @@ impl ColumnLayout {
     pub fn is_empty(&self) -> bool {
         self.names.is_empty()
     }
+}
+
+/// `values[index]`, or an error naming `what`.
+pub(super) fn value(
+    values: &[f64],
+    index: usize,
+    what: &'static str,
+) -> Result<f64, IdentificationError> {
+    values
+        .get(index)
+        .copied()
+        .ok_or(IdentificationError::Index {
+            what,
+            index,
+            len: values.len(),
+        })
 }
 
 /// The joint-space rows at one instant (N rows of [`ColumnLayout::len`] columns): Y(q, q̇,
@@ -112,23 +159,37 @@ pub fn joint_rows<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P
     coulomb: &[f64; A],
     drives: &DriveSet<A>,
     layout: &ColumnLayout,
-) -> Vec<Vec<f64>> {
+) -> Result<Vec<Vec<f64>>, IdentificationError> {
     let mut y = [[0.0; P]; N];
     M::inverse_dynamics_regressor(&s.q, &s.qd, &s.qdd, &mut y);
     let mut jacobian = [[0.0; N]; A];
     M::actuator_jacobian(&s.q, &mut jacobian);
     let kf = drives.torque_per_force();
-    (0..N)
-        .map(|r| {
-            let mut row = Vec::with_capacity(layout.len());
-            row.extend_from_slice(&y[r]);
-            for &i in &layout.friction_drives {
-                let phi = [motor_acceleration[i], motor_velocity[i], coulomb[i]];
-                row.extend(phi.iter().map(|p| jacobian[i][r] / kf[i] * p));
-            }
-            row
-        })
-        .collect()
+    let mut rows = y.map(|y| {
+        let mut row = Vec::with_capacity(layout.len());
+        row.extend_from_slice(&y);
+        row
+    });
+    for &i in &layout.friction_drives {
+        let (Some(&a), Some(&v), Some(&c), Some(jacobian), Some(&kf)) = (
+            motor_acceleration.get(i),
+            motor_velocity.get(i),
+            coulomb.get(i),
+            jacobian.get(i),
+            kf.get(i),
+        ) else {
+            return Err(IdentificationError::Index {
+                what: "the layout's friction drive",
+                index: i,
+                len: A,
+            });
+        };
+        let phi = [a, v, c];
+        for (row, j) in rows.iter_mut().zip(jacobian) {
+            row.extend(phi.iter().map(|p| j / kf * p));
+        }
+    }
+    Ok(Vec::from(rows))
 }
 
 /// The Coulomb column tanh(θ̇m/v_c) of every drive at motor velocities `motor_velocity`
@@ -149,12 +210,16 @@ pub fn layout<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: us
     states: usize,
     seed: u64,
 ) -> Result<ColumnLayout, IdentificationError> {
-    let friction_drives: Vec<usize> = (0..A)
-        .filter(|&i| M::ROLES[i] == Role::Position && drives.model(i).is_some())
-        .collect();
-    let force_drives: Vec<usize> = (0..A)
-        .filter(|&i| M::ROLES[i] == Role::Force && drives.model(i).is_some())
-        .collect();
+    let with_role = |role: Role| -> Vec<usize> {
+        M::ROLES
+            .iter()
+            .enumerate()
+            .filter(|&(i, r)| *r == role && drives.model(i).is_some())
+            .map(|(i, _)| i)
+            .collect()
+    };
+    let friction_drives = with_role(Role::Position);
+    let force_drives = with_role(Role::Force);
     let mut names: Vec<String> = M::PARAMETER_NAMES.iter().map(|s| s.to_string()).collect();
     for &i in &friction_drives {
         for what in ["rotor_inertia", "viscous_damping", "coulomb_friction"] {
@@ -171,22 +236,24 @@ pub fn layout<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: us
         combination: Vec::new(),
     };
     let columns = layout.len();
+    if states * N == 0 || columns == 0 {
+        return Err(IdentificationError::Rank { rank: 0 });
+    }
     let mut rng = SplitMix64::new(seed);
+    // w is (states·N) × columns: k < states, r < N and c < columns, every row of
+    // joint_rows holding the layout's columns.
     let mut w = Mat::<f64>::zeros(states * N, columns);
     for k in 0..states {
         let s = State {
-            q: core::array::from_fn(|j| {
-                let [lo, hi] = M::RANGES[j];
-                lo + (hi - lo) * rng.uniform()
-            }),
+            q: M::RANGES.map(|[lo, hi]| lo + (hi - lo) * rng.uniform()),
             qd: core::array::from_fn(|_| rng.uniform() - 0.5),
             qdd: core::array::from_fn(|_| 2.0 * rng.uniform() - 1.0),
         };
         let (v, a) = super::excitation::motor_motion::<M, N, A, P>(&s, drives);
         let c = coulomb_column(&v, coulomb_velocity);
-        let rows = joint_rows::<M, N, A, P>(&s, &v, &a, &c, drives, &layout);
-        for (r, row) in rows.iter().enumerate() {
-            for (c, x) in row.iter().enumerate() {
+        let rows = joint_rows::<M, N, A, P>(&s, &v, &a, &c, drives, &layout)?;
+        for (r, row) in (0..N).zip(&rows) {
+            for (c, x) in (0..columns).zip(row) {
                 w[(k * N + r, c)] = *x;
             }
         }
@@ -200,14 +267,16 @@ pub fn layout<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: us
             if n > 0.0 { n } else { 1.0 }
         })
         .collect();
-    for c in 0..columns {
+    for (c, norm) in norms.iter().enumerate() {
         for r in 0..w.nrows() {
-            w[(r, c)] /= norms[c];
+            w[(r, c)] /= norm;
         }
     }
     let qr = w.col_piv_qr();
     let r_factor = qr.R();
     let (forward, _) = qr.P().arrays();
+    // R is min(rows, columns) × columns (upper trapezoidal), w at least 1 × 1 (above):
+    // its diagonal up to min(rows, columns), and rank + d < columns below.
     let diagonal = columns.min(w.nrows());
     let r00 = r_factor[(0, 0)].abs();
     let rank = (0..diagonal)
@@ -216,27 +285,37 @@ pub fn layout<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: us
     if rank == 0 {
         return Err(IdentificationError::Rank { rank });
     }
-    layout.base = forward[..rank].to_vec();
-    layout.dependent = forward[rank..].to_vec();
-    // K̃ = R_11⁻¹·R_12 by back substitution, then unscaled: K = D_1⁻¹·K̃·D_2.
-    let dependent = layout.dependent.len();
-    let mut k_scaled = vec![vec![0.0; dependent]; rank];
-    for d in 0..dependent {
+    let Some((base, dependent)) = forward.split_at_checked(rank) else {
+        return Err(IdentificationError::Rank { rank });
+    };
+    layout.base = base.to_vec();
+    layout.dependent = dependent.to_vec();
+    let norm = |column: usize| value(&norms, column, "a pivoted column's norm");
+    // K̃ = R_11⁻¹·R_12 by back substitution, column d of it from its last row up, then
+    // unscaled: K = D_1⁻¹·K̃·D_2.
+    layout.combination = vec![Vec::with_capacity(dependent.len()); rank];
+    for (d, &dep) in dependent.iter().enumerate() {
+        // K̃[b][d] for b = rank − 1, rank − 2, …
+        let mut upward: Vec<f64> = Vec::with_capacity(rank);
         for b in (0..rank).rev() {
-            let mut v = r_factor[(b, rank + d)];
-            for c in b + 1..rank {
-                v -= r_factor[(b, c)] * k_scaled[c][d];
-            }
-            k_scaled[b][d] = v / r_factor[(b, b)];
+            let v = upward
+                .iter()
+                .rev()
+                .zip(b + 1..)
+                .fold(r_factor[(b, rank + d)], |v, (k, c)| {
+                    v - r_factor[(b, c)] * k
+                });
+            upward.push(v / r_factor[(b, b)]);
+        }
+        let column = layout
+            .combination
+            .iter_mut()
+            .zip(base)
+            .zip(upward.iter().rev());
+        for ((row, &base), k) in column {
+            row.push(k * norm(dep)? / norm(base)?);
         }
     }
-    layout.combination = (0..rank)
-        .map(|b| {
-            (0..dependent)
-                .map(|d| k_scaled[b][d] * norms[layout.dependent[d]] / norms[layout.base[b]])
-                .collect()
-        })
-        .collect();
     Ok(layout)
 }
 
@@ -291,11 +370,23 @@ pub fn solve(
     if m <= n || b.len() != m {
         return Err(IdentificationError::Rank { rank: m.min(n) });
     }
-    let rhs = Mat::<f64>::from_fn(m, 1, |i, _| b[i]);
+    // rhs is m × 1, b.len() = m (above); x is n × 1, the solution's rows.
+    let mut rhs = Mat::<f64>::zeros(m, 1);
+    for (i, &v) in b.iter().enumerate() {
+        rhs[(i, 0)] = v;
+    }
     let x = w.col_piv_qr().solve_lstsq(&rhs);
     let values: Vec<f64> = (0..n).map(|i| x[(i, 0)]).collect();
-    let residual: Vec<f64> = (0..m)
-        .map(|i| b[i] - (0..n).map(|j| w[(i, j)] * values[j]).sum::<f64>())
+    let residual: Vec<f64> = b
+        .iter()
+        .enumerate()
+        .map(|(i, b)| {
+            b - values
+                .iter()
+                .enumerate()
+                .map(|(j, v)| w[(i, j)] * v)
+                .sum::<f64>()
+        })
         .collect();
     let s2 = residual.iter().map(|r| r * r).sum::<f64>() / (m - n) as f64;
     let svd = w

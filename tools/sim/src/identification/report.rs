@@ -25,11 +25,25 @@ impl ForceComparison {
         drives: &DriveSet<A>,
         identified: &[f64],
         nominal: &[f64],
-    ) -> Self {
-        let position: Vec<usize> = (0..A).filter(|&i| M::ROLES[i] == Role::Position).collect();
+    ) -> Result<Self, IdentificationError> {
+        let is_position = |&(_, role): &(usize, &Role)| *role == Role::Position;
+        let position: Vec<usize> = M::ROLES
+            .iter()
+            .enumerate()
+            .filter(is_position)
+            .map(|(i, _)| i)
+            .collect();
+        // The position drives' values of one instant, in actuator order.
+        let of_position = |v: &[f64; A]| -> Vec<f64> {
+            v.iter()
+                .zip(&M::ROLES)
+                .filter(|(_, role)| **role == Role::Position)
+                .map(|(x, _)| *x)
+                .collect()
+        };
         let by_identified =
-            predicted_drive_forces::<M, N, A, P>(motion, layout, drives, identified);
-        let by_nominal = predicted_drive_forces::<M, N, A, P>(motion, layout, drives, nominal);
+            predicted_drive_forces::<M, N, A, P>(motion, layout, drives, identified)?;
+        let by_nominal = predicted_drive_forces::<M, N, A, P>(motion, layout, drives, nominal)?;
         let mut out = Self {
             measured: vec![Vec::new(); position.len()],
             identified: vec![Vec::new(); position.len()],
@@ -37,18 +51,28 @@ impl ForceComparison {
             drives: position,
             times: Vec::new(),
         };
-        for (k, (a, b)) in by_identified.iter().zip(&by_nominal).enumerate() {
-            let (Some(a), Some(b), Some(&t)) = (a, b, motion.times.get(k)) else {
+        let instants = motion.times.iter().zip(&motion.force);
+        for ((a, b), (&t, force)) in by_identified.iter().zip(&by_nominal).zip(instants) {
+            let (Some(a), Some(b)) = (a, b) else {
                 continue;
             };
             out.times.push(t);
-            for (c, &i) in out.drives.iter().enumerate() {
-                out.measured[c].push(motion.force[k][i]);
-                out.identified[c].push(a[i]);
-                out.nominal[c].push(b[i]);
+            let series = out
+                .measured
+                .iter_mut()
+                .zip(&mut out.identified)
+                .zip(&mut out.nominal);
+            let values = of_position(force)
+                .into_iter()
+                .zip(of_position(a))
+                .zip(of_position(b));
+            for (((measured, identified), nominal), ((f, a), b)) in series.zip(values) {
+                measured.push(f);
+                identified.push(a);
+                nominal.push(b);
             }
         }
-        out
+        Ok(out)
     }
 }
 
@@ -161,7 +185,7 @@ where
         })
         .collect();
     let residual_rms =
-        prediction_error::<M, N, A, P>(motion, layout, drives, theta, identified_force_drives)
+        prediction_error::<M, N, A, P>(motion, layout, drives, theta, identified_force_drives)?
             .joint_rms;
 
     // Validation: a second trajectory, a random one of the same family (not optimised).
@@ -189,42 +213,52 @@ where
         drives,
         theta,
         identified_force_drives,
-    );
+    )?;
     let validation_nominal = prediction_error::<M, N, A, P>(
         &second_motion,
         layout,
         drives,
         nominal_theta,
         &nominal_force_drives,
-    );
+    )?;
 
     let validation_forces =
-        ForceComparison::new::<M, N, A, P>(&second_motion, layout, drives, theta, nominal_theta);
+        ForceComparison::new::<M, N, A, P>(&second_motion, layout, drives, theta, nominal_theta)?;
 
     // The plant's own values: for the report, never used above.
     let truth = truth::<M, N, A, P>(scenario)?;
     let true_theta = column_values(layout, &truth.parameters, &truth.drives);
-    let true_base = layout.base_values(&true_theta);
-    let base_parameters: Vec<Estimate> = (0..layout.base.len())
-        .map(|b| Estimate {
-            name: layout.base_name(b),
-            value: identified.base.values[b],
-            standard_deviation: identified.base.standard_deviations[b],
-            truth: true_base[b],
+    let true_base = layout.base_values(&true_theta)?;
+    let fit = &identified.base;
+    let base_parameters: Vec<Estimate> = fit
+        .values
+        .iter()
+        .zip(&fit.standard_deviations)
+        .zip(&true_base)
+        .enumerate()
+        .map(|(b, ((&value, &standard_deviation), &truth))| {
+            Ok(Estimate {
+                name: layout.base_name(b)?,
+                value,
+                standard_deviation,
+                truth,
+            })
         })
-        .collect();
+        .collect::<Result<_, IdentificationError>>()?;
     let mut friction = Vec::new();
     let what = ["rotor_inertia", "viscous_damping", "coulomb_friction"];
     for (slot, &i) in layout.friction_drives.iter().enumerate() {
         for (k, w) in what.iter().enumerate() {
             let column = layout.inertial + 3 * slot + k;
-            let absorbs = |b: usize| layout.combination[b].iter().any(|c| c.abs() >= 1e-12);
+            let absorbs = |k: &[f64]| k.iter().any(|c| c.abs() >= 1e-12);
             if let Some(b) = layout.base.iter().position(|&c| c == column)
-                && !absorbs(b)
+                && let (Some(k), Some(estimate)) =
+                    (layout.combination.get(b), base_parameters.get(b))
+                && !absorbs(k)
             {
                 friction.push(Estimate {
                     name: format!("#{}.{w}", i + 1),
-                    ..base_parameters[b].clone()
+                    ..estimate.clone()
                 });
             }
         }
@@ -234,12 +268,17 @@ where
             .drives
             .model(*i)
             .map_or([0.0; 3], |m| m.friction_parameters());
-        for (k, w) in what.iter().enumerate() {
+        let values = fit
+            .values
+            .iter()
+            .zip(&fit.standard_deviations)
+            .zip(true_values);
+        for (w, ((&value, &standard_deviation), truth)) in what.iter().zip(values) {
             friction.push(Estimate {
                 name: format!("#{}.{w}", i + 1),
-                value: fit.values[k],
-                standard_deviation: fit.standard_deviations[k],
-                truth: true_values[k],
+                value,
+                standard_deviation,
+                truth,
             });
         }
     }

@@ -31,6 +31,8 @@ pub struct LowPass {
     pub window: f64,
     /// Harmonics kept, M.
     pub harmonics: usize,
+    /// Samples n in the window: the length of every channel [`LowPass::project`] takes.
+    pub samples: usize,
 }
 
 /// One channel's series: the mean, then (cos, sin) coefficients per harmonic.
@@ -61,46 +63,69 @@ impl LowPass {
             start,
             window,
             harmonics,
+            samples,
         })
     }
 
     /// The series of each channel, `channels[c][k]` the sample k of channel c taken at
-    /// `start + (k + offset)·dt` (offset 0.5 for a held command).
-    pub fn project(&self, channels: &[Vec<f64>], offset: f64) -> Vec<Series> {
-        let n = channels.first().map_or(0, Vec::len);
+    /// `start + (k + offset)·dt` (offset 0.5 for a held command); every channel holds
+    /// [`LowPass::samples`] samples (`what` names them in the error otherwise).
+    pub fn project(
+        &self,
+        channels: &[Vec<f64>],
+        offset: f64,
+        what: &'static str,
+    ) -> Result<Vec<Series>, IdentificationError> {
+        let n = self.samples;
+        if let Some(c) = channels.iter().find(|c| c.len() != n) {
+            return Err(IdentificationError::Length {
+                what,
+                expected: n,
+                found: c.len(),
+            });
+        }
+        if channels.is_empty() {
+            return Ok(Vec::new());
+        }
         let dt = self.window / n.max(1) as f64;
         let omega = 2.0 * core::f64::consts::PI / self.window;
-        let mut out: Vec<Series> = channels
-            .iter()
-            .map(|c| Series {
-                mean: c.iter().sum::<f64>() / n.max(1) as f64,
-                cosine: vec![0.0; self.harmonics],
-                sine: vec![0.0; self.harmonics],
-            })
-            .collect();
-        let scale = 2.0 / n.max(1) as f64;
+        // The sums of every harmonic m and channel c, [cos, sin] at m·channels + c.
+        let mut sums = vec![[0.0; 2]; self.harmonics * channels.len()];
+        let mut samples: Vec<core::slice::Iter<'_, f64>> =
+            channels.iter().map(|c| c.iter()).collect();
+        let mut x = vec![0.0; channels.len()];
         for k in 0..n {
+            for (x, sample) in x.iter_mut().zip(&mut samples) {
+                *x = sample.next().copied().unwrap_or(0.0);
+            }
             // cos(mθ), sin(mθ) by the angle-addition recurrence from one sin_cos.
             let (s1, c1) = (omega * (k as f64 + offset) * dt).sin_cos();
             let (mut s, mut c) = (s1, c1);
-            for m in 0..self.harmonics {
-                for (series, channel) in out.iter_mut().zip(channels) {
-                    let x = channel[k];
-                    series.cosine[m] += x * c;
-                    series.sine[m] += x * s;
+            for harmonic in sums.chunks_exact_mut(channels.len()) {
+                for (sum, &x) in harmonic.iter_mut().zip(&x) {
+                    sum[0] += x * c;
+                    sum[1] += x * s;
                 }
                 let next_c = c * c1 - s * s1;
                 s = s * c1 + c * s1;
                 c = next_c;
             }
         }
-        for series in &mut out {
-            for m in 0..self.harmonics {
-                series.cosine[m] *= scale;
-                series.sine[m] *= scale;
-            }
-        }
-        out
+        let scale = 2.0 / n.max(1) as f64;
+        Ok(channels
+            .iter()
+            .enumerate()
+            .map(|(channel, samples)| {
+                let harmonic = sums
+                    .chunks_exact(channels.len())
+                    .filter_map(|harmonic| harmonic.get(channel));
+                Series {
+                    mean: samples.iter().sum::<f64>() / n.max(1) as f64,
+                    cosine: harmonic.clone().map(|sum| sum[0] * scale).collect(),
+                    sine: harmonic.map(|sum| sum[1] * scale).collect(),
+                }
+            })
+            .collect())
     }
 
     /// The value, first and second derivative of `series` at time `t`.
@@ -108,10 +133,9 @@ impl LowPass {
         let omega = 2.0 * core::f64::consts::PI / self.window;
         let tau = t - self.start;
         let mut out = [series.mean, 0.0, 0.0];
-        for m in 0..self.harmonics {
+        for (m, (&a, &b)) in series.cosine.iter().zip(&series.sine).enumerate() {
             let w = (m + 1) as f64 * omega;
             let (s, c) = (w * tau).sin_cos();
-            let (a, b) = (series.cosine[m], series.sine[m]);
             out[0] += a * c + b * s;
             out[1] += w * (b * c - a * s);
             out[2] -= w * w * (a * c + b * s);
@@ -122,6 +146,8 @@ impl LowPass {
 
 /// Solves the N×N symmetric positive definite system `a`·x = `b` by Cholesky; `None` if
 /// `a` is not positive definite.
+// i, j, k < N: a is [[f64; N]; N] and b is [f64; N].
+#[allow(clippy::indexing_slicing)]
 fn cholesky_solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
     for j in 0..N {
         let mut d = a[j][j];
@@ -172,20 +198,20 @@ pub fn configuration<M: Mechanism<N, A, P>, const N: usize, const A: usize, cons
         M::actuator_jacobian(&q, &mut j);
         let mut normal = [[0.0; N]; N];
         let mut rhs = [0.0; N];
-        for i in 0..A {
-            let e = lengths[i] - l[i];
-            for a in 0..N {
-                rhs[a] += j[i][a] * e;
-                for b in 0..N {
-                    normal[a][b] += j[i][a] * j[i][b];
+        for ((length, l), j) in lengths.iter().zip(&l).zip(&j) {
+            let e = length - l;
+            for ((rhs, normal), &j_a) in rhs.iter_mut().zip(&mut normal).zip(j) {
+                *rhs += j_a * e;
+                for (normal, &j_b) in normal.iter_mut().zip(j) {
+                    *normal += j_a * j_b;
                 }
             }
         }
         let step = cholesky_solve(normal, rhs).ok_or(IdentificationError::Signal {
             reason: "the actuator Jacobian lost rank in the Gauss–Newton solve",
         })?;
-        for a in 0..N {
-            q[a] += step[a];
+        for (q, step) in q.iter_mut().zip(&step) {
+            *q += step;
         }
         if step.iter().all(|s| s.abs() < 1e-14) {
             break;
