@@ -172,30 +172,26 @@ impl<const A: usize> DriveSet<A> {
         offsets: &[f64; A],
     ) -> Result<Self, DriveError> {
         let mut models = [None; A];
-        let mut r = [1.0; A];
-        let mut kf = [1.0; A];
-        for i in 0..A {
-            if limits[i].is_nan() || limits[i] <= 0.0 {
+        let inputs = drives.iter().zip(limits.iter().zip(offsets));
+        for (i, (model, (drive, (&limit, &offset)))) in models.iter_mut().zip(inputs).enumerate() {
+            if limit.is_nan() || limit <= 0.0 {
                 return Err(DriveError::InvalidConfig {
                     reason: "actuator limits must be > 0",
                 });
             }
-            if !offsets[i].is_finite() {
+            if !offset.is_finite() {
                 return Err(DriveError::InvalidConfig {
                     reason: "position offsets must be finite",
                 });
             }
-            if let Some(d) = drives[i] {
-                let m = DriveModel::new(i, d)?;
-                r[i] = m.output_per_motor_radian;
-                kf[i] = m.torque_per_force;
-                models[i] = Some(m);
+            if let Some(d) = *drive {
+                *model = Some(DriveModel::new(i, d)?);
             }
         }
         Ok(Self {
             models,
-            r,
-            kf,
+            r: models.map(|m| m.map_or(1.0, |m| m.output_per_motor_radian)),
+            kf: models.map(|m| m.map_or(1.0, |m| m.torque_per_force)),
             offsets: *offsets,
             limits: *limits,
         })
@@ -246,45 +242,55 @@ impl<const A: usize> DriveSet<A> {
     /// Motor torque limits τm,max = |K_f|·limit: P/(2π·η)·limit for a ball screw,
     /// limit/(ratio·η) for a gear, the force limit itself for an ideal source.
     pub fn torque_limits(&self) -> [f64; A] {
-        core::array::from_fn(|i| self.kf[i].abs() * self.limits[i])
+        zip_map(&self.kf, &self.limits, |kf, limit| kf.abs() * limit)
     }
 
     /// Motor torques that hold joint-side forces `forces` statically: τm = K_f·F.
     pub fn torques_for_forces(&self, forces: &[f64; A]) -> [f64; A] {
-        core::array::from_fn(|i| self.kf[i] * forces[i])
+        zip_map(&self.kf, forces, |kf, f| kf * f)
     }
 
     /// Joint-side forces that motor torques `torques` hold statically: F = τm/K_f.
     pub fn forces_for_torques(&self, torques: &[f64; A]) -> [f64; A] {
-        core::array::from_fn(|i| torques[i] / self.kf[i])
+        zip_map(torques, &self.kf, |t, kf| t / kf)
     }
 
     /// Motor angles for joint-side drive positions: θm = (x − x₀)/r.
     pub fn motor_angles_for_positions(&self, positions: &[f64; A]) -> [f64; A] {
-        core::array::from_fn(|i| (positions[i] - self.offsets[i]) / self.r[i])
+        let shifted = zip_map(positions, &self.offsets, |x, x0| x - x0);
+        zip_map(&shifted, &self.r, |d, r| d / r)
     }
 
     /// Joint-side drive positions for motor angles: x = r·θm + x₀.
     pub fn positions_for_motor_angles(&self, angles: &[f64; A]) -> [f64; A] {
-        core::array::from_fn(|i| self.r[i] * angles[i] + self.offsets[i])
+        let scaled = zip_map(&self.r, angles, |r, angle| r * angle);
+        zip_map(&scaled, &self.offsets, |x, x0| x + x0)
     }
 
     /// Motor velocities for joint-side drive rates: θ̇m = ẋ/r.
     pub fn motor_velocities_for_rates(&self, rates: &[f64; A]) -> [f64; A] {
-        core::array::from_fn(|i| rates[i] / self.r[i])
+        zip_map(rates, &self.r, |rate, r| rate / r)
     }
 
     /// Joint-side drive rates for motor velocities: ẋ = r·θ̇m.
     pub fn rates_for_motor_velocities(&self, velocities: &[f64; A]) -> [f64; A] {
-        core::array::from_fn(|i| self.r[i] * velocities[i])
+        zip_map(&self.r, velocities, |r, v| r * v)
     }
 
     /// `torques` clipped to ±[`DriveSet::torque_limits`].
     pub fn saturate(&self, torques: &[f64; A]) -> [f64; A] {
-        core::array::from_fn(|i| {
-            // m > 0: limits > 0 and K_f ≠ 0 are checked in `new`.
-            let m = self.kf[i].abs() * self.limits[i];
-            torques[i].clamp(-m, m)
-        })
+        // m > 0 (never NaN): limits > 0 and K_f ≠ 0 are checked in `new`, so `clamp`
+        // cannot panic.
+        zip_map(torques, &self.torque_limits(), |t, m| t.clamp(-m, m))
     }
+}
+
+/// `f(a_i, b_i)` for every i.
+#[inline(always)]
+fn zip_map<const A: usize>(a: &[f64; A], b: &[f64; A], f: impl Fn(f64, f64) -> f64) -> [f64; A] {
+    let mut out = *a;
+    for (x, &y) in out.iter_mut().zip(b) {
+        *x = f(*x, y);
+    }
+    out
 }

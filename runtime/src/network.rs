@@ -71,28 +71,40 @@ impl<const I: usize, const H: usize, const O: usize> Network<I, H, O> {
         let norm = 1.0 + self.input.iter().map(|v| v * v).sum::<f64>();
         let scale = self.learning_rate / norm;
         // δ_o = ∂E/∂y · g'(v), g'(v) = ½(1 − tanh² v)
-        let delta_o: [f64; O] = core::array::from_fn(|o| {
-            let t = math::tanh(self.output_pre[o]);
-            d_cost_d_output[o] * 0.5 * (1.0 - t * t)
-        });
-        let delta_h: [f64; H] = core::array::from_fn(|h| {
-            let back: f64 = (0..O).map(|o| delta_o[o] * self.output[o][h]).sum();
-            back * (1.0 - self.hidden_out[h] * self.hidden_out[h])
-        });
-        for o in 0..O {
-            for h in 0..H {
-                let step = -scale * delta_o[o] * self.hidden_out[h]
-                    + self.momentum * self.output_momentum[o][h];
-                self.output_momentum[o][h] = step;
-                self.output[o][h] += step;
+        let mut delta_o = [0.0; O];
+        for ((d, &pre), &dy) in delta_o
+            .iter_mut()
+            .zip(&self.output_pre)
+            .zip(d_cost_d_output)
+        {
+            let t = math::tanh(pre);
+            *d = dy * 0.5 * (1.0 - t * t);
+        }
+        // δ_h = (W_oᵀ·δ_o) ⊙ (1 − h²); the sums start at −0.0 as `Iterator::sum` does.
+        let mut delta_h = [-0.0; H];
+        for (row, &d) in self.output.iter().zip(&delta_o) {
+            for (back, &w) in delta_h.iter_mut().zip(row) {
+                *back += d * w;
             }
         }
-        for h in 0..H {
-            for i in 0..I {
-                let step = -scale * delta_h[h] * self.input[i]
-                    + self.momentum * self.hidden_momentum[h][i];
-                self.hidden_momentum[h][i] = step;
-                self.hidden[h][i] += step;
+        for (back, &h) in delta_h.iter_mut().zip(&self.hidden_out) {
+            *back *= 1.0 - h * h;
+        }
+        let momentum = self.momentum;
+        let output_rows = self.output.iter_mut().zip(&mut self.output_momentum);
+        for ((weights, steps), &d) in output_rows.zip(&delta_o) {
+            for ((w, previous), &h) in weights.iter_mut().zip(steps).zip(&self.hidden_out) {
+                let step = -scale * d * h + momentum * *previous;
+                *previous = step;
+                *w += step;
+            }
+        }
+        let hidden_rows = self.hidden.iter_mut().zip(&mut self.hidden_momentum);
+        for ((weights, steps), &d) in hidden_rows.zip(&delta_h) {
+            for ((w, previous), &x) in weights.iter_mut().zip(steps).zip(&self.input) {
+                let step = -scale * d * x + momentum * *previous;
+                *previous = step;
+                *w += step;
             }
         }
     }

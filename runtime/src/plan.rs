@@ -72,9 +72,12 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize, cons
         kernel_cycle(self, state, &mut cycle)?;
         let mut bias = [0.0; A];
         M::actuator_jacobian_rate_times_qd(&state.q, &state.qd, &mut bias);
-        let jr = &cycle.jr;
-        let rate = core::array::from_fn(|i| dot(&jr[i], &state.qd));
-        let acceleration = core::array::from_fn(|i| dot(&jr[i], &state.qdd) + bias[i]);
+        let rate = cycle.jr.map(|row| dot(&row, &state.qd));
+        // L̈ = J_r·q̈ + J̇_r·q̇, row by row onto the bias J̇_r·q̇.
+        let mut acceleration = bias;
+        for (a, row) in acceleration.iter_mut().zip(&cycle.jr) {
+            *a += dot(row, &state.qdd);
+        }
         let mut forces = cycle.f_r;
         clip_to_limits(&mut forces, &M::LIMITS);
         Ok(Plan {
@@ -238,10 +241,12 @@ impl<const N: usize, const A: usize, const R: usize> Plan<N, A, R> {
     /// ideal force source), rates L̇_d and forces F_des. The controllers' errors are then
     /// zero: what remains of their command is the model feed-forward.
     pub fn ideal_measurement(&self, drives: &DriveSet<A>, time: f64) -> Measurement<A> {
-        let position = core::array::from_fn(|i| match drives.model(i) {
-            Some(m) => self.position[i] + self.forces[i] / m.drive.stiffness,
-            None => self.position[i],
-        });
+        let mut position = self.position;
+        for ((x, &force), model) in position.iter_mut().zip(&self.forces).zip(drives.models()) {
+            if let Some(m) = model {
+                *x += force / m.drive.stiffness;
+            }
+        }
         Measurement {
             time,
             position,
