@@ -329,29 +329,43 @@ pub struct Workspace<'a> {
 
 impl<'a> Workspace<'a> {
     /// The length of the buffer [`Workspace::split`] needs: A·(N + 2) + N·(2N + 3).
+    /// Saturating: sizes whose buffer would not fit a `usize` need `usize::MAX`, which no
+    /// buffer holds.
     pub const fn len(dof: usize, actuators: usize) -> usize {
-        actuators * (dof + 2) + dof * (2 * dof + 3)
+        let per_actuator = actuators.saturating_mul(dof.saturating_add(2));
+        let per_dof = dof.saturating_mul(dof.saturating_mul(2).saturating_add(3));
+        per_actuator.saturating_add(per_dof)
     }
 
     /// A workspace for N = `dof`, A = `actuators` cut from `buffer` (at least
     /// [`Workspace::len`] long; the rest is unused).
     pub fn split(buffer: &'a mut [f64], dof: usize, actuators: usize) -> Result<Self, FkError> {
-        let needed = Self::len(dof, actuators);
-        if buffer.len() < needed {
-            return Err(FkError::WrongLength {
-                what: Quantity::Workspace,
-                expected: needed,
-                actual: buffer.len(),
-            });
+        let too_short = FkError::WrongLength {
+            what: Quantity::Workspace,
+            expected: Self::len(dof, actuators),
+            actual: buffer.len(),
+        };
+        if buffer.len() < Self::len(dof, actuators) {
+            return Err(too_short);
         }
-        let (residual, rest) = buffer.split_at_mut(actuators);
-        let (trial_residual, rest) = rest.split_at_mut(actuators);
-        let (jacobian, rest) = rest.split_at_mut(actuators * dof);
-        let (normal, rest) = rest.split_at_mut(dof * dof);
-        let (factor, rest) = rest.split_at_mut(dof * dof);
-        let (gradient, rest) = rest.split_at_mut(dof);
-        let (step, rest) = rest.split_at_mut(dof);
-        let (trial, _) = rest.split_at_mut(dof);
+        // Each piece is cut off the front of what is left; the check above makes every cut
+        // fit, and a cut that did not would give the same error, not a panic.
+        let mut rest = buffer;
+        let mut cut = |len: usize| -> Result<&'a mut [f64], FkError> {
+            let (piece, tail) = core::mem::take(&mut rest)
+                .split_at_mut_checked(len)
+                .ok_or(too_short)?;
+            rest = tail;
+            Ok(piece)
+        };
+        let residual = cut(actuators)?;
+        let trial_residual = cut(actuators)?;
+        let jacobian = cut(actuators.saturating_mul(dof))?;
+        let normal = cut(dof.saturating_mul(dof))?;
+        let factor = cut(dof.saturating_mul(dof))?;
+        let gradient = cut(dof)?;
+        let step = cut(dof)?;
+        let trial = cut(dof)?;
         Ok(Self {
             residual,
             trial_residual,
@@ -368,9 +382,9 @@ impl<'a> Workspace<'a> {
         let sizes = [
             (self.residual.len(), actuators),
             (self.trial_residual.len(), actuators),
-            (self.jacobian.len(), actuators * dof),
-            (self.normal.len(), dof * dof),
-            (self.factor.len(), dof * dof),
+            (self.jacobian.len(), actuators.saturating_mul(dof)),
+            (self.normal.len(), dof.saturating_mul(dof)),
+            (self.factor.len(), dof.saturating_mul(dof)),
             (self.gradient.len(), dof),
             (self.step.len(), dof),
             (self.trial.len(), dof),
@@ -438,7 +452,12 @@ pub fn solve_in_place<K: Kinematics + ?Sized>(
     'outer: loop {
         normal_equations(ws.jacobian, ws.residual, n, ws.normal, ws.gradient);
         if iterations == 0 {
-            let largest = (0..n).map(|i| ws.normal[i * n + i]).fold(0.0, f64::max);
+            // The diagonal of the n×n H: every (n + 1)-th value.
+            let largest = ws
+                .normal
+                .iter()
+                .step_by(n + 1)
+                .fold(0.0, |m, &d| f64::max(m, d));
             // A zero Jacobian still gets a positive damping (and then a singular verdict).
             mu = options.initial_damping * if largest > 0.0 { largest } else { 1.0 };
         }
@@ -552,15 +571,17 @@ fn max_abs(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |m, x| f64::max(m, x.abs()))
 }
 
-/// H = JᵀJ (lower triangle and diagonal; the upper is not used) and g = Jᵀr.
+/// H = JᵀJ (lower triangle and diagonal; the upper is not used) and g = Jᵀr, for J with
+/// rows of n ≥ 1 values (the caller checked n) and H of n rows of n.
 fn normal_equations(j: &[f64], r: &[f64], n: usize, h: &mut [f64], g: &mut [f64]) {
     h.fill(0.0);
     g.fill(0.0);
     for (row, ri) in j.chunks_exact(n).zip(r) {
-        for a in 0..n {
-            g[a] += row[a] * ri;
-            for b in 0..=a {
-                h[a * n + b] += row[a] * row[b];
+        let columns = row.iter().zip(g.iter_mut()).zip(h.chunks_exact_mut(n));
+        for (a, ((ja, ga), h_row)) in columns.enumerate() {
+            *ga += ja * ri;
+            for (hab, jb) in h_row.iter_mut().zip(row).take(a + 1) {
+                *hab += ja * jb;
             }
         }
     }
@@ -570,8 +591,9 @@ fn normal_equations(j: &[f64], r: &[f64], n: usize, h: &mut [f64], g: &mut [f64]
 /// definite (the caller increases μ).
 fn damped_step(ws: &mut Workspace<'_>, n: usize, mu: f64) -> bool {
     ws.factor.copy_from_slice(ws.normal);
-    for i in 0..n {
-        ws.factor[i * n + i] += mu;
+    // The diagonal of the n×n factor: every (n + 1)-th value.
+    for d in ws.factor.iter_mut().step_by(n + 1) {
+        *d += mu;
     }
     if cholesky_in_place(ws.factor, n).is_err() {
         return false;
@@ -766,14 +788,15 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>
                 what: Quantity::Measured,
                 index,
             }
-        } else if let Some(index) = guard.last_measured.and_then(|last| {
-            (0..A).find(|&i| !((measured[i] - last[i]).abs() <= guard.max_jump[i]))
+        } else if let Some((index, jump)) = guard.last_measured.and_then(|last| {
+            let changes = measured.iter().zip(&last).zip(&guard.max_jump);
+            changes.enumerate().find_map(|(i, ((x, previous), max))| {
+                let jump = x - previous;
+                (!(jump.abs() <= *max)).then_some((i, jump))
+            })
         }) {
             bump(&mut guard.counts.spike);
-            FkError::Jump {
-                index,
-                jump: measured[index] - guard.last_measured.map_or(0.0, |l| l[index]),
-            }
+            FkError::Jump { index, jump }
         } else {
             let mut options = self.options;
             if guard.singular_threshold > options.singular_threshold {
