@@ -238,13 +238,100 @@ const SCALE_RATE: f64 = 0.01;
 /// the bound within a few samples while an isolated spike does not).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MeasurementScreen<const A: usize> {
-    last: [[f64; A]; 3],
-    last_reference: [[f64; A]; 3],
-    previous: [[f64; A]; 3],
-    scale2: [[f64; A]; 3],
-    rejected_in_a_row: [[u32; A]; 3],
-    seen: [[u32; A]; 3],
+    /// Per kind (position, velocity, force), per drive.
+    channels: [[Channel; A]; 3],
     peak_innovation: f64,
+}
+
+/// The screen's state of one channel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Channel {
+    /// The last accepted sample, and the plan's value then.
+    last: f64,
+    last_reference: f64,
+    /// The previous raw sample (NaN before the first).
+    previous: f64,
+    /// s², the innovation scale.
+    scale2: f64,
+    rejected_in_a_row: u32,
+    /// Accepted samples.
+    seen: u32,
+}
+
+impl Channel {
+    const NEW: Channel = Channel {
+        last: 0.0,
+        last_reference: 0.0,
+        previous: f64::NAN,
+        scale2: 0.0,
+        rejected_in_a_row: 0,
+        seen: 0,
+    };
+
+    /// Checks sample `x` against the plan's value `p` with noise σ = `s`: true when
+    /// accepted; the rejections are counted into `counts`, an accepted innovation raises
+    /// `peak_innovation`.
+    fn check<const A: usize>(
+        &mut self,
+        (x, p, s): (f64, f64, f64),
+        config: &GuardConfig<A>,
+        counts: &mut GuardCounts,
+        peak_innovation: &mut f64,
+    ) -> bool {
+        if !x.is_finite() {
+            bump(&mut counts.non_finite_measurement);
+            return false;
+        }
+        let previous = self.previous;
+        self.previous = x;
+        let noisy = s > 0.0 && s.is_finite();
+        if !noisy || !p.is_finite() {
+            self.accept(x, if p.is_finite() { p } else { x });
+            return true;
+        }
+        // A noisy reading never repeats exactly: a repeat is a frozen sensor.
+        if x == previous {
+            bump(&mut counts.stale_measurement);
+            return false;
+        }
+        let seen = self.seen;
+        if seen == 0 {
+            self.accept(x, p);
+            return true;
+        }
+        let innovation = (x - self.last) - (p - self.last_reference);
+        let square = innovation * innovation;
+        if seen <= config.spike_warm_up {
+            self.scale2 += (square - self.scale2) / f64::from(seen);
+            self.accept(x, p);
+            return true;
+        }
+        let sigma_eff = math::sqrt(self.scale2.max(s * s));
+        let bound = config.spike_sigmas * sigma_eff;
+        let held_long = self.rejected_in_a_row >= config.spike_hold_periods;
+        if !(innovation.abs() <= bound) && !held_long {
+            bump(&mut counts.spike);
+            let clipped = bound * bound;
+            if clipped.is_finite() {
+                self.scale2 += SCALE_RATE * (clipped - self.scale2);
+            }
+            self.rejected_in_a_row = self.rejected_in_a_row.saturating_add(1);
+            return false;
+        }
+        if !held_long {
+            *peak_innovation = peak_innovation.max(innovation.abs() / sigma_eff);
+        }
+        self.scale2 += SCALE_RATE * (square - self.scale2);
+        self.accept(x, p);
+        true
+    }
+
+    fn accept(&mut self, x: f64, reference: f64) {
+        self.seen = self.seen.saturating_add(1);
+        self.last = x;
+        self.last_reference = reference;
+        self.rejected_in_a_row = 0;
+    }
 }
 
 impl<const A: usize> Default for MeasurementScreen<A> {
@@ -257,12 +344,7 @@ impl<const A: usize> MeasurementScreen<A> {
     /// A screen that has seen nothing yet.
     pub const fn new() -> Self {
         Self {
-            last: [[0.0; A]; 3],
-            last_reference: [[0.0; A]; 3],
-            previous: [[f64::NAN; A]; 3],
-            scale2: [[0.0; A]; 3],
-            rejected_in_a_row: [[0; A]; 3],
-            seen: [[0; A]; 3],
+            channels: [[Channel::NEW; A]; 3],
             peak_innovation: 0.0,
         }
     }
@@ -288,67 +370,15 @@ impl<const A: usize> MeasurementScreen<A> {
             (&m.velocity, &reference.velocity, &config.velocity_sigma),
             (&m.force, &reference.force, &config.force_sigma),
         ];
-        for (c, (values, planned, sigma)) in channels.into_iter().enumerate() {
-            for i in 0..A {
-                let (x, p, s) = (values[i], planned[i], sigma[i]);
-                if !x.is_finite() {
-                    bump(&mut counts.non_finite_measurement);
-                    valid[i] = false;
-                    continue;
+        for (states, (values, planned, sigma)) in self.channels.iter_mut().zip(channels) {
+            let samples = values.iter().zip(planned).zip(sigma);
+            for ((state, ok), ((&x, &p), &s)) in states.iter_mut().zip(&mut valid).zip(samples) {
+                if !state.check((x, p, s), config, counts, &mut self.peak_innovation) {
+                    *ok = false;
                 }
-                let previous = self.previous[c][i];
-                self.previous[c][i] = x;
-                let noisy = s > 0.0 && s.is_finite();
-                if !noisy || !p.is_finite() {
-                    self.accept(c, i, x, if p.is_finite() { p } else { x });
-                    continue;
-                }
-                // A noisy reading never repeats exactly: a repeat is a frozen sensor.
-                if x == previous {
-                    bump(&mut counts.stale_measurement);
-                    valid[i] = false;
-                    continue;
-                }
-                let seen = self.seen[c][i];
-                if seen == 0 {
-                    self.accept(c, i, x, p);
-                    continue;
-                }
-                let innovation = (x - self.last[c][i]) - (p - self.last_reference[c][i]);
-                let square = innovation * innovation;
-                if seen <= config.spike_warm_up {
-                    self.scale2[c][i] += (square - self.scale2[c][i]) / f64::from(seen);
-                    self.accept(c, i, x, p);
-                    continue;
-                }
-                let sigma_eff = math::sqrt(self.scale2[c][i].max(s * s));
-                let bound = config.spike_sigmas * sigma_eff;
-                let held_long = self.rejected_in_a_row[c][i] >= config.spike_hold_periods;
-                if !(innovation.abs() <= bound) && !held_long {
-                    bump(&mut counts.spike);
-                    let clipped = bound * bound;
-                    if clipped.is_finite() {
-                        self.scale2[c][i] += SCALE_RATE * (clipped - self.scale2[c][i]);
-                    }
-                    self.rejected_in_a_row[c][i] = self.rejected_in_a_row[c][i].saturating_add(1);
-                    valid[i] = false;
-                    continue;
-                }
-                if !held_long {
-                    self.peak_innovation = self.peak_innovation.max(innovation.abs() / sigma_eff);
-                }
-                self.scale2[c][i] += SCALE_RATE * (square - self.scale2[c][i]);
-                self.accept(c, i, x, p);
             }
         }
         Screened { valid }
-    }
-
-    fn accept(&mut self, c: usize, i: usize, x: f64, reference: f64) {
-        self.seen[c][i] = self.seen[c][i].saturating_add(1);
-        self.last[c][i] = x;
-        self.last_reference[c][i] = reference;
-        self.rejected_in_a_row[c][i] = 0;
     }
 }
 
