@@ -42,7 +42,7 @@
 //! anti-windup in every integrator, and a diverging network falls back to the fixed gains.
 
 use crate::drive::DriveSet;
-use crate::guard::{ChannelReference, GuardConfig, GuardCounts, MeasurementScreen, bump};
+use crate::guard::{ChannelReference, GuardConfig, GuardCounts, MeasurementScreen, Screened, bump};
 use crate::measurement::Measurement;
 use crate::network::Network;
 use crate::plan::Plan;
@@ -236,38 +236,215 @@ struct DriveBelief {
     driven: bool,
 }
 
+/// The controller's state of one actuator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Axis {
+    /// What the controller believes of its drive.
+    drive: DriveBelief,
+    /// The position and velocity PI integrals.
+    position_integral: f64,
+    velocity_integral: f64,
+    /// The feedback part of the last safe command (held while the sensors are rejected).
+    held_feedback: f64,
+    /// The last safe command: the drive's torque command.
+    last_command: f64,
+}
+
+/// The state of one force branch: a force-controlled actuator and its force loop.
+#[derive(Debug, Clone, Copy)]
+struct Branch {
+    /// The actuator (< A: [`HybridController::new`] takes it from the roles' positions).
+    actuator: usize,
+    /// The drive's [`DriveBelief::force_gain_scale`].
+    gain_scale: f64,
+    /// The force PID's output (N), and its errors of the last two periods.
+    output: f64,
+    previous_error: f64,
+    older_error: f64,
+    /// The network of the PID's gains, and the terms the gains multiplied last period.
+    network: Network<3, 4, 3>,
+    gradient: [f64; 3],
+    /// Whether the network fell back to the fixed gains.
+    fallback: bool,
+    /// The exponential mean square of the network's error (divergence guard).
+    error_ms: f64,
+}
+
+/// What the loops of one drive read in a period: the plan's values, the sensors' and the
+/// limits.
+#[derive(Debug, Clone, Copy)]
+struct DriveInput {
+    position: f64,
+    rate: f64,
+    acceleration: f64,
+    force: f64,
+    measured_position: f64,
+    measured_velocity: f64,
+    measured_force: f64,
+    valid: bool,
+    force_limit: f64,
+    torque_limit: f64,
+}
+
+impl DriveInput {
+    /// Drive `i`'s values (`None` for i ≥ A).
+    #[inline(always)]
+    fn of<const N: usize, const A: usize, const R: usize>(
+        plan: &Plan<N, A, R>,
+        measurement: &Measurement<A>,
+        screened: &Screened<A>,
+        guards: &GuardConfig<A>,
+        i: usize,
+    ) -> Option<Self> {
+        Some(Self {
+            position: *plan.position.get(i)?,
+            rate: *plan.rate.get(i)?,
+            acceleration: *plan.acceleration.get(i)?,
+            force: *plan.forces.get(i)?,
+            measured_position: *measurement.position.get(i)?,
+            measured_velocity: *measurement.velocity.get(i)?,
+            measured_force: *measurement.force.get(i)?,
+            valid: *screened.valid.get(i)?,
+            force_limit: *guards.force_limit.get(i)?,
+            torque_limit: *guards.torque_limit.get(i)?,
+        })
+    }
+}
+
+impl DriveBelief {
+    /// The model feed-forward torque for force `force` along the plan.
+    #[inline(always)]
+    fn feedforward(&self, input: &DriveInput, force: f64, coulomb_velocity: f64) -> f64 {
+        let omega = input.rate / self.r;
+        let alpha = input.acceleration / self.r;
+        self.kf * force
+            + self.rotor_inertia * alpha
+            + self.viscous * omega
+            + self.coulomb * math::tanh(omega / coulomb_velocity)
+    }
+}
+
+impl Axis {
+    /// The command `torque` (of which `feedforward` is the model's part), saturated at
+    /// `torque_limit`, as the drive's command; a non-finite command leaves the last safe
+    /// one. True when the command was changed (the caller undoes its integrators).
+    #[inline(always)]
+    fn commit(
+        &mut self,
+        torque: f64,
+        feedforward: f64,
+        torque_limit: f64,
+        counts: &mut GuardCounts,
+    ) -> bool {
+        if !torque.is_finite() {
+            bump(&mut counts.non_finite_command);
+            return true;
+        }
+        let (limited, saturated) = limit(torque, torque_limit);
+        if saturated {
+            bump(&mut counts.command_saturated);
+        }
+        self.last_command = limited;
+        let feedback = limited - feedforward;
+        if feedback.is_finite() {
+            self.held_feedback = feedback;
+        }
+        saturated
+    }
+}
+
+impl Branch {
+    /// The force loop's output (N) at set-point `set` and measured force `measured`, in
+    /// the incremental form u(k) = u(k−1) + K_p·(e − e₁) + K_i·dt·e + K_d·(e − 2e₁ + e₂)/dt
+    /// (e₁, e₂ the errors of the last two periods): the same as the positional PID for
+    /// constant gains, and without jumps of K_i·∫e when the network changes K_i. With
+    /// `networked`, the gains come from the branch's network until it falls back.
+    fn force_loop<const A: usize>(
+        &mut self,
+        networked: bool,
+        config: &ControlConfig,
+        guards: &GuardConfig<A>,
+        counts: &mut GuardCounts,
+        (set, measured): (f64, f64),
+        dt: f64,
+    ) -> f64 {
+        let e = set - measured;
+        let (e1, e2) = (self.previous_error, self.older_error);
+        let terms = [e - e1, e * dt, (e - 2.0 * e1 + e2) / dt];
+        let mut networked = networked && !self.fallback;
+        if networked {
+            let s = config.network_error_scale;
+            // Learn from the last increment: E = ½·(e/s)², ∂e/∂u ≈ −1 (more command, more
+            // force), ∂u/∂K = the terms the gains multiplied; the outputs are K/K_max.
+            let mut grad = self.gradient;
+            for (g, m) in grad.iter_mut().zip(&config.network_gain_max) {
+                *g = -(e / s) * *g * m / s;
+            }
+            self.network.learn(&grad);
+            self.error_ms += ERROR_MEAN_RATE * (e * e - self.error_ms);
+            if diverged(&mut self.network, self.error_ms, guards, counts) {
+                self.fallback = true;
+                networked = false;
+            }
+        }
+        let (kp, ki, kd) = if networked {
+            let s = config.network_error_scale;
+            let f = config.network_force_scale;
+            let [yp, yi, yd] = self.network.forward(&[set / f, measured / f, e / s]);
+            let [mp, mi, md] = config.network_gain_max;
+            (yp * mp, yi * mi, yd * md)
+        } else {
+            (config.force_kp, config.force_ki, config.force_kd)
+        };
+        let [dp, di, dd] = terms;
+        self.output += self.gain_scale * (kp * dp + ki * di + kd * dd);
+        self.gradient = terms;
+        self.older_error = e1;
+        self.previous_error = e;
+        self.output
+    }
+}
+
+/// The divergence guard of a network after a learning step: non-finite or too large
+/// weights, or an error whose mean square has grown beyond the bound. On divergence the
+/// weights are clamped and the caller falls back to the fixed gains.
+fn diverged<const I: usize, const H: usize, const O: usize, const A: usize>(
+    network: &mut Network<I, H, O>,
+    error_ms: f64,
+    guards: &GuardConfig<A>,
+    counts: &mut GuardCounts,
+) -> bool {
+    let bound = guards.weight_bound;
+    let growing = !(math::sqrt(error_ms) <= guards.divergence_error);
+    if network.is_bounded(bound) && !growing {
+        return false;
+    }
+    network.clamp_weights(bound);
+    bump(&mut counts.network_fallback);
+    true
+}
+
 /// The force–position hybrid controller of N coordinates, A actuators, R redundant.
 #[derive(Debug, Clone)]
 pub struct HybridController<const N: usize, const A: usize, const R: usize> {
     strategy: Strategy,
     config: ControlConfig,
-    drives: [DriveBelief; A],
+    axes: [Axis; A],
+    /// The position-controlled actuators (each < A), in actuator order.
     position_index: [usize; N],
-    force_index: [usize; R],
-    position_integral: [f64; A],
-    velocity_integral: [f64; A],
-    force_output: [f64; R],
-    previous_force_error: [f64; R],
-    older_force_error: [f64; R],
+    /// The force branches, in actuator order.
+    branches: [Branch; R],
+    /// Δτ_R, the coordination's correction of the redundant forces.
     correction: [f64; R],
-    pid_networks: [Network<3, 4, 3>; R],
-    pid_gradients: [[f64; 3]; R],
     coordination_network: Network<N, 10, R>,
     lambda: [f64; R],
     coordination_pending: Option<[f64; R]>,
     guards: GuardConfig<A>,
     screen: MeasurementScreen<A>,
     counts: GuardCounts,
-    /// The feedback part of each drive's last safe command (held while its sensors are
-    /// rejected).
-    held_feedback: [f64; A],
-    /// The last safe command of each drive.
-    last_command: [f64; A],
-    /// Whether each PID network, and the coordination network, fell back to fixed gains.
-    pid_fallback: [bool; R],
+    /// Whether the coordination network fell back to fixed gains.
     coordination_fallback: bool,
-    /// Exponential mean squares of the networks' errors (divergence guard).
-    pid_error_ms: [f64; R],
+    /// Exponential mean square of the coordination network's error (divergence guard).
     coordination_error_ms: f64,
 }
 
@@ -336,48 +513,54 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
                 }
             }
         }
-        let force_controlled = roles.map(|r| r == Role::Force);
+        // The first N position and the first R force actuators, in actuator order (further
+        // ones of a role have no slot and get no command).
         let mut position_index = [0; N];
         let mut force_index = [0; R];
-        let (mut p, mut f) = (0, 0);
-        for (i, &is_force) in force_controlled.iter().enumerate() {
-            if is_force && f < R {
-                force_index[f] = i;
-                f += 1;
-            } else if !is_force && p < N {
-                position_index[p] = i;
-                p += 1;
+        let (mut positions, mut forces) = (position_index.iter_mut(), force_index.iter_mut());
+        for (i, role) in roles.iter().enumerate() {
+            let slot = if *role == Role::Force {
+                forces.next()
+            } else {
+                positions.next()
+            };
+            if let Some(slot) = slot {
+                *slot = i;
             }
         }
         let mut rng = SplitMix64::new(config.seed);
-        let pid_networks =
-            core::array::from_fn(|_| Network::new(&mut rng, config.learning_rate, config.momentum));
+        let branches = force_index.map(|i| Branch {
+            actuator: i,
+            gain_scale: beliefs.get(i).map_or(1.0, |b| b.force_gain_scale),
+            output: 0.0,
+            previous_error: 0.0,
+            older_error: 0.0,
+            network: Network::new(&mut rng, config.learning_rate, config.momentum),
+            gradient: [0.0; 3],
+            fallback: false,
+            error_ms: 0.0,
+        });
         let coordination_network = Network::new(&mut rng, config.learning_rate, config.momentum);
         Self {
             strategy,
             config,
-            drives: beliefs,
+            axes: beliefs.map(|drive| Axis {
+                drive,
+                position_integral: 0.0,
+                velocity_integral: 0.0,
+                held_feedback: 0.0,
+                last_command: 0.0,
+            }),
             position_index,
-            force_index,
-            position_integral: [0.0; A],
-            velocity_integral: [0.0; A],
-            force_output: [0.0; R],
-            previous_force_error: [0.0; R],
-            older_force_error: [0.0; R],
+            branches,
             correction: [0.0; R],
-            pid_networks,
-            pid_gradients: [[0.0; 3]; R],
             coordination_network,
             lambda: [1.0; R],
             coordination_pending: None,
             guards: GuardConfig::for_drives(drives),
             screen: MeasurementScreen::new(),
             counts: GuardCounts::default(),
-            held_feedback: [0.0; A],
-            last_command: [0.0; A],
-            pid_fallback: [false; R],
             coordination_fallback: false,
-            pid_error_ms: [0.0; R],
             coordination_error_ms: 0.0,
         }
     }
@@ -390,9 +573,9 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
     /// working pose (what `parakin_sim::experiment::ideal_source_inertia` computes).
     /// Non-finite or negative values are ignored.
     pub fn with_ideal_source_inertia(mut self, inertia: &[f64; A]) -> Self {
-        for (d, &m) in self.drives.iter_mut().zip(inertia) {
-            if !d.driven && m.is_finite() && m >= 0.0 {
-                d.loop_inertia = m;
+        for (axis, &m) in self.axes.iter_mut().zip(inertia) {
+            if !axis.drive.driven && m.is_finite() && m >= 0.0 {
+                axis.drive.loop_inertia = m;
             }
         }
         self
@@ -420,94 +603,53 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
     /// has fallen back to the fixed gains.
     pub fn network_fell_back(&self, branch: Option<usize>) -> bool {
         match branch {
-            Some(j) => self.pid_fallback.get(j).copied().unwrap_or(false),
+            Some(j) => self.branches.get(j).is_some_and(|b| b.fallback),
             None => self.coordination_fallback,
         }
     }
 
-    /// The divergence guard of a network after a learning step: non-finite or too large
-    /// weights, or an error whose mean square has grown beyond the bound. On divergence the
-    /// weights are clamped and the caller falls back to the fixed gains.
-    fn diverged<const I: usize, const H: usize, const O: usize>(
-        network: &mut Network<I, H, O>,
-        error_ms: f64,
-        guards: &GuardConfig<A>,
-        counts: &mut GuardCounts,
-    ) -> bool {
-        let bound = guards.weight_bound;
-        let growing = !(math::sqrt(error_ms) <= guards.divergence_error);
-        if network.is_bounded(bound) && !growing {
-            return false;
-        }
-        network.clamp_weights(bound);
-        bump(&mut counts.network_fallback);
-        true
-    }
-
-    /// Drive i's command `torque` (of which `feedforward` is the model's part) into
-    /// `torques`, saturated at the torque limit; a non-finite command is replaced by the last
-    /// safe one. True when the command was changed (the caller undoes its integrators).
-    fn commit(&mut self, i: usize, torque: f64, feedforward: f64, torques: &mut [f64; A]) -> bool {
-        if !torque.is_finite() {
-            bump(&mut self.counts.non_finite_command);
-            torques[i] = self.last_command[i];
-            return true;
-        }
-        let (limited, saturated) = limit(torque, self.guards.torque_limit[i]);
-        if saturated {
-            bump(&mut self.counts.command_saturated);
-        }
-        torques[i] = limited;
-        self.last_command[i] = limited;
-        let feedback = limited - feedforward;
-        if feedback.is_finite() {
-            self.held_feedback[i] = feedback;
-        }
-        saturated
-    }
-
-    /// The model feed-forward torque of drive i for force `force` along the plan.
-    fn feedforward(&self, i: usize, plan: &Plan<N, A, R>, force: f64) -> f64 {
-        let d = &self.drives[i];
-        let omega = plan.rate[i] / d.r;
-        let alpha = plan.acceleration[i] / d.r;
-        d.kf * force
-            + d.rotor_inertia * alpha
-            + d.viscous * omega
-            + d.coulomb * math::tanh(omega / self.config.coulomb_velocity)
-    }
-
     /// The coordination: update Δτ_R from the position drives' errors e_d = τ_act − τ_des.
-    fn coordinate(&mut self, plan: &Plan<N, A, R>, measurement: &Measurement<A>) {
+    fn coordinate(
+        &mut self,
+        plan: &Plan<N, A, R>,
+        measurement: &Measurement<A>,
+        screened: &Screened<A>,
+    ) {
         // The current estimate τm/K_f errs by the drive's own inertia and friction; remove
         // what the controller's drive model knows of them before comparing.
-        let e: [f64; N] = core::array::from_fn(|k| {
-            let i = self.position_index[k];
-            let d = &self.drives[i];
-            let omega = measurement.velocity[i] / d.r;
-            let own = d.rotor_inertia * plan.acceleration[i] / d.r
+        let mut e = [0.0; N];
+        for (ek, &i) in e.iter_mut().zip(&self.position_index) {
+            let input = DriveInput::of(plan, measurement, screened, &self.guards, i);
+            let (Some(input), Some(axis)) = (input, self.axes.get(i)) else {
+                continue;
+            };
+            let d = &axis.drive;
+            let omega = input.measured_velocity / d.r;
+            let own = d.rotor_inertia * input.acceleration / d.r
                 + d.viscous * omega
                 + d.coulomb * math::tanh(omega / self.config.coulomb_velocity);
-            measurement.force[i] - own / d.kf - plan.forces[i]
-        });
-        let ksync_e: [f64; R] =
-            core::array::from_fn(|j| (0..N).map(|k| plan.ksync[j][k] * e[k]).sum());
+            *ek = input.measured_force - own / d.kf - input.force;
+        }
+        let ksync_e: [f64; R] = plan.ksync.map(|row| dot(&row, &e));
         if self.strategy == Strategy::NnSynchronousCoordination && !self.coordination_fallback {
             let scale = self.config.network_error_scale;
             let e2: f64 = e.iter().map(|v| v * v).sum();
             self.coordination_error_ms += ERROR_MEAN_RATE * (e2 - self.coordination_error_ms);
             // Learn from the previous step's effect: E = ½‖e_d‖², ∂e_d/∂Δτ_R = −K_c, and the
-            // previous step changed Δτ_R,j by κ·λ_j·(K_sync·e)_j.
+            // previous step changed Δτ_R,j by κ·λ_j·(K_sync·e)_j. The sums over k run
+            // row by row of K_c, from −0.0 as `Iterator::sum` does.
             if let Some(previous) = self.coordination_pending.take() {
-                let grad: [f64; R] = core::array::from_fn(|j| {
-                    let de_dlambda: f64 = (0..N)
-                        .map(|k| e[k] / scale * -plan.kc[k][j] * previous[j] / scale)
-                        .sum();
-                    de_dlambda * self.config.coordination_rate * self.config.network_lambda_max
-                });
+                let mut de_dlambda = [-0.0; R];
+                for (&ek, kc_row) in e.iter().zip(&plan.kc) {
+                    for ((sum, &kc), &p) in de_dlambda.iter_mut().zip(kc_row).zip(&previous) {
+                        *sum += ek / scale * -kc * p / scale;
+                    }
+                }
+                let grad = de_dlambda
+                    .map(|d| d * self.config.coordination_rate * self.config.network_lambda_max);
                 self.coordination_network.learn(&grad);
             }
-            if Self::diverged(
+            if diverged(
                 &mut self.coordination_network,
                 self.coordination_error_ms,
                 &self.guards,
@@ -518,82 +660,33 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
                 self.lambda = [1.0; R];
                 self.coordination_pending = None;
             } else {
-                let x: [f64; N] = core::array::from_fn(|k| e[k] / scale);
+                let x = e.map(|ek| ek / scale);
                 let y = self.coordination_network.forward(&x);
                 self.lambda = y.map(|v| v * self.config.network_lambda_max);
                 self.coordination_pending = Some(ksync_e);
             }
         }
         let bound = self.config.coordination_bound;
-        for j in 0..R {
-            let updated = (1.0 - self.config.coordination_leak) * self.correction[j]
-                + self.config.coordination_rate * self.lambda[j] * ksync_e[j];
+        let steps = self.lambda.iter().zip(&ksync_e);
+        for (correction, (&lambda, &ke)) in self.correction.iter_mut().zip(steps) {
+            let updated = (1.0 - self.config.coordination_leak) * *correction
+                + self.config.coordination_rate * lambda * ke;
             let (limited, clamped) = limit(updated, bound);
             if clamped {
                 bump(&mut self.counts.integrator_clamped);
             }
             // A non-finite update (a bad plan) leaves the correction where it was.
             if limited.is_finite() {
-                self.correction[j] = limited;
+                *correction = limited;
             } else {
                 bump(&mut self.counts.integrator_clamped);
             }
         }
     }
+}
 
-    /// The force loop's output (N) on branch j at set-point `set`, in the incremental form
-    /// u(k) = u(k−1) + K_p·(e − e₁) + K_i·dt·e + K_d·(e − 2e₁ + e₂)/dt (e₁, e₂ the errors of
-    /// the last two periods): the same as the positional PID for constant gains, and
-    /// without jumps of K_i·∫e when the network changes K_i.
-    fn force_loop(&mut self, j: usize, set: f64, measured: f64, dt: f64) -> f64 {
-        let e = set - measured;
-        let (e1, e2) = (self.previous_force_error[j], self.older_force_error[j]);
-        let terms = [e - e1, e * dt, (e - 2.0 * e1 + e2) / dt];
-        let mut networked =
-            self.strategy == Strategy::NnActiveInternalForce && !self.pid_fallback[j];
-        if networked {
-            let s = self.config.network_error_scale;
-            // Learn from the last increment: E = ½·(e/s)², ∂e/∂u ≈ −1 (more command, more
-            // force), ∂u/∂K = the terms the gains multiplied; the outputs are K/K_max.
-            let g = self.pid_gradients[j];
-            let grad: [f64; 3] =
-                core::array::from_fn(|k| -(e / s) * g[k] * self.config.network_gain_max[k] / s);
-            self.pid_networks[j].learn(&grad);
-            self.pid_error_ms[j] += ERROR_MEAN_RATE * (e * e - self.pid_error_ms[j]);
-            if Self::diverged(
-                &mut self.pid_networks[j],
-                self.pid_error_ms[j],
-                &self.guards,
-                &mut self.counts,
-            ) {
-                self.pid_fallback[j] = true;
-                networked = false;
-            }
-        }
-        let (kp, ki, kd) = if networked {
-            let s = self.config.network_error_scale;
-            let f = self.config.network_force_scale;
-            let y = self.pid_networks[j].forward(&[set / f, measured / f, e / s]);
-            let m = self.config.network_gain_max;
-            (y[0] * m[0], y[1] * m[1], y[2] * m[2])
-        } else {
-            (
-                self.config.force_kp,
-                self.config.force_ki,
-                self.config.force_kd,
-            )
-        };
-        let scale = self
-            .force_index
-            .get(j)
-            .and_then(|&i| self.drives.get(i))
-            .map_or(1.0, |d| d.force_gain_scale);
-        self.force_output[j] += scale * (kp * terms[0] + ki * terms[1] + kd * terms[2]);
-        self.pid_gradients[j] = terms;
-        self.older_force_error[j] = e1;
-        self.previous_force_error[j] = e;
-        self.force_output[j]
-    }
+fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 impl<const N: usize, const A: usize, const R: usize> Controller<N, A, R>
@@ -605,10 +698,12 @@ impl<const N: usize, const A: usize, const R: usize> Controller<N, A, R>
 
     fn update(&mut self, plan: &Plan<N, A, R>, measurement: &Measurement<A>, dt: f64) -> [f64; A] {
         let c = self.config;
+        let mut position = plan.position;
+        for (x, (&force, axis)) in position.iter_mut().zip(plan.forces.iter().zip(&self.axes)) {
+            *x += force / axis.drive.stiffness;
+        }
         let reference = ChannelReference {
-            position: core::array::from_fn(|i| {
-                plan.position[i] + plan.forces[i] / self.drives[i].stiffness
-            }),
+            position,
             velocity: plan.rate,
             force: plan.forces,
         };
@@ -617,41 +712,37 @@ impl<const N: usize, const A: usize, const R: usize> Controller<N, A, R>
             .screen(measurement, &reference, &self.guards, &mut self.counts);
         if self.strategy.coordination() {
             if screened.all_valid() {
-                self.coordinate(plan, measurement);
+                self.coordinate(plan, measurement, &screened);
             } else {
                 // Hold Δτ_R; do not learn across the rejected sample.
                 self.coordination_pending = None;
             }
         }
-        let force_limit = self.guards.force_limit;
-        let torque_limit = self.guards.torque_limit;
-        let mut torques = [0.0; A];
-        let position_index = self.position_index;
-        for (k, &i) in position_index.iter().enumerate() {
+        for (&i, kc_row) in self.position_index.iter().zip(&plan.kc) {
             // The coordination moves the whole split: the redundant drives carry Δτ_R more,
             // the position drives −K_c·Δτ_R, in their feed-forward and in the drivetrain
             // deflection their position loops hold (x_d = L_d + F/k) — otherwise the
             // position loops would insist on the old split.
-            let shift: f64 = (0..R).map(|j| plan.kc[k][j] * self.correction[j]).sum();
-            let (force, saturated) = limit(plan.forces[i] - shift, force_limit[i]);
+            let shift = dot(kc_row, &self.correction);
+            let input = DriveInput::of(plan, measurement, &screened, &self.guards, i);
+            let (Some(input), Some(axis)) = (input, self.axes.get_mut(i)) else {
+                continue;
+            };
+            let (force, saturated) = limit(input.force - shift, input.force_limit);
             if saturated {
                 bump(&mut self.counts.command_saturated);
             }
-            let d = self.drives[i];
-            if !screened.valid[i] {
-                let feedforward = self.feedforward(i, plan, force);
-                self.commit(
-                    i,
-                    feedforward + self.held_feedback[i],
-                    feedforward,
-                    &mut torques,
-                );
+            let d = axis.drive;
+            let feedforward = d.feedforward(&input, force, c.coulomb_velocity);
+            if !input.valid {
+                let held = feedforward + axis.held_feedback;
+                axis.commit(held, feedforward, input.torque_limit, &mut self.counts);
                 continue;
             }
             let (position_before, velocity_before) =
-                (self.position_integral[i], self.velocity_integral[i]);
-            let x_d = plan.position[i] + force / d.stiffness;
-            let e = (x_d - measurement.position[i]) / d.r;
+                (axis.position_integral, axis.velocity_integral);
+            let x_d = input.position + force / d.stiffness;
+            let e = (x_d - input.measured_position) / d.r;
             let kpp = c.position_bandwidth;
             let kip = kpp * kpp / 5.0;
             let kpv = c.inertia_margin * d.loop_inertia * c.velocity_bandwidth;
@@ -659,83 +750,87 @@ impl<const N: usize, const A: usize, const R: usize> Controller<N, A, R>
             // Anti-windup bounds: neither integral alone may ask for more than the drive's
             // torque limit.
             let (p, p_clamped) = limit(
-                self.position_integral[i] + e * dt,
-                torque_limit[i] / (kpv * kip),
+                axis.position_integral + e * dt,
+                input.torque_limit / (kpv * kip),
             );
-            self.position_integral[i] = p;
-            let omega_cmd = plan.rate[i] / d.r + kpp * e + kip * self.position_integral[i];
-            let e_omega = omega_cmd - measurement.velocity[i] / d.r;
+            axis.position_integral = p;
+            let omega_cmd = input.rate / d.r + kpp * e + kip * axis.position_integral;
+            let e_omega = omega_cmd - input.measured_velocity / d.r;
             let (v, v_clamped) = limit(
-                self.velocity_integral[i] + e_omega * dt,
-                torque_limit[i] / kiv,
+                axis.velocity_integral + e_omega * dt,
+                input.torque_limit / kiv,
             );
-            self.velocity_integral[i] = v;
+            axis.velocity_integral = v;
             if p_clamped || v_clamped {
                 bump(&mut self.counts.integrator_clamped);
             }
-            let feedforward = self.feedforward(i, plan, force);
-            let torque = feedforward + kpv * e_omega + kiv * self.velocity_integral[i];
-            if self.commit(i, torque, feedforward, &mut torques) {
+            let torque = feedforward + kpv * e_omega + kiv * axis.velocity_integral;
+            if axis.commit(torque, feedforward, input.torque_limit, &mut self.counts) {
                 // Conditional integration: a saturated (or failed) period does not wind up.
-                self.position_integral[i] = position_before;
-                self.velocity_integral[i] = velocity_before;
+                axis.position_integral = position_before;
+                axis.velocity_integral = velocity_before;
                 bump(&mut self.counts.integrator_clamped);
             }
         }
-        for j in 0..R {
-            let i = self.force_index[j];
-            let d = self.drives[i];
-            let set = plan.forces[i] + self.correction[j];
+        let force_loop = self.strategy.force_loop();
+        let networked = self.strategy == Strategy::NnActiveInternalForce;
+        for (branch, &correction) in self.branches.iter_mut().zip(&self.correction) {
+            let input = DriveInput::of(plan, measurement, &screened, &self.guards, branch.actuator);
+            let (Some(input), Some(axis)) = (input, self.axes.get_mut(branch.actuator)) else {
+                continue;
+            };
+            let d = axis.drive;
+            let set = input.force + correction;
             let mut force = set;
-            if !screened.valid[i] {
-                if self.strategy.force_loop() {
-                    force += self.force_output[j];
+            if !input.valid {
+                if force_loop {
+                    force += branch.output;
                 }
-                let (force, saturated) = limit(force, force_limit[i]);
+                let (force, saturated) = limit(force, input.force_limit);
                 if saturated {
                     bump(&mut self.counts.command_saturated);
                 }
-                let feedforward = self.feedforward(i, plan, force);
-                self.commit(
-                    i,
-                    feedforward + self.held_feedback[i],
-                    feedforward,
-                    &mut torques,
-                );
+                let feedforward = d.feedforward(&input, force, c.coulomb_velocity);
+                let held = feedforward + axis.held_feedback;
+                axis.commit(held, feedforward, input.torque_limit, &mut self.counts);
                 continue;
             }
             let before = (
-                self.force_output[j],
-                self.previous_force_error[j],
-                self.older_force_error[j],
-                self.pid_gradients[j],
+                branch.output,
+                branch.previous_error,
+                branch.older_error,
+                branch.gradient,
             );
-            if self.strategy.force_loop() {
-                force += self.force_loop(j, set, measurement.force[i], dt);
+            if force_loop {
+                let sample = (set, input.measured_force);
+                force +=
+                    branch.force_loop(networked, &c, &self.guards, &mut self.counts, sample, dt);
             }
-            let (limited, saturated) = limit(force, force_limit[i]);
+            let (limited, saturated) = limit(force, input.force_limit);
             if saturated {
                 bump(&mut self.counts.command_saturated);
-                if self.strategy.force_loop() {
+                if force_loop {
                     // Back-calculation: the PID's output keeps the set-point at the limit.
-                    self.force_output[j] = limited - set;
+                    branch.output = limited - set;
                     bump(&mut self.counts.integrator_clamped);
                 }
             }
-            let feedforward = self.feedforward(i, plan, limited);
-            let torque = feedforward
-                + d.servo_damping * (plan.rate[i] / d.r - measurement.velocity[i] / d.r);
-            if self.commit(i, torque, feedforward, &mut torques) && self.strategy.force_loop() {
+            let feedforward = d.feedforward(&input, limited, c.coulomb_velocity);
+            let torque =
+                feedforward + d.servo_damping * (input.rate / d.r - input.measured_velocity / d.r);
+            if axis.commit(torque, feedforward, input.torque_limit, &mut self.counts) && force_loop
+            {
                 (
-                    self.force_output[j],
-                    self.previous_force_error[j],
-                    self.older_force_error[j],
-                    self.pid_gradients[j],
+                    branch.output,
+                    branch.previous_error,
+                    branch.older_error,
+                    branch.gradient,
                 ) = before;
                 bump(&mut self.counts.integrator_clamped);
             }
         }
-        torques
+        // Every drive's command is its last safe one (0 for a drive without a slot).
+        self.axes.map(|axis| axis.last_command)
     }
 
     fn guard_counts(&self) -> GuardCounts {
@@ -745,9 +840,9 @@ impl<const N: usize, const A: usize, const R: usize> Controller<N, A, R>
     fn max_abs_weight(&self) -> f64 {
         match self.strategy {
             Strategy::NnActiveInternalForce => self
-                .pid_networks
+                .branches
                 .iter()
-                .fold(0.0, |m, n| m.max(n.max_abs_weight())),
+                .fold(0.0, |m, b| m.max(b.network.max_abs_weight())),
             Strategy::NnSynchronousCoordination => self.coordination_network.max_abs_weight(),
             _ => 0.0,
         }
