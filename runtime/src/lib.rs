@@ -20,8 +20,11 @@
 //! planner are plain values of fixed size, and `plan` and `update` allocate nothing.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
-// Index loops mirror the matrix equations they implement.
-#![allow(clippy::needless_range_loop)]
+// No panics on user input: no unwrap, expect or unchecked index outside tests.
+#![cfg_attr(
+    not(test),
+    warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
+)]
 // `!(x >= threshold)` is deliberate: it is true for NaN, which must fail the check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
