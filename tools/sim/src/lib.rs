@@ -36,6 +36,10 @@ pub mod faults;
     warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
 )]
 pub mod identification;
+#[cfg_attr(
+    not(test),
+    warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
+)]
 pub mod plant;
 #[cfg_attr(
     not(test),

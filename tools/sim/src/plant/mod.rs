@@ -190,7 +190,7 @@ impl<const A: usize> SensorConfig<A> {
             noise: true,
             quantisation: true,
             force_sensor_sigma: [0.02; A],
-            current_estimate_sigma: core::array::from_fn(|i| match drives[i] {
+            current_estimate_sigma: drives.map(|drive| match drive {
                 Some(Drive {
                     transmission: Transmission::Gear { .. },
                     ..
@@ -274,12 +274,41 @@ impl<const N: usize, const A: usize> PlantState<N, A> {
     #[inline]
     fn add_scaled(&self, h: f64, d: &Self) -> Self {
         Self {
-            q: core::array::from_fn(|i| self.q[i] + h * d.q[i]),
-            qd: core::array::from_fn(|i| self.qd[i] + h * d.qd[i]),
-            motor_angle: core::array::from_fn(|i| self.motor_angle[i] + h * d.motor_angle[i]),
-            motor_velocity: core::array::from_fn(|i| {
-                self.motor_velocity[i] + h * d.motor_velocity[i]
-            }),
+            q: add_scaled(&self.q, h, &d.q),
+            qd: add_scaled(&self.qd, h, &d.qd),
+            motor_angle: add_scaled(&self.motor_angle, h, &d.motor_angle),
+            motor_velocity: add_scaled(&self.motor_velocity, h, &d.motor_velocity),
+        }
+    }
+
+    /// The classical RK4 step from `self` with the stage derivatives k1…k4 and
+    /// `h_sixth` = h/6: self + h/6·(k1 + 2·(k2 + k3) + k4), componentwise.
+    #[inline]
+    fn rk4_step(&self, h_sixth: f64, k: [&Self; 4]) -> Self {
+        let [k1, k2, k3, k4] = k;
+        Self {
+            q: rk4_step(&self.q, h_sixth, [&k1.q, &k2.q, &k3.q, &k4.q]),
+            qd: rk4_step(&self.qd, h_sixth, [&k1.qd, &k2.qd, &k3.qd, &k4.qd]),
+            motor_angle: rk4_step(
+                &self.motor_angle,
+                h_sixth,
+                [
+                    &k1.motor_angle,
+                    &k2.motor_angle,
+                    &k3.motor_angle,
+                    &k4.motor_angle,
+                ],
+            ),
+            motor_velocity: rk4_step(
+                &self.motor_velocity,
+                h_sixth,
+                [
+                    &k1.motor_velocity,
+                    &k2.motor_velocity,
+                    &k3.motor_velocity,
+                    &k4.motor_velocity,
+                ],
+            ),
         }
     }
 
@@ -426,11 +455,15 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
             motor_angle: [0.0; A],
             motor_velocity: [0.0; A],
         };
-        for i in 0..A {
-            if let Some(m) = drives.model(i) {
+        let motors = state.motor_angle.iter_mut().zip(&mut state.motor_velocity);
+        let preloads = drives.models().iter().zip(forces).zip(&offsets);
+        for ((angle, velocity), (((model, force), offset), (l, ld))) in
+            motors.zip(preloads.zip(l.iter().zip(&ld)))
+        {
+            if let Some(m) = model {
                 let r = m.output_per_motor_radian;
-                state.motor_angle[i] = (l[i] + forces[i] / m.drive.stiffness - offsets[i]) / r;
-                state.motor_velocity[i] = ld[i] / r;
+                *angle = (l + force / m.drive.stiffness - offset) / r;
+                *velocity = ld / r;
             }
         }
         // `step` relies on a finite state at the start of every substep.
@@ -505,28 +538,7 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
             let k2 = self.derivative(&s.add_scaled(0.5 * h, &k1), &tau, t, k, frozen)?;
             let k3 = self.derivative(&s.add_scaled(0.5 * h, &k2), &tau, t, k, frozen)?;
             let k4 = self.derivative(&s.add_scaled(h, &k3), &tau, t, k, frozen)?;
-            let next = PlantState {
-                q: core::array::from_fn(|i| {
-                    s.q[i] + h / 6.0 * (k1.q[i] + 2.0 * (k2.q[i] + k3.q[i]) + k4.q[i])
-                }),
-                qd: core::array::from_fn(|i| {
-                    s.qd[i] + h / 6.0 * (k1.qd[i] + 2.0 * (k2.qd[i] + k3.qd[i]) + k4.qd[i])
-                }),
-                motor_angle: core::array::from_fn(|i| {
-                    s.motor_angle[i]
-                        + h / 6.0
-                            * (k1.motor_angle[i]
-                                + 2.0 * (k2.motor_angle[i] + k3.motor_angle[i])
-                                + k4.motor_angle[i])
-                }),
-                motor_velocity: core::array::from_fn(|i| {
-                    s.motor_velocity[i]
-                        + h / 6.0
-                            * (k1.motor_velocity[i]
-                                + 2.0 * (k2.motor_velocity[i] + k3.motor_velocity[i])
-                                + k4.motor_velocity[i])
-                }),
-            };
+            let next = s.rk4_step(h / 6.0, [&k1, &k2, &k3, &k4]);
             if !next.is_finite() {
                 return Err(PlantError::Diverged { t, substep: k });
             }
@@ -585,29 +597,18 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
                 &fresh
             }
         };
-        let ld: [f64; A] = core::array::from_fn(|i| dot(&jac[i], &s.qd));
+        let ld = rates(&jac, &s.qd);
         let f = self.stage.forces(s, tau, &l, &ld);
-
-        // Motor equations: Jm·θ̈m = τm − Bm·θ̇m − τ_c(θ̇m) − K_f·F.
-        let c = &self.stage;
-        let motor_acc: [f64; A] = core::array::from_fn(|i| {
-            if c.driven[i] {
-                let w = s.motor_velocity[i];
-                (tau[i]
-                    - c.viscous[i] * w
-                    - c.coulomb[i] * smooth_sign(w * c.inverse_coulomb_velocity)
-                    - c.torque_per_force[i] * f[i])
-                    * c.inverse_rotor_inertia[i]
-            } else {
-                0.0
-            }
-        });
+        let motor_acc = self.stage.motor_accelerations(s, tau, &f);
 
         // Rigid body: M·q̈ = J_rᵀ·F + τ_ext − (c + G).
-        let mut rhs: [f64; N] = core::array::from_fn(|j| self.external[j] - rigid.bias[j]);
+        let mut rhs = self.external;
+        for (r, b) in rhs.iter_mut().zip(&rigid.bias) {
+            *r -= b;
+        }
         for (row, fi) in jac.iter().zip(&f) {
-            for j in 0..N {
-                rhs[j] += row[j] * fi;
+            for (r, j) in rhs.iter_mut().zip(row) {
+                *r += j * fi;
             }
         }
         ldl_substitute(&rigid.factor, &mut rhs);
@@ -653,6 +654,9 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
 
     /// Takes the sensor sample of the current state; `dt` is the period since the last
     /// sample (`None` at start-up).
+    // i < A: every array read here is [_; A] (the state's, the sensors', the drives' and
+    // `M::ROLES`), so are the measurement's.
+    #[allow(clippy::indexing_slicing)]
     fn sample(&mut self, dt: Option<f64>) {
         let sensors = self.sensors;
         let resolution = 2.0 * core::f64::consts::PI / sensors.encoder_counts_per_turn;
@@ -743,12 +747,14 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
 
     /// The true drive positions x = r·θm + x₀ (L(q) for an ideal source).
     pub fn drive_positions(&self) -> [f64; A] {
-        core::array::from_fn(|i| match self.drives.model(i) {
-            Some(m) => {
-                m.output_per_motor_radian * self.state.motor_angle[i] + self.drives.offsets()[i]
+        let mut x = self.coordinates;
+        let drives = self.drives.models().iter().zip(self.drives.offsets());
+        for ((x, angle), (model, offset)) in x.iter_mut().zip(&self.state.motor_angle).zip(drives) {
+            if let Some(m) = model {
+                *x = m.output_per_motor_radian * angle + offset;
             }
-            None => self.coordinates[i],
-        })
+        }
+        x
     }
 
     /// The commands of the last period after saturation (the holding torques before the
@@ -790,11 +796,17 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
         let x = self.drive_positions();
         let mut motor_kinetic = 0.0;
         let mut drivetrain_potential = 0.0;
-        for (i, model) in self.drives.models().iter().enumerate() {
+        let positions = x.iter().zip(&self.coordinates);
+        for ((model, w), (x, l)) in self
+            .drives
+            .models()
+            .iter()
+            .zip(&s.motor_velocity)
+            .zip(positions)
+        {
             if let Some(m) = model {
-                motor_kinetic += 0.5 * m.drive.rotor_inertia * s.motor_velocity[i].powi(2);
-                drivetrain_potential +=
-                    0.5 * m.drive.stiffness * (x[i] - self.coordinates[i]).powi(2);
+                motor_kinetic += 0.5 * m.drive.rotor_inertia * w.powi(2);
+                drivetrain_potential += 0.5 * m.drive.stiffness * (x - l).powi(2);
             }
         }
         Energy {
@@ -815,12 +827,43 @@ fn coordinates_and_rates<M: Mechanism<N, A, P>, const N: usize, const A: usize, 
     let mut jac = [[0.0; N]; A];
     M::actuator_coordinates(q, &mut l);
     M::actuator_jacobian(q, &mut jac);
-    (l, core::array::from_fn(|i| dot(&jac[i], qd)))
+    (l, rates(&jac, qd))
+}
+
+/// L̇ = J_r·q̇.
+#[inline]
+fn rates<const N: usize, const A: usize>(jac: &[[f64; N]; A], qd: &[f64; N]) -> [f64; A] {
+    let mut ld = [0.0; A];
+    for (v, row) in ld.iter_mut().zip(jac) {
+        *v = dot(row, qd);
+    }
+    ld
 }
 
 #[inline]
 fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// x + h·d, componentwise.
+#[inline]
+fn add_scaled<const K: usize>(x: &[f64; K], h: f64, d: &[f64; K]) -> [f64; K] {
+    let mut out = *x;
+    for (o, d) in out.iter_mut().zip(d) {
+        *o += h * d;
+    }
+    out
+}
+
+/// x + h/6·(k1 + 2·(k2 + k3) + k4), componentwise (`h_sixth` = h/6).
+#[inline]
+fn rk4_step<const K: usize>(x: &[f64; K], h_sixth: f64, k: [&[f64; K]; 4]) -> [f64; K] {
+    let [k1, k2, k3, k4] = k;
+    let mut out = *x;
+    for ((o, (a, b)), (c, d)) in out.iter_mut().zip(k1.iter().zip(k2)).zip(k3.iter().zip(k4)) {
+        *o += h_sixth * (a + 2.0 * (b + c) + d);
+    }
+    out
 }
 
 fn check_finite<const K: usize>(what: &'static str, v: &[f64; K]) -> Result<(), PlantError> {
@@ -866,36 +909,29 @@ struct StageConstants<const A: usize> {
 
 impl<const A: usize> StageConstants<A> {
     fn new(drives: &DriveSet<A>, coulomb_velocity: f64) -> Self {
-        let mut c = Self {
-            driven: [false; A],
-            output_per_motor_radian: [1.0; A],
+        let models = drives.models();
+        // A drive's constant, or `ideal` for an ideal source.
+        let each =
+            |ideal: f64, of: fn(&DriveModel) -> f64| models.map(|m| m.as_ref().map_or(ideal, of));
+        Self {
+            driven: models.map(|m| m.is_some()),
+            output_per_motor_radian: each(1.0, |m| m.output_per_motor_radian),
             offset: *drives.offsets(),
-            stiffness: [0.0; A],
-            damping: [0.0; A],
-            viscous: [0.0; A],
-            coulomb: [0.0; A],
-            torque_per_force: [1.0; A],
-            inverse_rotor_inertia: [0.0; A],
+            stiffness: each(0.0, |m| m.drive.stiffness),
+            damping: each(0.0, |m| m.drive.damping),
+            viscous: each(0.0, |m| m.drive.viscous_damping),
+            coulomb: each(0.0, |m| m.drive.coulomb_friction),
+            torque_per_force: each(1.0, |m| m.torque_per_force),
+            inverse_rotor_inertia: each(0.0, |m| 1.0 / m.drive.rotor_inertia),
             inverse_coulomb_velocity: 1.0 / coulomb_velocity,
-        };
-        for (i, model) in drives.models().iter().enumerate() {
-            if let Some(m) = model {
-                c.driven[i] = true;
-                c.output_per_motor_radian[i] = m.output_per_motor_radian;
-                c.stiffness[i] = m.drive.stiffness;
-                c.damping[i] = m.drive.damping;
-                c.viscous[i] = m.drive.viscous_damping;
-                c.coulomb[i] = m.drive.coulomb_friction;
-                c.torque_per_force[i] = m.torque_per_force;
-                c.inverse_rotor_inertia[i] = 1.0 / m.drive.rotor_inertia;
-            }
         }
-        c
     }
 
     /// Limb forces F at `s` given L and L̇: k·(x − L) + d·(ẋ − L̇) for a drive, the
     /// command for an ideal source.
     #[inline]
+    // i < A: every array here is [_; A].
+    #[allow(clippy::indexing_slicing)]
     fn forces<const N: usize>(
         &self,
         s: &PlantState<N, A>,
@@ -911,6 +947,31 @@ impl<const A: usize> StageConstants<A> {
                 self.stiffness[i] * (x - l[i]) + self.damping[i] * (xd - ld[i])
             } else {
                 tau[i]
+            }
+        })
+    }
+
+    /// The motor accelerations at `s` under the commands `tau` and limb forces `f`, from
+    /// Jm·θ̈m = τm − Bm·θ̇m − τ_c(θ̇m) − K_f·F (0 for an ideal source).
+    #[inline]
+    // i < A: every array here is [_; A].
+    #[allow(clippy::indexing_slicing)]
+    fn motor_accelerations<const N: usize>(
+        &self,
+        s: &PlantState<N, A>,
+        tau: &[f64; A],
+        f: &[f64; A],
+    ) -> [f64; A] {
+        core::array::from_fn(|i| {
+            if self.driven[i] {
+                let w = s.motor_velocity[i];
+                (tau[i]
+                    - self.viscous[i] * w
+                    - self.coulomb[i] * smooth_sign(w * self.inverse_coulomb_velocity)
+                    - self.torque_per_force[i] * f[i])
+                    * self.inverse_rotor_inertia[i]
+            } else {
+                0.0
             }
         })
     }
@@ -955,6 +1016,8 @@ fn smooth_sign(x: f64) -> f64 {
 /// scratch). Errors with the failing pivot (index, value) when m is not positive definite
 /// (a NaN pivot included).
 #[inline]
+// i, j, k < N: m is [[f64; N]; N].
+#[allow(clippy::indexing_slicing)]
 fn ldl_factor<const N: usize>(m: &mut [[f64; N]; N]) -> Result<(), (usize, f64)> {
     for j in 0..N {
         // m[k][j] (k < j) holds L_jk·D_k.
@@ -981,6 +1044,8 @@ fn ldl_factor<const N: usize>(m: &mut [[f64; N]; N]) -> Result<(), (usize, f64)>
 
 /// Solves L·D·Lᵀ·x = b in place (b ← x) with the factor of [`ldl_factor`].
 #[inline]
+// i, k < N: m is [[f64; N]; N] and b is [f64; N].
+#[allow(clippy::indexing_slicing)]
 fn ldl_substitute<const N: usize>(m: &[[f64; N]; N], b: &mut [f64; N]) {
     // Forward: L·y = b.
     for i in 1..N {

@@ -74,13 +74,14 @@ pub fn add_point_mass<const P: usize>(
             value: mass,
         });
     }
-    let index = names
-        .iter()
-        .position(|n| n.strip_suffix(".mass") == Some(body))
+    let mut out = *params;
+    let parameter = out
+        .iter_mut()
+        .zip(names)
+        .find_map(|(p, n)| (n.strip_suffix(".mass") == Some(body)).then_some(p))
         .ok_or_else(|| ParameterError::UnknownBody {
             body: body.to_string(),
         })?;
-    let mut out = *params;
-    out[index] += mass;
+    *parameter += mass;
     Ok(out)
 }
