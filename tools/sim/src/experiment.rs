@@ -310,13 +310,17 @@ pub fn ideal_source_inertia<
     M::mass_matrix(q, parameters, &mut mass);
     let mut jacobian = [[0.0; N]; A];
     M::actuator_jacobian(q, &mut jacobian);
-    let m = nalgebra::DMatrix::from_fn(N, N, |r, c| mass[r][c]);
+    let m = nalgebra::DMatrix::from_row_iterator(N, N, mass.iter().flatten().copied());
     let Some(inverse) = m.try_inverse() else {
         return [0.0; A];
     };
-    core::array::from_fn(|i| {
-        let row = nalgebra::DVector::from_fn(N, |c, _| jacobian[i][c]);
-        let mobility = (row.transpose() * &inverse * &row)[(0, 0)];
+    jacobian.map(|row| {
+        let row = nalgebra::DVector::from_row_slice(&row);
+        // A 1×1 product: its one entry (NaN, so 0, were it missing).
+        let mobility = (row.transpose() * &inverse * &row)
+            .get((0, 0))
+            .copied()
+            .unwrap_or(f64::NAN);
         if mobility > 0.0 && mobility.is_finite() {
             1.0 / mobility
         } else {
@@ -354,7 +358,11 @@ where
                 &plan.state.q,
                 &model.parameters,
             ));
-    let force_drives: Vec<usize> = (0..A).filter(|&i| M::ROLES[i] == Role::Force).collect();
+    let force_drives: Vec<usize> = M::ROLES
+        .iter()
+        .enumerate()
+        .filter_map(|(i, role)| (*role == Role::Force).then_some(i))
+        .collect();
     let mut faults = scenario.faults.then(|| {
         FaultInjector::new(
             &M::ROLES,
@@ -384,7 +392,10 @@ where
         let t = options.start + (k + 1) as f64 * options.dt;
         plan = planner.plan_guarded(&trajectory.sample(t), &mut plan_guard)?;
         let true_forces = plant.limb_forces();
-        let error: [f64; A] = core::array::from_fn(|i| true_forces[i] - plan.forces[i]);
+        let mut error = *true_forces;
+        for (e, desired) in error.iter_mut().zip(&plan.forces) {
+            *e -= desired;
+        }
         if t < -1e-12 {
             let peak = error.iter().fold(0.0f64, |a, e| a.max(e.abs()));
             m.start_transient_drive_error_peak = m.start_transient_drive_error_peak.max(peak);
@@ -435,14 +446,20 @@ where
     let sensors = plant.sensors();
     let mut guards = GuardConfig::for_drives(plant.drives());
     if sensors.noise {
-        guards.force_sigma = core::array::from_fn(|i| {
-            let sigma = match M::ROLES[i] {
-                Role::Force => sensors.force_sensor_sigma[i],
-                Role::Position => sensors.current_estimate_sigma[i],
+        let sigmas = sensors
+            .force_sensor_sigma
+            .iter()
+            .zip(&sensors.current_estimate_sigma);
+        for ((bound, role), (force_sensor, current_estimate)) in
+            guards.force_sigma.iter_mut().zip(&M::ROLES).zip(sigmas)
+        {
+            let sigma = match role {
+                Role::Force => *force_sensor,
+                Role::Position => *current_estimate,
             };
             // A noiseless reading has no scale for a bound: no check.
-            if sigma > 0.0 { sigma } else { f64::INFINITY }
-        });
+            *bound = if sigma > 0.0 { sigma } else { f64::INFINITY };
+        }
     }
     guards
 }

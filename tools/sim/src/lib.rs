@@ -25,6 +25,10 @@ pub mod cycle;
     warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
 )]
 pub mod evaluator;
+#[cfg_attr(
+    not(test),
+    warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
+)]
 pub mod experiment;
 #[cfg_attr(
     not(test),
