@@ -17,9 +17,13 @@
 // `!(x >= threshold)` is deliberate: it is true for NaN, which must fail the check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod cycle;
 // No panics on user input: no unwrap, expect or unchecked index outside tests, module by
 // module as each is converted.
+#[cfg_attr(
+    not(test),
+    warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
+)]
+pub mod cycle;
 #[cfg_attr(
     not(test),
     warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)

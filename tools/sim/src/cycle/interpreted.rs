@@ -56,7 +56,9 @@ impl TapeKernel {
 /// nothing.
 #[derive(Debug, Clone)]
 pub struct InterpretedCycle {
-    dynamics: TapeKernel,
+    /// The tape of `dynamics_cycle`, or why the kernel set has none that fits the
+    /// mechanism (every run then fails with it).
+    dynamics: Result<TapeKernel, DistributionError>,
     dof: usize,
     actuators: usize,
     position: Vec<usize>,
@@ -72,23 +74,36 @@ pub struct InterpretedCycle {
 }
 
 impl InterpretedCycle {
-    /// The cycle of `mechanism` from its derived kernel set `set`.
+    /// The cycle of `mechanism` from its derived kernel set `set`. A set without a
+    /// `dynamics_cycle` of `mechanism`'s sizes (one derived from another mechanism) gives a
+    /// cycle whose every [`InterpretedCycle::run`] fails with
+    /// [`DistributionError::Length`] (`what`: `"dynamics_cycle"`, the outputs needed and
+    /// found).
     pub fn new(mechanism: &Mechanism, set: &KernelSet) -> Self {
-        let kernel = |name: &str| {
-            TapeKernel::new(set, name)
-                .unwrap_or_else(|| panic!("kernel `{name}` is always derived"))
-        };
         let n = mechanism.dof();
         let a = mechanism.actuators.len();
-        let position: Vec<usize> = (0..a)
-            .filter(|&i| mechanism.actuators[i].role == Role::Position)
-            .collect();
-        let force: Vec<usize> = (0..a)
-            .filter(|&i| mechanism.actuators[i].role == Role::Force)
-            .collect();
+        let needed = output_len(n, a);
+        let dynamics = match TapeKernel::new(set, "dynamics_cycle") {
+            Some(kernel) if kernel.output().len() == needed => Ok(kernel),
+            other => Err(DistributionError::Length {
+                what: "dynamics_cycle",
+                needed,
+                len: other.map_or(0, |kernel| kernel.output().len()),
+            }),
+        };
+        let with_role = |role: Role| -> Vec<usize> {
+            mechanism
+                .actuators
+                .iter()
+                .enumerate()
+                .filter_map(|(i, actuator)| (actuator.role == role).then_some(i))
+                .collect()
+        };
+        let position = with_role(Role::Position);
+        let force = with_role(Role::Force);
         let r = force.len();
         Self {
-            dynamics: kernel("dynamics_cycle"),
+            dynamics,
             dof: n,
             actuators: a,
             position,
@@ -104,24 +119,35 @@ impl InterpretedCycle {
         }
     }
 
-    /// Evaluates the cycle at (q, q̇, q̈) (each of length dof).
+    /// Evaluates the cycle at (q, q̇, q̈) (each of length dof; a shorter one is
+    /// [`DistributionError::Length`] with `what` `"q"`, `"qd"` or `"qdd"`).
     pub fn run(&mut self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<(), DistributionError> {
         let n = self.dof;
+        for (what, v) in [("q", q), ("qd", qd), ("qdd", qdd)] {
+            if v.len() < n {
+                return Err(DistributionError::Length {
+                    what,
+                    needed: n,
+                    len: v.len(),
+                });
+            }
+        }
+        let dynamics = self.dynamics.as_mut().map_err(|e| *e)?;
         let inputs = Inputs {
             q,
             qd,
             qdd,
             params: &self.params,
         };
-        self.dynamics.eval(&inputs);
+        dynamics.eval(&inputs);
         let dims = Dims {
             actuators: self.actuators,
             dof: n,
             position: &self.position,
             force: &self.force,
         };
-        let jr = part(self.dynamics.output(), n, self.actuators, 1);
-        let tau = part(self.dynamics.output(), n, self.actuators, 5);
+        let jr = part(dynamics.output(), n, self.actuators, 1);
+        let tau = part(dynamics.output(), n, self.actuators, 5);
         non_redundant_and_coordination(
             jr,
             &dims,
@@ -134,29 +160,37 @@ impl InterpretedCycle {
         synchronous_gain(&self.kc, &self.we, &self.wu, &mut self.ksync)
     }
 
+    /// Output `index` of the last run's `dynamics_cycle` (see [`part`]); empty without
+    /// that kernel.
+    fn part(&self, index: usize) -> &[f64] {
+        self.dynamics
+            .as_ref()
+            .map_or(&[], |d| part(d.output(), self.dof, self.actuators, index))
+    }
+
     /// L of the last run.
     pub fn l(&self) -> &[f64] {
-        part(self.dynamics.output(), self.dof, self.actuators, 0)
+        self.part(0)
     }
     /// J_r (row-major, actuators × dof).
     pub fn jr(&self) -> &[f64] {
-        part(self.dynamics.output(), self.dof, self.actuators, 1)
+        self.part(1)
     }
     /// M (row-major).
     pub fn m(&self) -> &[f64] {
-        part(self.dynamics.output(), self.dof, self.actuators, 2)
+        self.part(2)
     }
     /// c.
     pub fn c(&self) -> &[f64] {
-        part(self.dynamics.output(), self.dof, self.actuators, 3)
+        self.part(3)
     }
     /// G.
     pub fn g(&self) -> &[f64] {
-        part(self.dynamics.output(), self.dof, self.actuators, 4)
+        self.part(4)
     }
     /// τ_req.
     pub fn tau_req(&self) -> &[f64] {
-        part(self.dynamics.output(), self.dof, self.actuators, 5)
+        self.part(5)
     }
     /// f_nr.
     pub fn f_nr(&self) -> &[f64] {
@@ -176,10 +210,25 @@ impl InterpretedCycle {
     }
 }
 
+/// The sizes of the outputs of `dynamics_cycle` (L, J_r, M, c, G, τ_req in that order),
+/// for n coordinates and a actuators.
+fn output_sizes(n: usize, a: usize) -> [usize; 6] {
+    [a, a * n, n * n, n, n, n]
+}
+
+/// The number of outputs of `dynamics_cycle` for n coordinates and a actuators.
+fn output_len(n: usize, a: usize) -> usize {
+    output_sizes(n, a).iter().sum()
+}
+
 /// Output `index` (L, J_r, M, c, G, τ_req in that order) of the outputs of
-/// `dynamics_cycle`, for n coordinates and a actuators.
+/// `dynamics_cycle`, for n coordinates and a actuators; empty where `outputs` is too short
+/// (or `index` > 5).
 fn part(outputs: &[f64], n: usize, a: usize, index: usize) -> &[f64] {
-    let sizes = [a, a * n, n * n, n, n, n];
-    let start: usize = sizes[..index].iter().sum();
-    &outputs[start..start + sizes[index]]
+    let sizes = output_sizes(n, a);
+    let start: usize = sizes.iter().take(index).sum();
+    sizes
+        .get(index)
+        .and_then(|len| outputs.get(start..start + len))
+        .unwrap_or(&[])
 }

@@ -51,10 +51,8 @@ pub fn seeded_states<const N: usize>(
     let mut rng = parakin_runtime::SplitMix64::new(seed);
     (0..count)
         .map(|_| {
-            let q = core::array::from_fn(|i| {
-                let [lo, hi] = ranges[i];
-                lo + (hi - lo) * rng.uniform()
-            });
+            // `map` calls in index order: one draw per coordinate, q₀ first.
+            let q = ranges.map(|[lo, hi]| lo + (hi - lo) * rng.uniform());
             let qd = core::array::from_fn(|_| rng.uniform() - 0.5);
             let qdd = core::array::from_fn(|_| 2.0 * rng.uniform() - 1.0);
             State { q, qd, qdd }

@@ -24,6 +24,12 @@
 //! It allocates freely (vectors of poses, dynamic matrices): that is the straightforward
 //! way, not a deliberately slow one — the finite differences reuse one set of kinematics for
 //! all of L, J_r, M, c and G.
+//!
+//! It does not panic on its inputs: like the interpreter's tape, it reads a coordinate
+//! (or velocity, acceleration) past the end of a short slice as NaN, and so does an index
+//! of the mechanism that does not fit its lists (a `Mechanism` built by hand, not by the
+//! model's validation); the outputs are then NaN. [`NaiveModel::kernel_cycle`] refuses
+//! short slices with an error.
 
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix3xX, Rotation3, Unit, Vector3};
 use parakin_model::{Driven, JointKind, Mechanism, Role};
@@ -133,6 +139,31 @@ pub struct NaiveModel {
     force: Vec<usize>,
 }
 
+/// v_i, NaN past the end of v.
+fn at(v: &[f64], i: usize) -> f64 {
+    v.get(i).copied().unwrap_or(f64::NAN)
+}
+
+/// The pose of body b, NaN past the end of `bodies`.
+fn pose_of(bodies: &[(Matrix3<f64>, Vector3<f64>)], b: usize) -> (Matrix3<f64>, Vector3<f64>) {
+    bodies
+        .get(b)
+        .copied()
+        .unwrap_or((Matrix3::repeat(f64::NAN), Vector3::repeat(f64::NAN)))
+}
+
+/// v_i ← value (nothing past the end of v).
+fn set_at(v: &mut [f64], i: usize, value: f64) {
+    if let Some(vi) = v.get_mut(i) {
+        *vi = value;
+    }
+}
+
+/// The point that stands for one past the end of a list of points.
+fn nan_point() -> Vector3<f64> {
+    Vector3::repeat(f64::NAN)
+}
+
 fn unit_axis(a: [f64; 3]) -> Unit<Vector3<f64>> {
     Unit::new_normalize(Vector3::from(a))
 }
@@ -155,7 +186,7 @@ impl NaiveModel {
                     index: Carrier::Body(index),
                     mass: i.mass,
                     com: Vector3::from(i.com),
-                    inertia: Matrix3::from_fn(|r, c| i.inertia_com[r][c]),
+                    inertia: Matrix3::from(i.inertia_com).transpose(),
                 });
             }
         }
@@ -189,8 +220,11 @@ impl NaiveModel {
             });
         }
         let roles = |role| {
-            (0..mechanism.actuators.len())
-                .filter(|&i| mechanism.actuators[i].role == role)
+            mechanism
+                .actuators
+                .iter()
+                .enumerate()
+                .filter_map(|(i, a)| (a.role == role).then_some(i))
                 .collect()
         };
         Self {
@@ -207,6 +241,32 @@ impl NaiveModel {
         self.mechanism.dof()
     }
 
+    /// v as a vector of dof values, NaN past the end of v.
+    fn padded(&self, v: &[f64]) -> DVector<f64> {
+        DVector::from_fn(self.dof(), |i, _| at(v, i))
+    }
+
+    /// q + s·q̇ (dof values, read as [`at`] reads them).
+    fn shifted(&self, q: &[f64], qd: &[f64], s: f64) -> Vec<f64> {
+        (0..self.dof()).map(|k| at(q, k) + s * at(qd, k)).collect()
+    }
+
+    /// Calls `eval` at q + STEP·e_k and q − STEP·e_k for every coordinate k < dof in
+    /// turn, and `each` with the two results; one buffer serves every displacement (q
+    /// read as [`at`] reads it).
+    fn central<T>(&self, q: &[f64], mut eval: impl FnMut(&[f64]) -> T, mut each: impl FnMut(T, T)) {
+        let centre: Vec<f64> = (0..self.dof()).map(|k| at(q, k)).collect();
+        let mut x = centre.clone();
+        for (k, qk) in centre.iter().enumerate() {
+            set_at(&mut x, k, qk + STEP);
+            let plus = eval(&x);
+            set_at(&mut x, k, qk - STEP);
+            let minus = eval(&x);
+            set_at(&mut x, k, *qk);
+            each(plus, minus);
+        }
+    }
+
     /// Body poses and limb ends at `q`.
     pub fn kinematics(&self, q: &[f64]) -> Kinematics {
         let m = &self.mechanism;
@@ -214,36 +274,46 @@ impl NaiveModel {
         for joint in &m.joints {
             let motion: (Matrix3<f64>, Vector3<f64>) = match &joint.kind {
                 JointKind::Revolute { axis, coordinate } => (
-                    Rotation3::from_axis_angle(&unit_axis(*axis), q[*coordinate]).into_inner(),
+                    Rotation3::from_axis_angle(&unit_axis(*axis), at(q, *coordinate)).into_inner(),
                     Vector3::zeros(),
                 ),
                 JointKind::Prismatic { axis, coordinate } => (
                     Matrix3::identity(),
-                    unit_axis(*axis).into_inner() * q[*coordinate],
+                    unit_axis(*axis).into_inner() * at(q, *coordinate),
                 ),
-                JointKind::Universal { axes, coordinates } => (
-                    (Rotation3::from_axis_angle(&unit_axis(axes[0]), q[coordinates[0]])
-                        * Rotation3::from_axis_angle(&unit_axis(axes[1]), q[coordinates[1]]))
+                JointKind::Universal {
+                    axes: [a0, a1],
+                    coordinates: [c0, c1],
+                } => (
+                    (Rotation3::from_axis_angle(&unit_axis(*a0), at(q, *c0))
+                        * Rotation3::from_axis_angle(&unit_axis(*a1), at(q, *c1)))
                     .into_inner(),
                     Vector3::zeros(),
                 ),
-                JointKind::Free { coordinates: c } => (
-                    (Rotation3::from_axis_angle(&Vector3::x_axis(), q[c[3]])
-                        * Rotation3::from_axis_angle(&Vector3::y_axis(), q[c[4]])
-                        * Rotation3::from_axis_angle(&Vector3::z_axis(), q[c[5]]))
+                JointKind::Free {
+                    coordinates: [x, y, z, rx, ry, rz],
+                } => (
+                    (Rotation3::from_axis_angle(&Vector3::x_axis(), at(q, *rx))
+                        * Rotation3::from_axis_angle(&Vector3::y_axis(), at(q, *ry))
+                        * Rotation3::from_axis_angle(&Vector3::z_axis(), at(q, *rz)))
                     .into_inner(),
-                    Vector3::new(q[c[0]], q[c[1]], q[c[2]]),
+                    Vector3::new(at(q, *x), at(q, *y), at(q, *z)),
                 ),
             };
-            let (rp, op) = bodies[joint.parent];
+            let (rp, op) = pose_of(&bodies, joint.parent);
             // T = T_parent · Trans(parent_point) · Motion · Trans(−child_point)
             let rotation = rp * motion.0;
             let origin = op
                 + rp * (Vector3::from(joint.parent_point) + motion.1
                     - motion.0 * Vector3::from(joint.child_point));
-            bodies[joint.child] = (rotation, origin);
+            if let Some(child) = bodies.get_mut(joint.child) {
+                *child = (rotation, origin);
+            }
         }
-        let place = |b: usize, p: [f64; 3]| bodies[b].0 * Vector3::from(p) + bodies[b].1;
+        let place = |b: usize, p: [f64; 3]| {
+            let (r, o) = pose_of(&bodies, b);
+            r * Vector3::from(p) + o
+        };
         let limbs = m
             .limbs
             .iter()
@@ -284,9 +354,12 @@ impl NaiveModel {
         DVector::from_iterator(
             self.mechanism.actuators.len(),
             self.mechanism.actuators.iter().map(|a| match a.driven {
-                Driven::Limb(l) => (k.limbs[l].1 - k.limbs[l].0).norm(),
-                Driven::Dyad(d) => k.dyads[d].2,
-                Driven::Coordinate(c) => q[c],
+                Driven::Limb(l) => k
+                    .limbs
+                    .get(l)
+                    .map_or(f64::NAN, |(from, to)| (to - from).norm()),
+                Driven::Dyad(d) => k.dyads.get(d).map_or(f64::NAN, |dyad| dyad.2),
+                Driven::Coordinate(c) => at(q, c),
             }),
         )
     }
@@ -297,21 +370,34 @@ impl NaiveModel {
             .map(|e| match *e {
                 Element::Body { index, com, .. } => {
                     let (r, o) = match index {
-                        Carrier::Body(b) => k.bodies[b],
-                        Carrier::Crank(d) => {
-                            let dyad = &self.mechanism.dyads[d];
-                            let r = Rotation3::from_axis_angle(&unit_axis(dyad.axis), k.dyads[d].2);
-                            (r.into_inner(), Vector3::from(dyad.from.point))
-                        }
+                        Carrier::Body(b) => pose_of(&k.bodies, b),
+                        Carrier::Crank(d) => match (self.mechanism.dyads.get(d), k.dyads.get(d)) {
+                            (Some(dyad), Some((_, _, theta))) => {
+                                let r = Rotation3::from_axis_angle(&unit_axis(dyad.axis), *theta);
+                                (r.into_inner(), Vector3::from(dyad.from.point))
+                            }
+                            _ => pose_of(&[], 0),
+                        },
                     };
                     Placement::Body(o + r * com, r)
                 }
                 Element::Link {
                     segment, distance, ..
                 } => {
-                    let (from, to, lower) = match segment {
-                        Segment::Limb { limb, lower } => (k.limbs[limb].0, k.limbs[limb].1, lower),
-                        Segment::Distal(d) => (k.dyads[d].0, k.dyads[d].1, true),
+                    let ((from, to), lower) = match segment {
+                        Segment::Limb { limb, lower } => (
+                            k.limbs
+                                .get(limb)
+                                .copied()
+                                .unwrap_or((nan_point(), nan_point())),
+                            lower,
+                        ),
+                        Segment::Distal(d) => (
+                            k.dyads
+                                .get(d)
+                                .map_or((nan_point(), nan_point()), |(tip, p, _)| (*tip, *p)),
+                            true,
+                        ),
                     };
                     let n = (to - from).normalize();
                     let c = if lower {
@@ -332,42 +418,40 @@ impl NaiveModel {
 
     /// J_r by central differences of L.
     pub fn actuator_jacobian(&self, q: &[f64]) -> DMatrix<f64> {
-        let n = self.dof();
-        let mut j = DMatrix::zeros(self.mechanism.actuators.len(), n);
-        let mut x = q.to_vec();
-        for k in 0..n {
-            x[k] = q[k] + STEP;
-            let plus = self.actuator_coordinates(&x);
-            x[k] = q[k] - STEP;
-            let minus = self.actuator_coordinates(&x);
-            x[k] = q[k];
-            j.set_column(k, &((plus - minus) / (2.0 * STEP)));
-        }
+        let mut j = DMatrix::zeros(self.mechanism.actuators.len(), self.dof());
+        let mut columns = j.column_iter_mut();
+        self.central(
+            q,
+            |x| self.actuator_coordinates(x),
+            |plus, minus| {
+                if let Some(column) = columns.next() {
+                    let derivative = (plus - minus) / (2.0 * STEP);
+                    for (c, v) in column.into_iter().zip(derivative.iter()) {
+                        *c = *v;
+                    }
+                }
+            },
+        );
         j
     }
 
     /// J̇_r·q̇ by the second difference of L along q̇.
     pub fn actuator_jacobian_rate_times_qd(&self, q: &[f64], qd: &[f64]) -> DVector<f64> {
-        let shifted = |s: f64| -> Vec<f64> { q.iter().zip(qd).map(|(a, b)| a + s * b).collect() };
-        let plus = self.actuator_coordinates(&shifted(SECOND_STEP));
-        let minus = self.actuator_coordinates(&shifted(-SECOND_STEP));
+        let plus = self.actuator_coordinates(&self.shifted(q, qd, SECOND_STEP));
+        let minus = self.actuator_coordinates(&self.shifted(q, qd, -SECOND_STEP));
         let centre = self.actuator_coordinates(q);
         (plus + minus - centre * 2.0) / (SECOND_STEP * SECOND_STEP)
     }
 
     /// The element placements at q ± h·e_k, k = 0..N: (plus, minus) per coordinate.
     fn displaced(&self, q: &[f64]) -> Vec<(Vec<Placement>, Vec<Placement>)> {
-        let mut x = q.to_vec();
-        (0..self.dof())
-            .map(|k| {
-                x[k] = q[k] + STEP;
-                let plus = self.placements(&self.kinematics(&x));
-                x[k] = q[k] - STEP;
-                let minus = self.placements(&self.kinematics(&x));
-                x[k] = q[k];
-                (plus, minus)
-            })
-            .collect()
+        let mut displaced = Vec::with_capacity(self.dof());
+        self.central(
+            q,
+            |x| self.placements(&self.kinematics(x)),
+            |plus, minus| displaced.push((plus, minus)),
+        );
+        displaced
     }
 
     /// Per element: J_c (3×N) and J_ω or J_n (3×N), from the displaced placements.
@@ -377,22 +461,31 @@ impl NaiveModel {
         displaced: &[(Vec<Placement>, Vec<Placement>)],
     ) -> Vec<(Matrix3xX<f64>, Matrix3xX<f64>)> {
         let n = self.dof();
-        (0..self.elements.len())
-            .map(|e| {
+        centre
+            .iter()
+            .enumerate()
+            .map(|(e, placement)| {
                 let mut jc = Matrix3xX::zeros(n);
                 let mut jo = Matrix3xX::zeros(n);
-                for (k, (plus, minus)) in displaced.iter().enumerate() {
-                    jc.set_column(k, &((plus[e].com() - minus[e].com()) / (2.0 * STEP)));
-                    let column = match (&centre[e], &plus[e], &minus[e]) {
-                        (Placement::Body(_, r), Placement::Body(_, rp), Placement::Body(_, rm)) => {
-                            vee(&((rp - rm) / (2.0 * STEP) * r.transpose()))
-                        }
-                        (Placement::Link(..), Placement::Link(_, np), Placement::Link(_, nm)) => {
-                            (np - nm) / (2.0 * STEP)
-                        }
-                        _ => unreachable!("an element keeps its kind"),
+                let columns = jc.column_iter_mut().zip(jo.column_iter_mut());
+                for ((mut jc_k, mut jo_k), (plus, minus)) in columns.zip(displaced) {
+                    // `placements` gives every displacement the elements' kinds in order, so
+                    // the NaN arm is never taken.
+                    let (com, orientation) = match (placement, plus.get(e), minus.get(e)) {
+                        (
+                            Placement::Body(_, r),
+                            Some(Placement::Body(cp, rp)),
+                            Some(Placement::Body(cm, rm)),
+                        ) => (cp - cm, vee(&((rp - rm) / (2.0 * STEP) * r.transpose()))),
+                        (
+                            Placement::Link(..),
+                            Some(Placement::Link(cp, np)),
+                            Some(Placement::Link(cm, nm)),
+                        ) => (cp - cm, (np - nm) / (2.0 * STEP)),
+                        _ => (nan_point(), nan_point()),
                     };
-                    jo.set_column(k, &column);
+                    jc_k.copy_from(&(com / (2.0 * STEP)));
+                    jo_k.copy_from(&orientation);
                 }
                 (jc, jo)
             })
@@ -415,7 +508,8 @@ impl NaiveModel {
                 (Element::Link { mass, inertia, .. }, _) => {
                     m += jc.transpose() * jc * *mass + jo.transpose() * jo * *inertia;
                 }
-                _ => unreachable!("an element keeps its kind"),
+                // Never taken: `placements` gives every element a placement of its kind.
+                (Element::Body { .. }, Placement::Link(..)) => m.fill(f64::NAN),
             }
         }
         m
@@ -440,16 +534,21 @@ impl NaiveModel {
         centre: &[Placement],
         jacobians: &[(Matrix3xX<f64>, Matrix3xX<f64>)],
     ) -> DVector<f64> {
-        let shifted = |s: f64| -> Vec<f64> { q.iter().zip(qd).map(|(a, b)| a + s * b).collect() };
-        let plus = self.placements(&self.kinematics(&shifted(SECOND_STEP)));
-        let minus = self.placements(&self.kinematics(&shifted(-SECOND_STEP)));
+        let plus = self.placements(&self.kinematics(&self.shifted(q, qd, SECOND_STEP)));
+        let minus = self.placements(&self.kinematics(&self.shifted(q, qd, -SECOND_STEP)));
         let h2 = SECOND_STEP * SECOND_STEP;
-        let qd = DVector::from_column_slice(qd);
+        let qd = self.padded(qd);
         let mut c = DVector::zeros(self.dof());
-        for (e, element) in self.elements.iter().enumerate() {
-            let (jc, jo) = &jacobians[e];
-            let ac = (plus[e].com() + minus[e].com() - centre[e].com() * 2.0) / h2;
-            match (element, &centre[e], &plus[e], &minus[e]) {
+        let displaced = plus.iter().zip(&minus);
+        for (((element, (jc, jo)), centre), (plus, minus)) in self
+            .elements
+            .iter()
+            .zip(jacobians)
+            .zip(centre)
+            .zip(displaced)
+        {
+            let ac = (plus.com() + minus.com() - centre.com() * 2.0) / h2;
+            match (element, centre, plus, minus) {
                 (
                     Element::Body { mass, inertia, .. },
                     Placement::Body(_, r),
@@ -471,7 +570,8 @@ impl NaiveModel {
                     let an = (np + nm - n * 2.0) / h2;
                     c += jc.transpose() * ac * *mass + jo.transpose() * an * *inertia;
                 }
-                _ => unreachable!("an element keeps its kind"),
+                // Never taken: `placements` gives every element a placement of its kind.
+                _ => c.fill(f64::NAN),
             }
         }
         c
@@ -502,7 +602,7 @@ impl NaiveModel {
     pub fn inverse_dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> DVector<f64> {
         let centre = self.placements(&self.kinematics(q));
         let jacobians = self.jacobians(&centre, &self.displaced(q));
-        self.assemble_mass(&centre, &jacobians) * DVector::from_column_slice(qdd)
+        self.assemble_mass(&centre, &jacobians) * self.padded(qdd)
             + self.assemble_coriolis(q, qd, &centre, &jacobians)
             + self.assemble_gravity(&jacobians)
     }
@@ -517,24 +617,29 @@ impl NaiveModel {
         let centre = self.placements(&kinematics);
         // The displaced kinematics serve both J_r and the element Jacobians.
         let mut jr = DMatrix::zeros(a, n);
+        let mut columns = jr.column_iter_mut();
         let mut displaced = Vec::with_capacity(n);
-        let mut x = q.to_vec();
-        for k in 0..n {
-            x[k] = q[k] + STEP;
-            let kp = self.kinematics(&x);
-            let lp = self.coordinates_of(&kp, &x);
-            x[k] = q[k] - STEP;
-            let km = self.kinematics(&x);
-            let lm = self.coordinates_of(&km, &x);
-            x[k] = q[k];
-            jr.set_column(k, &((lp - lm) / (2.0 * STEP)));
-            displaced.push((self.placements(&kp), self.placements(&km)));
-        }
+        self.central(
+            q,
+            |x| {
+                let k = self.kinematics(x);
+                (self.coordinates_of(&k, x), self.placements(&k))
+            },
+            |(lp, pp), (lm, pm)| {
+                if let Some(column) = columns.next() {
+                    let derivative = (lp - lm) / (2.0 * STEP);
+                    for (c, v) in column.into_iter().zip(derivative.iter()) {
+                        *c = *v;
+                    }
+                }
+                displaced.push((pp, pm));
+            },
+        );
         let jacobians = self.jacobians(&centre, &displaced);
         let m = self.assemble_mass(&centre, &jacobians);
         let c = self.assemble_coriolis(q, qd, &centre, &jacobians);
         let g = self.assemble_gravity(&jacobians);
-        let tau_req = &m * DVector::from_column_slice(qdd) + &c + &g;
+        let tau_req = &m * self.padded(qdd) + &c + &g;
         NaiveDynamics {
             l,
             jr,
@@ -554,6 +659,12 @@ impl NaiveModel {
         qdd: &[f64],
     ) -> Result<NaiveCycle, &'static str> {
         let n = self.dof();
+        if [q, qd, qdd].iter().any(|v| v.len() < n) {
+            return Err("q, q̇ or q̈ has fewer values than the mechanism has coordinates");
+        }
+        if self.position.len() != n {
+            return Err("the position actuators are not one per coordinate");
+        }
         let dynamics = self.dynamics(q, qd, qdd);
         let (jr, tau_req) = (&dynamics.jr, &dynamics.tau_req);
         let jd = jr.select_rows(&self.position);

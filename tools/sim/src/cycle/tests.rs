@@ -3,6 +3,7 @@ use super::*;
 use crate::trajectory::State;
 use parakin_codegen::derive::kernel_set;
 use parakin_generated::three_platform::{self as robot, ThreePlatform};
+use parakin_runtime::distribution::DistributionError;
 
 const N: usize = robot::DOF;
 
@@ -184,4 +185,64 @@ fn the_naive_poses_are_the_kernels_poses() {
             assert!((from[i] - ends[0][i]).abs() < 1e-14 && (to[i] - ends[1][i]).abs() < 1e-14);
         }
     }
+}
+
+#[test]
+fn short_inputs_are_errors_not_panics() {
+    let m = parakin_model::reference();
+    let set = kernel_set(&m);
+    let mut cycle = InterpretedCycle::new(&m, &set);
+    let s = state();
+    let short = &s.qd[..N - 1];
+    assert_eq!(
+        cycle.run(&s.q, short, &s.qdd),
+        Err(DistributionError::Length {
+            what: "qd",
+            needed: N,
+            len: N - 1
+        })
+    );
+    let model = NaiveModel::new(&m);
+    assert!(model.kernel_cycle(&s.q, &s.qd, &s.qdd[..1]).is_err());
+    // The value-returning kernels read past the end as NaN, as the tape does.
+    let short_q = &s.q[..N - 1];
+    assert!(
+        model
+            .actuator_coordinates(short_q)
+            .iter()
+            .any(|v| v.is_nan())
+    );
+    assert!(
+        model
+            .dynamics(short_q, &s.qd, &s.qdd)
+            .tau_req
+            .iter()
+            .any(|v| v.is_nan())
+    );
+    assert!(
+        model
+            .inverse_dynamics(&s.q, &s.qd, &[])
+            .iter()
+            .any(|v| v.is_nan())
+    );
+}
+
+#[test]
+fn a_kernel_set_of_another_mechanism_is_an_error() {
+    let m = parakin_model::reference();
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../model/specs/planar_3rpr.toml"
+    );
+    let other = parakin_model::load(std::path::Path::new(path)).unwrap();
+    let mut cycle = InterpretedCycle::new(&m, &kernel_set(&other));
+    let s = state();
+    match cycle.run(&s.q, &s.qd, &s.qdd) {
+        Err(DistributionError::Length { what, needed, len }) => {
+            assert_eq!(what, "dynamics_cycle");
+            assert!(len != needed, "{len} outputs found, {needed} needed");
+        }
+        other => panic!("expected a length error, got {other:?}"),
+    }
+    assert!(cycle.l().is_empty() && cycle.tau_req().is_empty());
 }
