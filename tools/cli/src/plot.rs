@@ -144,6 +144,12 @@ pub enum PlotError {
         /// Caption of the panel.
         panel: String,
     },
+    /// A panel's data span a range its axes cannot show: beyond ±f64::MAX once padded,
+    /// or of no length.
+    BadRange {
+        /// Caption of the panel.
+        panel: String,
+    },
     /// The image size is outside [`MIN_SIZE`]..=[`MAX_SIZE`] pixels per side.
     BadSize {
         /// Requested width.
@@ -185,6 +191,10 @@ impl core::fmt::Display for PlotError {
             PlotError::NoData { panel } => {
                 write!(f, "panel `{panel}` has no point with finite coordinates")
             }
+            PlotError::BadRange { panel } => write!(
+                f,
+                "panel `{panel}`: the data's range is too large or of no length for axes"
+            ),
             PlotError::BadSize { width, height } => write!(
                 f,
                 "image size {width}×{height} px: each side must be {MIN_SIZE}..={MAX_SIZE} px"
@@ -376,6 +386,12 @@ fn padded(lo: f64, hi: f64, pad: f64) -> (f64, f64) {
     }
 }
 
+/// Whether plotters can divide `lo..hi` into ticks: finite and of finite positive length
+/// (on an infinite range it does not return).
+fn drawable(lo: f64, hi: f64) -> bool {
+    lo.is_finite() && hi.is_finite() && lo < hi && (hi - lo).is_finite()
+}
+
 /// Pixel sizes of the figure's texts and marks.
 struct Sizes {
     title: u32,
@@ -402,8 +418,9 @@ impl Sizes {
 }
 
 fn colour(index: usize) -> RGBColor {
-    let (r, g, b) = PALETTE[index % PALETTE.len()];
-    RGBColor(r, g, b)
+    PALETTE
+        .get(index % PALETTE.len())
+        .map_or(BLACK, |&(r, g, b)| RGBColor(r, g, b))
 }
 
 fn draw_figure<DB: DrawingBackend>(
@@ -443,6 +460,11 @@ fn draw_panel<DB: DrawingBackend>(
         padded(x0, x1, 0.0)
     };
     let (y0, y1) = padded(y0, y1, 0.05);
+    if !(drawable(x0, x1) && drawable(y0, y1)) {
+        return Err(PlotError::BadRange {
+            panel: panel.title.clone(),
+        });
+    }
     // The legend sits in a column right of the axes, so it never hides a curve.
     let (area_w, _) = area.dim_in_pixel();
     let longest = panel
@@ -846,6 +868,33 @@ mod tests {
             write_png(&missing, &good, 800, 600),
             Err(PlotError::Io { .. })
         ));
+        assert!(!path.exists());
+        std::fs::remove_dir_all(&dir).expect("cleanup");
+    }
+
+    /// Values whose padded range overflows (or collapses) give axes plotters cannot draw:
+    /// an error, not a panic.
+    #[test]
+    fn ranges_plotters_cannot_draw_are_an_error() {
+        let dir = temp_dir("range");
+        let path = dir.join("range.png");
+        for (xs, ys) in [
+            (vec![0.0, 1.0], vec![1.7e308, 1.7e308]),
+            (vec![0.0, 1.0], vec![-1.7e308, 1.7e308]),
+            (vec![0.0, 1.0], vec![5e-324, 5e-324]),
+            (vec![1.7e308, 1.7e308], vec![0.0, 1.0]),
+        ] {
+            let figure = Figure::new("").with_panel(
+                Panel::new("huge", "x", "y").with_series(Series::new("s", xs.clone(), ys.clone())),
+            );
+            assert!(
+                matches!(
+                    write_png(&path, &figure, 800, 600),
+                    Err(PlotError::BadRange { .. })
+                ),
+                "{xs:?}, {ys:?}"
+            );
+        }
         assert!(!path.exists());
         std::fs::remove_dir_all(&dir).expect("cleanup");
     }

@@ -24,7 +24,9 @@
 //! ```
 
 use super::crisp::Crisp;
-use super::{FAMILY, PlotError, Sizes, draw_error, faces, padded, validate_size, write_with};
+use super::{
+    FAMILY, PlotError, Sizes, draw_error, drawable, faces, padded, validate_size, write_with,
+};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
@@ -124,7 +126,10 @@ fn viridis(t: f64) -> RGBColor {
     let k = (x.floor() as usize).min(VIRIDIS.len() - 2);
     let f = x - k as f64;
     let mix = |a: u8, b: u8| (f64::from(a) + f * (f64::from(b) - f64::from(a))).round() as u8;
-    let (a, b) = (VIRIDIS[k], VIRIDIS[k + 1]);
+    // k ≤ 6: the stops k and k + 1 exist.
+    let Some(&[a, b]) = VIRIDIS.windows(2).nth(k) else {
+        return NO_DATA;
+    };
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
@@ -169,18 +174,26 @@ fn colour_of(scale: &Scale, v: f64, (lo, hi): (f64, f64)) -> RGBColor {
 /// The cell edges of centres `c` (strictly increasing): halfway between neighbours, half
 /// a step beyond the ends (±0.5 around a single centre).
 fn edges(c: &[f64]) -> Vec<f64> {
-    match c {
-        [] => Vec::new(),
-        [x] => vec![x - 0.5, x + 0.5],
-        _ => {
-            let n = c.len();
-            let mut e = Vec::with_capacity(n + 1);
-            e.push(c[0] - 0.5 * (c[1] - c[0]));
-            e.extend(c.windows(2).map(|w| 0.5 * (w[0] + w[1])));
-            e.push(c[n - 1] + 0.5 * (c[n - 1] - c[n - 2]));
+    match (c, c) {
+        ([x], _) => vec![x - 0.5, x + 0.5],
+        ([a, b, ..], [.., y, z]) => {
+            let mut e = Vec::with_capacity(c.len() + 1);
+            e.push(a - 0.5 * (b - a));
+            e.extend(c.iter().zip(c.iter().skip(1)).map(|(l, r)| 0.5 * (l + r)));
+            e.push(z + 0.5 * (z - y));
             e
         }
+        _ => Vec::new(),
     }
+}
+
+/// The (low, high) edges of each cell: consecutive pairs of `edges`.
+fn spans(edges: &[f64]) -> Vec<(f64, f64)> {
+    edges
+        .iter()
+        .copied()
+        .zip(edges.iter().copied().skip(1))
+        .collect()
 }
 
 fn validate_map(map: &HeatMap) -> Result<(), PlotError> {
@@ -194,7 +207,8 @@ fn validate_map(map: &HeatMap) -> Result<(), PlotError> {
         if c.is_empty() {
             return bad(format!("no {axis} values"));
         }
-        if c.iter().any(|v| !v.is_finite()) || c.windows(2).any(|w| !(w[0] < w[1])) {
+        if c.iter().any(|v| !v.is_finite()) || c.iter().zip(c.iter().skip(1)).any(|(l, r)| !(l < r))
+        {
             return bad(format!("the {axis} values are not finite and increasing"));
         }
     }
@@ -270,8 +284,17 @@ fn draw_map<DB: DrawingBackend>(
     let bar_w = (sizes.ticks * 6 + sizes.axis * 2 + 40).min(area_w / 3);
     let (plot_area, bar_area) = area.split_horizontally(area_w - bar_w);
     let (x_edges, y_edges) = (edges(&map.xs), edges(&map.ys));
-    let (x0, x1) = (x_edges[0], x_edges[x_edges.len() - 1]);
-    let (y0, y1) = (y_edges[0], y_edges[y_edges.len() - 1]);
+    // Non-empty, finite and increasing, else plotters' axes have no range.
+    let ends = |e: &[f64]| match (e.first(), e.last()) {
+        (Some(&lo), Some(&hi)) if drawable(lo, hi) => Some((lo, hi)),
+        _ => None,
+    };
+    let (Some((x0, x1)), Some((y0, y1))) = (ends(&x_edges), ends(&y_edges)) else {
+        return Err(PlotError::BadGrid {
+            panel: map.title.clone(),
+            message: "the cells' edges are not finite".into(),
+        });
+    };
     let margin = sizes.ticks / 2 + 4;
     let x_label_area = sizes.ticks + sizes.axis + 14;
     let mut chart = ChartBuilder::on(&plot_area)
@@ -295,14 +318,13 @@ fn draw_map<DB: DrawingBackend>(
         .draw()
         .map_err(draw_error)?;
     let range = value_range(map).unwrap_or((0.0, 1.0));
-    let nx = map.xs.len();
-    let cells = map.values.iter().enumerate().map(|(k, v)| {
-        let (i, j) = (k % nx, k / nx);
-        Rectangle::new(
-            [(x_edges[i], y_edges[j]), (x_edges[i + 1], y_edges[j + 1])],
-            colour_of(&map.scale, *v, range).filled(),
-        )
-    });
+    let (x_cells, y_cells) = (spans(&x_edges), spans(&y_edges));
+    // x fastest, as the values are laid out.
+    let cells = y_cells
+        .iter()
+        .flat_map(|&(y0, y1)| x_cells.iter().map(move |&(x0, x1)| [(x0, y0), (x1, y1)]))
+        .zip(&map.values)
+        .map(|(corners, v)| Rectangle::new(corners, colour_of(&map.scale, *v, range).filled()));
     chart.draw_series(cells).map_err(draw_error)?;
     // The bar lines up with the axes: the caption's and the x labels' room left out.
     let top = i32::try_from(sizes.caption + margin + 10).unwrap_or(0);
