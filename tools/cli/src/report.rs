@@ -173,13 +173,26 @@ pub fn csv(result: &RunResult) -> String {
     out
 }
 
-fn column(result: &RunResult, i: usize, desired: bool) -> Vec<f64> {
+/// Drive `i`'s desired force (or error) over a run; an error where a record has no drive `i`.
+fn column(result: &RunResult, i: usize, desired: bool) -> Result<Vec<f64>, String> {
     let source = if desired {
         &result.series.desired
     } else {
         &result.series.error
     };
-    source.iter().map(|row| row[i]).collect()
+    source
+        .iter()
+        .map(|row| {
+            row.get(i).copied().ok_or_else(|| {
+                format!(
+                    "{}: a record has {} drives, not #{}",
+                    result.strategy.key(),
+                    row.len(),
+                    i + 1
+                )
+            })
+        })
+        .collect()
 }
 
 /// Writes the analogues of Fig. 13 (internal force of #6–7: desired, and each strategy's
@@ -207,7 +220,7 @@ pub fn plots(
         desired = desired.with_series(Series::new(
             format!("#{}", i + 1),
             t.clone(),
-            column(base, i, true),
+            column(base, i, true)?,
         ));
     }
     let mut fig13 =
@@ -224,7 +237,7 @@ pub fn plots(
                 panel = panel.with_series(Series::new(
                     format!("#{}", i + 1),
                     t.clone(),
-                    column(r, i, false),
+                    column(r, i, false)?,
                 ));
             }
             fig13 = fig13.with_panel(panel);
@@ -248,7 +261,7 @@ pub fn plots(
         desired = desired.with_series(Series::new(
             format!("#{}", i + 1),
             t.clone(),
-            column(base, i, true),
+            column(base, i, true)?,
         ));
     }
     let mut fig14 = Figure::new(format!("Drive error of #1–7 ({scenario})")).with_panel(desired);
@@ -264,7 +277,7 @@ pub fn plots(
                 panel = panel.with_series(Series::new(
                     format!("#{}", i + 1),
                     t.clone(),
-                    column(r, i, false),
+                    column(r, i, false)?,
                 ));
             }
             fig14 = fig14.with_panel(panel);

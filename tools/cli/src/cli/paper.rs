@@ -53,8 +53,11 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         ));
         crate::atomic::write(&path, report::csv(result)).map_err(CliError::Message)?;
     }
-    let force: Vec<usize> = (0..ThreePlatform::ROLES.len())
-        .filter(|&i| ThreePlatform::ROLES[i] == parakin_generated::Role::Force)
+    let force: Vec<usize> = ThreePlatform::ROLES
+        .iter()
+        .enumerate()
+        .filter(|&(_, &role)| role == parakin_generated::Role::Force)
+        .map(|(i, _)| i)
         .collect();
     for scenario in scenarios {
         let rows: Vec<&RunResult> = results

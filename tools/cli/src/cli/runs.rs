@@ -74,14 +74,19 @@ where
             let Ok((i, result)) = receiver.recv() else {
                 break;
             };
-            let (scenario, strategy) = jobs[i];
+            let (Some(&(scenario, strategy)), Some(slot)) = (jobs.get(i), slots.get_mut(i)) else {
+                next.store(total, std::sync::atomic::Ordering::Relaxed);
+                return Err(CliError::Message(format!(
+                    "a worker returned job {i} of {total}"
+                )));
+            };
             let result = result.map_err(|e| {
                 // Stop the other workers: no job index is left for them.
                 next.store(total, std::sync::atomic::Ordering::Relaxed);
                 CliError::Message(format!("{} in {}: {e}", strategy.key(), scenario.name))
             })?;
             shown |= show(done, &scenario, strategy);
-            slots[i] = Some(result);
+            *slot = Some(result);
         }
         Ok(())
     })?;

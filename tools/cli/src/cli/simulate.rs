@@ -332,7 +332,12 @@ impl MechanismVisitor for Simulation<'_> {
                 )?
             }
         };
-        let force = (0..A).filter(|&i| M::ROLES[i] == Role::Force).collect();
+        let force = M::ROLES
+            .iter()
+            .enumerate()
+            .filter(|&(_, &role)| role == Role::Force)
+            .map(|(i, _)| i)
+            .collect();
         Ok(Outcome { results, force })
     }
 }

@@ -94,9 +94,13 @@ impl SwingTable {
         names.join(",")
     }
 
-    /// Column `offset + k` of every row, as a series.
+    /// Column `offset + k` of every row, as a series (NaN, which a plot leaves out, where a
+    /// row is shorter than the header says).
     fn column(&self, offset: usize, k: usize) -> Vec<f64> {
-        self.rows.iter().map(|r| r[offset + k]).collect()
+        self.rows
+            .iter()
+            .map(|r| r.get(offset + k).copied().unwrap_or(f64::NAN))
+            .collect()
     }
 }
 
@@ -226,7 +230,10 @@ pub fn check_dyads(mechanism: &Mechanism, q: &[f64]) -> Result<(), String> {
     }
     let poses = crate::export::mjcf::body_poses(mechanism, q).map_err(|e| e.to_string())?;
     for dyad in &mechanism.dyads {
-        let p = poses[dyad.to.body].apply(&nalgebra::Vector3::from(dyad.to.point));
+        let far = poses
+            .get(dyad.to.body)
+            .ok_or_else(|| format!("dyad `{}`: its far point is on no body", dyad.name))?;
+        let p = far.apply(&nalgebra::Vector3::from(dyad.to.point));
         let margin = dyad.margin([p.x, p.y, p.z]);
         if margin < 0.0 {
             let d = (p - nalgebra::Vector3::from(dyad.from.point)).norm();
@@ -254,12 +261,11 @@ pub fn check_dyads(mechanism: &Mechanism, q: &[f64]) -> Result<(), String> {
 /// Whether every value of the kernel output `what` is finite; the first that is not, said
 /// (`L3 is NaN`, 1-based).
 fn finite(what: &str, values: &[f64]) -> Result<(), String> {
-    match values.iter().position(|v| !v.is_finite()) {
+    match values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
         None => Ok(()),
-        Some(i) => Err(format!(
-            "the kernels cannot handle this pose: {what}[{}] is {}",
-            i + 1,
-            values[i]
+        Some((i, v)) => Err(format!(
+            "the kernels cannot handle this pose: {what}[{}] is {v}",
+            i + 1
         )),
     }
 }
@@ -321,7 +327,12 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     // The plot first: when it fails, nothing has been printed.
     if let Some(path) = &args.plot {
         let roles = evaluator.force_controlled();
-        let position: Vec<usize> = (0..table.actuators).filter(|&i| !roles[i]).collect();
+        let position: Vec<usize> = roles
+            .iter()
+            .enumerate()
+            .filter(|&(_, &force)| !force)
+            .map(|(i, _)| i)
+            .collect();
         write_png(
             path,
             &figure(&table, &position, evaluator.name(), traj.label()),
