@@ -56,7 +56,7 @@
 
 use super::{ExportError, XmlWriter, number, numbers};
 use nalgebra::{Matrix3, Rotation3, SymmetricEigen, Unit, UnitQuaternion, Vector3};
-use parakin_model::{Driven, JointKind, Mechanism, RigidInertia};
+use parakin_model::{Driven, Joint, JointKind, Mechanism, RigidInertia};
 use std::collections::HashSet;
 
 /// Settings of the exported model. The defaults make the loop closures as stiff and exact
@@ -156,7 +156,10 @@ struct Element {
     hinge: bool,
     /// Unit axis in the frame left by the previous elements.
     axis: Vector3<f64>,
+    /// Index of its coordinate in q (checked against the mechanism's coordinates).
     coordinate: usize,
+    /// That coordinate's home value.
+    home: f64,
 }
 
 impl Element {
@@ -186,13 +189,14 @@ fn unit(v: [f64; 3], what: &str) -> Result<Vector3<f64>, ExportError> {
     Ok(v / norm)
 }
 
-fn elements(m: &Mechanism, j: usize) -> Result<Vec<Element>, ExportError> {
-    let joint = &m.joints[j];
+fn elements(m: &Mechanism, joint: &Joint) -> Result<Vec<Element>, ExportError> {
     let what = format!("joint `{}`", joint.name);
     let e = |hinge, axis: Vector3<f64>, coordinate| Element {
         hinge,
         axis,
         coordinate,
+        // Checked below, before any element is used.
+        home: m.coordinates.get(coordinate).map_or(f64::NAN, |c| c.home),
     };
     let list = match &joint.kind {
         JointKind::Revolute { axis, coordinate } => vec![e(true, unit(*axis, &what)?, *coordinate)],
@@ -229,15 +233,22 @@ fn elements(m: &Mechanism, j: usize) -> Result<Vec<Element>, ExportError> {
     Ok(list)
 }
 
-/// `T_parent_child(q) = Trans(parent_point) · Motion(q) · Trans(−child_point)` of joint `j`.
-fn joint_pose(m: &Mechanism, j: usize, q: &[f64]) -> Result<Pose, ExportError> {
-    let joint = &m.joints[j];
+/// `T_parent_child(q) = Trans(parent_point) · Motion(q) · Trans(−child_point)` of `joint`.
+fn joint_pose(m: &Mechanism, joint: &Joint, q: &[f64]) -> Result<Pose, ExportError> {
     let mut pose = Pose {
         rotation: Rotation3::identity(),
         translation: Vector3::from(joint.parent_point),
     };
-    for el in elements(m, j)? {
-        pose = pose.then(&el.motion(q[el.coordinate]));
+    for el in elements(m, joint)? {
+        let value = q.get(el.coordinate).ok_or_else(|| {
+            ExportError::Invalid(format!(
+                "joint `{}` uses coordinate {} of a configuration of {}",
+                joint.name,
+                el.coordinate,
+                q.len()
+            ))
+        })?;
+        pose = pose.then(&el.motion(*value));
     }
     Ok(pose.then(&Pose {
         rotation: Rotation3::identity(),
@@ -255,32 +266,34 @@ pub fn body_poses(m: &Mechanism, q: &[f64]) -> Result<Vec<Pose>, ExportError> {
             m.dof()
         )));
     }
-    if m.bodies.is_empty() {
-        return Err(ExportError::Invalid("no bodies".into()));
-    }
     let mut poses: Vec<Option<Pose>> = vec![None; m.bodies.len()];
-    poses[0] = Some(Pose::identity());
-    for (j, joint) in m.joints.iter().enumerate() {
+    *poses
+        .first_mut()
+        .ok_or_else(|| ExportError::Invalid("no bodies".into()))? = Some(Pose::identity());
+    for joint in &m.joints {
         let bad = |what: &str| ExportError::Invalid(format!("joint `{}`: {what}", joint.name));
-        if joint.child == 0 || joint.child >= m.bodies.len() {
-            return Err(bad("child is not a moving body"));
-        }
-        if poses[joint.child].is_some() {
-            return Err(bad("child already has a parent joint"));
+        match poses.get(joint.child) {
+            _ if joint.child == 0 => return Err(bad("child is not a moving body")),
+            None => return Err(bad("child is not a moving body")),
+            Some(Some(_)) => return Err(bad("child already has a parent joint")),
+            Some(None) => {}
         }
         let parent = poses
             .get(joint.parent)
             .copied()
             .flatten()
             .ok_or_else(|| bad("parent is not placed by an earlier joint"))?;
-        poses[joint.child] = Some(parent.then(&joint_pose(m, j, q)?));
+        let pose = parent.then(&joint_pose(m, joint, q)?);
+        if let Some(slot) = poses.get_mut(joint.child) {
+            *slot = Some(pose);
+        }
     }
     poses
         .into_iter()
-        .enumerate()
-        .map(|(b, p)| {
+        .zip(&m.bodies)
+        .map(|(p, body)| {
             p.ok_or_else(|| {
-                ExportError::Invalid(format!("body `{}` is not in the tree", m.bodies[b].name))
+                ExportError::Invalid(format!("body `{}` is not in the tree", body.name))
             })
         })
         .collect()
@@ -325,7 +338,8 @@ fn inertial(
     floor: f64,
     what: &str,
 ) -> Result<Vec<(&'static str, String)>, ExportError> {
-    let i = Matrix3::from_fn(|r, c| ri.inertia_com[r][c]);
+    // The rows of `inertia_com` are the columns of its transpose.
+    let i = Matrix3::from(ri.inertia_com).transpose();
     if !i.iter().all(|x| x.is_finite()) || (i - i.transpose()).abs().max() > 1e-12 {
         return Err(ExportError::Invalid(format!(
             "{what}: inertia is not a finite symmetric tensor"
@@ -342,11 +356,9 @@ fn inertial(
     let mass = ri.mass.max(floor);
     let scale = i.abs().max().max(floor);
     let mut attrs = vec![("pos", numbers(&ri.com)), ("mass", number(mass))];
-    let diagonal = [(0, 1), (0, 2), (1, 2)]
-        .iter()
-        .all(|&(r, c)| i[(r, c)] == 0.0);
+    let diagonal = i.m12 == 0.0 && i.m13 == 0.0 && i.m23 == 0.0;
     if diagonal {
-        let mut d = [i[(0, 0)], i[(1, 1)], i[(2, 2)]];
+        let mut d = [i.m11, i.m22, i.m33];
         for x in &mut d {
             if *x < -1e-12 * scale {
                 return Err(ExportError::Invalid(format!(
@@ -370,14 +382,7 @@ fn inertial(
         };
         attrs.push((
             "fullinertia",
-            numbers(&[
-                j[(0, 0)],
-                j[(1, 1)],
-                j[(2, 2)],
-                j[(0, 1)],
-                j[(0, 2)],
-                j[(1, 2)],
-            ]),
+            numbers(&[j.m11, j.m22, j.m33, j.m12, j.m13, j.m23]),
         ));
     }
     Ok(attrs)
@@ -422,51 +427,60 @@ impl<'a> Plan<'a> {
     fn new(m: &'a Mechanism, options: &'a MjcfOptions) -> Result<Self, ExportError> {
         let home = m.home();
         let world = body_poses(m, &home)?;
+        // body_poses checked every joint's child.
         let mut local = vec![Pose::identity(); m.bodies.len()];
-        for (j, joint) in m.joints.iter().enumerate() {
-            local[joint.child] = joint_pose(m, j, &home)?;
-        }
-        let mut uses = vec![0usize; m.coordinates.len()];
-        for j in 0..m.joints.len() {
-            for el in elements(m, j)? {
-                uses[el.coordinate] += 1;
+        for joint in &m.joints {
+            let pose = joint_pose(m, joint, &home)?;
+            if let Some(slot) = local.get_mut(joint.child) {
+                *slot = pose;
             }
         }
-        if let Some(c) = uses.iter().position(|&n| n != 1) {
+        // elements() checked every coordinate index.
+        let mut uses = vec![0usize; m.coordinates.len()];
+        for joint in &m.joints {
+            for el in elements(m, joint)? {
+                if let Some(n) = uses.get_mut(el.coordinate) {
+                    *n += 1;
+                }
+            }
+        }
+        if let Some((c, n)) = m.coordinates.iter().zip(&uses).find(|&(_, &n)| n != 1) {
             return Err(ExportError::Invalid(format!(
-                "coordinate `{}` is used by {} tree joints (needs exactly one)",
-                m.coordinates[c].name, uses[c]
+                "coordinate `{}` is used by {n} tree joints (needs exactly one)",
+                c.name
             )));
         }
         let mut limb_axis = Vec::with_capacity(m.limbs.len());
         for limb in &m.limbs {
             let bad = |what: String| ExportError::Invalid(format!("limb `{}`: {what}", limb.name));
-            for a in [&limb.from, &limb.to] {
-                if a.body >= m.bodies.len() {
-                    return Err(bad(format!("body {} does not exist", a.body)));
-                }
-            }
+            let pose_of = |b: usize| {
+                world
+                    .get(b)
+                    .ok_or_else(|| bad(format!("body {b} does not exist")))
+            };
+            let (from_pose, to_pose) = (pose_of(limb.from.body)?, pose_of(limb.to.body)?);
             if limb.from.body == limb.to.body {
                 return Err(bad("both ends on the same body".into()));
             }
-            let from = world[limb.from.body].apply(&Vector3::from(limb.from.point));
-            let to = world[limb.to.body].apply(&Vector3::from(limb.to.point));
+            let from = from_pose.apply(&Vector3::from(limb.from.point));
+            let to = to_pose.apply(&Vector3::from(limb.to.point));
             let length = (to - from).norm();
             if !(length.is_finite() && length > 1e-9) {
                 return Err(bad(format!("length {length} m at home")));
             }
-            let n_local = world[limb.from.body].rotation.inverse() * ((to - from) / length);
+            let n_local = from_pose.rotation.inverse() * ((to - from) / length);
             limb_axis.push((n_local, length));
         }
         let mut dyad_home = Vec::with_capacity(m.dyads.len());
         for dyad in &m.dyads {
             let bad = |what: String| ExportError::Invalid(format!("dyad `{}`: {what}", dyad.name));
-            if dyad.from.body != 0 || dyad.to.body >= m.bodies.len() {
+            let far = world.get(dyad.to.body).filter(|_| dyad.from.body == 0);
+            let Some(far) = far else {
                 return Err(bad(
                     "its pivot is not on the base or its far point on no body".into(),
                 ));
-            }
-            let p = world[dyad.to.body].apply(&Vector3::from(dyad.to.point));
+            };
+            let p = far.apply(&Vector3::from(dyad.to.point));
             let theta = dyad_angle(dyad, &p)
                 .ok_or_else(|| bad("its far point is out of reach at home".into()))?;
             let (n, z) = (Vector3::from(dyad.axis), Vector3::from(dyad.zero));
@@ -573,19 +587,20 @@ impl<'a> Plan<'a> {
 
     /// The tree bodies and limbs hanging off body `b`.
     fn children(&self, w: &mut XmlWriter, b: usize) -> Result<(), ExportError> {
-        for (j, joint) in self.m.joints.iter().enumerate() {
+        for joint in &self.m.joints {
             if joint.parent == b {
-                self.tree_body(w, j)?;
+                self.tree_body(w, joint)?;
             }
         }
-        for (l, limb) in self.m.limbs.iter().enumerate() {
+        // Plan::new made one limb_axis per limb and one dyad_home per dyad.
+        for (limb, axis) in self.m.limbs.iter().zip(&self.limb_axis) {
             if limb.from.body == b {
-                self.limb(w, l);
+                self.limb(w, limb, *axis);
             }
         }
-        for (d, dyad) in self.m.dyads.iter().enumerate() {
+        for (dyad, home) in self.m.dyads.iter().zip(&self.dyad_home) {
             if dyad.from.body == b {
-                self.dyad(w, d);
+                self.dyad(w, dyad, home);
             }
         }
         Ok(())
@@ -595,9 +610,12 @@ impl<'a> Plan<'a> {
     /// θ at home, so qpos of `d.crank` is θ), its x axis along the crank and z along the
     /// driven axis; in it the distal link on a ball joint at the crank tip, its z axis
     /// along the link at home, site `d.end` at its far end.
-    fn dyad(&self, w: &mut XmlWriter, d: usize) {
-        let dyad = &self.m.dyads[d];
-        let (theta, frame, link) = &self.dyad_home[d];
+    fn dyad(
+        &self,
+        w: &mut XmlWriter,
+        dyad: &parakin_model::Dyad,
+        (theta, frame, link): &(f64, Rotation3<f64>, Vector3<f64>),
+    ) {
         let floor = self.options.min_inertia;
         let crank = dyad.proximal_link;
         let radius = number(self.options.limb_radius);
@@ -682,12 +700,15 @@ impl<'a> Plan<'a> {
         w.end();
     }
 
-    fn tree_body(&self, w: &mut XmlWriter, j: usize) -> Result<(), ExportError> {
+    fn tree_body(&self, w: &mut XmlWriter, joint: &Joint) -> Result<(), ExportError> {
         let m = self.m;
-        let joint = &m.joints[j];
         let child = joint.child;
-        let body = &m.bodies[child];
-        let pose = &self.local[child];
+        let (Some(body), Some(pose)) = (m.bodies.get(child), self.local.get(child)) else {
+            return Err(ExportError::Invalid(format!(
+                "joint `{}`: child is not a moving body",
+                joint.name
+            )));
+        };
         w.start(
             "body",
             &[
@@ -707,17 +728,26 @@ impl<'a> Plan<'a> {
                 &format!("body `{}`", body.name),
             )?,
         );
-        let els = elements(m, j)?;
+        let els = elements(m, joint)?;
         for (k, el) in els.iter().enumerate() {
-            let home = m.coordinates[el.coordinate].home;
-            let after = els[k + 1..].iter().fold(Rotation3::identity(), |r, e| {
-                r * e.motion(m.coordinates[e.coordinate].home).rotation
-            });
+            let home = el.home;
+            let after = els
+                .iter()
+                .skip(k + 1)
+                .fold(Rotation3::identity(), |r, e| r * e.motion(e.home).rotation);
             let axis = after.inverse() * el.axis;
+            let coordinate = m.coordinates.get(el.coordinate).ok_or_else(|| {
+                ExportError::Invalid(format!(
+                    "joint `{}` uses coordinate {} of {}",
+                    joint.name,
+                    el.coordinate,
+                    m.coordinates.len()
+                ))
+            })?;
             w.empty(
                 "joint",
                 &[
-                    ("name", m.coordinates[el.coordinate].name.clone()),
+                    ("name", coordinate.name.clone()),
                     ("type", if el.hinge { "hinge" } else { "slide" }.to_string()),
                     ("pos", numbers(&joint.child_point)),
                     ("axis", vector(&axis)),
@@ -739,9 +769,12 @@ impl<'a> Plan<'a> {
         Ok(())
     }
 
-    fn limb(&self, w: &mut XmlWriter, l: usize) {
-        let limb = &self.m.limbs[l];
-        let (axis, length) = self.limb_axis[l];
+    fn limb(
+        &self,
+        w: &mut XmlWriter,
+        limb: &parakin_model::Limb,
+        (axis, length): (Vector3<f64>, f64),
+    ) {
         let floor = self.options.min_inertia;
         let link_inertia = |i: f64| numbers(&[i.max(floor), i.max(floor), floor]);
         let radius = number(self.options.limb_radius);
@@ -969,11 +1002,18 @@ impl<'a> Plan<'a> {
         w.end();
         w.start("actuator", &[]);
         for a in &m.actuators {
+            // Plan::new checked what each actuator drives.
             let joint = match a.driven {
-                Driven::Limb(l) => format!("{}.slide", m.limbs[l].name),
-                Driven::Dyad(d) => format!("{}.crank", m.dyads[d].name),
-                Driven::Coordinate(c) => m.coordinates[c].name.clone(),
-            };
+                Driven::Limb(l) => m.limbs.get(l).map(|l| format!("{}.slide", l.name)),
+                Driven::Dyad(d) => m.dyads.get(d).map(|d| format!("{}.crank", d.name)),
+                Driven::Coordinate(c) => m.coordinates.get(c).map(|c| c.name.clone()),
+            }
+            .ok_or_else(|| {
+                ExportError::Invalid(format!(
+                    "actuator #{} (`{}`) drives nothing that exists",
+                    a.number, a.name
+                ))
+            })?;
             w.empty(
                 "motor",
                 &[
