@@ -97,9 +97,9 @@ impl Timer {
         let iterations: Vec<u64> = jobs.iter_mut().map(|f| self.calibrate(f)).collect();
         let mut samples = vec![Vec::with_capacity(self.batches); jobs.len()];
         for _ in 0..self.batches {
-            for (k, f) in jobs.iter_mut().enumerate() {
-                let elapsed = run_batch(f, iterations[k]);
-                samples[k].push(elapsed.as_nanos() as f64 / iterations[k] as f64);
+            for ((f, &n), s) in jobs.iter_mut().zip(&iterations).zip(&mut samples) {
+                let elapsed = run_batch(f, n);
+                s.push(elapsed.as_nanos() as f64 / n as f64);
             }
         }
         samples.iter_mut().map(|s| median(s)).collect()
@@ -117,13 +117,18 @@ fn run_batch(f: &mut Job<'_>, iterations: u64) -> Duration {
     start.elapsed()
 }
 
+/// The median of `v` (sorted here); NaN for none.
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(f64::total_cmp);
     let n = v.len();
+    // The two middle values, the same one for an odd count.
+    let (Some(&lower), Some(&upper)) = (v.get(n.saturating_sub(1) / 2), v.get(n / 2)) else {
+        return f64::NAN;
+    };
     if n % 2 == 1 {
-        v[n / 2]
+        upper
     } else {
-        0.5 * (v[n / 2 - 1] + v[n / 2])
+        0.5 * (lower + upper)
     }
 }
 
@@ -221,16 +226,19 @@ fn interpreted_jobs<'a>(
             "distribution" => {}
             "kernel_cycle" => {
                 let mut cycle = InterpretedCycle::new(mechanism, set);
-                let (q, qd, qdd) = &states[0];
+                let (q, qd, qdd) = states
+                    .first()
+                    .ok_or_else(|| CliError::Message("no benchmark states".into()))?;
                 cycle
                     .run(q, qd, qdd)
                     .map_err(|e| CliError::Message(format!("interpreted kernel cycle: {e}")))?;
-                let mut i = 0;
+                let mut inputs = states.iter().cycle();
                 jobs.push((
                     key,
                     Box::new(move || {
-                        let (q, qd, qdd) = &states[i % states.len()];
-                        i += 1;
+                        let Some((q, qd, qdd)) = inputs.next() else {
+                            return;
+                        };
                         let _ = black_box(cycle.run(black_box(q), black_box(qd), black_box(qdd)));
                         black_box(cycle.f_r());
                     }),
@@ -245,12 +253,13 @@ fn interpreted_jobs<'a>(
                     continue;
                 }
                 let params = params.clone();
-                let mut i = 0;
+                let mut states = states.iter().cycle();
                 jobs.push((
                     key,
                     Box::new(move || {
-                        let (q, qd, qdd) = &states[i % states.len()];
-                        i += 1;
+                        let Some((q, qd, qdd)) = states.next() else {
+                            return;
+                        };
                         let inputs = Inputs {
                             q: black_box(q),
                             qd: black_box(qd),
@@ -273,7 +282,9 @@ fn naive_jobs<'a>(
     model: &'a NaiveModel,
     states: &'a DynamicStates,
 ) -> Result<Vec<(&'static str, Job<'a>)>, CliError> {
-    let (q, qd, qdd) = &states[0];
+    let (q, qd, qdd) = states
+        .first()
+        .ok_or_else(|| CliError::Message("no benchmark states".into()))?;
     model
         .kernel_cycle(q, qd, qdd)
         .map_err(|e| CliError::Message(format!("naive kernel cycle: {e}")))?;
@@ -284,12 +295,13 @@ fn naive_jobs<'a>(
         if key == "distribution" || key == "forward_dynamics_terms" {
             continue;
         }
-        let mut i = 0;
+        let mut states = states.iter().cycle();
         jobs.push((
             key,
             Box::new(move || {
-                let (q, qd, qdd) = &states[i % states.len()];
-                i += 1;
+                let Some((q, qd, qdd)) = states.next() else {
+                    return;
+                };
                 let (q, qd, qdd) = (black_box(&q[..]), black_box(&qd[..]), black_box(&qdd[..]));
                 match key {
                     "poses" => {
@@ -342,13 +354,12 @@ fn generated_jobs<'a>(
     type K = ThreePlatform;
     let p = K::NOMINAL_PARAMETERS;
     let mut jobs: Vec<(&'static str, Job<'a>)> = Vec::new();
+    let Some(first) = states.first() else {
+        return jobs;
+    };
     for (key, _) in ROWS {
-        let mut i = 0;
-        let mut next = move || {
-            let s = &states[i % states.len()];
-            i += 1;
-            black_box(s)
-        };
+        let mut inputs = states.iter().cycle();
+        let mut next = move || black_box(inputs.next().unwrap_or(first));
         let job: Job<'a> = match key {
             "poses" => Box::new(move || {
                 let s = next();
@@ -443,10 +454,12 @@ fn generated_jobs<'a>(
             "distribution" => {
                 let partition = planner.distributor.partition;
                 let settings = DistributionSettings::default();
-                let mut j = 0;
+                let mut cycles = cycles.iter().cycle();
                 Box::new(move || {
-                    let c = black_box(&cycles[j % cycles.len()]);
-                    j += 1;
+                    let Some(c) = cycles.next() else {
+                        return;
+                    };
+                    let c = black_box(c);
                     let dims = Dims {
                         actuators: ACTUATORS,
                         dof: DOF,
@@ -486,6 +499,8 @@ struct ControlData {
     plant: Plant<ThreePlatform, DOF, ACTUATORS, PARAMETERS>,
     /// (L at a sample, the desired q 1 ms earlier): forward kinematics' inputs.
     fk_inputs: Vec<([f64; ACTUATORS], [f64; DOF])>,
+    /// The forward kinematics solver, with the default options.
+    fk: ForwardKinematics<ThreePlatform, DOF, ACTUATORS, PARAMETERS>,
 }
 
 impl ControlData {
@@ -501,7 +516,8 @@ impl ControlData {
             .map(|s| planner.plan(s))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| failed(&e))?;
-        let plant = Plant::new_at(&plans[0].state.q, &plans[0].state.qd, &plans[0].forces)
+        let first = plans.first().ok_or_else(|| failed(&"no plans"))?;
+        let plant = Plant::new_at(&first.state.q, &first.state.qd, &first.forces)
             .map_err(|e| failed(&e))?;
         let fk_inputs = (0..STATES)
             .map(|k| {
@@ -526,6 +542,7 @@ impl ControlData {
             plans,
             plant,
             fk_inputs,
+            fk,
         })
     }
 }
@@ -554,22 +571,26 @@ fn control_jobs(data: &ControlData) -> Vec<(ControlJob, Job<'_>)> {
             )
         };
         let mut controller = fresh();
-        let mut i = 0;
+        let mut plans = data.plans.iter().cycle();
         jobs.push((
             ControlJob::Update(strategy),
             Box::new(move || {
-                let plan = black_box(&data.plans[i % data.plans.len()]);
-                i += 1;
+                let Some(plan) = plans.next() else {
+                    return;
+                };
+                let plan = black_box(plan);
                 black_box(controller.update(plan, black_box(&measurement), DT));
             }),
         ));
         let mut controller = fresh();
-        let mut i = 0;
+        let mut samples = data.samples.iter().cycle();
         jobs.push((
             ControlJob::Cycle(strategy),
             Box::new(move || {
-                let s = black_box(&data.samples[i % data.samples.len()]);
-                i += 1;
+                let Some(s) = samples.next() else {
+                    return;
+                };
+                let s = black_box(s);
                 if let Ok(plan) = data.planner.plan(s) {
                     black_box(controller.update(&plan, black_box(&measurement), DT));
                 }
@@ -578,15 +599,15 @@ fn control_jobs(data: &ControlData) -> Vec<(ControlJob, Job<'_>)> {
     }
     // Forward kinematics from the previous period's q: the measured L at each sample of the
     // swing, solved from the desired q 1 ms earlier.
-    let fk =
-        ForwardKinematics::<ThreePlatform, DOF, ACTUATORS, PARAMETERS>::new(FkOptions::default())
-            .expect("the default options are valid");
-    let mut i = 0;
+    let fk = &data.fk;
+    let mut inputs = data.fk_inputs.iter().cycle();
     jobs.push((
         ControlJob::ForwardKinematics,
         Box::new(move || {
-            let (measured, previous) = black_box(&data.fk_inputs[i % data.fk_inputs.len()]);
-            i += 1;
+            let Some(input) = inputs.next() else {
+                return;
+            };
+            let (measured, previous) = black_box(input);
             let _ = black_box(fk.solve(measured, previous));
         }),
     ));
@@ -811,7 +832,11 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     }
     let times = timer.measure(&mut jobs);
     drop(jobs);
-    let time_of = |tag: Tag| tags.iter().position(|t| *t == tag).map(|i| times[i]);
+    let time_of = |tag: Tag| {
+        tags.iter()
+            .position(|t| *t == tag)
+            .and_then(|i| times.get(i).copied())
+    };
     let rows: Vec<Row> = ROWS
         .iter()
         .map(|(key, label)| Row {
@@ -856,7 +881,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let cycle = rows
         .iter()
         .find(|r| r.key == "kernel_cycle")
-        .expect("the kernel cycle row");
+        .ok_or_else(|| CliError::Message("no kernel cycle row".into()))?;
     let (cpu, cpus, date) = machine();
     if args.json {
         let column = |f: &dyn Fn(&Row) -> Option<f64>| -> Value {
@@ -896,15 +921,18 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             "quick": args.quick,
             "machine": { "cpu": cpu, "cpus": cpus, "date": date },
         });
+        let object = value
+            .as_object_mut()
+            .ok_or_else(|| CliError::Message("the JSON report is not an object".into()))?;
         if compiled {
-            value["ratios"] = json!({
+            object.insert("ratios".into(), json!({
                 "interpreted_over_generated": column(&|r: &Row| ratio(r.interpreted, r.generated)),
                 "naive_over_generated": column(&|r: &Row| ratio(r.naive, r.generated)),
                 "kernel_cycle": {
                     "interpreted_over_generated": ratio(cycle.interpreted, cycle.generated),
                     "naive_over_generated": ratio(cycle.naive, cycle.generated),
                 },
-            });
+            }));
         }
         if let Some(c) = &control {
             let per = |v: &[(Strategy, f64)]| -> Value {
@@ -914,14 +942,17 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                         .collect(),
                 )
             };
-            value["control"] = json!({
-                "update_ns": per(&c.updates),
-                "control_cycle_ns": per(&c.cycles),
-                "plant_step_ns": c.plant_step,
-                "forward_kinematics_ns": c.forward_kinematics,
-                "experiment_run_s": c.experiment.map(|(_, s)| s),
-                "identification_s": c.identification,
-            });
+            object.insert(
+                "control".into(),
+                json!({
+                    "update_ns": per(&c.updates),
+                    "control_cycle_ns": per(&c.cycles),
+                    "plant_step_ns": c.plant_step,
+                    "forward_kinematics_ns": c.forward_kinematics,
+                    "experiment_run_s": c.experiment.map(|(_, s)| s),
+                    "identification_s": c.identification,
+                }),
+            );
         }
         println!("{value:#}");
         return Ok(());
@@ -1081,12 +1112,12 @@ fn workspace_slice_seconds(
         .map(|_| {
             let done = std::sync::atomic::AtomicUsize::new(0);
             let start = Instant::now();
-            let map = SliceMap::compute(&probe, pair, &ranges, &home, WORKSPACE_GRID, &done);
+            let map = SliceMap::compute(&probe, pair, &ranges, &home, WORKSPACE_GRID, &done)?;
             let seconds = start.elapsed().as_secs_f64();
             black_box(map);
-            seconds
+            Ok(seconds)
         })
-        .collect();
+        .collect::<Result<_, String>>()?;
     Ok(median(&mut times))
 }
 

@@ -121,9 +121,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             pairs
                 .iter()
                 .map(|&pair| SliceMap::compute(&probe, pair, &ranges, &home, grid, done))
-                .collect::<Vec<_>>()
+                .collect::<Result<Vec<_>, String>>()
         })
-    });
+    })?;
     reject_empty_slices(&maps, &names)?;
 
     std::fs::create_dir_all(&args.out)
@@ -139,22 +139,25 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let force_unit = force_unit(&mechanism);
     let held = match payload {
         None => "no payload".to_string(),
-        Some(_) => format!("{} kg on `{}`", args.payload, mechanism.bodies[body].name),
+        Some(_) => {
+            let name = mechanism.bodies.get(body).map_or("?", |b| b.name.as_str());
+            format!("{} kg on `{name}`", args.payload)
+        }
     };
     let figures: Vec<(PathBuf, _)> = maps
         .iter()
         .map(|map| {
-            let (a, b) = (&names[map.pair.first], &names[map.pair.second]);
+            let (a, b) = map.pair.names(&names)?;
             let title = format!(
                 "{}: workspace slice {a} × {b} (others at home), {held}, {grid}×{grid}",
                 mechanism.name
             );
-            (
+            Ok((
                 args.out.join(format!("{a}_{b}.png")),
-                slice_figure(map, &axes, &title, force_unit),
-            )
+                slice_figure(map, &axes, &title, force_unit)?,
+            ))
         })
-        .collect();
+        .collect::<Result<_, String>>()?;
     pool.install(|| {
         figures.par_iter().try_for_each(|(path, figure)| {
             write_heat_png(path, figure, FIGURE_SIZE.0, FIGURE_SIZE.1)
@@ -164,7 +167,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     for (path, _) in &figures {
         eprintln!("wrote {}", path.display());
     }
-    print_summary(&mechanism.name, &maps, &names, force_unit, &held);
+    print_summary(&mechanism.name, &maps, &names, force_unit, &held)?;
     Ok(())
 }
 
@@ -192,8 +195,10 @@ fn thread_count(requested: Option<usize>) -> Result<usize, CliError> {
 /// The payload's body: `name`, or the moving body farthest from the base in the tree
 /// (the first such in body order).
 pub fn payload_body(mechanism: &Mechanism, name: Option<&str>) -> Result<usize, CliError> {
-    let moving: Vec<&str> = mechanism.bodies[1..]
+    let moving: Vec<&str> = mechanism
+        .bodies
         .iter()
+        .skip(1)
         .map(|b| b.name.as_str())
         .collect();
     match name {
@@ -210,10 +215,20 @@ pub fn payload_body(mechanism: &Mechanism, name: Option<&str>) -> Result<usize, 
             ))),
         },
         None => {
-            // Joints are ordered parent first, so one pass gives every depth.
+            // Joints are ordered parent first, so one pass gives every depth (a validated
+            // mechanism's joints join its bodies; one that does not is refused).
             let mut depth = vec![0usize; mechanism.bodies.len()];
             for joint in &mechanism.joints {
-                depth[joint.child] = depth[joint.parent] + 1;
+                let parent = depth.get(joint.parent).copied();
+                match (parent, depth.get_mut(joint.child)) {
+                    (Some(d), Some(child)) => *child = d + 1,
+                    _ => {
+                        return Err(CliError::Message(format!(
+                            "mechanism `{}`: joint `{}` joins a body that does not exist",
+                            mechanism.name, joint.name
+                        )));
+                    }
+                }
             }
             let deepest = depth.iter().copied().max().unwrap_or(0);
             depth
@@ -239,7 +254,13 @@ fn check_home(probe: &Probe<'_>, mechanism: &Mechanism) -> Result<(), CliError> 
         Ok(outside) => match outside.first() {
             None => Ok(()),
             Some(&(i, l)) => {
-                let a = &mechanism.actuators[i];
+                let (Some(a), Some((unit, _))) = (mechanism.actuators.get(i), units.get(i)) else {
+                    return Err(CliError::Message(format!(
+                        "home is outside the stroke of actuator L{}, which `{}` does not have",
+                        i + 1,
+                        mechanism.name
+                    )));
+                };
                 let [lo, hi] = a.stroke_or_unbounded();
                 Err(CliError::Message(format!(
                     "home is outside the stroke of actuator #{} `{}`: L{} = {} {} at home, \
@@ -248,7 +269,7 @@ fn check_home(probe: &Probe<'_>, mechanism: &Mechanism) -> Result<(), CliError> 
                     a.name,
                     i + 1,
                     super::format_float(l),
-                    units[i].0
+                    unit
                 )))
             }
         },
@@ -261,20 +282,19 @@ fn reject_empty_slices(maps: &[SliceMap], names: &[String]) -> Result<(), CliErr
         .iter()
         .filter(|m| m.points.iter().all(|p| !p.reachable()))
         .map(|m| {
+            let (a, b) = m.pair.names(names)?;
             let why: Vec<String> = m
                 .blocker_tally()
                 .iter()
                 .map(|(kind, count)| format!("{count} {kind}"))
                 .collect();
-            format!(
-                "{} × {} ({} points: {})",
-                names[m.pair.first],
-                names[m.pair.second],
+            Ok(format!(
+                "{a} × {b} ({} points: {})",
                 m.points.len(),
                 why.join(", ")
-            )
+            ))
         })
-        .collect();
+        .collect::<Result<_, String>>()?;
     if empty.is_empty() {
         Ok(())
     } else {
@@ -354,7 +374,13 @@ fn progress_line(done: usize, total: usize, elapsed: Duration) -> String {
 }
 
 /// The per-slice summary on stdout, as a Markdown table.
-fn print_summary(mechanism: &str, maps: &[SliceMap], names: &[String], unit: &str, held: &str) {
+fn print_summary(
+    mechanism: &str,
+    maps: &[SliceMap],
+    names: &[String],
+    unit: &str,
+    held: &str,
+) -> Result<(), CliError> {
     println!("parakin workspace — `{mechanism}`, {held}; over each slice's reachable points:");
     println!();
     println!("| slice | reachable | min σ_min(J_nr) | max cond(J_nr) | max force ({unit}) |");
@@ -362,16 +388,16 @@ fn print_summary(mechanism: &str, maps: &[SliceMap], names: &[String], unit: &st
     let number = |v: Option<f64>| v.map_or("—".to_string(), |x| format!("{x:.4}"));
     for m in maps {
         let s = m.summary();
+        let (a, b) = m.pair.names(names)?;
         println!(
-            "| {} × {} | {:.1} % | {} | {} | {} |",
-            names[m.pair.first],
-            names[m.pair.second],
+            "| {a} × {b} | {:.1} % | {} | {} | {} |",
             100.0 * s.reachable_fraction,
             number(s.min_sigma_non_redundant),
             number(s.max_condition_non_redundant),
             number(s.max_force),
         );
     }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -35,7 +35,8 @@ pub struct SliceSummary {
 impl SliceMap {
     /// Evaluates `probe` at every point of the `n`×`n` grid of `pair` over `ranges`, the
     /// other coordinates at `home`, on the current rayon pool; `done` counts the points
-    /// finished (for a progress bar).
+    /// finished (for a progress bar). An error where the pair is not two coordinates of
+    /// `ranges` and `home`.
     pub fn compute(
         probe: &Probe<'_>,
         pair: Pair,
@@ -43,26 +44,51 @@ impl SliceMap {
         home: &[f64],
         n: usize,
         done: &AtomicUsize,
-    ) -> Self {
-        let xs = grid(ranges[pair.first], n);
-        let ys = grid(ranges[pair.second], n);
+    ) -> Result<Self, String> {
+        let outside = || {
+            format!(
+                "slice q{} × q{}: the mechanism has {} coordinate ranges and {} home values",
+                pair.first + 1,
+                pair.second + 1,
+                ranges.len(),
+                home.len()
+            )
+        };
+        let (Some(&x_range), Some(&y_range)) = (ranges.get(pair.first), ranges.get(pair.second))
+        else {
+            return Err(outside());
+        };
+        let xs = grid(x_range, n);
+        let ys = grid(y_range, n);
+        // x fastest, as `points` is laid out.
+        let grid_points: Vec<(f64, f64)> = ys
+            .iter()
+            .flat_map(|&y| xs.iter().map(move |&x| (x, y)))
+            .collect();
         // Each point is computed on its own from its own inputs, and collect() keeps the
         // index order: the result does not depend on the number of threads.
-        let points = (0..n * n)
+        let points = grid_points
             .into_par_iter()
-            .map(|k| {
-                let q = configuration(home, pair, xs[k % n], ys[k / n]);
+            .map(|(x, y)| {
+                let q = configuration(home, pair, x, y).ok_or_else(outside)?;
                 let report = probe.evaluate(&q);
                 done.fetch_add(1, Ordering::Relaxed);
-                report
+                Ok(report)
             })
-            .collect();
-        Self {
+            .collect::<Result<_, String>>()?;
+        Ok(Self {
             pair,
             xs,
             ys,
             points,
-        }
+        })
+    }
+
+    /// The grid values (x, y) of every point, in the order of `points`.
+    pub fn coordinates(&self) -> impl Iterator<Item = (f64, f64)> + '_ {
+        self.ys
+            .iter()
+            .flat_map(|&y| self.xs.iter().map(move |&x| (x, y)))
     }
 
     /// The slice's summary.

@@ -26,15 +26,22 @@ fn cell(v: Option<f64>) -> String {
 pub fn write_csv(out: &mut dyn Write, maps: &[SliceMap], names: &[String]) -> std::io::Result<()> {
     writeln!(out, "{CSV_HEADER}")?;
     for map in maps {
-        let (a, b) = (&names[map.pair.first], &names[map.pair.second]);
-        let nx = map.xs.len();
-        for (k, p) in map.points.iter().enumerate() {
+        let (a, b) = map.pair.names(names).map_err(std::io::Error::other)?;
+        if map.points.len() != map.xs.len() * map.ys.len() {
+            return Err(std::io::Error::other(format!(
+                "slice {a} × {b}: {} points on a {}×{} grid",
+                map.points.len(),
+                map.xs.len(),
+                map.ys.len()
+            )));
+        }
+        for ((x, y), p) in map.coordinates().zip(&map.points) {
             let why: Vec<String> = p.blockers.iter().map(|b| b.token()).collect();
             writeln!(
                 out,
                 "{a},{b},{},{},{},{},{},{},{},{},{},{},{}",
-                format_float(map.xs[k % nx]),
-                format_float(map.ys[k / nx]),
+                format_float(x),
+                format_float(y),
                 p.reachable(),
                 why.join(";"),
                 cell(p.non_redundant.map(|c| c.sigma_min)),
@@ -60,14 +67,30 @@ pub struct Axes<'a> {
 }
 
 /// The figure of one slice: reachable region, σ_min of J_nr, condition number of J_nr
-/// (log scale) and the largest drive force, in a 2×2 grid.
-pub fn slice_figure(map: &SliceMap, axes: &Axes<'_>, title: &str, force_unit: &str) -> HeatFigure {
-    let (a, b) = (map.pair.first, map.pair.second);
-    let label = |i: usize| format!("{} ({})", axes.names[i], axes.units[i]);
+/// (log scale) and the largest drive force, in a 2×2 grid. An error where the axes name
+/// fewer coordinates than the pair needs.
+pub fn slice_figure(
+    map: &SliceMap,
+    axes: &Axes<'_>,
+    title: &str,
+    force_unit: &str,
+) -> Result<HeatFigure, String> {
+    let label = |i: usize| -> Result<String, String> {
+        match (axes.names.get(i), axes.units.get(i)) {
+            (Some(name), Some(unit)) => Ok(format!("{name} ({unit})")),
+            _ => Err(format!(
+                "slice q{} × q{}: no name or unit for coordinate q{}",
+                map.pair.first + 1,
+                map.pair.second + 1,
+                i + 1
+            )),
+        }
+    };
+    let (x_label, y_label) = (label(map.pair.first)?, label(map.pair.second)?);
     let panel = |title: &str, value_label: &str, values: Vec<f64>, scale: Scale| HeatMap {
         title: title.into(),
-        x_label: label(a),
-        y_label: label(b),
+        x_label: x_label.clone(),
+        y_label: y_label.clone(),
         value_label: value_label.into(),
         xs: map.xs.clone(),
         ys: map.ys.clone(),
@@ -80,7 +103,7 @@ pub fn slice_figure(map: &SliceMap, axes: &Axes<'_>, title: &str, force_unit: &s
             .map(|p| f(p).unwrap_or(f64::NAN))
             .collect()
     };
-    HeatFigure::new(title, 2)
+    Ok(HeatFigure::new(title, 2)
         .with_map(panel(
             "Reachable: strokes, force limits, J_nr and J_r regular",
             "reachable",
@@ -107,5 +130,5 @@ pub fn slice_figure(map: &SliceMap, axes: &Axes<'_>, title: &str, force_unit: &s
             &format!("max |f_r,i| ({force_unit})"),
             each(&|p| p.holding.map(|h| h.max_force)),
             Scale::Linear,
-        ))
+        )))
 }

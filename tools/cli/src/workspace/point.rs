@@ -143,8 +143,8 @@ impl<'a> Probe<'a> {
         let roles = evaluator.force_controlled();
         Self {
             evaluator,
-            position: (0..roles.len()).filter(|&i| !roles[i]).collect(),
-            force: (0..roles.len()).filter(|&i| roles[i]).collect(),
+            position: indices(&roles, false),
+            force: indices(&roles, true),
             limits: evaluator.limits(),
             strokes: evaluator.strokes(),
             parameters: evaluator.nominal_parameters(),
@@ -220,7 +220,14 @@ impl<'a> Probe<'a> {
         }
         let jr = self.evaluator.actuator_jacobian(q);
         let n = jr.ncols();
-        let jnr = DMatrix::from_fn(self.position.len(), n, |r, c| jr[(self.position[r], c)]);
+        // An evaluator whose roles do not fit its J_r gives NaN rows: a non-finite point.
+        let jnr = DMatrix::from_fn(self.position.len(), n, |r, c| {
+            self.position
+                .get(r)
+                .and_then(|&p| jr.get((p, c)))
+                .copied()
+                .unwrap_or(f64::NAN)
+        });
         report.redundant = Conditioning::of(&jr);
         report.non_redundant = if jnr.nrows() == n {
             Conditioning::of(&jnr)
@@ -277,6 +284,16 @@ impl<'a> Probe<'a> {
         report.holding = Some(holding);
         report
     }
+}
+
+/// The indices of the actuators whose role flag is `force`, in actuator order.
+fn indices(roles: &[bool], force: bool) -> Vec<usize> {
+    roles
+        .iter()
+        .enumerate()
+        .filter(|&(_, &r)| r == force)
+        .map(|(i, _)| i)
+        .collect()
 }
 
 #[cfg(test)]

@@ -16,6 +16,22 @@ pub struct Pair {
     pub second: usize,
 }
 
+impl Pair {
+    /// The two coordinates' names out of `names` (in the order of q); an error naming the
+    /// pair where `names` is too short for it.
+    pub fn names<'a>(&self, names: &'a [String]) -> Result<(&'a str, &'a str), String> {
+        match (names.get(self.first), names.get(self.second)) {
+            (Some(a), Some(b)) => Ok((a, b)),
+            _ => Err(format!(
+                "slice q{} × q{}: the mechanism has {} coordinates",
+                self.first + 1,
+                self.second + 1,
+                names.len()
+            )),
+        }
+    }
+}
+
 /// The slices of a run without `--pair`: every pair (i, j), i < j, for at most
 /// [`ALL_PAIRS_UP_TO`] coordinates (15 slices for 6), else the dof − 1 pairs of neighbours
 /// (i, i + 1), so that the count grows linearly; none for a single coordinate.
@@ -59,7 +75,7 @@ pub fn parse_pair(text: &str, names: &[String]) -> Result<Pair, String> {
     if i == j {
         return Err(format!(
             "--pair needs two different coordinates, got `{}` twice",
-            names[i]
+            names.get(i).map_or(*a, String::as_str)
         ));
     }
     Ok(Pair {
@@ -68,9 +84,10 @@ pub fn parse_pair(text: &str, names: &[String]) -> Result<Pair, String> {
     })
 }
 
-/// `n` ≥ 2 equally spaced values over `[lo, hi]`, both ends included exactly.
+/// `n` ≥ 2 equally spaced values over `[lo, hi]`, both ends included exactly (`hi` alone
+/// for n = 1, none for n = 0).
 pub fn grid([lo, hi]: [f64; 2], n: usize) -> Vec<f64> {
-    let last = (n - 1) as f64;
+    let last = n.saturating_sub(1) as f64;
     (0..n)
         .map(|k| {
             if k + 1 == n {
@@ -88,10 +105,18 @@ pub fn coordinate_units(mechanism: &Mechanism) -> Vec<&'static str> {
     let mut units = vec!["rad"; mechanism.dof()];
     for joint in &mechanism.joints {
         match &joint.kind {
-            JointKind::Prismatic { coordinate, .. } => units[*coordinate] = "m",
+            // A validated mechanism's coordinates are all below its dof; one that is not
+            // keeps its default label.
+            JointKind::Prismatic { coordinate, .. } => {
+                if let Some(u) = units.get_mut(*coordinate) {
+                    *u = "m";
+                }
+            }
             JointKind::Free { coordinates } => {
-                for &c in &coordinates[..3] {
-                    units[c] = "m";
+                for &c in coordinates.iter().take(3) {
+                    if let Some(u) = units.get_mut(c) {
+                        *u = "m";
+                    }
                 }
             }
             JointKind::Revolute { .. } | JointKind::Universal { .. } => {}
@@ -108,19 +133,20 @@ pub fn actuator_units(mechanism: &Mechanism) -> Vec<(&'static str, &'static str)
         .actuators
         .iter()
         .map(|a| match a.driven {
-            parakin_model::Driven::Coordinate(c) if units[c] == "rad" => ("rad", "N·m"),
+            parakin_model::Driven::Coordinate(c) if units.get(c) == Some(&"rad") => ("rad", "N·m"),
             parakin_model::Driven::Dyad(_) => ("rad", "N·m"),
             _ => ("m", "N"),
         })
         .collect()
 }
 
-/// A grid point's configuration: home with the pair's coordinates set.
-pub fn configuration(home: &[f64], pair: Pair, first: f64, second: f64) -> Vec<f64> {
+/// A grid point's configuration: home with the pair's coordinates set; `None` where the
+/// pair is not two coordinates of `home`.
+pub fn configuration(home: &[f64], pair: Pair, first: f64, second: f64) -> Option<Vec<f64>> {
     let mut q = home.to_vec();
-    q[pair.first] = first;
-    q[pair.second] = second;
-    q
+    *q.get_mut(pair.first)? = first;
+    *q.get_mut(pair.second)? = second;
+    Some(q)
 }
 
 #[cfg(test)]
