@@ -2,6 +2,11 @@
 //! experiment's tables and files ([`report`]), the MuJoCo export ([`export`]), the
 //! workspace maps ([`workspace`]) and the benchmarks (`parakin bench`).
 #![deny(missing_docs)]
+// No panics on user input: no unwrap, expect or unchecked index outside tests.
+#![cfg_attr(
+    not(test),
+    warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
+)]
 // Index loops mirror the matrix equations they implement.
 #![allow(clippy::needless_range_loop)]
 // `!(x >= threshold)` is deliberate: it is true for NaN, which must fail the check.
