@@ -556,6 +556,9 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
 
     /// The state derivative (q̇, q̈, θ̇m, θ̈m) at `s` under commands `tau`.
     #[inline]
+    // i < A, j < N: jac is [[f64; N]; A], the rest [f64; A] or [f64; N]. (Indexed, not
+    // zipped: the zipped L̇ and right-hand side made the plant step ≈7 % slower.)
+    #[allow(clippy::indexing_slicing)]
     fn derivative(
         &self,
         s: &PlantState<N, A>,
@@ -597,18 +600,15 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
                 &fresh
             }
         };
-        let ld = rates(&jac, &s.qd);
+        let ld: [f64; A] = core::array::from_fn(|i| dot(&jac[i], &s.qd));
         let f = self.stage.forces(s, tau, &l, &ld);
         let motor_acc = self.stage.motor_accelerations(s, tau, &f);
 
         // Rigid body: M·q̈ = J_rᵀ·F + τ_ext − (c + G).
-        let mut rhs = self.external;
-        for (r, b) in rhs.iter_mut().zip(&rigid.bias) {
-            *r -= b;
-        }
+        let mut rhs: [f64; N] = core::array::from_fn(|j| self.external[j] - rigid.bias[j]);
         for (row, fi) in jac.iter().zip(&f) {
-            for (r, j) in rhs.iter_mut().zip(row) {
-                *r += j * fi;
+            for j in 0..N {
+                rhs[j] += row[j] * fi;
             }
         }
         ldl_substitute(&rigid.factor, &mut rhs);
