@@ -463,14 +463,53 @@ fn limit(x: f64, bound: f64) -> (f64, bool) {
     }
 }
 
+/// Roles that do not fit the controller: it needs exactly N position actuators (J_nr is
+/// square) and R force actuators.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RolesError {
+    /// Position actuators among the roles.
+    pub position: usize,
+    /// Force actuators among the roles.
+    pub force: usize,
+    /// The N the controller was built for.
+    pub dof: usize,
+    /// The R the controller was built for.
+    pub redundant: usize,
+}
+
+impl core::fmt::Display for RolesError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        write!(
+            f,
+            "the roles give {} position and {} force actuators; a controller of {} \
+             coordinates and {} redundant actuators needs exactly that many of each",
+            self.position, self.force, self.dof, self.redundant
+        )
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for RolesError {}
+
 impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
-    /// A controller of `strategy` for drives `drives` with roles `roles`.
+    /// A controller of `strategy` for drives `drives` with roles `roles`: N of them
+    /// [`Role::Position`], R [`Role::Force`] (a generated mechanism's `ROLES` are), or
+    /// [`RolesError`].
     pub fn new(
         strategy: Strategy,
         config: ControlConfig,
         drives: &DriveSet<A>,
         roles: &[Role; A],
-    ) -> Self {
+    ) -> Result<Self, RolesError> {
+        let force = roles.iter().filter(|r| **r == Role::Force).count();
+        if force != R || A - force != N {
+            return Err(RolesError {
+                position: A - force,
+                force,
+                dof: N,
+                redundant: R,
+            });
+        }
         let mut beliefs = [DriveBelief {
             r: 1.0,
             kf: 1.0,
@@ -513,8 +552,8 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
                 }
             }
         }
-        // The first N position and the first R force actuators, in actuator order (further
-        // ones of a role have no slot and get no command).
+        // The N position and the R force actuators, in actuator order (checked above: every
+        // slot is filled, none is left over).
         let mut position_index = [0; N];
         let mut force_index = [0; R];
         let (mut positions, mut forces) = (position_index.iter_mut(), force_index.iter_mut());
@@ -541,7 +580,7 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
             error_ms: 0.0,
         });
         let coordination_network = Network::new(&mut rng, config.learning_rate, config.momentum);
-        Self {
+        Ok(Self {
             strategy,
             config,
             axes: beliefs.map(|drive| Axis {
@@ -562,7 +601,7 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
             counts: GuardCounts::default(),
             coordination_fallback: false,
             coordination_error_ms: 0.0,
-        }
+        })
     }
 
     /// The same controller with `inertia[i]` (kg or kg·m²) as the inertia the position

@@ -46,7 +46,7 @@ pub use forward_kinematics::{
     MechanismKinematics,
 };
 pub use guard::{GuardConfig, GuardCounts, MeasurementScreen};
-pub use hybrid::{ControlConfig, Controller, HybridController, Strategy};
+pub use hybrid::{ControlConfig, Controller, HybridController, RolesError, Strategy};
 pub use measurement::Measurement;
 pub use network::Network;
 pub use parakin_distribution as distribution;

@@ -3,7 +3,8 @@
 
 use parakin_generated::three_platform::{ACTUATORS, DOF, PARAMETERS, REDUNDANT, ThreePlatform};
 use parakin_runtime::{
-    ControlConfig, Controller, DriveSet, HybridController, Mechanism, Planner, State, Strategy,
+    ControlConfig, Controller, DriveSet, HybridController, Mechanism, Planner, Role, RolesError,
+    State, Strategy,
 };
 
 type Robot = ThreePlatform;
@@ -30,7 +31,8 @@ fn at_rest_on_the_plan_every_strategy_commands_the_holding_torques() {
             ControlConfig::default(),
             &drives,
             &Robot::ROLES,
-        );
+        )
+        .expect("the reference robot's roles fit");
         for period in 0..3 {
             let measurement = plan.ideal_measurement(&drives, period as f64 * 1e-3);
             let torques = controller.update(&plan, &measurement, 1e-3);
@@ -83,7 +85,8 @@ fn a_position_error_moves_the_position_drives_only() {
         ControlConfig::default(),
         &drives,
         &Robot::ROLES,
-    );
+    )
+    .expect("the reference robot's roles fit");
     let mut off_plan = on_plan.clone();
     let exact = plan.ideal_measurement(&drives, 0.0);
     let mut short = exact;
@@ -94,4 +97,33 @@ fn a_position_error_moves_the_position_drives_only() {
     for i in 1..ACTUATORS {
         assert_eq!(a[i], b[i], "actuator #{}", i + 1);
     }
+}
+
+#[test]
+fn roles_that_do_not_give_n_position_and_r_force_actuators_are_refused() {
+    let drives = DriveSet::of::<Robot, DOF, PARAMETERS>().expect("drives");
+    let mut roles = Robot::ROLES;
+    let first_force = roles
+        .iter()
+        .position(|r| *r == Role::Force)
+        .expect("the reference robot has force actuators");
+    roles[first_force] = Role::Position;
+    let refused = HybridController::<DOF, ACTUATORS, REDUNDANT>::new(
+        Strategy::ActiveInternalForce,
+        ControlConfig::default(),
+        &drives,
+        &roles,
+    );
+    let expected = RolesError {
+        position: DOF + 1,
+        force: REDUNDANT - 1,
+        dof: DOF,
+        redundant: REDUNDANT,
+    };
+    assert_eq!(refused.as_ref().err(), Some(&expected));
+    assert_eq!(
+        expected.to_string(),
+        "the roles give 6 position and 1 force actuators; a controller of 5 coordinates and \
+         2 redundant actuators needs exactly that many of each"
+    );
 }

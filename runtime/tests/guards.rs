@@ -46,7 +46,9 @@ fn screened(strategy: Strategy, drives: &DriveSet<ACTUATORS>) -> Control {
     let mut guards = GuardConfig::for_drives(drives);
     guards.force_sigma = [0.02; ACTUATORS];
     guards.spike_warm_up = 20;
-    Control::new(strategy, ControlConfig::default(), drives, &Robot::ROLES).with_guards(guards)
+    Control::new(strategy, ControlConfig::default(), drives, &Robot::ROLES)
+        .expect("the reference robot's roles fit")
+        .with_guards(guards)
 }
 
 fn finite(torques: &[f64; ACTUATORS]) -> bool {
@@ -143,7 +145,8 @@ fn a_frozen_noisy_reading_is_stale_and_counted() {
         ControlConfig::default(),
         &drives,
         &Robot::ROLES,
-    );
+    )
+    .expect("the reference robot's roles fit");
     for k in 0..10 {
         plain.update(&plan, &plan.ideal_measurement(&drives, k as f64 * DT), DT);
     }
@@ -161,6 +164,7 @@ fn torque_limits_saturate_the_command_without_winding_up_the_integrators() {
     for strategy in Strategy::ALL {
         let make = || {
             Control::new(strategy, ControlConfig::default(), &drives, &Robot::ROLES)
+                .expect("the reference robot's roles fit")
                 .with_guards(guards)
         };
         let (mut c, mut fresh) = (make(), make());
@@ -213,6 +217,7 @@ fn force_limits_saturate_the_set_points_and_hold_the_force_loop_at_the_limit() {
         Strategy::NnActiveInternalForce,
     ] {
         let mut c = Control::new(strategy, ControlConfig::default(), &drives, &Robot::ROLES)
+            .expect("the reference robot's roles fit")
             .with_guards(guards);
         let mut m = plan.ideal_measurement(&drives, 0.0);
         m.force[5] -= 500.0;
@@ -256,7 +261,8 @@ fn the_coordination_integrator_stays_within_its_bound() {
         Strategy::SynchronousCoordination,
         Strategy::NnSynchronousCoordination,
     ] {
-        let mut c = Control::new(strategy, config, &drives, &Robot::ROLES);
+        let mut c = Control::new(strategy, config, &drives, &Robot::ROLES)
+            .expect("the reference robot's roles fit");
         let ideal = plan.ideal_measurement(&drives, 0.0);
         let mut m = ideal;
         for f in m.force.iter_mut().take(5) {
@@ -290,7 +296,8 @@ fn a_diverging_network_falls_back_to_the_fixed_gains() {
         (Strategy::NnActiveInternalForce, 2),
         (Strategy::NnSynchronousCoordination, 1),
     ] {
-        let mut c = Control::new(strategy, config, &drives, &Robot::ROLES);
+        let mut c = Control::new(strategy, config, &drives, &Robot::ROLES)
+            .expect("the reference robot's roles fit");
         let mut m = plan.ideal_measurement(&drives, 0.0);
         for f in &mut m.force {
             *f += 5.0;
@@ -331,6 +338,7 @@ fn a_growing_error_makes_a_network_fall_back() {
         &drives,
         &Robot::ROLES,
     )
+    .expect("the reference robot's roles fit")
     .with_guards(guards);
     let mut m = plan.ideal_measurement(&drives, 0.0);
     m.force[5] -= 100.0;
@@ -360,7 +368,9 @@ fn nothing_panics_on_hostile_inputs_and_settings() {
     bad_plan.forces[3] = f64::NAN;
     bad_plan.kc[0][0] = f64::INFINITY;
     for strategy in Strategy::ALL {
-        let mut c = Control::new(strategy, config, &drives, &Robot::ROLES).with_guards(guards);
+        let mut c = Control::new(strategy, config, &drives, &Robot::ROLES)
+            .expect("the reference robot's roles fit")
+            .with_guards(guards);
         for k in 0..20 {
             let m = plan.ideal_measurement(&drives, k as f64 * DT);
             let (p, dt) = match k % 3 {

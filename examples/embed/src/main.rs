@@ -45,7 +45,7 @@ fn report() -> Result<String, Box<dyn Error>> {
         ControlConfig::default(),
         &drives,
         &Robot::ROLES,
-    );
+    )?;
     let plan = planner.plan(&home)?;
     let measurement = plan.ideal_measurement(&drives, 0.0);
     let torques = controller.update(&plan, &measurement, 1e-3);

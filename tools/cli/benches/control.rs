@@ -46,6 +46,7 @@ fn control(c: &mut Criterion) {
             plant.drives(),
             &ThreePlatform::ROLES,
         )
+        .expect("the reference robot's roles fit")
     };
 
     let mut g = c.benchmark_group("controller_update");

@@ -23,7 +23,7 @@ use parakin_kernel::{Mechanism, Role};
 use parakin_runtime::distribution::DistributionError;
 use parakin_runtime::{
     ControlConfig, Controller, DriveSet, GuardConfig, GuardCounts, HybridController, Plan,
-    PlanGuard, Planner, Strategy,
+    PlanGuard, Planner, RolesError, Strategy,
 };
 
 /// What differs between the plant and the controllers' model.
@@ -166,6 +166,8 @@ pub enum ExperimentError {
     Parameters(ParameterError),
     /// The identification of the plant for [`Strategy::IdentifiedModel`] failed.
     Identification(Box<IdentificationError>),
+    /// The mechanism's roles do not fit the controller.
+    Roles(RolesError),
 }
 
 impl std::fmt::Display for ExperimentError {
@@ -175,11 +177,18 @@ impl std::fmt::Display for ExperimentError {
             ExperimentError::Plant(e) => write!(f, "plant: {e}"),
             ExperimentError::Parameters(e) => write!(f, "scenario: {e}"),
             ExperimentError::Identification(e) => write!(f, "identification: {e}"),
+            ExperimentError::Roles(e) => write!(f, "controller: {e}"),
         }
     }
 }
 
 impl std::error::Error for ExperimentError {}
+
+impl From<RolesError> for ExperimentError {
+    fn from(e: RolesError) -> Self {
+        ExperimentError::Roles(e)
+    }
+}
 
 impl From<DistributionError> for ExperimentError {
     fn from(e: DistributionError) -> Self {
@@ -352,7 +361,7 @@ where
     };
     let guards = guard_config::<M, N, A, P>(&plant);
     let mut controller =
-        HybridController::<N, A, R>::new(strategy, control, &model.drives, &M::ROLES)
+        HybridController::<N, A, R>::new(strategy, control, &model.drives, &M::ROLES)?
             .with_guards(guards)
             .with_ideal_source_inertia(&ideal_source_inertia::<M, N, A, P>(
                 &plan.state.q,

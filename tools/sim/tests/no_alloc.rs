@@ -69,6 +69,7 @@ fn controller(strategy: Strategy, plant: &TestPlant) -> HybridController<DOF, AC
         plant.drives(),
         &ThreePlatform::ROLES,
     )
+    .expect("the reference robot's roles fit")
 }
 
 #[test]

@@ -20,7 +20,8 @@ use parakin_runtime::distribution::{
     synchronous_gain,
 };
 use parakin_runtime::{
-    ControlConfig, Controller, FkOptions, ForwardKinematics, HybridController, Planner, Strategy,
+    ControlConfig, Controller, FkOptions, ForwardKinematics, HybridController, Planner, RolesError,
+    Strategy,
 };
 use parakin_sim::cycle::naive::NaiveModel;
 use parakin_sim::cycle::{
@@ -557,7 +558,7 @@ enum ControlJob {
 }
 
 /// The controller updates, the control cycles (Planner::plan + update) and the plant step.
-fn control_jobs(data: &ControlData) -> Vec<(ControlJob, Job<'_>)> {
+fn control_jobs(data: &ControlData) -> Result<Vec<(ControlJob, Job<'_>)>, RolesError> {
     const DT: f64 = 1e-3;
     let measurement = *data.plant.measurement();
     let mut jobs: Vec<(ControlJob, Job<'_>)> = Vec::new();
@@ -570,7 +571,7 @@ fn control_jobs(data: &ControlData) -> Vec<(ControlJob, Job<'_>)> {
                 &ThreePlatform::ROLES,
             )
         };
-        let mut controller = fresh();
+        let mut controller = fresh()?;
         let mut plans = data.plans.iter().cycle();
         jobs.push((
             ControlJob::Update(strategy),
@@ -582,7 +583,7 @@ fn control_jobs(data: &ControlData) -> Vec<(ControlJob, Job<'_>)> {
                 black_box(controller.update(plan, black_box(&measurement), DT));
             }),
         ));
-        let mut controller = fresh();
+        let mut controller = fresh()?;
         let mut samples = data.samples.iter().cycle();
         jobs.push((
             ControlJob::Cycle(strategy),
@@ -621,7 +622,7 @@ fn control_jobs(data: &ControlData) -> Vec<(ControlJob, Job<'_>)> {
             black_box(&p);
         }),
     ));
-    jobs
+    Ok(jobs)
 }
 
 /// Controllers, the control cycle, the plant step and (unless quick) one experiment run.
@@ -825,7 +826,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         jobs.push(j);
     }
     if let Some(data) = &control_data {
-        for (k, j) in control_jobs(data) {
+        for (k, j) in control_jobs(data).map_err(|e| format!("controller: {e}"))? {
             tags.push(Tag::Control(k));
             jobs.push(j);
         }

@@ -248,6 +248,7 @@ where
         &drives,
         &M::ROLES,
     )
+    .map_err(ExperimentError::Roles)?
     .with_ideal_source_inertia(&crate::experiment::ideal_source_inertia::<M, N, A, P>(
         &plan.state.q,
         &M::NOMINAL_PARAMETERS,
