@@ -23,12 +23,16 @@ impl TapeKernel {
     /// The kernel `name` of `set`; `None` if the set has no such kernel.
     pub fn new(set: &KernelSet, name: &str) -> Option<Self> {
         let kernel = set.kernel(name)?;
-        let tape = Tape::new(&set.graph, &kernel.exprs());
-        Some(Self {
+        Some(Self::of_tape(Tape::new(&set.graph, &kernel.exprs())))
+    }
+
+    /// `tape` with its registers and outputs.
+    fn of_tape(tape: Tape) -> Self {
+        Self {
             registers: vec![0.0; tape.register_len()],
             out: vec![0.0; tape.output_len()],
             tape,
-        })
+        }
     }
 
     /// Evaluates the kernel; the outputs in emission order (row-major matrices).
@@ -56,9 +60,10 @@ impl TapeKernel {
 /// nothing.
 #[derive(Debug, Clone)]
 pub struct InterpretedCycle {
-    /// The tape of `dynamics_cycle`, or why the kernel set has none that fits the
-    /// mechanism (every run then fails with it).
-    dynamics: Result<TapeKernel, DistributionError>,
+    /// The tape of `dynamics_cycle` (an empty one if the set has none).
+    dynamics: TapeKernel,
+    /// Why that tape does not fit the mechanism, if it does not: every run fails with it.
+    unfit: Option<DistributionError>,
     dof: usize,
     actuators: usize,
     position: Vec<usize>,
@@ -82,15 +87,6 @@ impl InterpretedCycle {
     pub fn new(mechanism: &Mechanism, set: &KernelSet) -> Self {
         let n = mechanism.dof();
         let a = mechanism.actuators.len();
-        let needed = output_len(n, a);
-        let dynamics = match TapeKernel::new(set, "dynamics_cycle") {
-            Some(kernel) if kernel.output().len() == needed => Ok(kernel),
-            other => Err(DistributionError::Length {
-                what: "dynamics_cycle",
-                needed,
-                len: other.map_or(0, |kernel| kernel.output().len()),
-            }),
-        };
         let with_role = |role: Role| -> Vec<usize> {
             mechanism
                 .actuators
@@ -102,8 +98,18 @@ impl InterpretedCycle {
         let position = with_role(Role::Position);
         let force = with_role(Role::Force);
         let r = force.len();
+        let dynamics = TapeKernel::new(set, "dynamics_cycle")
+            .unwrap_or_else(|| TapeKernel::of_tape(Tape::new(&set.graph, &[])));
+        let needed = output_len(n, a);
+        let len = dynamics.output().len();
+        let unfit = (len != needed).then_some(DistributionError::Length {
+            what: "dynamics_cycle",
+            needed,
+            len,
+        });
         Self {
             dynamics,
+            unfit,
             dof: n,
             actuators: a,
             position,
@@ -123,6 +129,9 @@ impl InterpretedCycle {
     /// [`DistributionError::Length`] with `what` `"q"`, `"qd"` or `"qdd"`).
     pub fn run(&mut self, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<(), DistributionError> {
         let n = self.dof;
+        if let Some(e) = self.unfit {
+            return Err(e);
+        }
         for (what, v) in [("q", q), ("qd", qd), ("qdd", qdd)] {
             if v.len() < n {
                 return Err(DistributionError::Length {
@@ -132,22 +141,21 @@ impl InterpretedCycle {
                 });
             }
         }
-        let dynamics = self.dynamics.as_mut().map_err(|e| *e)?;
         let inputs = Inputs {
             q,
             qd,
             qdd,
             params: &self.params,
         };
-        dynamics.eval(&inputs);
+        self.dynamics.eval(&inputs);
         let dims = Dims {
             actuators: self.actuators,
             dof: n,
             position: &self.position,
             force: &self.force,
         };
-        let jr = part(dynamics.output(), n, self.actuators, 1);
-        let tau = part(dynamics.output(), n, self.actuators, 5);
+        let jr = part(self.dynamics.output(), n, self.actuators, 1);
+        let tau = part(self.dynamics.output(), n, self.actuators, 5);
         non_redundant_and_coordination(
             jr,
             &dims,
@@ -160,12 +168,13 @@ impl InterpretedCycle {
         synchronous_gain(&self.kc, &self.we, &self.wu, &mut self.ksync)
     }
 
-    /// Output `index` of the last run's `dynamics_cycle` (see [`part`]); empty without
-    /// that kernel.
+    /// Output `index` of the last run's `dynamics_cycle` (see [`part`]); empty when the
+    /// tape does not fit the mechanism.
     fn part(&self, index: usize) -> &[f64] {
-        self.dynamics
-            .as_ref()
-            .map_or(&[], |d| part(d.output(), self.dof, self.actuators, index))
+        match self.unfit {
+            Some(_) => &[],
+            None => part(self.dynamics.output(), self.dof, self.actuators, index),
+        }
     }
 
     /// L of the last run.
