@@ -7,8 +7,6 @@
     not(test),
     warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
 )]
-// Index loops mirror the matrix equations they implement.
-#![allow(clippy::needless_range_loop)]
 // `!(x >= threshold)` is deliberate: it is true for NaN, which must fail the check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 

@@ -146,8 +146,9 @@ impl LowPass {
 
 /// Solves the N×N symmetric positive definite system `a`·x = `b` by Cholesky; `None` if
 /// `a` is not positive definite.
-// i, j, k < N: a is [[f64; N]; N] and b is [f64; N].
-#[allow(clippy::indexing_slicing)]
+// i, j, k < N: a is [[f64; N]; N] and b is [f64; N]. The index loops are the
+// factorisation's equations.
+#[allow(clippy::indexing_slicing, clippy::needless_range_loop)]
 fn cholesky_solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
     for j in 0..N {
         let mut d = a[j][j];

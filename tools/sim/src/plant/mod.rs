@@ -1016,8 +1016,8 @@ fn smooth_sign(x: f64) -> f64 {
 /// scratch). Errors with the failing pivot (index, value) when m is not positive definite
 /// (a NaN pivot included).
 #[inline]
-// i, j, k < N: m is [[f64; N]; N].
-#[allow(clippy::indexing_slicing)]
+// i, j, k < N: m is [[f64; N]; N]. The index loops are the factorisation's equations.
+#[allow(clippy::indexing_slicing, clippy::needless_range_loop)]
 fn ldl_factor<const N: usize>(m: &mut [[f64; N]; N]) -> Result<(), (usize, f64)> {
     for j in 0..N {
         // m[k][j] (k < j) holds L_jk·D_k.
