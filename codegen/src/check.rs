@@ -34,7 +34,8 @@ pub fn mass_matrix_at_home(m: &Mechanism, set: &KernelSet) -> Result<(), SpecErr
         params: &params,
         ..Inputs::default()
     });
-    if values.len() != n * n || values.iter().any(|v| !v.is_finite()) {
+    // n ≥ 1 after validation; `chunks(0)` below would panic.
+    if n == 0 || values.len() != n * n || values.iter().any(|v| !v.is_finite()) {
         return Err(m.locations.error_at_coordinates(
             &[],
             "the mass matrix at home is not finite",

@@ -245,6 +245,13 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
         "every limb adds a constraint to the derivation; split the spec or merge passive limbs",
     );
 
+    if d.coordinates.is_empty() {
+        v.diags.error_hint(
+            d.whole.clone(),
+            "the mechanism has no coordinates: nothing can move",
+            "add a `[[coordinate]]` for each degree of freedom, and the joints that use them",
+        );
+    }
     // Coordinates.
     let mut coordinates = Vec::new();
     for c in &d.coordinates {

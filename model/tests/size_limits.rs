@@ -171,3 +171,14 @@ fn a_megabyte_of_limbs_gives_one_error() {
         nth(&src, &format!("name = \"passive{}\"", MAX_LIMBS - 4), 0, 7),
     );
 }
+
+#[test]
+fn a_mechanism_without_coordinates_is_refused_at_its_name() {
+    let src = "[mechanism]\nname = \"base_only\"\ndescription = \"x\"\n\
+               gravity = [0, 0, -9.81]\n\n[[body]]\nname = \"frame\"\nfixed = true\n";
+    refused(
+        src,
+        "the mechanism has no coordinates: nothing can move",
+        (2, 8),
+    );
+}
