@@ -205,14 +205,22 @@ impl Interpreted {
         &self.mechanism
     }
 
-    /// Evaluates the kernel `name` (an invariant: every name used below is a kernel the
-    /// derivation always produces).
+    /// Evaluates the kernel `name`; empty if the set has no such kernel (never for the
+    /// names used below, which the derivation always produces: the vectors would come out
+    /// empty and the matrices NaN, see [`matrix`]).
     fn run(&self, name: &str, inputs: Inputs<'_>) -> Vec<f64> {
         self.tapes
             .get(name)
-            .unwrap_or_else(|| panic!("kernel `{name}` is always derived"))
-            .eval(&inputs)
+            .map_or_else(Vec::new, |tape| tape.eval(&inputs))
     }
+}
+
+/// The rows × cols matrix of the row-major `values`; NaN where `values` is too short (a
+/// tape's outputs have the kernel's sizes, so it never is).
+fn matrix(rows: usize, cols: usize, values: &[f64]) -> DMatrix<f64> {
+    DMatrix::from_fn(rows, cols, |i, j| {
+        values.get(i * cols + j).copied().unwrap_or(f64::NAN)
+    })
 }
 
 impl Evaluator for Interpreted {
@@ -291,7 +299,7 @@ impl Evaluator for Interpreted {
                         ..Inputs::default()
                     },
                 );
-                Some(DMatrix::from_row_slice(6, n, &v))
+                Some(matrix(6, n, &v))
             }
         }
     }
@@ -315,7 +323,7 @@ impl Evaluator for Interpreted {
                 ..Inputs::default()
             },
         );
-        DMatrix::from_row_slice(self.actuator_count(), self.dof(), &v)
+        matrix(self.actuator_count(), self.dof(), &v)
     }
     fn actuator_jacobian_rate_times_qd(&self, q: &[f64], qd: &[f64]) -> DVector<f64> {
         DVector::from_vec(self.run(
@@ -336,7 +344,7 @@ impl Evaluator for Interpreted {
                 ..Inputs::default()
             },
         );
-        DMatrix::from_row_slice(self.dof(), self.dof(), &v)
+        matrix(self.dof(), self.dof(), &v)
     }
     fn coriolis_forces(&self, q: &[f64], qd: &[f64], params: &[f64]) -> DVector<f64> {
         DVector::from_vec(self.run(
@@ -372,7 +380,7 @@ impl Evaluator for Interpreted {
                 ..Inputs::default()
             },
         );
-        DMatrix::from_row_slice(self.dof(), self.set.parameters.len(), &v)
+        matrix(self.dof(), self.set.parameters.len(), &v)
     }
 }
 
