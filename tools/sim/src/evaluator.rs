@@ -24,6 +24,19 @@ pub trait Evaluator {
     fn home(&self) -> Vec<f64>;
     /// Which actuators are force-controlled (redundant).
     fn force_controlled(&self) -> Vec<bool>;
+    /// The indices of the position and of the force actuators, in actuator order.
+    fn role_indices(&self) -> (Vec<usize>, Vec<usize>) {
+        let roles = self.force_controlled();
+        let with_role = |force: bool| {
+            roles
+                .iter()
+                .enumerate()
+                .filter(|&(_, &r)| r == force)
+                .map(|(i, _)| i)
+                .collect()
+        };
+        (with_role(false), with_role(true))
+    }
     /// Actuator limits.
     fn limits(&self) -> Vec<f64>;
     /// Actuator strokes `[min, max]` of L; `[−∞, +∞]` where the spec gives none.

@@ -70,7 +70,7 @@ pub fn evaluate(e: &dyn Evaluator, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result
     let coriolis = e.coriolis_forces(q, qd, &params);
     let gravity = e.gravity_forces(q, &params);
     let tau = e.inverse_dynamics(q, qd, qdd, &params);
-    let (position, force) = super::role_indices(e);
+    let (position, force) = e.role_indices();
     let dims = Dims {
         actuators: a,
         dof: n,

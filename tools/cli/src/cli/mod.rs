@@ -120,20 +120,6 @@ impl SpecArg {
     }
 }
 
-/// The indices of the position and of the force actuators of `e`, in actuator order.
-pub fn role_indices(e: &dyn parakin_sim::evaluator::Evaluator) -> (Vec<usize>, Vec<usize>) {
-    let roles = e.force_controlled();
-    let with_role = |force: bool| {
-        roles
-            .iter()
-            .enumerate()
-            .filter(|&(_, &r)| r == force)
-            .map(|(i, _)| i)
-            .collect()
-    };
-    (with_role(false), with_role(true))
-}
-
 /// Parses a comma-separated vector of `len` finite numbers for option `--name`.
 pub fn parse_vector(name: &str, text: &str, len: usize) -> Result<Vec<f64>, CliError> {
     let values: Vec<&str> = text.split(',').map(str::trim).collect();

@@ -127,7 +127,7 @@ pub fn swing_table(
         )));
     }
     let params = e.nominal_parameters();
-    let (position, force) = super::role_indices(e);
+    let (position, force) = e.role_indices();
     let dims = Dims {
         actuators: a,
         dof: n,
@@ -326,13 +326,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     }
     // The plot first: when it fails, nothing has been printed.
     if let Some(path) = &args.plot {
-        let roles = evaluator.force_controlled();
-        let position: Vec<usize> = roles
-            .iter()
-            .enumerate()
-            .filter(|&(_, &force)| !force)
-            .map(|(i, _)| i)
-            .collect();
+        let (position, _) = evaluator.role_indices();
         write_png(
             path,
             &figure(&table, &position, evaluator.name(), traj.label()),

@@ -140,11 +140,11 @@ pub struct Probe<'a> {
 impl<'a> Probe<'a> {
     /// A probe of `evaluator` holding `payload` (none: the mechanism's own weight only).
     pub fn new(evaluator: &'a (dyn Evaluator + Sync), payload: Option<Payload>) -> Self {
-        let roles = evaluator.force_controlled();
+        let (position, force) = evaluator.role_indices();
         Self {
             evaluator,
-            position: indices(&roles, false),
-            force: indices(&roles, true),
+            position,
+            force,
             limits: evaluator.limits(),
             strokes: evaluator.strokes(),
             parameters: evaluator.nominal_parameters(),
@@ -284,16 +284,6 @@ impl<'a> Probe<'a> {
         report.holding = Some(holding);
         report
     }
-}
-
-/// The indices of the actuators whose role flag is `force`, in actuator order.
-fn indices(roles: &[bool], force: bool) -> Vec<usize> {
-    roles
-        .iter()
-        .enumerate()
-        .filter(|&(_, &r)| r == force)
-        .map(|(i, _)| i)
-        .collect()
 }
 
 #[cfg(test)]
