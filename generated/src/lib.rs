@@ -10,6 +10,11 @@
 //! The crate is `no_std` unless the default `std` feature is on.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
+// No panics on user input: no unwrap, expect or unchecked index outside tests.
+#![cfg_attr(
+    not(test),
+    warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
+)]
 
 pub use parakin_kernel::{Drive, Mechanism, Pose, Role, Transmission, math};
 

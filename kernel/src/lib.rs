@@ -10,6 +10,11 @@
 //! functions come from `libm`. It depends on nothing else.
 #![cfg_attr(not(feature = "std"), no_std)]
 #![deny(missing_docs)]
+// No panics on user input: no unwrap, expect or unchecked index outside tests.
+#![cfg_attr(
+    not(test),
+    warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
+)]
 
 pub mod math;
 
