@@ -600,7 +600,7 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
                 &fresh
             }
         };
-        let ld: [f64; A] = core::array::from_fn(|i| dot(&jac[i], &s.qd));
+        let ld = rates(&jac, &s.qd);
         let f = self.stage.forces(s, tau, &l, &ld);
         let motor_acc = self.stage.motor_accelerations(s, tau, &f);
 
@@ -832,12 +832,11 @@ fn coordinates_and_rates<M: Mechanism<N, A, P>, const N: usize, const A: usize, 
 
 /// L̇ = J_r·q̇.
 #[inline]
+// i < A: jac is [[f64; N]; A]. (Indexed, not zipped: in the plant step's derivative the
+// zipped form was measurably slower.)
+#[allow(clippy::indexing_slicing)]
 fn rates<const N: usize, const A: usize>(jac: &[[f64; N]; A], qd: &[f64; N]) -> [f64; A] {
-    let mut ld = [0.0; A];
-    for (v, row) in ld.iter_mut().zip(jac) {
-        *v = dot(row, qd);
-    }
-    ld
+    core::array::from_fn(|i| dot(&jac[i], qd))
 }
 
 #[inline]
