@@ -62,6 +62,9 @@ pub struct GuardCounts {
     pub integrator_clamped: u32,
     /// Networks that diverged and were replaced by the fixed gains.
     pub network_fallback: u32,
+    /// Watchdog trips: a drive's tracking error or saturation persisted, and the
+    /// controller fell back to its safe law ([`crate::control`]).
+    pub watchdog: u32,
 }
 
 impl GuardCounts {
@@ -77,10 +80,11 @@ impl GuardCounts {
         non_finite_command: 0,
         integrator_clamped: 0,
         network_fallback: 0,
+        watchdog: 0,
     };
 
     /// The event names, in the order of [`GuardCounts::entries`].
-    pub const NAMES: [&'static str; 10] = [
+    pub const NAMES: [&'static str; 11] = [
         "non_finite_measurement",
         "spike",
         "stale_measurement",
@@ -91,10 +95,11 @@ impl GuardCounts {
         "non_finite_command",
         "integrator_clamped",
         "network_fallback",
+        "watchdog",
     ];
 
     /// (name, count) of every event.
-    pub fn entries(&self) -> [(&'static str, u32); 10] {
+    pub fn entries(&self) -> [(&'static str, u32); 11] {
         let values = [
             self.non_finite_measurement,
             self.spike,
@@ -106,8 +111,9 @@ impl GuardCounts {
             self.non_finite_command,
             self.integrator_clamped,
             self.network_fallback,
+            self.watchdog,
         ];
-        let mut out = [("", 0); 10];
+        let mut out = [("", 0); 11];
         for (o, (name, value)) in out.iter_mut().zip(Self::NAMES.iter().zip(values)) {
             *o = (name, value);
         }
@@ -135,6 +141,7 @@ impl GuardCounts {
             (&mut self.non_finite_command, other.non_finite_command),
             (&mut self.integrator_clamped, other.integrator_clamped),
             (&mut self.network_fallback, other.network_fallback),
+            (&mut self.watchdog, other.watchdog),
         ];
         for (mine, theirs) in fields {
             *mine = mine.saturating_add(theirs);
@@ -177,6 +184,13 @@ pub struct GuardConfig<const A: usize> {
     /// The networks' error, as the square root of its exponential mean square over about
     /// 100 periods, beyond which a network counts as diverging (N or N·m, typ. 200).
     pub divergence_error: f64,
+    /// The watchdog's tracking bound, as a factor on each position drive's saturating
+    /// error (the position error whose proportional path alone asks for the drive's whole
+    /// torque, r·τ_max/(K_pv·K_pp); typ. 5; infinite: no tracking check).
+    pub watchdog_tracking: f64,
+    /// Periods in a row a drive's tracking error stays beyond its bound, or its command
+    /// saturated, before the watchdog trips (typ. 20).
+    pub watchdog_periods: u32,
 }
 
 impl<const A: usize> GuardConfig<A> {
@@ -195,6 +209,8 @@ impl<const A: usize> GuardConfig<A> {
             torque_limit: drives.torque_limits(),
             weight_bound: 20.0,
             divergence_error: 200.0,
+            watchdog_tracking: 5.0,
+            watchdog_periods: 20,
         }
     }
 }
@@ -398,6 +414,8 @@ mod tests {
             torque_limit: [1.0; 2],
             weight_bound: 20.0,
             divergence_error: 200.0,
+            watchdog_tracking: 5.0,
+            watchdog_periods: 20,
         }
     }
 
@@ -540,11 +558,13 @@ mod tests {
         let b = GuardCounts {
             spike: 3,
             network_fallback: 1,
+            watchdog: 2,
             ..Default::default()
         };
         a.add(&b);
-        assert_eq!((a.spike, a.network_fallback), (u32::MAX, 1));
-        let names: [&str; 10] = a.entries().map(|(n, _)| n);
+        assert_eq!((a.spike, a.network_fallback, a.watchdog), (u32::MAX, 1, 2));
+        assert_eq!(a.total(), u64::from(u32::MAX) + 3);
+        let names: [&str; 11] = a.entries().map(|(n, _)| n);
         assert_eq!(names, GuardCounts::NAMES);
     }
 }

@@ -3,10 +3,13 @@
 //! * [`Planner`] evaluates the plan of a period at the desired state — the kernel cycle
 //!   ([`kernel_cycle`]: L, J_r, M, c, G, τ_req, the distribution f_nr and f_r, K_c and
 //!   K_sync), J̇_r·q̇ and the clipping of the forces to the limits;
-//! * [`HybridController`] turns the plan and a [`Measurement`] into motor torque commands,
-//!   with one of the five [`Strategy`]s of the paper (force–position hybrid, active
-//!   internal force regulation and its BP-network PID, synchronous coordination and its
-//!   network weights) on a shared servo layer ([`DriveSet`]: the drives' conversions);
+//! * [`HybridController`] ([`control`]) turns the plan and a [`Measurement`] into motor
+//!   torque commands, with one of the five [`Strategy`]s of the paper (force–position
+//!   hybrid, active internal force regulation and its BP-network PID, synchronous
+//!   coordination and its network weights) or the identified model's, on a shared servo
+//!   layer ([`DriveSet`]: the drives' conversions) and a watchdog;
+//! * [`tuning`] synthesises every loop's gains from the spec ([`ControlConfig::synthesise`])
+//!   and computes the stability margins of each drive's sampled loops;
 //! * [`Network`] is the back-propagation network of the paper's Section 5;
 //! * [`ForwardKinematics`] recovers q from the measured coordinates of all actuators
 //!   (damped Gauss–Newton from the previous period's q), with typed errors for singular
@@ -28,17 +31,21 @@
 // `!(x >= threshold)` is deliberate: it is true for NaN, which must fail the check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+pub mod control;
 pub mod cycle;
 pub mod drive;
 pub mod forward_kinematics;
 pub mod guard;
-pub mod hybrid;
 pub mod measurement;
 pub mod network;
 pub mod plan;
 pub mod rng;
 pub mod state;
+pub mod tuning;
 
+pub use control::{
+    AxisGains, ControlConfig, Controller, Gains, HybridController, RolesError, Strategy,
+};
 pub use cycle::{KernelCycle, kernel_cycle};
 pub use drive::{DriveError, DriveModel, DriveSet};
 pub use forward_kinematics::{
@@ -46,7 +53,6 @@ pub use forward_kinematics::{
     MechanismKinematics,
 };
 pub use guard::{GuardConfig, GuardCounts, MeasurementScreen};
-pub use hybrid::{ControlConfig, Controller, HybridController, RolesError, Strategy};
 pub use measurement::Measurement;
 pub use network::Network;
 pub use parakin_distribution as distribution;

@@ -479,3 +479,79 @@ fn forward_kinematics_holds_the_last_safe_pose() {
             .is_err()
     );
 }
+
+#[test]
+fn the_watchdog_trips_on_a_persistent_tracking_error_and_the_safe_law_drops_the_force_loops() {
+    let (plan, drives) = (plan(), drives());
+    let reflected = parakin_runtime::tuning::reflected_inertia::<Robot, DOF, ACTUATORS, PARAMETERS>(
+        &Robot::HOME,
+        &Robot::NOMINAL_PARAMETERS,
+    );
+    let synthesis = ControlConfig::paper().synthesise(&drives, &Robot::ROLES, &reflected, DT);
+    let guards = GuardConfig::for_drives(&drives);
+    for strategy in [
+        Strategy::SynchronousCoordination,
+        Strategy::ActiveInternalForce,
+    ] {
+        let mut c = Control::with_gains(
+            strategy,
+            synthesis.config,
+            &synthesis.gains,
+            &drives,
+            &Robot::ROLES,
+        )
+        .expect("the reference robot's roles fit")
+        .with_guards(guards);
+        // A force error on the redundant drives winds the force loops up; the position
+        // readings are in place: no trip.
+        let mut m = plan.ideal_measurement(&drives, 0.0);
+        m.force[5] -= 50.0;
+        m.force[6] -= 50.0;
+        for _ in 0..100 {
+            c.update(&plan, &m, DT);
+        }
+        assert!(!c.watchdog_tripped(), "{}", strategy.key());
+        assert_eq!(c.guard_counts().watchdog, 0);
+        let wound = c.update(&plan, &m, DT);
+        // Drive #1 is reported 10 cm off its plan: far beyond what its position loop can
+        // pull in (its saturating error is well under a millimetre).
+        m.position[0] += 0.1;
+        let periods = guards.watchdog_periods as usize;
+        for k in 0..periods - 1 {
+            c.update(&plan, &m, DT);
+            assert!(!c.watchdog_tripped(), "tripped after {} periods", k + 1);
+        }
+        c.update(&plan, &m, DT);
+        assert!(c.watchdog_tripped(), "{}", strategy.key());
+        assert_eq!(c.guard_counts().watchdog, 1);
+        // Under the safe law the force loops' outputs decay: the redundant drives' commands
+        // return towards the open-loop feed-forward of the plan.
+        m.position[0] -= 0.1;
+        let mut last = wound;
+        for _ in 0..400 {
+            last = c.update(&plan, &m, DT);
+        }
+        let open = Control::with_gains(
+            Strategy::ForcePositionHybrid,
+            synthesis.config,
+            &synthesis.gains,
+            &drives,
+            &Robot::ROLES,
+        )
+        .expect("the reference robot's roles fit")
+        .update(&plan, &plan.ideal_measurement(&drives, 0.0), DT);
+        for j in [5, 6] {
+            let before = (wound[j] - open[j]).abs();
+            let after = (last[j] - open[j]).abs();
+            assert!(
+                after < 0.01 * before,
+                "{}: drive #{} {} → {} from the open loop's",
+                strategy.key(),
+                j + 1,
+                before,
+                after
+            );
+        }
+        assert_eq!(c.guard_counts().watchdog, 1, "trips once");
+    }
+}

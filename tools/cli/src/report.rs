@@ -78,6 +78,16 @@ pub fn table_for(
         "paper"
     );
     for r in results {
+        if let Some(d) = &r.diverged {
+            let _ = writeln!(
+                out,
+                "{:<28} | diverged at t = {:.3} s: {}",
+                r.strategy.key(),
+                d.t,
+                d.reason
+            );
+            continue;
+        }
         let m = r.metrics;
         // Without the baseline in the run there is nothing to compare with: ratios `—`.
         let b = base.unwrap_or_default();

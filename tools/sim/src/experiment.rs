@@ -21,6 +21,7 @@ use crate::plant::{ParameterError, Plant, PlantError, add_point_mass, scale_mass
 use crate::trajectory::{SwingTrajectory, Trajectory};
 use parakin_kernel::{Mechanism, Role};
 use parakin_runtime::distribution::DistributionError;
+use parakin_runtime::tuning::reflected_inertia;
 use parakin_runtime::{
     ControlConfig, Controller, DriveSet, GuardConfig, GuardCounts, HybridController, Plan,
     PlanGuard, Planner, RolesError, Strategy,
@@ -71,9 +72,23 @@ impl Scenario {
     };
 }
 
+/// Which gains the controllers run with.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GainRule {
+    /// Synthesised from the spec at home ([`ControlConfig::synthesise`]): every loop placed
+    /// by the rules of `parakin_runtime::tuning`, the coordination weighting every drive
+    /// alike.
+    Synthesised,
+    /// The paper's rule of [`ControlConfig`] (tuned once on the reference robot), with
+    /// which `parakin paper` reproduces the paper's tables.
+    Paper,
+}
+
 /// How a run is simulated.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RunOptions {
+    /// The gains' rule (synthesised).
+    pub gains: GainRule,
     /// Control period, s (1 ms).
     pub dt: f64,
     /// RK4 substeps per period (10 → 0.1 ms).
@@ -93,6 +108,7 @@ pub struct RunOptions {
 impl Default for RunOptions {
     fn default() -> Self {
         Self {
+            gains: GainRule::Synthesised,
             dt: 1e-3,
             substeps: 10,
             start: -1.0,
@@ -132,9 +148,33 @@ pub struct Series {
     pub error: Vec<Vec<f64>>,
 }
 
+/// Position tracking over the measured cycle: |q − q_d| per coordinate, in the
+/// coordinate's unit (m or rad).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Tracking {
+    /// max over t ∈ [0, end] of |q_i − q_d,i|.
+    pub peak: Vec<f64>,
+    /// RMS over t ∈ [0, end].
+    pub rms: Vec<f64>,
+}
+
+/// Where and why a run stopped before its end.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Divergence {
+    /// Time of the failing period, s.
+    pub t: f64,
+    /// What failed (the plant's or the planner's error).
+    pub reason: String,
+}
+
 /// The outcome of one strategy in one scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunResult {
+    /// Set when the run diverged: its metrics then cover only the periods before, and are
+    /// not figures of the strategy.
+    pub diverged: Option<Divergence>,
+    /// Position tracking of every coordinate.
+    pub tracking: Tracking,
     /// The strategy.
     pub strategy: Strategy,
     /// The scenario.
@@ -352,21 +392,37 @@ where
 {
     let mut planner = Planner::<M, N, A, P, R>::new()?;
     planner.parameters = model.parameters;
-    let mut plan_guard = PlanGuard::<N, A, R>::default();
-    let mut plan = planner.plan_guarded(&trajectory.sample(options.start), &mut plan_guard)?;
-    let mut plant = scenario_plant::<M, N, A, P, R>(&scenario, options, &plan)?;
     let control = ControlConfig {
         known_friction: model.known_friction && control.known_friction,
         ..control
     };
+    let mut plan_guard = PlanGuard::<N, A, R>::default();
+    let mut plan = planner.plan_guarded(&trajectory.sample(options.start), &mut plan_guard)?;
+    let mut plant = scenario_plant::<M, N, A, P, R>(&scenario, options, &plan)?;
     let guards = guard_config::<M, N, A, P>(&plant);
-    let mut controller =
-        HybridController::<N, A, R>::new(strategy, control, &model.drives, &M::ROLES)?
-            .with_guards(guards)
-            .with_ideal_source_inertia(&ideal_source_inertia::<M, N, A, P>(
-                &plan.state.q,
-                &model.parameters,
-            ));
+    let mut controller = match options.gains {
+        GainRule::Paper => {
+            HybridController::<N, A, R>::new(strategy, control, &model.drives, &M::ROLES)?
+                .with_ideal_source_inertia(&ideal_source_inertia::<M, N, A, P>(
+                    &plan.state.q,
+                    &model.parameters,
+                ))
+        }
+        GainRule::Synthesised => {
+            let reflected = reflected_inertia::<M, N, A, P>(&M::HOME, &model.parameters);
+            let synthesis = control.synthesise(&model.drives, &M::ROLES, &reflected, options.dt);
+            planner.wu = [synthesis.config.coordination_regularisation; R];
+            plan = planner.plan_guarded(&trajectory.sample(options.start), &mut plan_guard)?;
+            HybridController::<N, A, R>::with_gains(
+                strategy,
+                synthesis.config,
+                &synthesis.gains,
+                &model.drives,
+                &M::ROLES,
+            )?
+        }
+    }
+    .with_guards(guards);
     let force_drives: Vec<usize> = M::ROLES
         .iter()
         .enumerate()
@@ -386,7 +442,14 @@ where
     let steps = ((options.end - options.start) / options.dt).round() as usize;
     let mut m = Metrics::default();
     let (mut internal_sq, mut internal_n, mut drive_sq, mut drive_n) = (0.0, 0usize, 0.0, 0usize);
+    let mut tracking_sq = [0.0; N];
+    let mut tracking = Tracking {
+        peak: vec![0.0; N],
+        rms: vec![0.0; N],
+    };
+    let mut tracked = 0usize;
     let mut series = Series::default();
+    let mut diverged = None;
     for k in 0..steps {
         let mut request = plan;
         let mut injected = Injected::default();
@@ -397,9 +460,28 @@ where
         let before = controller.guard_counts();
         let torques = controller.update(&request, &measurement, options.dt);
         handled.add(&injected.handled(&before, &controller.guard_counts()));
-        measurement = plant.step(&torques, options.dt)?;
         let t = options.start + (k + 1) as f64 * options.dt;
-        plan = planner.plan_guarded(&trajectory.sample(t), &mut plan_guard)?;
+        measurement = match plant.step(&torques, options.dt) {
+            Ok(m) => m,
+            Err(e) => {
+                diverged = Some(Divergence {
+                    t,
+                    reason: format!("plant: {e}"),
+                });
+                break;
+            }
+        };
+        let desired = trajectory.sample(t);
+        plan = match planner.plan_guarded(&desired, &mut plan_guard) {
+            Ok(p) => p,
+            Err(e) => {
+                diverged = Some(Divergence {
+                    t,
+                    reason: format!("plan: {e}"),
+                });
+                break;
+            }
+        };
         let true_forces = plant.limb_forces();
         let mut error = *true_forces;
         for (e, desired) in error.iter_mut().zip(&plan.forces) {
@@ -419,6 +501,18 @@ where
                     internal_n += 1;
                 }
             }
+            let coordinates = plant.q().iter().zip(&desired.q);
+            for ((peak, sq), (q, q_d)) in tracking
+                .peak
+                .iter_mut()
+                .zip(&mut tracking_sq)
+                .zip(coordinates)
+            {
+                let e = q - q_d;
+                *peak = peak.max(e.abs());
+                *sq += e * e;
+            }
+            tracked += 1;
         }
         if (k + 1) % options.record_every.max(1) == 0 {
             series.time.push(t);
@@ -426,12 +520,17 @@ where
             series.error.push(error.to_vec());
         }
     }
+    for (rms, sq) in tracking.rms.iter_mut().zip(&tracking_sq) {
+        *rms = (sq / tracked.max(1) as f64).sqrt();
+    }
     m.internal_force_error_rms = (internal_sq / internal_n.max(1) as f64).sqrt();
     m.drive_error_rms = (drive_sq / drive_n.max(1) as f64).sqrt();
     m.max_abs_weight = controller.max_abs_weight();
     let mut guards = controller.guard_counts();
     guards.add(&plan_guard.counts());
     Ok(RunResult {
+        diverged,
+        tracking,
         strategy,
         scenario,
         metrics: m,

@@ -211,3 +211,50 @@ fn the_identified_model_beats_active_internal_force_regulation_in_mismatch() {
     assert!(identified.internal_force_error_rms < active.internal_force_error_rms);
     assert!(identified.drive_error_rms < active.drive_error_rms);
 }
+
+#[test]
+fn a_run_whose_loop_goes_unstable_is_reported_as_diverged_with_its_time_and_reason() {
+    // The paper's rule with a velocity loop 20× beyond what the 1 kHz sampling supports.
+    let control = ControlConfig {
+        velocity_bandwidth: 6000.0,
+        ..ControlConfig::default()
+    };
+    let opts = RunOptions {
+        gains: parakin_sim::experiment::GainRule::Paper,
+        end: 2.0,
+        ..RunOptions::default()
+    };
+    let r = run_reference(
+        Strategy::ForcePositionHybrid,
+        Scenario::NOMINAL,
+        control,
+        &opts,
+    )
+    .expect("a divergence is a result, not an error");
+    let d = r.diverged.expect("the loop diverges");
+    assert!(d.t > opts.start && d.t <= opts.end, "{d:?}");
+    assert!(d.reason.starts_with("plant:"), "{d:?}");
+}
+
+#[test]
+fn the_synthesised_gains_track_the_swing_within_a_fraction_of_the_ranges() {
+    // Nominal, noise on: the baseline's tracking error of every coordinate stays under 2 %
+    // of its range span (the reference robot's ranges: β, φ, ψ, θ in rad, s in m).
+    let spans = [0.4, 0.4, 0.08, 0.4, 0.6];
+    let r = run_reference(
+        Strategy::ForcePositionHybrid,
+        Scenario::NOMINAL,
+        ControlConfig::default(),
+        &options(16.0, true),
+    )
+    .expect("the baseline runs");
+    assert!(r.diverged.is_none());
+    assert_eq!(r.tracking.peak.len(), 5);
+    for (i, (peak, span)) in r.tracking.peak.iter().zip(spans).enumerate() {
+        assert!(
+            *peak > 0.0 && *peak < 0.02 * span,
+            "coordinate {i}: peak tracking error {peak} against a span of {span}"
+        );
+    }
+    assert_eq!(r.guards.command_saturated, 0);
+}

@@ -101,7 +101,7 @@ fn write_crate(root: &Path, name: &str, text: &str) -> Result<PathBuf, CliError>
 pub fn run_in_build(spec: Option<&Path>, command: &str) -> ExitCode {
     match build_and_run(spec, command) {
         Ok(code) => code,
-        Err(CliError::Message(m)) => {
+        Err(CliError::Message(m) | CliError::Diverged(m)) => {
             eprintln!("error: {m}");
             ExitCode::from(2)
         }

@@ -14,6 +14,7 @@ mod paper;
 mod runs;
 mod simulate;
 mod swing;
+mod tune;
 mod workspace;
 
 pub use swing::format_float;
@@ -54,6 +55,9 @@ enum Command {
     Simulate(simulate::Args),
     /// Identify the plant's inertial parameters and drive friction from its sensors.
     Identify(identify::Args),
+    /// The gains synthesised from the spec for every actuator, with the bandwidths and the
+    /// stability margins of each drive's sampled loops (JSON).
+    Tune(tune::Args),
     /// Map the workspace over slices of the coordinate ranges (two at a time, the others
     /// at home): reachability (strokes, force limits holding `--payload`), σ_min and
     /// condition of J_nr and J_r, the largest drive force; heat-map PNGs and a CSV.
@@ -67,6 +71,8 @@ pub enum CliError {
     Spec(parakin_model::SpecError),
     /// Bad arguments or another failure, with its message.
     Message(String),
+    /// A run that diverged after the command wrote what it could (exit code 3).
+    Diverged(String),
 }
 
 impl From<parakin_model::SpecError> for CliError {
@@ -182,6 +188,9 @@ pub fn run_with<R: Registry>() -> ExitCode {
         Command::Identify(ref args) if compiled::needs_build::<R>(&args.spec) => {
             return jit::run_in_build(args.spec.spec.as_deref(), "identify");
         }
+        Command::Tune(ref args) if compiled::needs_build::<R>(&args.spec) => {
+            return jit::run_in_build(args.spec.spec.as_deref(), "tune");
+        }
         Command::Bench(args) => bench::run(&args),
         Command::Codegen(args) => codegen::run(&args),
         Command::Eval(args) => eval::run(&args),
@@ -191,6 +200,7 @@ pub fn run_with<R: Registry>() -> ExitCode {
         Command::Simulate(args) => simulate::run_command::<R>(&args),
         Command::Identify(args) => identify::run::<R>(&args),
         Command::Swing(args) => swing::run(&args),
+        Command::Tune(args) => tune::run::<R>(&args),
         Command::Workspace(args) => workspace::run(&args),
     };
     match result {
@@ -208,6 +218,10 @@ pub fn run_with<R: Registry>() -> ExitCode {
         Err(CliError::Message(m)) => {
             eprintln!("error: {m}");
             ExitCode::from(2)
+        }
+        Err(CliError::Diverged(m)) => {
+            eprintln!("error: {m}");
+            ExitCode::from(3)
         }
     }
 }

@@ -6,7 +6,7 @@ use crate::report;
 use parakin_generated::Mechanism;
 use parakin_generated::three_platform::ThreePlatform;
 use parakin_runtime::{ControlConfig, Strategy};
-use parakin_sim::experiment::{RunOptions, RunResult, Scenario, run_reference};
+use parakin_sim::experiment::{GainRule, RunOptions, RunResult, Scenario, run_reference};
 use std::path::PathBuf;
 
 /// Arguments of `parakin paper`.
@@ -31,6 +31,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError::Message(format!("cannot create {}: {e}", args.out.display())))?;
     let options = RunOptions {
+        gains: GainRule::Paper,
         substeps: args.substeps,
         noise: !args.no_noise,
         ..RunOptions::default()

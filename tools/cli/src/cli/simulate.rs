@@ -13,7 +13,7 @@ use super::{CliError, SpecArg};
 use crate::report;
 use parakin_kernel::{Mechanism, MechanismVisitor, Role};
 use parakin_runtime::{ControlConfig, GuardCounts, Strategy};
-use parakin_sim::experiment::{RunOptions, RunResult, Scenario, run};
+use parakin_sim::experiment::{GainRule, RunOptions, RunResult, Scenario, run};
 use parakin_sim::faults::Injected;
 use parakin_sim::trajectory::{DescribedTrajectory, State, SwingTrajectory, Trajectory};
 use serde_json::{Map, Value, json};
@@ -30,7 +30,7 @@ pub struct Args {
     trajectory: Option<PathBuf>,
     /// A strategy's key (`force_position_hybrid`, `active_internal_force`,
     /// `nn_active_internal_force`, `synchronous_coordination`,
-    /// `nn_synchronous_coordination`) or `all`.
+    /// `nn_synchronous_coordination`, `identified_model`) or `all`.
     #[arg(long, default_value = "all")]
     strategy: String,
     /// `nominal` (plant = model), `mismatch` (plant masses +15 %, a 1.5 kg payload on the
@@ -48,6 +48,22 @@ pub struct Args {
     /// Turn sensor noise and encoder quantisation off.
     #[arg(long)]
     no_noise: bool,
+    /// The controllers' gains: `synthesised` from the spec (every loop placed by the rules
+    /// of `parakin tune`) or `paper` (the rule tuned once on the reference robot, as
+    /// `parakin paper` runs).
+    #[arg(long, default_value = "synthesised")]
+    gains: String,
+}
+
+/// The gain rule `--gains` names.
+pub fn gain_rule(name: &str) -> Result<GainRule, CliError> {
+    match name {
+        "synthesised" => Ok(GainRule::Synthesised),
+        "paper" => Ok(GainRule::Paper),
+        other => Err(CliError::Message(format!(
+            "unknown gains `{other}`: give `synthesised` or `paper`"
+        ))),
+    }
 }
 
 /// The strategies `--strategy` names.
@@ -108,6 +124,7 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
     let desired = Desired::choose(&mechanism, args.trajectory.as_deref())?;
     dyads_along(&mechanism, &desired)?;
     let options = RunOptions {
+        gains: gain_rule(&args.gains)?,
         substeps: args.substeps,
         noise: !args.no_noise,
         end: desired.duration(),
@@ -171,7 +188,38 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
         desired.duration(),
         args.out.display()
     );
-    Ok(())
+    let diverged: Vec<String> = outcome
+        .results
+        .iter()
+        .filter_map(|r| {
+            r.diverged
+                .as_ref()
+                .map(|d| format!("{} at t = {:.3} s ({})", r.strategy.key(), d.t, d.reason))
+        })
+        .collect();
+    if diverged.is_empty() {
+        Ok(())
+    } else {
+        Err(CliError::Diverged(format!(
+            "{} diverged: {}",
+            if diverged.len() == 1 {
+                "a strategy"
+            } else {
+                "strategies"
+            },
+            diverged.join("; ")
+        )))
+    }
+}
+
+/// Per coordinate, `values` as a JSON array (non-finite values as null).
+fn per_coordinate(values: &[f64]) -> Value {
+    Value::Array(values.iter().map(|v| finite(*v)).collect())
+}
+
+/// A finite number, or null.
+fn finite(v: f64) -> Value {
+    if v.is_finite() { json!(v) } else { Value::Null }
 }
 
 /// The events the guards handled per strategy (`parakin_runtime::GuardCounts`), and in
@@ -232,6 +280,24 @@ fn summary(mechanism: &str, scenario: Scenario, results: &[RunResult]) -> Value 
     for r in results {
         let mut entry = report::metrics_json(&r.metrics);
         if let Value::Object(map) = &mut entry {
+            match &r.diverged {
+                // A diverged run's figures are not the strategy's: null.
+                Some(d) => {
+                    for value in map.values_mut() {
+                        *value = Value::Null;
+                    }
+                    map.insert("diverged".into(), json!({"t": d.t, "reason": d.reason}));
+                    map.insert("tracking_error_peak".into(), Value::Null);
+                    map.insert("tracking_error_rms".into(), Value::Null);
+                }
+                None => {
+                    map.insert(
+                        "tracking_error_peak".into(),
+                        per_coordinate(&r.tracking.peak),
+                    );
+                    map.insert("tracking_error_rms".into(), per_coordinate(&r.tracking.rms));
+                }
+            }
             map.insert("guards".into(), counts_json(r.guards.entries()));
             if scenario.faults {
                 map.insert(

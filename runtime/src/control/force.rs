@@ -1,0 +1,156 @@
+//! The force branch of a redundant drive: its force PID (fixed gains or a network's) and
+//! the network's divergence guard.
+//!
+//! The PID runs in the incremental form u(k) = u(k−1) + s·[K_p·(e − e₁) + K_i·dt·e +
+//! K_d·(e − 2e₁ + e₂)/dt] (e₁, e₂ the errors of the last two periods, s the gains' scale
+//! [`AxisGains::force_gain_scale`]): the same as the positional PID for constant gains,
+//! and without jumps of K_i·∫e when the network changes K_i. Its output u (N) is added to
+//! the force set-point of the drive's feed-forward, τ = K_f·(F_set + u) + …, so the loop's
+//! plant is the force per unit set-point: unity below the drivetrain mode, whatever the
+//! stiffness.
+
+use super::gains::AxisGains;
+use crate::guard::{GuardConfig, GuardCounts, bump};
+use crate::network::Network;
+use crate::rng::SplitMix64;
+use parakin_kernel::math;
+
+/// The weight of the newest sample in the networks' exponential mean square error.
+pub(super) const ERROR_MEAN_RATE: f64 = 0.01;
+
+/// The state of one force branch: a force-controlled actuator and its force loop.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Branch {
+    /// The actuator (< A: [`super::HybridController::new`] takes it from the roles).
+    pub actuator: usize,
+    /// The force PID's output (N), and its errors of the last two periods.
+    pub output: f64,
+    previous_error: f64,
+    older_error: f64,
+    /// The network of the PID's gains, and the terms the gains multiplied last period.
+    network: Network<3, 4, 3>,
+    gradient: [f64; 3],
+    /// Whether the network fell back to the fixed gains.
+    pub fallback: bool,
+    /// The exponential mean square of the network's error (divergence guard).
+    error_ms: f64,
+}
+
+/// The state the branch saves before a period and restores when its command is refused.
+pub(super) type Saved = (f64, f64, f64, [f64; 3]);
+
+impl Branch {
+    /// The branch of `actuator`, its network drawn from `rng`.
+    pub fn new(actuator: usize, rng: &mut SplitMix64, learning_rate: f64, momentum: f64) -> Self {
+        Self {
+            actuator,
+            output: 0.0,
+            previous_error: 0.0,
+            older_error: 0.0,
+            network: Network::new(rng, learning_rate, momentum),
+            gradient: [0.0; 3],
+            fallback: false,
+            error_ms: 0.0,
+        }
+    }
+
+    /// The integrator state, to restore with [`Branch::restore`].
+    pub fn save(&self) -> Saved {
+        (
+            self.output,
+            self.previous_error,
+            self.older_error,
+            self.gradient,
+        )
+    }
+
+    /// Restores a [`Branch::save`]d state.
+    pub fn restore(&mut self, saved: Saved) {
+        (
+            self.output,
+            self.previous_error,
+            self.older_error,
+            self.gradient,
+        ) = saved;
+    }
+
+    /// The largest absolute weight of the branch's network.
+    pub fn max_abs_weight(&self) -> f64 {
+        self.network.max_abs_weight()
+    }
+
+    /// The force loop's output (N) at set-point `set` and measured force `measured`, with
+    /// `gains`' fixed PID or, with `networked`, the branch network's gains until it falls
+    /// back.
+    pub fn force_loop<const A: usize>(
+        &mut self,
+        networked: bool,
+        gains: &AxisGains,
+        guards: &GuardConfig<A>,
+        counts: &mut GuardCounts,
+        (set, measured): (f64, f64),
+        dt: f64,
+    ) -> f64 {
+        let e = set - measured;
+        let (e1, e2) = (self.previous_error, self.older_error);
+        let terms = [e - e1, e * dt, (e - 2.0 * e1 + e2) / dt];
+        let mut networked = networked && !self.fallback;
+        if networked {
+            let s = gains.network_error_scale;
+            // Learn from the last increment: E = ½·(e/s)², ∂e/∂u ≈ −1 (more command, more
+            // force), ∂u/∂K = the terms the gains multiplied; the outputs are K/K_max.
+            let mut grad = self.gradient;
+            for (g, m) in grad.iter_mut().zip(&gains.network_gain_max) {
+                *g = -(e / s) * *g * m / s;
+            }
+            self.network.learn(&grad);
+            self.error_ms += ERROR_MEAN_RATE * (e * e - self.error_ms);
+            if diverged(&mut self.network, self.error_ms, guards, counts) {
+                self.fallback = true;
+                networked = false;
+            }
+        }
+        let [kp, ki, kd] = if networked {
+            let s = gains.network_error_scale;
+            let f = gains.network_force_scale;
+            let [yp, yi, yd] = self.network.forward(&[set / f, measured / f, e / s]);
+            let [mp, mi, md] = gains.network_gain_max;
+            [yp * mp, yi * mi, yd * md]
+        } else {
+            gains.force_pid
+        };
+        let [dp, di, dd] = terms;
+        self.output += gains.force_gain_scale * (kp * dp + ki * di + kd * dd);
+        self.gradient = terms;
+        self.older_error = e1;
+        self.previous_error = e;
+        self.output
+    }
+
+    /// Lets the output decay towards 0 by the factor `keep` per period (the watchdog's safe
+    /// law), forgetting the errors.
+    pub fn relax(&mut self, keep: f64) {
+        self.output *= keep;
+        self.previous_error = 0.0;
+        self.older_error = 0.0;
+    }
+}
+
+/// The divergence guard of a network after a learning step: non-finite or too large
+/// weights, or an error whose mean square has grown beyond the bound. On divergence the
+/// weights are clamped and the caller falls back to the fixed gains.
+pub(super) fn diverged<const I: usize, const H: usize, const O: usize, const A: usize>(
+    network: &mut Network<I, H, O>,
+    error_ms: f64,
+    guards: &GuardConfig<A>,
+    counts: &mut GuardCounts,
+) -> bool {
+    let bound = guards.weight_bound;
+    let growing = !(math::sqrt(error_ms) <= guards.divergence_error);
+    if network.is_bounded(bound) && !growing {
+        return false;
+    }
+    network.clamp_weights(bound);
+    bump(&mut counts.network_fallback);
+    true
+}

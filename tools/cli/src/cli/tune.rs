@@ -1,0 +1,198 @@
+//! `parakin tune`: the gains synthesised from the spec for every actuator, with the
+//! bandwidths, the drivetrain mode, the reflected inertia and the margins of each drive's
+//! sampled loops (the period and one period of delay included, linearised at home), and
+//! the paper's rule's gains with their margins beside them.
+
+use super::compiled::Either;
+use super::{CliError, SpecArg};
+use parakin_kernel::{Mechanism, MechanismVisitor, Role};
+use parakin_runtime::tuning::{
+    self, AxisTuning, LoopMargins, margins::Margins, response::Sampling,
+};
+use parakin_runtime::{AxisGains, ControlConfig, DriveSet};
+use serde_json::{Map, Value, json};
+
+/// Arguments of `parakin tune`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    pub spec: SpecArg,
+    /// The control period, s.
+    #[arg(long, default_value_t = 1e-3)]
+    period: f64,
+    /// The computation delay of the drives' controller, in periods (0: the command
+    /// computed from a sample applies from that sample on).
+    #[arg(long, default_value_t = 0.0)]
+    delay: f64,
+}
+
+/// Runs the command.
+pub fn run<R: super::Registry>(args: &Args) -> Result<(), CliError> {
+    if !(args.delay.is_finite() && args.delay >= 0.0) {
+        return Err(CliError::Message(format!(
+            "--delay {} is not a number of periods >= 0",
+            args.delay
+        )));
+    }
+    if !(args.period.is_finite() && args.period > 0.0) {
+        return Err(CliError::Message(format!(
+            "--period {} is not a positive number of seconds",
+            args.period
+        )));
+    }
+    let (text, _) = args.spec.source()?;
+    let mechanism = args.spec.mechanism()?;
+    let hash = parakin_codegen::emit::spec_hash(&text);
+    let report = Either::<R>::visit(
+        hash,
+        Tune {
+            period: args.period,
+            delay: args.delay,
+        },
+    )
+    .ok_or_else(|| {
+        CliError::Message(format!(
+            "mechanism `{}` is not compiled into this parakin: tune needs its kernels",
+            mechanism.name
+        ))
+    })??;
+    let text =
+        serde_json::to_string_pretty(&report).map_err(|e| CliError::Message(e.to_string()))?;
+    println!("{text}");
+    Ok(())
+}
+
+/// A finite number, or null (an infinite margin: the loop never crosses).
+fn number(v: f64) -> Value {
+    if v.is_finite() { json!(v) } else { Value::Null }
+}
+
+fn margins_json(m: &Margins) -> Value {
+    json!({
+        "phase_margin_deg": number(m.phase_margin_deg),
+        "gain_margin_db": number(m.gain_margin_db),
+        "crossover": number(m.crossover),
+    })
+}
+
+fn loops_json(loops: &LoopMargins) -> Value {
+    Value::Object(
+        loops
+            .entries()
+            .iter()
+            .filter_map(|(name, m)| m.map(|m| (name.to_string(), margins_json(&m))))
+            .collect::<Map<_, _>>(),
+    )
+}
+
+fn gains_json(g: &AxisGains, role: Role) -> Value {
+    match role {
+        Role::Position => json!({
+            "position_kp": g.position_kp,
+            "position_ki": g.position_ki,
+            "velocity_kp": g.velocity_kp,
+            "velocity_ki": g.velocity_ki,
+        }),
+        Role::Force => json!({
+            "servo_damping": g.servo_damping,
+            "force_kp": g.force_pid[0] * g.force_gain_scale,
+            "force_ki": g.force_pid[1] * g.force_gain_scale,
+            "force_kd": g.force_pid[2] * g.force_gain_scale,
+        }),
+    }
+}
+
+fn role_name(role: Role) -> &'static str {
+    match role {
+        Role::Position => "position",
+        Role::Force => "force",
+    }
+}
+
+/// The report of one actuator: the synthesised gains and their margins, then the
+/// paper's rule's.
+fn actuator_json(
+    number_1based: usize,
+    name: &str,
+    axis: &AxisTuning,
+    paper: &AxisGains,
+    sampling: &Sampling,
+) -> Value {
+    let worst = axis.margins.worst();
+    let paper_margins = tuning::loop_margins(&axis.plant, axis.role, paper, sampling);
+    let paper_worst = paper_margins.worst();
+    json!({
+        "number": number_1based,
+        "name": name,
+        "role": role_name(axis.role),
+        "gains": gains_json(&axis.gains, axis.role),
+        "bandwidths": {
+            "velocity": axis.bandwidths.velocity,
+            "position": axis.bandwidths.position,
+            "force": axis.bandwidths.force,
+        },
+        "drivetrain_mode": number(axis.plant.drivetrain_mode()),
+        "reflected_inertia": axis.reflected_inertia,
+        "phase_margin_deg": number(worst.phase_margin_deg),
+        "gain_margin_db": number(worst.gain_margin_db),
+        "loops": loops_json(&axis.margins),
+        "paper": {
+            "gains": gains_json(paper, axis.role),
+            "phase_margin_deg": number(paper_worst.phase_margin_deg),
+            "gain_margin_db": number(paper_worst.gain_margin_db),
+            "loops": loops_json(&paper_margins),
+        },
+    })
+}
+
+/// The synthesis of the compiled mechanism the registry hands over.
+struct Tune {
+    period: f64,
+    delay: f64,
+}
+
+impl MechanismVisitor for Tune {
+    type Output = Result<Value, CliError>;
+
+    fn visit<
+        M: Mechanism<N, A, P>,
+        const N: usize,
+        const A: usize,
+        const P: usize,
+        const R: usize,
+    >(
+        self,
+    ) -> Self::Output {
+        let drives =
+            DriveSet::<A>::of::<M, N, P>().map_err(|e| CliError::Message(e.to_string()))?;
+        let reflected = tuning::reflected_inertia::<M, N, A, P>(&M::HOME, &M::NOMINAL_PARAMETERS);
+        let base = ControlConfig {
+            computation_delay: self.delay,
+            ..ControlConfig::paper()
+        };
+        let sampling = Sampling {
+            period: self.period,
+            delay: self.delay,
+        };
+        let synthesis = base.synthesise(&drives, &M::ROLES, &reflected, self.period);
+        let paper = base.paper_gains(&drives, &reflected);
+        let actuators: Vec<Value> = synthesis
+            .axes
+            .iter()
+            .zip(&paper.axes)
+            .zip(M::ACTUATOR_NAMES)
+            .enumerate()
+            .map(|(i, ((axis, paper), name))| actuator_json(i + 1, name, axis, paper, &sampling))
+            .collect();
+        Ok(json!({
+            "mechanism": M::NAME,
+            "period": self.period,
+            "delay_periods": self.delay,
+            "coordination": {
+                "rate": synthesis.config.coordination_rate,
+                "regularisation": synthesis.config.coordination_regularisation,
+            },
+            "actuators": actuators,
+        }))
+    }
+}
