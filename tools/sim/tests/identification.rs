@@ -30,6 +30,7 @@ fn exact_data_recover_the_base_parameters() {
     let truth = truth::<Robot, N, A, P>(&Scenario::MISMATCH).unwrap();
     let kf = drives.torque_per_force();
     let mut motion = Motion {
+        cutoff: options.cutoff,
         times: Vec::new(),
         states: Vec::new(),
         motor_velocity: Vec::new(),
@@ -210,6 +211,7 @@ fn data_that_do_not_fit_are_errors() {
         .sample(0.3);
     let (v, a) = motor_motion::<Robot, N, A, P>(&s, &drives);
     let motion = Motion {
+        cutoff: options.cutoff,
         times: vec![0.0, 0.01],
         states: vec![s; 2],
         motor_velocity: vec![v; 2],
@@ -264,6 +266,7 @@ fn data_that_do_not_fit_are_errors() {
         },
         force_drive_friction: Vec::new(),
         weights: Vec::new(),
+        information: Vec::new(),
     };
     assert!(matches!(
         full_parameters(&layout, &identified, &theta),

@@ -62,6 +62,16 @@ fn to_json(r: &Report) -> Value {
         "condition_number": r.condition_number,
         "excitation_condition_number": r.excitation_condition_number,
         "residual_rms": r.residual_rms,
+        "fit_residual_rms": r.fit_residual_rms,
+        "noise_sigma": r.noise_sigma,
+        "residual_over_sigma": r.residual_rms / r.noise_sigma,
+        "cutoff_hz": r.cutoff,
+        "consistency": {
+            "consistent_as_identified": r.consistency.violations.is_empty(),
+            "violations": r.consistency.violations,
+            "projections": r.consistency.projections,
+            "base_shift": r.consistency.base_shift,
+        },
         "validation": {
             "identified": prediction(&r.validation),
             "nominal_model": prediction(&r.validation_nominal),
@@ -73,6 +83,7 @@ fn to_json(r: &Report) -> Value {
         },
         "rows": r.rows,
         "samples": r.samples,
+        "saturated_samples": r.saturated_samples,
         "identification_seconds": r.identification_seconds,
         "design_seconds": r.design_seconds,
     })
@@ -170,10 +181,11 @@ pub fn run<R: Registry>(args: &Args) -> Result<(), CliError> {
     )
     .ok_or_else(|| CliError::Message(format!("{name}: no compiled kernels for this spec")))??;
     println!(
-        "identification — {} ({} plant), {} samples at 1 kHz, {} rows, {} base parameters",
+        "identification — {} ({} plant), {} samples at 1 kHz ({} with a saturated command), {} rows, {} base parameters",
         r.mechanism,
         r.scenario,
         r.samples,
+        r.saturated_samples,
         r.rows,
         r.base_parameters.len()
     );
@@ -205,7 +217,27 @@ pub fn run<R: Registry>(args: &Args) -> Result<(), CliError> {
         "condition number: {:.4e} (excitation as planned: {:.4e})",
         r.condition_number, r.excitation_condition_number
     );
-    println!("residual RMS (J_rᵀ·f − W·θ̂): {:.4} N / N·m", r.residual_rms);
+    println!(
+        "residual RMS (J_rᵀ·f − W·θ̂): least-squares fit {:.4} N / N·m = {:.2} σ, consistent model {:.4} = {:.2} σ (the sensors' σ in the rows {:.4}); low-pass {:.1} Hz",
+        r.fit_residual_rms,
+        r.fit_residual_rms / r.noise_sigma,
+        r.residual_rms,
+        r.residual_rms / r.noise_sigma,
+        r.noise_sigma,
+        r.cutoff
+    );
+    if r.consistency.violations.is_empty() {
+        println!(
+            "physically consistent as identified (every pseudo-inertia PSD, drives' values > 0)"
+        );
+    } else {
+        println!(
+            "not consistent as identified: {}; projected onto the consistent set in {} alternating projections, base parameters moved by at most {:.2e} (relative)",
+            r.consistency.violations.join("; "),
+            r.consistency.projections,
+            r.consistency.base_shift
+        );
+    }
     println!(
         "validation (second trajectory): joint RMS {:.4} ({:.2} %), force-drive motor torque RMS {:.3e} N·m ({:.2} %); nominal model: {:.4} ({:.2} %), {:.3e} N·m ({:.2} %)",
         r.validation.joint_rms,

@@ -27,6 +27,7 @@
 //! The plant's true parameters and state are never read here except by [`truth`], which
 //! the report uses for its `truth_error` and nothing else.
 
+pub mod consistency;
 pub mod excitation;
 pub mod model;
 pub mod regression;
@@ -41,7 +42,8 @@ use faer::Mat;
 pub use model::{PlantIdentification, identified_model, identify_plant};
 use parakin_kernel::{Mechanism, Role};
 use parakin_runtime::{
-    ControlConfig, Controller, DriveSet, HybridController, Measurement, Planner, Strategy,
+    ControlConfig, Controller, DriveModel, DriveSet, HybridController, Measurement, Planner,
+    Strategy,
 };
 pub use regression::{ColumnLayout, Fit};
 use signal::{LowPass, Series};
@@ -131,8 +133,13 @@ pub struct Options {
     pub start: f64,
     /// Length of the recorded data from t = 0, s (16).
     pub duration: f64,
-    /// Cut-off f_c of the low-pass, Hz.
+    /// Least cut-off f_c of the low-pass, Hz (see [`cutoff`]).
     pub cutoff: f64,
+    /// Largest cut-off, Hz.
+    pub max_cutoff: f64,
+    /// Fraction of the commands' variance (below `max_cutoff`) the band of the low-pass
+    /// holds before its margin (see [`cutoff`]).
+    pub band_fraction: f64,
     /// Time left out at either end of the window, s.
     pub edge: f64,
     /// Interval between regression rows, s.
@@ -145,9 +152,12 @@ pub struct Options {
     pub coulomb_velocity: f64,
     /// Random states for the base parameters.
     pub layout_states: usize,
-    /// Instants at which any drive's motor turns slower than this (rad/s) are left out:
-    /// around a velocity reversal the low-passed Coulomb torque is not tanh of the
-    /// low-passed velocity (0: keep every instant).
+    /// Instants at which any drive's motor turns slower than this (rad/s) are left out
+    /// (0, the default: keep every instant). The Coulomb column is the low-passed tanh of
+    /// the sampled velocity ([`Motion::coulomb`]), so a reversal needs no special care; an
+    /// absolute threshold, 3 rad/s before, left out 95 % of the instants of a geared
+    /// machine (its motors turn slowly through the gear, and any one of them reversing
+    /// excluded the instant), and the reference robot's figures are the same without it.
     pub reversal_velocity: f64,
 }
 
@@ -160,13 +170,15 @@ impl Default for Options {
             start: -1.0,
             duration: 16.0,
             cutoff: 4.0,
+            max_cutoff: 50.0,
+            band_fraction: 0.99,
             edge: 0.5,
             row_step: 0.01,
             noise: true,
             seed: 7,
             coulomb_velocity: 0.1,
             layout_states: 64,
-            reversal_velocity: 3.0,
+            reversal_velocity: 0.0,
         }
     }
 }
@@ -277,6 +289,8 @@ where
 /// The estimated motion and signals at the regression instants.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Motion<const N: usize, const A: usize> {
+    /// The cut-off of the low-pass the signals went through, Hz ([`cutoff`]).
+    pub cutoff: f64,
     /// The instants, s.
     pub times: Vec<f64>,
     /// q, q̇, q̈.
@@ -298,6 +312,132 @@ pub struct Motion<const N: usize, const A: usize> {
     pub coulomb: Vec<[f64; A]>,
 }
 
+/// The drivetrain deflection x − L of every drive at every sample, from the limb force F
+/// the sensors imply (0 for an ideal source, which reports L itself).
+///
+/// A force sensor reads F. A current estimate reads f = τm/K_f, which is F plus the motor's
+/// own torque (J_m·θ̈m + B_m·θ̇m + τ_c)/K_f (the plant's motor equation); that torque is
+/// taken out with the spec's drive values (the prior: the term is divided by the stiffness,
+/// so its error barely moves q) and the motor motion from central differences of the
+/// encoder. The current estimate holds the command of the period that ends at the sample,
+/// the next one that of the period that starts there: F at the sample, where the command
+/// steps, uses their mean. With the series damping d, F = k·δ + d·δ̇, so to first order in
+/// d/k
+///
+/// ```text
+///     δ = (F − (d/k)·Ḟ)/k,
+/// ```
+///
+/// Ḟ by central differences too. Without the motor's torque and the damping, a limit cycle
+/// of the closed loop (tens of hertz, the motor accelerating hard) puts a deflection error
+/// into q that the rows then read as inertia.
+fn deflections<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
+    record: &Record<A>,
+    drives: &DriveSet<A>,
+    coulomb_velocity: f64,
+) -> Vec<[f64; A]> {
+    let m = &record.measurements;
+    let dt = record.dt;
+    let at = |k: usize| m.get(k.min(m.len().saturating_sub(1)));
+    let force = |k: usize| -> [f64; A] {
+        let (Some(this), Some(before), Some(after)) = (at(k), at(k.saturating_sub(1)), at(k + 1))
+        else {
+            return [0.0; A];
+        };
+        let next = at(k + 1).map_or(this.force, |m| m.force);
+        core::array::from_fn(|i| {
+            let value = |v: &[f64; A]| v.get(i).copied().unwrap_or(0.0);
+            let Some(model) = drives.model(i) else {
+                return 0.0;
+            };
+            if M::ROLES.get(i) != Some(&Role::Position) {
+                return value(&this.force);
+            }
+            let r = model.output_per_motor_radian;
+            let velocity = (value(&after.position) - value(&before.position)) / (2.0 * dt * r);
+            let acceleration = (value(&after.position) - 2.0 * value(&this.position)
+                + value(&before.position))
+                / (dt * dt * r);
+            let own = [
+                acceleration,
+                velocity,
+                DriveModel::friction_regressor(velocity, 0.0, coulomb_velocity)[2],
+            ]
+            .iter()
+            .zip(model.friction_parameters())
+            .map(|(a, b)| a * b)
+            .sum::<f64>();
+            0.5 * (value(&this.force) + value(&next)) - own / model.torque_per_force
+        })
+    };
+    let forces: Vec<[f64; A]> = (0..m.len()).map(force).collect();
+    (0..m.len())
+        .map(|k| {
+            let f = |j: usize| {
+                forces
+                    .get(j.min(forces.len().saturating_sub(1)))
+                    .copied()
+                    .unwrap_or([0.0; A])
+            };
+            let (this, before, after) = (f(k), f(k.saturating_sub(1)), f(k + 1));
+            let span = dt * ((k + 1).min(m.len() - 1) - k.saturating_sub(1)).max(1) as f64;
+            core::array::from_fn(|i| {
+                let Some(model) = drives.model(i) else {
+                    return 0.0;
+                };
+                let value = |v: &[f64; A]| v.get(i).copied().unwrap_or(0.0);
+                let (k_s, d) = (model.drive.stiffness, model.drive.damping);
+                let rate = (value(&after) - value(&before)) / span;
+                (value(&this) - d / k_s * rate) / k_s
+            })
+        })
+        .collect()
+}
+
+/// The cut-off of the low-pass for `record`: twice the frequency f_b below which
+/// `band_fraction` of the motor commands' variance up to `max_cutoff` lies (the largest
+/// over the drives, each drive's variance its own), within [`cutoff`, `max_cutoff`]
+/// (`Options`).
+///
+/// Along a smooth excitation f_b is that of its harmonics (below 1 Hz) and the least
+/// cut-off holds. Under a closed loop that rings or chatters (a limit cycle of tens of
+/// hertz, saturated commands) the motion has content far above the excitation's, and the
+/// rows are nonlinear in it (q̇² in c, tanh in the Coulomb column): a low-pass below that
+/// content leaves the low-passed rows inconsistent with the low-passed forces, and the
+/// residual and the parameters err by far more than the noise. The band then follows the
+/// data.
+pub fn cutoff<const A: usize>(
+    record: &Record<A>,
+    options: &Options,
+) -> Result<f64, IdentificationError> {
+    let n = record.torques.len();
+    let widest = LowPass::new(record.first, record.dt, n, options.max_cutoff)?;
+    let series = widest.project(
+        &channels(record.torques.iter().copied()),
+        -0.5,
+        "the torque commands (one per measurement)",
+    )?;
+    let mut band = 0usize;
+    for s in &series {
+        let power: Vec<f64> = s.harmonic_power().collect();
+        let total: f64 = power.iter().sum();
+        if !(total > 0.0) {
+            continue;
+        }
+        let mut sum = 0.0;
+        let needed = power
+            .iter()
+            .position(|p| {
+                sum += p;
+                sum >= options.band_fraction * total
+            })
+            .map_or(power.len(), |m| m + 1);
+        band = band.max(needed);
+    }
+    let f_band = band as f64 / widest.window;
+    Ok((2.0 * f_band).clamp(options.cutoff, options.max_cutoff.max(options.cutoff)))
+}
+
 /// The motion from a record (see the module doc of [`signal`]); `guess` starts the first
 /// Gauss–Newton solve (the desired configuration at the first sample — only a starting
 /// point).
@@ -308,15 +448,13 @@ pub fn estimate_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, co
     options: &Options,
 ) -> Result<Motion<N, A>, IdentificationError> {
     let n = record.measurements.len();
-    let stiffness: [f64; A] =
-        core::array::from_fn(|i| drives.model(i).map_or(f64::INFINITY, |m| m.drive.stiffness));
+    let deflections = deflections::<M, N, A, P>(record, drives, options.coulomb_velocity);
     let mut q = *guess;
     let mut coordinates: Vec<[f64; N]> = Vec::with_capacity(n);
-    for m in &record.measurements {
+    for (m, deflection) in record.measurements.iter().zip(&deflections) {
         let mut lengths = [0.0; A];
-        let sensors = m.position.iter().zip(&m.force).zip(&stiffness);
-        for (l, ((x, f), k)) in lengths.iter_mut().zip(sensors) {
-            *l = x - f / k;
+        for ((l, x), d) in lengths.iter_mut().zip(&m.position).zip(deflection) {
+            *l = x - d;
         }
         q = signal::configuration::<M, N, A, P>(&lengths, &q)?;
         coordinates.push(q);
@@ -329,7 +467,8 @@ pub fn estimate_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, co
         }
         v
     };
-    let low_pass = LowPass::new(record.first, record.dt, n, options.cutoff)?;
+    let cutoff = cutoff(record, options)?;
+    let low_pass = LowPass::new(record.first, record.dt, n, cutoff)?;
     let measurements = record.measurements.iter();
     let q_series = low_pass.project(
         &channels(coordinates.into_iter()),
@@ -341,11 +480,19 @@ pub fn estimate_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, co
         0.0,
         "the drive positions",
     )?;
-    let f_series = low_pass.project(
-        &channels(measurements.clone().map(|m| m.force)),
-        0.0,
-        "the forces",
-    )?;
+    // A force sensor reads the limb force at the sample; a current estimate τm/K_f reads
+    // the command held over the period that ends there, so it sits half a period earlier.
+    let mut f_series = Vec::with_capacity(A);
+    for (i, channel) in channels(measurements.clone().map(|m| m.force))
+        .into_iter()
+        .enumerate()
+    {
+        let offset = match M::ROLES.get(i) {
+            Some(Role::Position) if drives.model(i).is_some() => -0.5,
+            _ => 0.0,
+        };
+        f_series.extend(low_pass.project(&[channel], offset, "the forces")?);
+    }
     // The command of the period ending at sample k is held over (t_k − dt, t_k]; the
     // encoder velocity is the mean over the same period.
     let u_series = low_pass.project(
@@ -357,6 +504,7 @@ pub fn estimate_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, co
         .map(|m| regression::coulomb_column(&motor_velocity(m), options.coulomb_velocity));
     let c_series = low_pass.project(&channels(coulomb), -0.5, "the Coulomb columns")?;
     let mut motion = Motion {
+        cutoff,
         times: Vec::new(),
         states: Vec::new(),
         motor_velocity: Vec::new(),
@@ -571,6 +719,9 @@ pub struct Identified {
     pub force_drive_friction: Vec<(usize, Fit)>,
     /// The weight of the rows of each coordinate (1/σ of the first solve's residual).
     pub weights: Vec<f64>,
+    /// The information of the base parameters, W_bᵀ·W_b of the weighted base regressor
+    /// (base × base, row-major): how much a change δβ costs the fit, δβᵀ·(W_bᵀ·W_b)·δβ.
+    pub information: Vec<Vec<f64>>,
 }
 
 /// The matrix of `rows` (all columns of a problem) restricted to `columns`, row r weighted
@@ -603,7 +754,7 @@ pub fn identify<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: 
     drives: &DriveSet<A>,
     options: &Options,
 ) -> Result<Identified, IdentificationError> {
-    let inflation = (1.0 / (2.0 * options.cutoff * options.row_step)).max(1.0);
+    let inflation = (1.0 / (2.0 * motion.cutoff * options.row_step)).max(1.0);
     let (w, b) = joint_problem::<M, N, A, P>(motion, layout, drives)?;
     let unweighted = || std::iter::repeat(1.0);
     let first = regression::solve(
@@ -626,11 +777,12 @@ pub fn identify<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: 
     // Row r is of coordinate r mod N.
     let row_weights = || weights.iter().copied().cycle();
     let weighted_b: Vec<f64> = b.iter().zip(row_weights()).map(|(v, w)| v * w).collect();
-    let base = regression::solve(
-        matrix(&w, &layout.base, row_weights())?.as_ref(),
-        &weighted_b,
-        inflation,
-    )?;
+    let weighted = matrix(&w, &layout.base, row_weights())?;
+    let base = regression::solve(weighted.as_ref(), &weighted_b, inflation)?;
+    let gram = weighted.transpose() * &weighted;
+    let information = (0..gram.nrows())
+        .map(|r| (0..gram.ncols()).map(|c| gram[(r, c)]).collect())
+        .collect();
     let mut force_drive_friction = Vec::new();
     for &i in &layout.force_drives {
         let (rows, rhs) = motor_problem(motion, i, drives)?;
@@ -645,6 +797,7 @@ pub fn identify<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: 
         base,
         force_drive_friction,
         weights,
+        information,
     })
 }
 

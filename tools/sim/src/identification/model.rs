@@ -1,9 +1,10 @@
 //! The plant identified end to end (excitation, record, motion, solve) and the controllers'
 //! model built from it: the planner's π and the feed-forward's drives.
 
+use super::consistency::{Consistency, consistent_parameters};
 use super::{
     ColumnLayout, Excitation, IdentificationError, Identified, Motion, Options, estimate_motion,
-    excitation, full_parameters, identify, record, regression,
+    excitation, identify, record, regression,
 };
 use crate::experiment::{ControllerModel, Scenario};
 use crate::plant::PlantError;
@@ -22,15 +23,21 @@ pub struct PlantIdentification<const N: usize, const A: usize> {
     pub excitation: Excitation<N>,
     /// Number of recorded samples.
     pub samples: usize,
+    /// Samples of the record at which some drive's command was at its saturation: the
+    /// closed loop rang against the limits (a limit cycle), and the data carry content
+    /// the rigid rows reproduce only in part.
+    pub saturated_samples: usize,
     /// The estimated motion the solve used.
     pub motion: Motion<N, A>,
     /// The fits.
     pub identified: Identified,
     /// The spec's column values (π, then the position drives' friction columns).
     pub nominal_theta: Vec<f64>,
-    /// Column values consistent with the identified base parameters, the dependent columns
-    /// at the spec's values ([`full_parameters`]).
+    /// Column values with the identified base parameters, nearest the spec's and physically
+    /// consistent ([`consistent_parameters`]): what the controllers' model is made of.
     pub theta: Vec<f64>,
+    /// What the consistency of `theta` needed.
+    pub consistency: Consistency,
     /// (J_m, B_m, F_c) identified for each force drive, in `layout.force_drives` order.
     pub force_drive_values: Vec<[f64; 3]>,
     /// Time of the excitation design, s.
@@ -57,6 +64,16 @@ where
     let design_seconds = clock.elapsed().as_secs_f64();
     let recorded = record::<M, N, A, P, R>(&excitation.trajectory, scenario, options)?;
 
+    let limits = drives.torque_limits();
+    let saturated_samples = recorded
+        .torques
+        .iter()
+        .filter(|t| {
+            t.iter()
+                .zip(&limits)
+                .any(|(t, m)| t.abs() >= m * (1.0 - 1e-9))
+        })
+        .count();
     let clock = std::time::Instant::now();
     let guess = excitation.trajectory.sample(recorded.first).q;
     let motion = estimate_motion::<M, N, A, P>(&recorded, &drives, &guess, options)?;
@@ -64,24 +81,36 @@ where
     let identification_seconds = clock.elapsed().as_secs_f64();
 
     let nominal_theta = super::column_values(&layout, &M::NOMINAL_PARAMETERS, &drives);
-    let theta = full_parameters(&layout, &identified, &nominal_theta)?;
-    let force_drive_values = identified
-        .force_drive_friction
-        .iter()
-        .map(|(_, f)| {
-            let value = |k: usize| f.values.get(k).copied().unwrap_or(f64::NAN);
-            [value(0), value(1), value(2)]
-        })
-        .collect();
+    let (theta, mut consistency) = consistent_parameters(
+        &layout,
+        &identified.base.values,
+        &nominal_theta,
+        &identified.information,
+    )?;
+    let mut force_drive_values = Vec::new();
+    for (i, f) in &identified.force_drive_friction {
+        let value = |k: usize| f.values.get(k).copied().unwrap_or(f64::NAN);
+        let values = [value(0), value(1), value(2)];
+        let nominal = drives.model(*i).map_or(0.0, |m| m.drive.rotor_inertia);
+        let (values, problem) = super::consistency::consistent_drive(values, nominal);
+        if let Some(problem) = problem {
+            consistency
+                .violations
+                .push(format!("drive #{}: {problem}", i + 1));
+        }
+        force_drive_values.push(values);
+    }
     Ok(PlantIdentification {
         drives,
         layout,
         excitation,
         samples: recorded.measurements.len(),
+        saturated_samples,
         motion,
         identified,
         nominal_theta,
         theta,
+        consistency,
         force_drive_values,
         design_seconds,
         identification_seconds,
@@ -105,13 +134,11 @@ impl<const N: usize, const A: usize> PlantIdentification<N, A> {
 
     /// The controllers' model: π for the planner, and the spec's drives with the
     /// identified rotor inertia, viscous and Coulomb friction for the feed-forward, the
-    /// Coulomb friction known.
-    ///
-    /// Damping and friction are clipped at 0 (a noisy estimate of a small friction can come
-    /// out slightly negative; physically it cannot be). A rotor inertia that does not come
-    /// out positive keeps the spec's value: the servo layer divides by it, and a geared
-    /// motor's own inertia can be too small beside the links' to be identified (the 4-RRR's
-    /// and the Delta's came out negative).
+    /// Coulomb friction known. Both come from `theta`, the split of the base parameters of
+    /// [`consistent_parameters`]: its feed-forward's joint-space image is the identified
+    /// model's at every motion (the equation in [`super::consistency`]), and nothing in it
+    /// is clamped — a rotor inertia that shares its base parameter with a crank is the
+    /// share of the identified sum that the split gives it.
     pub fn controller_model<const P: usize>(
         &self,
     ) -> Result<ControllerModel<A, P>, IdentificationError> {
@@ -128,15 +155,10 @@ impl<const N: usize, const A: usize> PlantIdentification<N, A> {
             let Some([rotor_inertia, viscous, coulomb]) = self.drive_values(i) else {
                 continue;
             };
-            let rotor_inertia = if rotor_inertia.is_finite() && rotor_inertia > 0.0 {
-                rotor_inertia
-            } else {
-                model.drive.rotor_inertia
-            };
             *slot = Some(Drive {
                 rotor_inertia,
-                viscous_damping: viscous.max(0.0),
-                coulomb_friction: coulomb.max(0.0),
+                viscous_damping: viscous,
+                coulomb_friction: coulomb,
                 ..model.drive
             });
         }

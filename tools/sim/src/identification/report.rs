@@ -1,5 +1,6 @@
 //! One identification end to end, as `parakin identify` reports it.
 
+use super::consistency::Consistency;
 use super::*;
 
 /// Measured against predicted forces of the position drives along the validation
@@ -128,8 +129,20 @@ pub struct Report {
     /// Condition number of the column-normalised, weighted base regressor of the measured
     /// data.
     pub condition_number: f64,
-    /// RMS of the joint-space residual J_rᵀ·f − W·θ̂ on the identification data (N, N·m).
+    /// RMS of the joint-space residual J_rᵀ·f − W·θ̂ on the identification data (N, N·m),
+    /// θ̂ the controllers' (consistent) column values.
     pub residual_rms: f64,
+    /// The same with the least-squares base parameters β̂ themselves (equal to
+    /// `residual_rms` when β̂ was realisable and no projection was needed).
+    pub fit_residual_rms: f64,
+    /// The sensors' noise σ seen in the rows: the RMS over the identification instants of
+    /// √(Σ_i (J_r,ij·σ_i)²), σ_i the force sensor's or the current estimate's σ of actuator
+    /// i, unfiltered (N, N·m): what the residual is judged against.
+    pub noise_sigma: f64,
+    /// The low-pass cut-off the identification data went through, Hz.
+    pub cutoff: f64,
+    /// What the physical consistency of the identified parameters needed.
+    pub consistency: Consistency,
     /// Prediction error on the validation trajectory with the identified model.
     pub validation: PredictionError,
     /// The same with the spec's nominal model (π and drives of the spec).
@@ -147,10 +160,48 @@ pub struct Report {
     pub rows: usize,
     /// Samples of the record (1 kHz).
     pub samples: usize,
+    /// Samples of the identification record with a saturated command
+    /// ([`PlantIdentification::saturated_samples`]).
+    pub saturated_samples: usize,
     /// Wall time of the identification from the recorded data (motion, solve), s.
     pub identification_seconds: f64,
     /// Wall time of the excitation search, s.
     pub design_seconds: f64,
+}
+
+/// The sensors' σ in the rows of `motion` ([`Report::noise_sigma`]).
+fn noise_sigma<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
+    motion: &Motion<N, A>,
+) -> Result<f64, IdentificationError> {
+    let sensors = Plant::<M, N, A, P>::default_config().sensors;
+    let sigma: [f64; A] = core::array::from_fn(|i| match M::ROLES.get(i) {
+        Some(Role::Force) => sensors.force_sensor_sigma.get(i).copied().unwrap_or(0.0),
+        _ => sensors
+            .current_estimate_sigma
+            .get(i)
+            .copied()
+            .unwrap_or(0.0),
+    });
+    let mut sum = 0.0;
+    let mut rows = 0usize;
+    for s in &motion.states {
+        let mut jacobian = [[0.0; N]; A];
+        M::actuator_jacobian(&s.q, &mut jacobian);
+        for j in 0..N {
+            sum += jacobian
+                .iter()
+                .zip(&sigma)
+                .map(|(row, s)| (row.get(j).copied().unwrap_or(0.0) * s).powi(2))
+                .sum::<f64>();
+            rows += 1;
+        }
+    }
+    if rows == 0 {
+        return Err(IdentificationError::Signal {
+            reason: "no regression instant to judge the noise on",
+        });
+    }
+    Ok((sum / rows as f64).sqrt())
 }
 
 /// Designs the excitation, runs it and a validation trajectory on the plant of `scenario`,
@@ -163,6 +214,19 @@ where
     M: Mechanism<N, A, P>,
 {
     let plant = identify_plant::<M, N, A, P, R>(scenario, options)?;
+    of::<M, N, A, P, R>(&plant, scenario, options)
+}
+
+/// The report of the identification `plant` of `scenario` made with `options`: its
+/// validation on a second trajectory and the comparison with the plant's values.
+pub fn of<M, const N: usize, const A: usize, const P: usize, const R: usize>(
+    plant: &PlantIdentification<N, A>,
+    scenario: &Scenario,
+    options: &Options,
+) -> Result<Report, IdentificationError>
+where
+    M: Mechanism<N, A, P>,
+{
     let PlantIdentification {
         drives,
         layout,
@@ -173,7 +237,7 @@ where
         nominal_theta,
         force_drive_values: identified_force_drives,
         ..
-    } = &plant;
+    } = plant;
     let v_c = options.coulomb_velocity;
     let nominal_force_drives: Vec<[f64; 3]> = layout
         .force_drives
@@ -187,6 +251,16 @@ where
     let residual_rms =
         prediction_error::<M, N, A, P>(motion, layout, drives, theta, identified_force_drives)?
             .joint_rms;
+    let noise_sigma = noise_sigma::<M, N, A, P>(motion)?;
+    let fit_theta = full_parameters(layout, identified, nominal_theta)?;
+    let fit_residual_rms = prediction_error::<M, N, A, P>(
+        motion,
+        layout,
+        drives,
+        &fit_theta,
+        identified_force_drives,
+    )?
+    .joint_rms;
 
     // Validation: a second trajectory, a random one of the same family (not optimised).
     let validation_options = ExcitationOptions {
@@ -305,11 +379,16 @@ where
         excitation_condition_number: excitation.condition_number,
         condition_number: identified.base.condition_number,
         residual_rms,
+        fit_residual_rms,
+        noise_sigma,
+        cutoff: motion.cutoff,
+        consistency: plant.consistency.clone(),
         validation,
         validation_nominal,
         validation_forces,
         rows: motion.times.len() * N,
         samples: plant.samples,
+        saturated_samples: plant.saturated_samples,
         identification_seconds: plant.identification_seconds,
         design_seconds: plant.design_seconds,
     })

@@ -43,6 +43,16 @@ pub struct Series {
     sine: Vec<f64>,
 }
 
+impl Series {
+    /// The variance of each harmonic, (a_m² + b_m²)/2, m = 1..M.
+    pub fn harmonic_power(&self) -> impl Iterator<Item = f64> + '_ {
+        self.cosine
+            .iter()
+            .zip(&self.sine)
+            .map(|(a, b)| 0.5 * (a * a + b * b))
+    }
+}
+
 impl LowPass {
     /// A low-pass with cut-off `cutoff` (Hz) over the window of `samples` equally spaced
     /// samples starting at `start` with spacing `dt`.
