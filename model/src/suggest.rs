@@ -25,15 +25,43 @@ pub(crate) fn edit_distance(a: &str, b: &str) -> usize {
     row.last().copied().unwrap_or(0)
 }
 
+/// The stem of a name: the name without its trailing digits (`p3` → `p`, `leg12` → `leg`,
+/// `B` → `B`); the digits number members of one family (`p`, `p1`, `p2`).
+fn stem(name: &str) -> &str {
+    let stem = name.trim_end_matches(|c: char| c.is_ascii_digit());
+    if stem.is_empty() { name } else { stem }
+}
+
+/// Length in characters of the common prefix of `a` and `b`.
+fn common_prefix(a: &str, b: &str) -> usize {
+    a.chars().zip(b.chars()).take_while(|(x, y)| x == y).count()
+}
+
 /// The known name closest to `name`, if one is close enough to be a likely typo.
+///
+/// A known name of the same family — the same [`stem`], as `p`, `p1`, `p2` are for
+/// `p3` — comes before any other, whatever its edit distance; among equals the smaller
+/// edit distance wins, then the longer common prefix, then the earlier name. Other
+/// names are suggested only within an edit distance of a third of the name's length
+/// (at least 1).
 pub(crate) fn closest<'a>(name: &str, known: &[&'a str]) -> Option<&'a str> {
     let limit = (name.chars().count() / 3).max(1);
+    let family = stem(name);
     known
         .iter()
-        .map(|k| (edit_distance(name, k), *k))
-        .filter(|(d, _)| *d <= limit)
-        .min_by_key(|(d, _)| *d)
-        .map(|(_, k)| k)
+        .map(|k| {
+            let same_family = stem(k) == family;
+            let distance = edit_distance(name, k);
+            (
+                !same_family,
+                distance,
+                usize::MAX - common_prefix(name, k),
+                *k,
+            )
+        })
+        .filter(|&(other_family, distance, _, _)| !other_family || distance <= limit)
+        .min_by_key(|&(other_family, distance, prefix, _)| (other_family, distance, prefix))
+        .map(|(_, _, _, k)| k)
 }
 
 /// A hint for an unknown `name` among the `known` ones of a kind (`"bodies"`):
@@ -84,5 +112,18 @@ mod tests {
         );
         assert_eq!(closest("lambda3", &["lambda1", "k1"]), Some("lambda1"));
         assert_eq!(closest("zzz", &["lambda1", "k1"]), None);
+    }
+
+    /// `p3` among the base points b1–b3 and the platform's `p`: the family `p` wins over
+    /// `b3`, one edit away too; and a family member is suggested even when far by edits.
+    #[test]
+    fn the_same_family_comes_first() {
+        assert_eq!(closest("p3", &["b1", "b2", "b3", "p"]), Some("p"));
+        assert_eq!(closest("p3", &["b1", "b2", "b3", "p1", "p2"]), Some("p1"));
+        assert_eq!(closest("b3", &["b1", "b2", "p3"]), Some("b1"));
+        assert_eq!(closest("leg12", &["arm1", "leg1"]), Some("leg1"));
+        assert_eq!(closest("anchor10", &["anchor", "axis1"]), Some("anchor"));
+        assert_eq!(stem("p3"), "p");
+        assert_eq!(stem("42"), "42");
     }
 }
