@@ -13,6 +13,8 @@
 pub mod atomic;
 pub mod cli;
 pub mod export;
+pub mod limits;
+pub mod names;
 pub mod plot;
 pub mod report;
 pub mod workspace;

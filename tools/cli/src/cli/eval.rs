@@ -1,6 +1,8 @@
 //! `parakin eval`: the kernels at one state, as JSON.
 
 use super::{CliError, SpecArg, parse_vector};
+use crate::limits::{At, LimitScan};
+use crate::names::Names;
 use nalgebra::DMatrix;
 use parakin_runtime::distribution::{
     Dims, DistributionError, DistributionSettings, coordination_matrix, minimum_norm_forces,
@@ -36,9 +38,13 @@ pub fn rows(m: &DMatrix<f64>) -> Value {
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<(), CliError> {
+    let mechanism = match &args.spec.spec {
+        None => parakin_model::reference(),
+        Some(_) => args.spec.mechanism()?,
+    };
     let evaluator: Box<dyn Evaluator> = match &args.spec.spec {
         None => Box::new(Reference::default()),
-        Some(_) => Box::new(Interpreted::new(args.spec.mechanism()?)),
+        Some(_) => Box::new(Interpreted::new(mechanism.clone())),
     };
     let n = evaluator.dof();
     let q = match &args.q {
@@ -53,8 +59,59 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         Some(text) => parse_vector("qdd", text, n)?,
         None => vec![0.0; n],
     };
-    println!("{}", evaluate(evaluator.as_ref(), &q, &qd, &qdd)?);
+    let mut value = evaluate(evaluator.as_ref(), &q, &qd, &qdd)?;
+    let scan = limit_scan(&mechanism, &value, &q);
+    scan.print();
+    if let Value::Object(map) = &mut value {
+        map.insert("names".into(), names_json(&Names::of(&mechanism)));
+        map.insert("warnings".into(), scan.warnings_json());
+    }
+    println!("{value}");
     Ok(())
+}
+
+/// The planned forces f_r of an evaluation against their limits and its actuator
+/// coordinates against their strokes.
+fn limit_scan(mechanism: &parakin_model::Mechanism, value: &Value, q: &[f64]) -> LimitScan {
+    let numbers = |key: &str| -> Vec<f64> {
+        value
+            .get(key)
+            .and_then(Value::as_array)
+            .map(|v| v.iter().filter_map(Value::as_f64).collect())
+            .unwrap_or_default()
+    };
+    let mut scan = LimitScan::new(mechanism, "planned force f_r");
+    scan.sample(
+        &numbers("f_r"),
+        &numbers("actuators"),
+        &At {
+            t: None,
+            q: q.to_vec(),
+        },
+    );
+    scan
+}
+
+/// What each entry of the arrays is: `"q"` the coordinates by name, `"actuators"` (and
+/// `f_r`, the rows of `J_r`) the actuators by number and name, `"f_nr"` the position
+/// actuators, `"redundant"` the force-controlled ones (the columns of `Kc`), with units.
+fn names_json(names: &Names) -> Value {
+    let labels = |indices: &[usize]| -> Vec<String> {
+        indices.iter().map(|&i| names.actuator(i)).collect()
+    };
+    let (position, redundant): (Vec<usize>, Vec<usize>) =
+        names.all().into_iter().partition(|&i| {
+            names.actuators.get(i).is_some_and(|a| !a.redundant)
+        });
+    json!({
+        "q": names.coordinates,
+        "q_units": names.coordinate_units,
+        "actuators": labels(&names.all()),
+        "actuator_units": names.actuators.iter().map(|a| a.length_unit).collect::<Vec<_>>(),
+        "force_units": names.actuators.iter().map(|a| a.force_unit).collect::<Vec<_>>(),
+        "f_nr": labels(&position),
+        "redundant": labels(&redundant),
+    })
 }
 
 /// Everything `parakin eval` reports at one state, at the spec's nominal parameters, with

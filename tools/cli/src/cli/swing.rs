@@ -5,6 +5,8 @@
 
 use super::desired::Desired;
 use super::{CliError, SpecArg};
+use crate::limits::{At, LimitScan};
+use crate::names::Names;
 use crate::plot::{Figure, Panel, Series, write_png};
 use parakin_model::Mechanism;
 use parakin_runtime::distribution::{
@@ -73,6 +75,13 @@ pub fn steps(period: f64, dt: f64) -> Result<usize, CliError> {
 /// The inverse dynamics along a trajectory: per sample, t, q, L, f_nr and f_r.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SwingTable {
+    /// The mechanism's names, for the header and the plot.
+    pub names: Names,
+    /// The position actuators (0-based), in the order of f_nr.
+    pub position: Vec<usize>,
+    /// The planned forces f_r and the actuator coordinates L against the limits and
+    /// strokes, over every sample.
+    pub limits: LimitScan,
     /// Number of coordinates.
     pub dof: usize,
     /// Number of actuators.
@@ -84,14 +93,16 @@ pub struct SwingTable {
 }
 
 impl SwingTable {
-    /// The CSV header: `t,q1..,L1..,f_nr1..,f_r1..`.
+    /// The CSV header: `t`, the coordinates by name, then per actuator (number and name)
+    /// `L1_leg1…`, `f_nr1_leg1…` (the position actuators), `f_r1_leg1…`.
     pub fn header(&self) -> String {
-        let mut names = vec!["t".to_string()];
-        names.extend((1..=self.dof).map(|i| format!("q{i}")));
-        names.extend((1..=self.actuators).map(|i| format!("L{i}")));
-        names.extend((1..=self.dof).map(|i| format!("f_nr{i}")));
-        names.extend((1..=self.actuators).map(|i| format!("f_r{i}")));
-        names.join(",")
+        let names = &self.names;
+        let mut columns = vec!["t".to_string()];
+        columns.extend((0..self.dof).map(|i| names.coordinate(i)));
+        columns.extend((0..self.actuators).map(|i| names.actuator_column("L", i)));
+        columns.extend(self.position.iter().map(|&i| names.actuator_column("f_nr", i)));
+        columns.extend((0..self.actuators).map(|i| names.actuator_column("f_r", i)));
+        columns.join(",")
     }
 
     /// Column `offset + k` of every row, as a series (NaN, which a plot leaves out, where a
@@ -110,7 +121,8 @@ impl SwingTable {
 /// forces of all actuators. `mechanism` names the coordinates and gives their ranges.
 ///
 /// A sample outside a coordinate's range, a singular J_nr or J_r, or a kernel value that
-/// is not finite is an error naming the time and the state.
+/// is not finite is an error naming the time and the state. Forces over their actuator's
+/// `limit` and coordinates outside its `stroke` are collected in [`SwingTable::limits`].
 pub fn swing_table(
     e: &dyn Evaluator,
     mechanism: &Mechanism,
@@ -136,6 +148,9 @@ pub fn swing_table(
     };
     let settings = DistributionSettings::default();
     let mut table = SwingTable {
+        names: Names::of(mechanism),
+        position: position.clone(),
+        limits: LimitScan::new(mechanism, "planned force f_r"),
         dof: n,
         actuators: a,
         t: Vec::with_capacity(steps + 1),
@@ -183,6 +198,14 @@ pub fn swing_table(
             .map_err(|err| failed("f_r", err))?;
         finite("f_nr", &f_nr).map_err(|why| CliError::Message(format!("{why} {}", at())))?;
         finite("f_r", &f_r).map_err(|why| CliError::Message(format!("{why} {}", at())))?;
+        table.limits.sample(
+            &f_r,
+            lengths.as_slice(),
+            &At {
+                t: Some(t),
+                q: state.q.clone(),
+            },
+        );
         let mut row = Vec::with_capacity(2 * (n + a));
         row.extend_from_slice(&state.q);
         row.extend_from_slice(lengths.as_slice());
@@ -270,38 +293,48 @@ fn finite(what: &str, values: &[f64]) -> Result<(), String> {
     }
 }
 
-/// The plot of a table: actuator coordinates, f_nr and f_r over time.
-pub fn figure(table: &SwingTable, position: &[usize], mechanism: &str, along: &str) -> Figure {
+/// The plot of a table: actuator coordinates, f_nr and f_r over time, every actuator by
+/// its number and name, the units from the spec.
+pub fn figure(table: &SwingTable, along: &str) -> Figure {
     let (n, a) = (table.dof, table.actuators);
-    let panel = |title: &str, y_label: &str, offset: usize, names: Vec<String>| {
-        names
-            .into_iter()
+    let names = &table.names;
+    let panel = |title: &str, y_label: String, offset: usize, actuators: &[usize]| {
+        actuators
+            .iter()
             .enumerate()
-            .fold(Panel::new(title, "t (s)", y_label), |p, (k, name)| {
-                p.with_series(Series::new(name, table.t.clone(), table.column(offset, k)))
+            .fold(Panel::new(title, "t (s)", y_label), |p, (k, &i)| {
+                p.with_series(Series::new(
+                    names.actuator(i),
+                    table.t.clone(),
+                    table.column(offset, k),
+                ))
             })
     };
-    let actuator = |i: usize| format!("#{}", i + 1);
+    let all = names.all();
     Figure::new(format!(
-        "{mechanism}: inverse dynamics along {along}, nominal parameters"
+        "{}: inverse dynamics along {along}, nominal parameters",
+        names.mechanism
     ))
     .with_panel(panel(
         "Actuator coordinates L",
-        "L (m; #5 in rad)",
+        format!("L ({})", names.length_unit(&all)),
         n,
-        (0..a).map(|i| format!("L{}", i + 1)).collect(),
+        &all[..a.min(all.len())],
     ))
     .with_panel(panel(
         "Non-redundant forces f_nr (position actuators alone)",
-        "f (N; #5 in N·m)",
+        format!("f ({})", names.force_unit(&table.position)),
         n + a,
-        position.iter().map(|&i| actuator(i)).collect(),
+        &table.position,
     ))
     .with_panel(panel(
-        "Minimum-norm distribution f_r (all actuators)",
-        "f (N; #5 in N·m)",
+        &format!(
+            "Minimum-norm distribution f_r (all actuators; {})",
+            names.redundant_drives()
+        ),
+        format!("f ({})", names.force_unit(&all)),
         2 * n + a,
-        (0..a).map(actuator).collect(),
+        &all[..a.min(all.len())],
     ))
 }
 
@@ -324,15 +357,10 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             );
         }
     }
+    table.limits.print();
     // The plot first: when it fails, nothing has been printed.
     if let Some(path) = &args.plot {
-        let (position, _) = evaluator.role_indices();
-        write_png(
-            path,
-            &figure(&table, &position, evaluator.name(), traj.label()),
-            1400,
-            1200,
-        )
+        write_png(path, &figure(&table, traj.label()), 1400, 1200)
         .map_err(|e| CliError::Message(e.to_string()))?;
         eprintln!("wrote {}", path.display());
     }
