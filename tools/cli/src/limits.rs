@@ -46,6 +46,8 @@ pub struct LimitScan {
     forces: Vec<Tally>,
     coordinates: Vec<Tally>,
     samples: usize,
+    /// Whether the first sample broke a limit.
+    start_over: bool,
     /// What the forces are, in the warnings: `planned force f_r`.
     force_label: String,
 }
@@ -62,6 +64,7 @@ impl LimitScan {
             forces: vec![Tally::default(); a],
             coordinates: vec![Tally::default(); a],
             samples: 0,
+            start_over: false,
             force_label: force_label.to_string(),
         }
     }
@@ -70,6 +73,7 @@ impl LimitScan {
     /// `coordinates` (either may be empty) at `at`.
     pub fn sample(&mut self, forces: &[f64], coordinates: &[f64], at: &At) {
         self.samples += 1;
+        let before = self.violations();
         for ((f, limit), tally) in forces.iter().zip(&self.limits).zip(&mut self.forces) {
             if !(f.abs() <= *limit) {
                 tally.add(*f, f.abs() - limit, at);
@@ -87,11 +91,31 @@ impl LimitScan {
                 }
             }
         }
+        if self.samples == 1 && self.violations() > before {
+            self.start_over = true;
+        }
+    }
+
+    /// Samples over a limit, counted per actuator and limit.
+    fn violations(&self) -> usize {
+        self.forces
+            .iter()
+            .chain(&self.coordinates)
+            .map(|t| t.count)
+            .sum()
+    }
+
+    /// Whether the first sample (the start of a run) broke a limit.
+    pub fn over_at_start(&self) -> bool {
+        self.start_over
     }
 
     /// Whether no sample broke a limit.
     pub fn is_clean(&self) -> bool {
-        self.forces.iter().chain(&self.coordinates).all(|t| t.count == 0)
+        self.forces
+            .iter()
+            .chain(&self.coordinates)
+            .all(|t| t.count == 0)
     }
 
     /// The samples recorded.
@@ -114,8 +138,13 @@ impl LimitScan {
             .first
             .as_ref()
             .and_then(|at| at.t)
-            .map_or(String::new(), |t| format!(", the first at t = {} s", short(t)));
-        format!("; {} of {} samples over it{first}", tally.count, self.samples)
+            .map_or(String::new(), |t| {
+                format!(", the first at t = {} s", short(t))
+            });
+        format!(
+            "; {} of {} samples over it{first}",
+            tally.count, self.samples
+        )
     }
 
     /// One warning per actuator and limit broken, the worst sample's numbers.
@@ -187,10 +216,24 @@ mod tests {
         let mut scan = LimitScan::new(&m, "planned force f_r");
         let q = m.home();
         let mut f = vec![10.0; 7];
-        scan.sample(&f, &[], &At { t: Some(0.0), q: q.clone() });
+        scan.sample(
+            &f,
+            &[],
+            &At {
+                t: Some(0.0),
+                q: q.clone(),
+            },
+        );
         assert!(scan.is_clean());
         f[5] = -1500.0;
-        scan.sample(&f, &[], &At { t: Some(0.5), q: q.clone() });
+        scan.sample(
+            &f,
+            &[],
+            &At {
+                t: Some(0.5),
+                q: q.clone(),
+            },
+        );
         f[5] = -1200.0;
         scan.sample(&f, &[], &At { t: Some(1.0), q });
         let w = scan.warnings();
@@ -203,7 +246,11 @@ mod tests {
             "{}",
             w[0]
         );
-        assert!(w[0].ends_with("2 of 3 samples over it, the first at t = 0.5 s"), "{}", w[0]);
+        assert!(
+            w[0].ends_with("2 of 3 samples over it, the first at t = 0.5 s"),
+            "{}",
+            w[0]
+        );
     }
 
     #[test]
@@ -214,7 +261,14 @@ mod tests {
         )
         .expect("spec");
         let mut scan = LimitScan::new(&m, "planned force f_r");
-        scan.sample(&[], &[0.9, 0.5, 0.5, 0.2], &At { t: None, q: m.home() });
+        scan.sample(
+            &[],
+            &[0.9, 0.5, 0.5, 0.2],
+            &At {
+                t: None,
+                q: m.home(),
+            },
+        );
         let w = scan.warnings();
         assert_eq!(w.len(), 2, "{w:?}");
         assert!(
@@ -225,6 +279,10 @@ mod tests {
             "{}",
             w[0]
         );
-        assert!(w[1].contains("#4 leg4") && w[1].contains("by 0.05 m"), "{}", w[1]);
+        assert!(
+            w[1].contains("#4 leg4") && w[1].contains("by 0.05 m"),
+            "{}",
+            w[1]
+        );
     }
 }

@@ -135,8 +135,10 @@ impl Names {
         indices: &[usize],
         unit: impl Fn(&ActuatorName) -> &'static str,
     ) -> String {
-        let members: Vec<&ActuatorName> =
-            indices.iter().filter_map(|&i| self.actuators.get(i)).collect();
+        let members: Vec<&ActuatorName> = indices
+            .iter()
+            .filter_map(|&i| self.actuators.get(i))
+            .collect();
         let mut counts: Vec<(&'static str, usize)> = Vec::new();
         for a in &members {
             let u = unit(a);
@@ -229,7 +231,10 @@ mod tests {
         assert_eq!(names.redundant_drives(), "redundant drives #6 l1, #7 l2");
         assert_eq!(names.force_unit(&names.all()), "N; #5 theta in N·m");
         assert_eq!(names.length_unit(&names.redundant()), "m");
-        assert_eq!(names.state(&[0.0, -0.0, 0.31, 1e-7, 2.5]), "(beta = 0, phi = 0, s = 0.31, psi = 1.000e-7, theta = 2.5)");
+        assert_eq!(
+            names.state(&[0.0, -0.0, 0.31, 1e-7, 2.5]),
+            "(beta = 0, phi = 0, s = 0.31, psi = 1.000e-7, theta = 2.5)"
+        );
     }
 
     #[test]

@@ -67,6 +67,9 @@ pub struct Panel {
     pub y_label: String,
     /// The lines, coloured in order.
     pub series: Vec<Series>,
+    /// The y axis's range, where it is fixed (panels of one quantity on shared axes);
+    /// `None`: the data's range, padded.
+    pub y_range: Option<(f64, f64)>,
 }
 
 impl Panel {
@@ -81,6 +84,7 @@ impl Panel {
             x_label: x_label.into(),
             y_label: y_label.into(),
             series: Vec::new(),
+            y_range: None,
         }
     }
 
@@ -112,6 +116,25 @@ impl Figure {
     /// The figure with `panel` added at the bottom.
     pub fn with_panel(mut self, panel: Panel) -> Self {
         self.panels.push(panel);
+        self
+    }
+
+    /// The figure with the panels `from..` on one y range: the union of their data's,
+    /// padded, so that their curves compare at a glance.
+    pub fn with_shared_y(mut self, from: usize) -> Self {
+        let shared = self
+            .panels
+            .iter()
+            .skip(from)
+            .filter_map(bounds)
+            .map(|(_, y)| y)
+            .reduce(|(a, b), (c, d)| (a.min(c), b.max(d)));
+        if let Some((lo, hi)) = shared {
+            let range = padded(lo, hi, 0.05);
+            for panel in self.panels.iter_mut().skip(from) {
+                panel.y_range = Some(range);
+            }
+        }
         self
     }
 }
@@ -459,7 +482,7 @@ fn draw_panel<DB: DrawingBackend>(
     } else {
         padded(x0, x1, 0.0)
     };
-    let (y0, y1) = padded(y0, y1, 0.05);
+    let (y0, y1) = panel.y_range.unwrap_or_else(|| padded(y0, y1, 0.05));
     if !(drawable(x0, x1) && drawable(y0, y1)) {
         return Err(PlotError::BadRange {
             panel: panel.title.clone(),

@@ -1,6 +1,7 @@
 //! The experiment's outputs: the per-scenario tables next to the paper's figures,
 //! `paper.json`, CSV time series and PNG plots of the analogues of Figs. 13 and 14.
 
+use crate::names::Names;
 use crate::plot::{Figure, Panel, Series, write_png};
 use parakin_runtime::Strategy;
 use parakin_sim::experiment::{Metrics, RunResult};
@@ -36,25 +37,33 @@ fn paper(value: Option<f64>) -> String {
 /// The table of one scenario of the reference robot, as `parakin paper` prints it: its
 /// redundant drives #6–7 and the paper's figures beside the measured ones.
 pub fn table(scenario: &str, results: &[&RunResult]) -> String {
-    table_for(scenario, results, &[5, 6], true)
+    table_with(scenario, results, "F6,7", true)
 }
 
-/// `F6,7` for redundant drives #6 and #7 (0-based indices `force`).
-fn redundant_label(force: &[usize]) -> String {
-    let numbers: Vec<String> = force.iter().map(|i| (i + 1).to_string()).collect();
-    format!("F{}", numbers.join(","))
-}
-
-/// The table of one scenario of any mechanism: the errors of its redundant drives `force`
-/// (0-based) and of all drives, as ratios to the baseline; with the paper's figures where
-/// `paper` (the reference robot), else `—`.
+/// The table of one scenario of any mechanism: the errors of its redundant drives and of
+/// all drives, as ratios to the baseline; with the paper's figures where `paper_column`
+/// (the reference robot along its swing), else `—`. A line above it names the drives of
+/// each group, with their units.
 pub fn table_for(
     scenario: &str,
     results: &[&RunResult],
-    force: &[usize],
+    names: &Names,
     paper_column: bool,
 ) -> String {
-    let label = redundant_label(force);
+    let all = names.all();
+    let legend = format!(
+        "internal force error: the {} (force-controlled; {}); drive error: all drives \
+         #1–#{} ({})\n",
+        names.redundant_drives(),
+        names.force_unit(&names.redundant()),
+        all.len(),
+        names.force_unit(&all)
+    );
+    legend + &table_with(scenario, results, "redundant", paper_column)
+}
+
+/// The table, its internal-force columns headed `label peak` and `label rms`.
+fn table_with(scenario: &str, results: &[&RunResult], label: &str, paper_column: bool) -> String {
     let (peak_label, rms_label) = (format!("{label} peak"), format!("{label} rms"));
     let mut out = String::new();
     let base = results
@@ -156,15 +165,16 @@ pub fn json(results: &[RunResult]) -> Value {
     json!({ "scenarios": scenarios, "units": "N for limb forces, N·m for drive #5" })
 }
 
-/// The CSV time series of one run: t, the desired force and the error of every drive.
-pub fn csv(result: &RunResult) -> String {
+/// The CSV time series of one run: t, the desired force and the error of every drive,
+/// each column by the drive's number and name (`desired4_leg4`, `error4_leg4`).
+pub fn csv(result: &RunResult, names: &Names) -> String {
     let a = result.series.desired.first().map_or(0, Vec::len);
     let mut out = String::from("t");
-    for i in 1..=a {
-        let _ = write!(out, ",desired{i}");
+    for i in 0..a {
+        let _ = write!(out, ",{}", names.actuator_column("desired", i));
     }
-    for i in 1..=a {
-        let _ = write!(out, ",error{i}");
+    for i in 0..a {
+        let _ = write!(out, ",{}", names.actuator_column("error", i));
     }
     out.push('\n');
     for ((t, d), e) in result
@@ -300,4 +310,96 @@ pub fn plots(
         1700,
     )
     .map_err(|e| e.to_string())
+}
+
+/// The files [`strategy_plots`] writes for `scenario`, in `dir`.
+pub fn strategy_plot_paths(dir: &Path, scenario: &str) -> [std::path::PathBuf; 3] {
+    [
+        dir.join(format!("desired_forces_{scenario}.png")),
+        dir.join(format!("internal_force_error_{scenario}.png")),
+        dir.join(format!("drive_error_{scenario}.png")),
+    ]
+}
+
+/// One figure per quantity, every strategy of `results` in each, for `parakin simulate`
+/// on any mechanism: the desired drive forces (the baseline's plan), the internal force
+/// error of each redundant drive, and the error of each drive. The panels of an error
+/// figure share one y range, so that the strategies compare at a glance; every title
+/// names the mechanism, the scenario and `along` (the trajectory), every drive its number
+/// and name. Returns the files written ([`strategy_plot_paths`]).
+pub fn strategy_plots(
+    dir: &Path,
+    scenario: &str,
+    results: &[&RunResult],
+    names: &Names,
+    along: &str,
+) -> Result<Vec<std::path::PathBuf>, String> {
+    let Some(first) = results
+        .iter()
+        .find(|r| r.strategy == Strategy::ForcePositionHybrid)
+        .or_else(|| results.first())
+    else {
+        return Ok(Vec::new());
+    };
+    let t = first.series.time.clone();
+    let a = first.series.desired.first().map_or(0, Vec::len);
+    let all: Vec<usize> = (0..a).collect();
+    let context = format!("{}, scenario {scenario}, along {along}", names.mechanism);
+    let [desired_path, internal_path, drive_path] = strategy_plot_paths(dir, scenario);
+    let height = |panels: usize| (240 * panels as u32 + 80).clamp(400, 4000);
+
+    let mut desired = Panel::new(
+        format!("Desired forces of {} (its plan)", first.strategy.key()),
+        "t (s)",
+        format!("force ({})", names.force_unit(&all)),
+    );
+    for &i in &all {
+        desired = desired.with_series(Series::new(
+            names.actuator(i),
+            t.clone(),
+            column(first, i, true)?,
+        ));
+    }
+    let figure = Figure::new(format!("Desired drive forces — {context}")).with_panel(desired);
+    write_png(&desired_path, &figure, 1400, 700).map_err(|e| e.to_string())?;
+    let mut written = vec![desired_path];
+
+    // One panel per drive, a series per strategy.
+    let per_drive = |drives: &[usize], title: String| -> Result<Figure, String> {
+        let mut figure = Figure::new(title);
+        for &i in drives {
+            let unit = names.actuators.get(i).map_or("N", |a| a.force_unit);
+            let mut panel = Panel::new(
+                format!("{}: true − desired force", names.actuator(i)),
+                "t (s)",
+                format!("error ({unit})"),
+            );
+            for r in results {
+                panel = panel.with_series(Series::new(
+                    r.strategy.key(),
+                    r.series.time.clone(),
+                    column(r, i, false)?,
+                ));
+            }
+            figure = figure.with_panel(panel);
+        }
+        Ok(figure.with_shared_y(0))
+    };
+    let redundant = names.redundant();
+    if !redundant.is_empty() {
+        let figure = per_drive(
+            &redundant,
+            format!(
+                "Internal force error of the {} — {context}",
+                names.redundant_drives()
+            ),
+        )?;
+        write_png(&internal_path, &figure, 1400, height(redundant.len()))
+            .map_err(|e| e.to_string())?;
+        written.push(internal_path);
+    }
+    let figure = per_drive(&all, format!("Drive error, every drive — {context}"))?;
+    write_png(&drive_path, &figure, 1400, height(a)).map_err(|e| e.to_string())?;
+    written.push(drive_path);
+    Ok(written)
 }

@@ -62,6 +62,16 @@ impl Scenario {
         known_friction: false,
         faults: false,
     };
+    /// [`Scenario::MISMATCH`] for a mechanism whose end effector weighs
+    /// `end_effector_mass` kg: the payload is [`MISMATCH_PAYLOAD_SHARE`] of it, so that
+    /// the mismatch fits the machine (1.5 kg on the reference robot's 6 kg platform A).
+    pub fn mismatch_for(end_effector_mass: f64) -> Scenario {
+        Scenario {
+            payload: MISMATCH_PAYLOAD_SHARE * end_effector_mass,
+            ..Scenario::MISMATCH
+        }
+    }
+
     /// The nominal plant with NaN readings, 100 σ spikes, a 50 ms force-sensor dropout and
     /// a request beyond a drive's limit injected between the plant and the controller
     /// ([`crate::faults`]).
@@ -83,6 +93,10 @@ pub enum GainRule {
     /// which `parakin paper` reproduces the paper's tables.
     Paper,
 }
+
+/// The mismatch payload's share of the end effector's mass: the paper's 1.5 kg on the
+/// reference robot's 6 kg platform A ([`Scenario::mismatch_for`]).
+pub const MISMATCH_PAYLOAD_SHARE: f64 = 0.25;
 
 /// How a run is simulated.
 #[derive(Debug, Clone, Copy, PartialEq)]

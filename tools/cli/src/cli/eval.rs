@@ -96,13 +96,12 @@ fn limit_scan(mechanism: &parakin_model::Mechanism, value: &Value, q: &[f64]) ->
 /// `f_r`, the rows of `J_r`) the actuators by number and name, `"f_nr"` the position
 /// actuators, `"redundant"` the force-controlled ones (the columns of `Kc`), with units.
 fn names_json(names: &Names) -> Value {
-    let labels = |indices: &[usize]| -> Vec<String> {
-        indices.iter().map(|&i| names.actuator(i)).collect()
-    };
-    let (position, redundant): (Vec<usize>, Vec<usize>) =
-        names.all().into_iter().partition(|&i| {
-            names.actuators.get(i).is_some_and(|a| !a.redundant)
-        });
+    let labels =
+        |indices: &[usize]| -> Vec<String> { indices.iter().map(|&i| names.actuator(i)).collect() };
+    let (position, redundant): (Vec<usize>, Vec<usize>) = names
+        .all()
+        .into_iter()
+        .partition(|&i| names.actuators.get(i).is_some_and(|a| !a.redundant));
     json!({
         "q": names.coordinates,
         "q_units": names.coordinate_units,

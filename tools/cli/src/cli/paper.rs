@@ -46,13 +46,14 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         |scenario, strategy| run_reference(strategy, scenario, ControlConfig::default(), &options),
         Progress::Always,
     )?;
+    let names = crate::names::Names::of(&parakin_model::reference());
     for result in &results {
         let path = args.out.join(format!(
             "{}_{}.csv",
             result.scenario.name,
             result.strategy.key()
         ));
-        crate::atomic::write(&path, report::csv(result)).map_err(CliError::Message)?;
+        crate::atomic::write(&path, report::csv(result, &names)).map_err(CliError::Message)?;
     }
     let force: Vec<usize> = ThreePlatform::ROLES
         .iter()

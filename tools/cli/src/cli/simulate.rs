@@ -11,7 +11,7 @@ use super::desired::Desired;
 use super::runs::{Progress, run_jobs};
 use super::{CliError, SpecArg};
 use crate::report;
-use parakin_kernel::{Mechanism, MechanismVisitor, Role};
+use parakin_kernel::{Mechanism, MechanismVisitor};
 use parakin_runtime::{ControlConfig, GuardCounts, Strategy};
 use parakin_sim::experiment::{GainRule, RunOptions, RunResult, Scenario, run};
 use parakin_sim::faults::Injected;
@@ -33,12 +33,18 @@ pub struct Args {
     /// `nn_synchronous_coordination`, `identified_model`) or `all`.
     #[arg(long, default_value = "all")]
     strategy: String,
-    /// `nominal` (plant = model), `mismatch` (plant masses +15 %, a 1.5 kg payload on the
-    /// end effector, friction unknown to the controllers) or `faults` (the nominal plant with
-    /// NaN readings, 100 σ spikes, a 50 ms force-sensor dropout and a request beyond a
-    /// drive's limit injected between the plant and the controllers).
+    /// `nominal` (plant = model), `mismatch` (plant masses +15 %, a payload unknown to
+    /// the controllers on the end effector — a quarter of its mass unless `--payload`
+    /// says otherwise: 1.5 kg on the reference robot's 6 kg platform A — and friction
+    /// unknown to them) or `faults` (the nominal plant with NaN readings, 100 σ spikes, a
+    /// 50 ms force-sensor dropout and a request beyond a drive's limit injected between
+    /// the plant and the controllers).
     #[arg(long, default_value = "nominal")]
     scenario: String,
+    /// The mismatch payload, kg, at the end effector's origin (only with `--scenario
+    /// mismatch`); default a quarter of the end effector's mass.
+    #[arg(long, value_name = "KG", allow_hyphen_values = true)]
+    payload: Option<f64>,
     /// Directory for simulate.json, the CSV time series and the PNG plots.
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -84,15 +90,69 @@ fn strategies(name: &str) -> Result<Vec<Strategy>, CliError> {
         })
 }
 
-fn scenario(name: &str) -> Result<Scenario, CliError> {
+/// The scenario `name` for `mechanism`: the mismatch's payload `payload` kg, or
+/// [`parakin_sim::experiment::MISMATCH_PAYLOAD_SHARE`] of the end effector's mass.
+pub fn scenario(
+    name: &str,
+    mechanism: &parakin_model::Mechanism,
+    payload: Option<f64>,
+) -> Result<Scenario, CliError> {
+    if let Some(kg) = payload {
+        if name != "mismatch" {
+            return Err(CliError::Message(format!(
+                "--payload is the mismatch scenario's payload; the `{name}` scenario has none \
+                 (give --scenario mismatch)"
+            )));
+        }
+        if !(kg.is_finite() && kg >= 0.0) {
+            return Err(CliError::Message(format!(
+                "--payload must be a mass of 0 kg or more, got {kg}"
+            )));
+        }
+    }
     match name {
         "nominal" => Ok(Scenario::NOMINAL),
-        "mismatch" => Ok(Scenario::MISMATCH),
+        "mismatch" => {
+            let end_effector = mechanism
+                .bodies
+                .get(mechanism.end_effector)
+                .and_then(|b| b.inertia)
+                .map_or(0.0, |i| i.mass);
+            let rule = Scenario::mismatch_for(end_effector);
+            Ok(Scenario {
+                payload: payload.unwrap_or(rule.payload),
+                ..rule
+            })
+        }
         "faults" => Ok(Scenario::FAULTS),
         other => Err(CliError::Message(format!(
             "unknown scenario `{other}`: give `nominal`, `mismatch` or `faults`"
         ))),
     }
+}
+
+/// The plan along `desired` (every 10 ms, at the nominal parameters: the minimum-norm
+/// forces f_r the controllers distribute, before they are clipped to the limits) against
+/// the actuators' limits and strokes; the warnings printed before the runs start, the
+/// first saying so when the plan breaks a limit at the start already.
+fn check_plan(
+    mechanism: &parakin_model::Mechanism,
+    desired: &Desired,
+) -> Result<crate::limits::LimitScan, CliError> {
+    let evaluator = parakin_sim::evaluator::Interpreted::new(mechanism.clone());
+    let steps = (desired.duration() / 0.01).ceil().max(1.0) as usize;
+    let table = super::swing::swing_table(&evaluator, mechanism, desired, steps)?;
+    let scan = table.limits;
+    if scan.over_at_start() {
+        eprintln!(
+            "warning: the plan breaks an actuator's limit at the start already (t = 0 s, \
+             q = {}): the controllers clip it to the limit from the first period, and the \
+             run cannot track it",
+            table.names.state(&desired.sample(0.0).q)
+        );
+    }
+    scan.print();
+    Ok(scan)
 }
 
 /// Every 10 ms of `desired`, the dyads of `mechanism` within reach and away from their
@@ -118,11 +178,13 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
         return Err(CliError::Message("--substeps must be at least 1".into()));
     }
     let strategies = strategies(&args.strategy)?;
-    let scenario = scenario(&args.scenario)?;
     let (text, _) = args.spec.source()?;
     let mechanism = args.spec.mechanism()?;
+    let scenario = scenario(&args.scenario, &mechanism, args.payload)?;
+    let names = crate::names::Names::of(&mechanism);
     let desired = Desired::choose(&mechanism, args.trajectory.as_deref())?;
     dyads_along(&mechanism, &desired)?;
+    let limits = check_plan(&mechanism, &desired)?;
     let options = RunOptions {
         gains: gain_rule(&args.gains)?,
         substeps: args.substeps,
@@ -130,8 +192,10 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
         end: desired.duration(),
         ..RunOptions::default()
     };
-    let reference = args.spec.spec.is_none()
-        || text == parakin_model::REFERENCE_SPEC && matches!(desired, Desired::Swing(_));
+    // The paper's figures beside the reference robot's, along its swing, with its payload.
+    let reference = (args.spec.spec.is_none()
+        || text == parakin_model::REFERENCE_SPEC && matches!(desired, Desired::Swing(_)))
+        && (scenario.payload == 0.0 || scenario.payload == Scenario::MISMATCH.payload);
     let visitor = Simulation {
         desired: &desired,
         jobs: strategies.iter().map(|&s| (scenario, s)).collect(),
@@ -158,15 +222,20 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
         desired.label(),
         desired.duration()
     );
+    if scenario.payload > 0.0 {
+        let body = mechanism
+            .bodies
+            .get(mechanism.end_effector)
+            .map_or("?", |b| b.name.as_str());
+        println!(
+            "payload: {} kg on `{body}`, unknown to the controllers",
+            crate::names::short(scenario.payload)
+        );
+    }
     println!(
         "{}",
         // The paper has no figures of the faults.
-        report::table_for(
-            scenario.name,
-            &rows,
-            &outcome.force,
-            reference && !scenario.faults
-        )
+        report::table_for(scenario.name, &rows, &names, reference && !scenario.faults)
     );
     println!("{}", guards_table(&outcome.results, scenario.faults));
     for result in &outcome.results {
@@ -175,11 +244,17 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
             result.scenario.name,
             result.strategy.key()
         ));
-        crate::atomic::write(&path, report::csv(result)).map_err(CliError::Message)?;
+        crate::atomic::write(&path, report::csv(result, &names)).map_err(CliError::Message)?;
     }
-    report::plots(&args.out, scenario.name, &rows, &outcome.force).map_err(CliError::Message)?;
-    let json = serde_json::to_string_pretty(&summary(&mechanism.name, scenario, &outcome.results))
-        .map_err(|e| CliError::Message(e.to_string()))?;
+    report::strategy_plots(&args.out, scenario.name, &rows, &names, desired.label())
+        .map_err(CliError::Message)?;
+    let mut json = summary(&mechanism.name, scenario, &outcome.results);
+    if let Value::Object(map) = &mut json {
+        map.insert("payload_kg".into(), json!(scenario.payload));
+        map.insert("names".into(), names_json(&names));
+        map.insert("warnings".into(), limits.warnings_json());
+    }
+    let json = serde_json::to_string_pretty(&json).map_err(|e| CliError::Message(e.to_string()))?;
     let path = args.out.join("simulate.json");
     crate::atomic::write(&path, json + "\n").map_err(CliError::Message)?;
     println!(
@@ -252,6 +327,17 @@ fn guards_table(results: &[RunResult], faults: bool) -> String {
         out.push('\n');
     }
     out
+}
+
+/// The drives by number and name: all, the redundant ones (the internal force error's),
+/// and the coordinates, with units.
+fn names_json(names: &crate::names::Names) -> Value {
+    json!({
+        "q": names.coordinates,
+        "actuators": names.all().iter().map(|&i| names.actuator(i)).collect::<Vec<_>>(),
+        "force_units": names.actuators.iter().map(|a| a.force_unit).collect::<Vec<_>>(),
+        "redundant": names.redundant().iter().map(|&i| names.actuator(i)).collect::<Vec<_>>(),
+    })
 }
 
 fn counts_json(entries: impl IntoIterator<Item = (&'static str, u32)>) -> Value {
@@ -348,10 +434,9 @@ impl<const N: usize> Trajectory<N> for SwingIn<N> {
     }
 }
 
-/// What a simulation returns: the runs, and the redundant (force) drives' indices.
+/// What a simulation returns: the runs.
 struct Outcome {
     results: Vec<RunResult>,
-    force: Vec<usize>,
 }
 
 /// The runs of one command, for the mechanism the registry hands over.
@@ -398,12 +483,6 @@ impl MechanismVisitor for Simulation<'_> {
                 )?
             }
         };
-        let force = M::ROLES
-            .iter()
-            .enumerate()
-            .filter(|&(_, &role)| role == Role::Force)
-            .map(|(i, _)| i)
-            .collect();
-        Ok(Outcome { results, force })
+        Ok(Outcome { results })
     }
 }

@@ -100,7 +100,11 @@ impl SwingTable {
         let mut columns = vec!["t".to_string()];
         columns.extend((0..self.dof).map(|i| names.coordinate(i)));
         columns.extend((0..self.actuators).map(|i| names.actuator_column("L", i)));
-        columns.extend(self.position.iter().map(|&i| names.actuator_column("f_nr", i)));
+        columns.extend(
+            self.position
+                .iter()
+                .map(|&i| names.actuator_column("f_nr", i)),
+        );
         columns.extend((0..self.actuators).map(|i| names.actuator_column("f_r", i)));
         columns.join(",")
     }
@@ -361,7 +365,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     // The plot first: when it fails, nothing has been printed.
     if let Some(path) = &args.plot {
         write_png(path, &figure(&table, traj.label()), 1400, 1200)
-        .map_err(|e| CliError::Message(e.to_string()))?;
+            .map_err(|e| CliError::Message(e.to_string()))?;
         eprintln!("wrote {}", path.display());
     }
     write_csv(&table)
