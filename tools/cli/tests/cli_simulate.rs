@@ -165,7 +165,19 @@ fn a_spec_that_is_not_built_in_is_compiled_and_simulated() {
             .unwrap_or(0.0)
     };
     assert!(peak("active_internal_force") < peak("force_position_hybrid"));
-    assert!(out.join("fig13_nominal.png").is_file());
+    for figure in [
+        "desired_forces_nominal.png",
+        "internal_force_error_nominal.png",
+        "drive_error_nominal.png",
+    ] {
+        assert!(out.join(figure).is_file(), "{figure}");
+    }
+    assert!(!out.join("fig13_nominal.png").exists());
+    // The drives by number and name, the redundant one as what it is.
+    assert_eq!(s["names"]["redundant"][0], "#4 leg4");
+    assert_eq!(s["names"]["q"][0], "x");
+    let csv = std::fs::read_to_string(out.join("nominal_force_position_hybrid.csv")).expect("csv");
+    assert!(csv.starts_with("t,desired1_leg1,"), "{}", &csv[..60]);
 }
 
 #[test]

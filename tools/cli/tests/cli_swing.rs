@@ -6,8 +6,10 @@ use parakin_model::{Mechanism, Trajectory};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-const HEADER: &str = "t,q1,q2,q3,q4,q5,L1,L2,L3,L4,L5,L6,L7,f_nr1,f_nr2,f_nr3,f_nr4,f_nr5,\
-                      f_r1,f_r2,f_r3,f_r4,f_r5,f_r6,f_r7";
+/// The reference robot's: coordinates by name, actuators by number and name.
+const HEADER: &str = "t,beta,phi,s,psi,theta,L1_l3,L2_l4,L3_l5,L4_l6,L5_theta,L6_l1,L7_l2,\
+                      f_nr1_l3,f_nr2_l4,f_nr3_l5,f_nr4_l6,f_nr5_theta,\
+                      f_r1_l3,f_r2_l4,f_r3_l5,f_r4_l6,f_r5_theta,f_r6_l1,f_r7_l2";
 
 /// The reference robot's actuator coordinates at home (reference-mechanism.md).
 const HOME_L: [f64; 7] = [
@@ -277,7 +279,8 @@ fn the_embed_example_swings_along_its_default_trajectory() {
     // 3 coordinates, 4 actuators (3 position, 1 force).
     assert_eq!(
         header,
-        "t,q1,q2,q3,L1,L2,L3,L4,f_nr1,f_nr2,f_nr3,f_r1,f_r2,f_r3,f_r4"
+        "t,x,y,phi,L1_leg1,L2_leg2,L3_leg3,L4_leg4,f_nr1_leg1,f_nr2_leg2,f_nr3_leg3,\
+         f_r1_leg1,f_r2_leg2,f_r3_leg3,f_r4_leg4"
     );
     assert_eq!(rows.len(), 17);
     assert_follows(&rows, &Trajectory::default_for(&mechanism));
@@ -458,7 +461,10 @@ fn a_singular_pose_along_the_trajectory_is_named() {
     // The default trajectory, x = 0.1 ± 0.05, stays clear of x = 0.
     let fine = parakin(&["swing", "--dt", "1", "--spec", path_str(&spec)]);
     let (header, rows) = expect_table(&fine);
-    assert_eq!((header.as_str(), rows.len()), ("t,q1,L1,f_nr1,f_r1", 17));
+    assert_eq!(
+        (header.as_str(), rows.len()),
+        ("t,x,L1_strut,f_nr1_strut,f_r1_strut", 17)
+    );
     // Waypoints from 0.1 to −0.1 cross x = 0 at t = 1 s (the quintic's midpoint).
     let file = dir.join("through.toml");
     std::fs::write(

@@ -243,7 +243,7 @@ fn bad_input_exits_with_2_and_a_message() {
     let dir = scratch("bad");
     let out_dir = dir.to_string_lossy().to_string();
     let tight = tight_spec(&dir, "[0.49, 0.50]");
-    let cases: [(&[&str], &str); 8] = [
+    let cases: [(&[&str], &str); 7] = [
         (&["--grid", "1"], "--grid must be 2 to 1000"),
         (&["--grid", "-4"], "--grid must be 2 to 1000"),
         (
@@ -256,10 +256,6 @@ fn bad_input_exits_with_2_and_a_message() {
         ),
         (&["--body", "wheel"], "no body `wheel`"),
         (&["--pair", "beta,beta"], "two different coordinates"),
-        (
-            &["--pair", "beta,phi", "--grid", "3", "--payload", "1e6"],
-            "no reachable point in slice beta × phi (9 points: 9 over a force limit)",
-        ),
         (
             &["--spec", &tight, "--grid", "3"],
             "home is outside the stroke of actuator #1 `leg1`",
@@ -277,5 +273,39 @@ fn bad_input_exits_with_2_and_a_message() {
     }
     // Nothing was written by the failed runs.
     assert!(!dir.join("workspace.csv").exists());
+    std::fs::remove_dir_all(&dir).expect("cleanup");
+}
+
+/// A payload no drive can hold: the slice has no reachable point. The run says why with
+/// numbers — the point closest to every limit, its actuator, force and limit — and still
+/// writes the CSV and the figure, so that the user sees it; it exits with 2.
+#[test]
+fn a_slice_without_a_reachable_point_is_explained_and_still_written() {
+    let dir = scratch("empty");
+    let out_dir = dir.to_string_lossy().to_string();
+    let out = parakin(&[
+        "workspace",
+        "--out",
+        &out_dir,
+        "--pair",
+        "beta,phi",
+        "--grid",
+        "3",
+        "--payload",
+        "1e6",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(
+        stderr.contains("no reachable point in slice beta × phi (9 points: 9 over a force limit); its point closest to every limit, beta = "),
+        "{stderr}"
+    );
+    assert!(stderr.contains("against its limit 1000 N"), "{stderr}");
+    assert!(
+        stderr.contains("warning: holding still at home needs more than a limit: actuator #"),
+        "{stderr}"
+    );
+    assert!(dir.join("workspace.csv").is_file());
+    assert!(dir.join("beta_phi.png").is_file());
     std::fs::remove_dir_all(&dir).expect("cleanup");
 }

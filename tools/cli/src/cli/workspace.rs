@@ -109,6 +109,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     });
     let probe = Probe::new(evaluator.as_ref(), payload);
     check_home(&probe, &mechanism)?;
+    warn_at_home(&probe, &mechanism);
     let threads = thread_count(args.threads)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -124,7 +125,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                 .collect::<Result<Vec<_>, String>>()
         })
     })?;
-    reject_empty_slices(&maps, &names)?;
+    // A slice without a reachable point is an error, said after its files are written so
+    // that the user sees why.
+    let empty = empty_slices(&maps, &mechanism, &names)?;
 
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError::Message(format!("cannot create {}: {e}", args.out.display())))?;
@@ -168,7 +171,37 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         eprintln!("wrote {}", path.display());
     }
     print_summary(&mechanism.name, &maps, &names, force_unit, &held)?;
-    Ok(())
+    match empty {
+        None => Ok(()),
+        Some(why) => Err(CliError::Message(why)),
+    }
+}
+
+/// A warning where holding still at home (the mechanism's weight and the payload) already
+/// needs more than an actuator's limit: every slice through home starts over it.
+fn warn_at_home(probe: &Probe<'_>, mechanism: &Mechanism) {
+    let home = mechanism.home();
+    let report = probe.evaluate(&home);
+    let names = crate::names::Names::of(mechanism);
+    let limits: Vec<f64> = mechanism.actuators.iter().map(|a| a.limit).collect();
+    for blocker in &report.blockers {
+        if let crate::workspace::Blocker::Force(i) = blocker {
+            let force = probe.forces_at(&home).and_then(|f| f.get(*i).copied());
+            let (Some(f), Some(limit)) = (force, limits.get(*i)) else {
+                continue;
+            };
+            let unit = names.actuators.get(*i).map_or("N", |a| a.force_unit);
+            eprintln!(
+                "warning: holding still at home needs more than a limit: actuator {} needs \
+                 {} {unit} against its limit {} {unit} ({}×) at q = {}",
+                names.actuator(*i),
+                crate::names::short(f),
+                crate::names::short(*limit),
+                crate::names::short(f.abs() / limit),
+                names.state(&home)
+            );
+        }
+    }
 }
 
 /// `--grid` as a count: 2..=[`MAX_GRID`].
@@ -276,30 +309,58 @@ fn check_home(probe: &Probe<'_>, mechanism: &Mechanism) -> Result<(), CliError> 
     }
 }
 
-/// An error naming every slice without a reachable point and what stopped its points.
-fn reject_empty_slices(maps: &[SliceMap], names: &[String]) -> Result<(), CliError> {
-    let empty: Vec<String> = maps
+/// The error naming every slice without a reachable point, what stopped its points, and
+/// where a force limit stopped them, its point closest to every limit: the actuator, its
+/// force against its limit and the coordinates there; `None` when every slice has one.
+fn empty_slices(
+    maps: &[SliceMap],
+    mechanism: &Mechanism,
+    names: &[String],
+) -> Result<Option<String>, CliError> {
+    let labels = crate::names::Names::of(mechanism);
+    let limits: Vec<f64> = mechanism.actuators.iter().map(|a| a.limit).collect();
+    let mut empty = Vec::new();
+    for m in maps
         .iter()
         .filter(|m| m.points.iter().all(|p| !p.reachable()))
-        .map(|m| {
-            let (a, b) = m.pair.names(names)?;
-            let why: Vec<String> = m
-                .blocker_tally()
-                .iter()
-                .map(|(kind, count)| format!("{count} {kind}"))
-                .collect();
-            Ok(format!(
-                "{a} × {b} ({} points: {})",
-                m.points.len(),
-                why.join(", ")
-            ))
-        })
-        .collect::<Result<_, String>>()?;
+    {
+        let (a, b) = m.pair.names(names)?;
+        let why: Vec<String> = m
+            .blocker_tally()
+            .iter()
+            .map(|(kind, count)| format!("{count} {kind}"))
+            .collect();
+        let mut text = format!("{a} × {b} ({} points: {})", m.points.len(), why.join(", "));
+        let best = m
+            .coordinates()
+            .zip(&m.points)
+            .filter_map(|(xy, p)| p.holding.map(|h| (xy, h)))
+            .min_by(|(_, h), (_, k)| h.utilisation.total_cmp(&k.utilisation));
+        if let Some(((x, y), h)) = best {
+            let unit = labels
+                .actuators
+                .get(h.critical)
+                .map_or("N", |a| a.force_unit);
+            let limit = limits.get(h.critical).copied().unwrap_or(f64::NAN);
+            let short = crate::names::short;
+            text.push_str(&format!(
+                "; its point closest to every limit, {a} = {}, {b} = {}, needs {} {unit} of \
+                 actuator {} against its limit {} {unit} ({}×)",
+                short(x),
+                short(y),
+                short(h.critical_force),
+                labels.actuator(h.critical),
+                short(limit),
+                short(h.utilisation)
+            ));
+        }
+        empty.push(text);
+    }
     if empty.is_empty() {
-        Ok(())
+        Ok(None)
     } else {
-        Err(CliError::Message(format!(
-            "no reachable point in slice {}",
+        Ok(Some(format!(
+            "no reachable point in slice {}; the CSV and the figures show the slices",
             empty.join("; slice ")
         )))
     }

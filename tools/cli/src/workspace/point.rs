@@ -95,6 +95,11 @@ pub struct Holding {
     pub actuator: usize,
     /// max |f_r,i| / limit_i over the actuators: ≤ 1 within every limit.
     pub utilisation: f64,
+    /// The actuator (0-based) of that utilisation: the one closest to (or furthest over)
+    /// its limit.
+    pub critical: usize,
+    /// Its force f_r,i (signed), N or N·m.
+    pub critical_force: f64,
 }
 
 /// What a run maps at every point.
@@ -190,6 +195,26 @@ impl<'a> Probe<'a> {
             .then(|| tau.as_slice().to_vec())
     }
 
+    /// The minimum-norm forces f_r holding still at `q` (the payload too), N or N·m per
+    /// actuator; `None` where they cannot be computed.
+    pub fn forces_at(&self, q: &[f64]) -> Option<Vec<f64>> {
+        let jr = self.evaluator.actuator_jacobian(q);
+        let tau = self.holding_torque(q)?;
+        let rows: Vec<f64> = jr.transpose().as_slice().to_vec();
+        let dims = Dims {
+            actuators: jr.nrows(),
+            dof: jr.ncols(),
+            position: &self.position,
+            force: &self.force,
+        };
+        let settings = DistributionSettings {
+            singular_threshold: SINGULAR_THRESHOLD,
+        };
+        let mut f = vec![0.0; jr.nrows()];
+        minimum_norm_forces(&rows, &dims, &tau, &settings, &mut f).ok()?;
+        f.iter().all(|v| v.is_finite()).then_some(f)
+    }
+
     /// Everything mapped at `q`.
     pub fn evaluate(&self, q: &[f64]) -> PointReport {
         let mut report = PointReport {
@@ -270,13 +295,19 @@ impl<'a> Probe<'a> {
             max_force: 0.0,
             actuator: 0,
             utilisation: 0.0,
+            critical: 0,
+            critical_force: 0.0,
         };
         for (i, (fi, limit)) in f.iter().zip(&self.limits).enumerate() {
             if fi.abs() > holding.max_force {
                 holding.max_force = fi.abs();
                 holding.actuator = i;
             }
-            holding.utilisation = holding.utilisation.max(fi.abs() / limit);
+            if fi.abs() / limit > holding.utilisation {
+                holding.utilisation = fi.abs() / limit;
+                holding.critical = i;
+                holding.critical_force = *fi;
+            }
             if fi.abs() > *limit {
                 report.blockers.push(Blocker::Force(i));
             }
