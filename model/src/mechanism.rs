@@ -36,6 +36,9 @@ pub struct Mechanism {
     pub dyads: Vec<Dyad>,
     /// Actuators in their numbering order (#1 first).
     pub actuators: Vec<Actuator>,
+    /// The spec's named `[points]`, in spec order (limbs and dyads refer to them by their
+    /// attachments; kept for drawings and reports).
+    pub points: Vec<NamedPoint>,
     /// Gravitational acceleration in the base frame, m/s².
     pub gravity: [f64; 3],
     /// The body that carries the tool or payload: `[mechanism] end_effector`, or the
@@ -70,7 +73,59 @@ impl PartialEq for SpecLocations {
     }
 }
 
+/// An item of a spec whose place [`SpecLocations::locate`] finds.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SpecItem {
+    /// A coordinate (index into q): its `name`.
+    Coordinate(usize),
+    /// A body (body index): its `name`.
+    Body(usize),
+    /// An actuator (index in numbering order): its `number`.
+    Actuator(usize),
+    /// The spec as a whole: the mechanism's `name`.
+    Whole,
+}
+
+/// Where an item is written in its spec.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct SpecPlace {
+    /// The file name the spec was read under.
+    pub file: String,
+    /// Line, 1-based.
+    pub line: usize,
+    /// Column in characters, 1-based.
+    pub column: usize,
+    /// The text of that line, without its line break.
+    pub text: String,
+}
+
 impl SpecLocations {
+    /// Where `item` is written: file, line, column and the line's text, as the spec
+    /// errors locate theirs (the mechanism's name where the item is unknown).
+    pub fn locate(&self, item: SpecItem) -> SpecPlace {
+        let span = match item {
+            SpecItem::Coordinate(i) => self.coordinates.get(i),
+            SpecItem::Body(i) => self.bodies.get(i),
+            SpecItem::Actuator(i) => self.actuators.get(i),
+            SpecItem::Whole => None,
+        }
+        .unwrap_or(&self.whole);
+        let source = crate::diagnostic::Source::new(&self.text, &self.file);
+        let (line, column) = source.line_col(span.start);
+        let text = self
+            .text
+            .lines()
+            .nth(line.saturating_sub(1))
+            .unwrap_or("")
+            .to_string();
+        SpecPlace {
+            file: self.file.clone(),
+            line,
+            column,
+            text,
+        }
+    }
+
     /// An error at the `[[coordinate]]` entries of `coordinates` (indices into q), one
     /// diagnostic each, with `message` and `hint`; at the mechanism's name where no
     /// coordinate is given or the spec's text is unknown.
@@ -269,6 +324,15 @@ pub struct Attachment {
     pub body: BodyId,
     /// The point in the body's frame, m.
     pub point: [f64; 3],
+}
+
+/// A point of the spec's `[points]`: its name and where it is.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NamedPoint {
+    /// Name as written in the spec.
+    pub name: String,
+    /// The body and the point in its frame.
+    pub at: Attachment,
 }
 
 /// The joint at one end of a limb; the model does not distinguish them dynamically (a limb

@@ -61,6 +61,8 @@ pub(crate) struct Draft {
     pub(crate) bodies: Vec<DBody>,
     pub(crate) joints: Vec<DJoint>,
     pub(crate) limbs: Vec<DLimb>,
+    /// The `[points]` that resolved, by name, in spec order.
+    pub(crate) points: Vec<(String, DPoint)>,
     pub(crate) drives: Vec<DDrive>,
     pub(crate) actuators: Vec<DActuator>,
     /// `end_effector`, where given.
@@ -820,6 +822,13 @@ impl Resolver<'_, '_> {
             bodies,
             joints,
             limbs,
+            points: spec
+                .points
+                .0
+                .iter()
+                .zip(&points)
+                .filter_map(|((key, _), p)| p.clone().map(|p| (key.get_ref().to_string(), p)))
+                .collect(),
             drives: drives?,
             actuators: actuators?,
             end_effector: end_effector?,

@@ -10,7 +10,7 @@ use std::collections::{BinaryHeap, HashMap};
 use crate::diagnostic::{Diags, Source, Span};
 use crate::mechanism::{
     Actuator, Attachment, Body, Coordinate, CrankLink, Drive, Driven, Dyad, Joint, JointKind, Limb,
-    LimbLink, Mechanism, RigidInertia, Role, SpecLocations, Transmission,
+    LimbLink, Mechanism, NamedPoint, RigidInertia, Role, SpecLocations, Transmission,
 };
 use crate::resolve::{
     DActuator, DDyad, DJointKind, DLimbKind, DLink, DTransmission, Draft, Num, Vec3,
@@ -914,6 +914,19 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
         limbs,
         dyads,
         actuators,
+        points: d
+            .points
+            .iter()
+            .filter_map(|(name, p)| {
+                Some(NamedPoint {
+                    name: name.clone(),
+                    at: Attachment {
+                        body: *remap.get(p.body)?,
+                        point: p.at,
+                    },
+                })
+            })
+            .collect(),
         gravity: d.gravity,
         end_effector,
         locations,

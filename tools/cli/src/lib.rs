@@ -12,6 +12,7 @@
 
 pub mod atomic;
 pub mod cli;
+pub mod draw;
 pub mod export;
 pub mod limits;
 pub mod names;

@@ -21,8 +21,10 @@
 //! # Ok::<(), parakin::plot::PlotError>(())
 //! ```
 
+mod drawing;
 mod heatmap;
 
+pub use drawing::{Drawing, Ink, Point3, Primitive, Scene, View, write_drawing};
 pub use heatmap::{HeatFigure, HeatMap, Scale, write_heat_png};
 
 use ab_glyph::FontRef;

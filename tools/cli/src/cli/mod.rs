@@ -5,6 +5,7 @@ mod bench;
 mod codegen;
 mod compiled;
 mod desired;
+mod draw;
 mod eval;
 mod export;
 mod fk;
@@ -38,6 +39,9 @@ enum Command {
     Bench(bench::Args),
     /// Print the Rust source generated for a spec (the embedded reference robot by default).
     Codegen(codegen::Args),
+    /// Draw the mechanism: bodies, frames, points, limbs, base and end effector, labelled
+    /// from the spec, at home, `--q` or along a `--trajectory` (PNG or SVG).
+    Draw(draw::Args),
     /// Evaluate kinematics (and dynamics) at a configuration and print JSON.
     Eval(eval::Args),
     /// Export a spec for an independent simulator (MuJoCo MJCF).
@@ -193,6 +197,7 @@ pub fn run_with<R: Registry>() -> ExitCode {
         }
         Command::Bench(args) => bench::run(&args),
         Command::Codegen(args) => codegen::run(&args),
+        Command::Draw(args) => draw::run(&args),
         Command::Eval(args) => eval::run(&args),
         Command::Export(args) => export::run(&args),
         Command::Fk(args) => fk::run(&args),
