@@ -85,7 +85,13 @@ fn pose_scene(m: &Mechanism, q: &[f64], ghost: bool, size: f64) -> Result<Scene,
     let poses = body_poses(m, q).map_err(|e| e.to_string())?;
     let pose = |b: usize| poses.get(b).copied().unwrap_or_else(Pose::identity);
     let world = |b: usize, p: [f64; 3]| pose(b).apply(&Vector3::from(p));
-    let fade = |ink: Ink| if ghost { ink.faded(ink.alpha * 0.2) } else { ink };
+    let fade = |ink: Ink| {
+        if ghost {
+            ink.faded(ink.alpha * 0.2)
+        } else {
+            ink
+        }
+    };
     let mut items = Vec::new();
     let mut labels = Vec::new();
 

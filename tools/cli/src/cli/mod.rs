@@ -2,6 +2,7 @@
 //! the subcommands.
 
 mod bench;
+mod check;
 mod codegen;
 mod compiled;
 mod desired;
@@ -37,6 +38,11 @@ struct Cli {
 enum Command {
     /// Time the kernels, the kernel cycle, the controllers and the plant, with baselines.
     Bench(bench::Args),
+    /// Check a spec for everything that makes it doubtful, not only invalid: forces at home
+    /// against the limits, strokes at the range corners, the conditioning of J_nr over the
+    /// ranges, drivetrain modes against the 1 kHz loop, masses and inertias out of scale.
+    /// Exits 0 clean, 1 with warnings, 2 with errors. The first thing to run on a new spec.
+    Check(check::Args),
     /// Print the Rust source generated for a spec (the embedded reference robot by default).
     Codegen(codegen::Args),
     /// Draw the mechanism: bodies, frames, points, limbs, base and end effector, labelled
@@ -196,6 +202,10 @@ pub fn run_with<R: Registry>() -> ExitCode {
             return jit::run_in_build(args.spec.spec.as_deref(), "tune");
         }
         Command::Bench(args) => bench::run(&args),
+        Command::Check(args) => match check::run(&args) {
+            Ok(code) => return code,
+            Err(e) => Err(e),
+        },
         Command::Codegen(args) => codegen::run(&args),
         Command::Draw(args) => draw::run(&args),
         Command::Eval(args) => eval::run(&args),
