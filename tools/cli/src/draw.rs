@@ -162,7 +162,7 @@ fn pose_scene(m: &Mechanism, q: &[f64], ghost: bool, size: f64) -> Result<Scene,
             ink: fade(ink),
             width: 4,
         });
-        let mid = [0, 1, 2].map(|k| 0.5 * (from[k] + to[k]));
+        let mid = point(&(0.5 * (Vector3::from(from) + Vector3::from(to))));
         let text = number.map_or(l.name.clone(), |n| format!("{n} {}", l.name));
         labels.push((mid, text, ink, false));
     }
@@ -254,9 +254,8 @@ fn pose_scene(m: &Mechanism, q: &[f64], ghost: bool, size: f64) -> Result<Scene,
     for b in 0..m.bodies.len() {
         let pose = pose(b);
         let origin = pose.translation;
-        for (k, ink) in AXES.iter().enumerate() {
-            let mut unit = Vector3::zeros();
-            unit[k] = size * 0.07;
+        for (unit, ink) in [Vector3::x(), Vector3::y(), Vector3::z()].iter().zip(&AXES) {
+            let unit = unit * (size * 0.07);
             items.push(Primitive::Line {
                 from: point(&origin),
                 to: point(&(origin + pose.rotation * unit)),

@@ -255,7 +255,13 @@ fn corners(m: &Mechanism) -> Vec<Vec<f64>> {
                 m.coordinates
                     .iter()
                     .enumerate()
-                    .map(|(k, c)| c.range[(bits >> k) & 1])
+                    .map(|(k, c)| {
+                        if (bits >> k) & 1 == 0 {
+                            c.range[0]
+                        } else {
+                            c.range[1]
+                        }
+                    })
                     .collect()
             })
             .collect()
@@ -613,7 +619,7 @@ fn masses(m: &Mechanism) -> Vec<Finding> {
             continue;
         }
         let ratio = mass / median;
-        if ratio > FACTOR || ratio < 1.0 / FACTOR {
+        if !(1.0 / FACTOR..=FACTOR).contains(&ratio) {
             let how = if ratio > 1.0 {
                 format!("{}× heavier than", short(ratio))
             } else {
@@ -681,7 +687,11 @@ fn inertias(m: &Mechanism) -> Vec<Finding> {
         let radius = points.get(b).map_or(0.0, |list| {
             list.iter()
                 .map(|p| {
-                    let d: f64 = (0..3).map(|k| (p[k] - inertia.com[k]).powi(2)).sum();
+                    let d: f64 = p
+                        .iter()
+                        .zip(&inertia.com)
+                        .map(|(x, c)| (x - c).powi(2))
+                        .sum();
                     d.sqrt()
                 })
                 .fold(0.0, f64::max)
@@ -689,7 +699,10 @@ fn inertias(m: &Mechanism) -> Vec<Finding> {
         if !(inertia.mass > 0.0 && radius > 0.0) {
             continue;
         }
-        let tensor = nalgebra::Matrix3::from_fn(|r, c| inertia.inertia_com[r][c]);
+        let [r0, r1, r2] = inertia.inertia_com;
+        let tensor = nalgebra::Matrix3::new(
+            r0[0], r0[1], r0[2], r1[0], r1[1], r1[2], r2[0], r2[1], r2[2],
+        );
         let moments = tensor.symmetric_eigenvalues();
         let (lo, hi) = (moments.min(), moments.max());
         let scale = inertia.mass * radius * radius;

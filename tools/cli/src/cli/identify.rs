@@ -16,9 +16,15 @@ use std::path::PathBuf;
 pub struct Args {
     #[command(flatten)]
     pub spec: SpecArg,
-    /// The plant: `mismatch` (masses +15 %, payload 1.5 kg on A) or `nominal`.
+    /// The plant: `mismatch` (masses +15 %, and a payload on the end effector — a quarter
+    /// of its mass unless `--payload` says otherwise: 1.5 kg on the reference robot's 6 kg
+    /// platform A) or `nominal`.
     #[arg(long, default_value = "mismatch")]
     scenario: String,
+    /// The mismatch payload, kg, at the end effector's origin (only with `--scenario
+    /// mismatch`).
+    #[arg(long, value_name = "KG", allow_hyphen_values = true)]
+    payload: Option<f64>,
     /// Directory for identification.json.
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -161,10 +167,11 @@ impl MechanismVisitor for Identification {
 /// mechanisms'; [`super::run_with`] builds a parakin with them first for any other spec).
 pub fn run<R: Registry>(args: &Args) -> Result<(), CliError> {
     let (text, name) = args.spec.source()?;
-    args.spec.mechanism()?;
+    let mechanism = args.spec.mechanism()?;
     let scenario = match args.scenario.as_str() {
-        "mismatch" => Scenario::MISMATCH,
-        "nominal" => Scenario::NOMINAL,
+        "mismatch" | "nominal" => {
+            super::simulate::scenario(&args.scenario, &mechanism, args.payload)?
+        }
         other => {
             return Err(CliError::Message(format!(
                 "unknown scenario `{other}` (mismatch or nominal)"

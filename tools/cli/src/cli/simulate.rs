@@ -42,7 +42,8 @@ pub struct Args {
     #[arg(long, default_value = "nominal")]
     scenario: String,
     /// The mismatch payload, kg, at the end effector's origin (only with `--scenario
-    /// mismatch`); default a quarter of the end effector's mass.
+    /// mismatch`); default a quarter of the end effector's mass
+    /// (`parakin_sim::experiment::MISMATCH_PAYLOAD_SHARE`).
     #[arg(long, value_name = "KG", allow_hyphen_values = true)]
     payload: Option<f64>,
     /// Directory for simulate.json, the CSV time series and the PNG plots.
@@ -113,12 +114,7 @@ pub fn scenario(
     match name {
         "nominal" => Ok(Scenario::NOMINAL),
         "mismatch" => {
-            let end_effector = mechanism
-                .bodies
-                .get(mechanism.end_effector)
-                .and_then(|b| b.inertia)
-                .map_or(0.0, |i| i.mass);
-            let rule = Scenario::mismatch_for(end_effector);
+            let rule = Scenario::mismatch_for(end_effector_mass(mechanism));
             Ok(Scenario {
                 payload: payload.unwrap_or(rule.payload),
                 ..rule
@@ -129,6 +125,15 @@ pub fn scenario(
             "unknown scenario `{other}`: give `nominal`, `mismatch` or `faults`"
         ))),
     }
+}
+
+/// The mass of the end effector (`[mechanism] end_effector`, or the deepest body), kg.
+pub fn end_effector_mass(mechanism: &parakin_model::Mechanism) -> f64 {
+    mechanism
+        .bodies
+        .get(mechanism.end_effector)
+        .and_then(|b| b.inertia)
+        .map_or(0.0, |i| i.mass)
 }
 
 /// The plan along `desired` (every 10 ms, at the nominal parameters: the minimum-norm
@@ -484,5 +489,41 @@ impl MechanismVisitor for Simulation<'_> {
             }
         };
         Ok(Outcome { results })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The mismatch payload is a quarter of the end effector's mass: the paper's 1.5 kg on
+    /// the reference robot (so its tables do not change), 0.625 kg on the 2.5 kg platform
+    /// of the planar 3-RPR; `--payload` sets it, and only in the mismatch scenario.
+    #[test]
+    fn the_mismatch_payload_fits_the_machine() {
+        let reference = parakin_model::reference();
+        assert_eq!(
+            scenario("mismatch", &reference, None).ok(),
+            Some(Scenario::MISMATCH)
+        );
+        let planar = parakin_model::parse(
+            include_str!("../../../../model/specs/planar_3rpr.toml"),
+            "planar_3rpr.toml",
+        )
+        .expect("spec");
+        let s = scenario("mismatch", &planar, None).expect("scenario");
+        assert_eq!((s.payload, s.mass_scale), (0.625, 1.15));
+        assert_eq!(
+            scenario("mismatch", &planar, Some(0.4))
+                .map(|s| s.payload)
+                .ok(),
+            Some(0.4)
+        );
+        assert!(scenario("nominal", &planar, Some(0.4)).is_err());
+        assert!(scenario("mismatch", &planar, Some(-1.0)).is_err());
+        assert_eq!(
+            scenario("nominal", &planar, None).ok(),
+            Some(Scenario::NOMINAL)
+        );
     }
 }

@@ -323,7 +323,7 @@ pub fn figure(table: &SwingTable, along: &str) -> Figure {
         "Actuator coordinates L",
         format!("L ({})", names.length_unit(&all)),
         n,
-        &all[..a.min(all.len())],
+        all.get(..a).unwrap_or(&all),
     ))
     .with_panel(panel(
         "Non-redundant forces f_nr (position actuators alone)",
@@ -338,7 +338,7 @@ pub fn figure(table: &SwingTable, along: &str) -> Figure {
         ),
         format!("f ({})", names.force_unit(&all)),
         2 * n + a,
-        &all[..a.min(all.len())],
+        all.get(..a).unwrap_or(&all),
     ))
 }
 

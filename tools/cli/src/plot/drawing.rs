@@ -273,16 +273,21 @@ fn hull(mut points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
     let cross = |o: (f64, f64), a: (f64, f64), b: (f64, f64)| {
         (a.0 - o.0) * (b.1 - o.1) - (a.1 - o.1) * (b.0 - o.0)
     };
+    // The chain so far turns left at its last point when adding `p`.
+    let turns_left = |chain: &[(f64, f64)], p: (f64, f64)| match chain {
+        [.., o, a] => cross(*o, *a, p) > 0.0,
+        _ => true,
+    };
     let mut lower: Vec<(f64, f64)> = Vec::new();
     for &p in &points {
-        while lower.len() >= 2 && cross(lower[lower.len() - 2], lower[lower.len() - 1], p) <= 0.0 {
+        while !turns_left(&lower, p) {
             lower.pop();
         }
         lower.push(p);
     }
     let mut upper: Vec<(f64, f64)> = Vec::new();
     for &p in points.iter().rev() {
-        while upper.len() >= 2 && cross(upper[upper.len() - 2], upper[upper.len() - 1], p) <= 0.0 {
+        while !turns_left(&upper, p) {
             upper.pop();
         }
         upper.push(p);
