@@ -66,13 +66,15 @@ pub fn crank_tip(dyad: &Dyad, p: &Vector3<f64>) -> Option<Vector3<f64>> {
         })
 }
 
-/// A limb's or dyad's actuator: its label (`#4 leg4`) and colour.
+/// A limb's, dyad's or coordinate's actuator: its label (`#4 leg4`, `#3 load_leg (leg3)`)
+/// and colour.
 fn actuator_of(m: &Mechanism, driven: Driven) -> (Option<String>, Ink) {
-    match m.actuators.iter().find(|a| a.driven == driven) {
+    let names = crate::names::Names::of(m);
+    match m.actuators.iter().position(|a| a.driven == driven) {
         None => (None, PASSIVE),
-        Some(a) => (
-            Some(format!("#{}", a.number)),
-            match a.role {
+        Some(i) => (
+            Some(names.actuator(i)),
+            match m.actuators.get(i).map_or(Role::Position, |a| a.role) {
                 Role::Position => POSITION,
                 Role::Force => REDUNDANT,
             },
@@ -163,14 +165,14 @@ fn pose_scene(m: &Mechanism, q: &[f64], ghost: bool, size: f64) -> Result<Scene,
             width: 4,
         });
         let mid = point(&(0.5 * (Vector3::from(from) + Vector3::from(to))));
-        let text = number.map_or(l.name.clone(), |n| format!("{n} {}", l.name));
+        let text = number.unwrap_or_else(|| l.name.clone());
         labels.push((mid, text, ink, false));
     }
     for (i, d) in m.dyads.iter().enumerate() {
         let b = world(d.from.body, d.from.point);
         let p = world(d.to.body, d.to.point);
         let (number, ink) = actuator_of(m, Driven::Dyad(i));
-        let text = number.map_or(d.name.clone(), |n| format!("{n} {}", d.name));
+        let text = number.unwrap_or_else(|| d.name.clone());
         match crank_tip(d, &p) {
             Some(tip) => {
                 items.push(Primitive::Line {
@@ -206,7 +208,7 @@ fn pose_scene(m: &Mechanism, q: &[f64], ghost: bool, size: f64) -> Result<Scene,
     }
 
     // Motors in tree joints: a dot at the joint's centre, in the actuator's colour.
-    for (c, coordinate) in m.coordinates.iter().enumerate() {
+    for c in 0..m.coordinates.len() {
         let (Some(number), ink) = actuator_of(m, Driven::Coordinate(c)) else {
             continue;
         };
@@ -224,7 +226,7 @@ fn pose_scene(m: &Mechanism, q: &[f64], ghost: bool, size: f64) -> Result<Scene,
             });
             labels.push((
                 centre,
-                format!("{number} {} (motor of `{}`)", coordinate.name, j.name),
+                format!("{number}: motor of `{}`", j.name),
                 ink,
                 false,
             ));
