@@ -52,14 +52,14 @@ pub fn table_for(
 ) -> String {
     let all = names.all();
     let legend = format!(
-        "internal force error: the {} (force-controlled; {}); drive error: all drives \
-         #1–#{} ({})\n",
+        "int: internal force error, of the {} (force-controlled; {}); drv: drive error, of \
+         all drives #1–#{} ({})\n",
         names.redundant_drives(),
         names.force_unit(&names.redundant()),
         all.len(),
         names.force_unit(&all)
     );
-    legend + &table_with(scenario, results, "redundant", paper_column)
+    legend + &table_with(scenario, results, "int", paper_column)
 }
 
 /// The table, its internal-force columns headed `label peak` and `label rms`.

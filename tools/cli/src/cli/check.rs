@@ -17,7 +17,7 @@
 //!   1/m_load))/2π with damping ratio ζ = c/(2·√(k·m)); above the 500 Hz Nyquist frequency
 //!   of the 1 kHz loop: warning (the loop cannot act on it, it aliases into the force
 //!   readings); above a fifth of the loop rate (200 Hz, where the loop's one-period delay
-//!   alone lags 72°) and lightly damped (ζ < 0.1): warning;
+//!   alone lags 72°): warning (the force loop's gain is held down for it);
 //! - **masses and inertias in scale**: a part (body, limb link, crank) 30× heavier or
 //!   lighter than the median part: warning (the unit-slip case: g for kg); a body's
 //!   principal moment of inertia above m·r² (r: the farthest of its points from its centre
@@ -515,9 +515,10 @@ fn drivetrains(m: &Mechanism, e: &dyn Evaluator, names: &Names) -> Vec<Finding> 
             .actuators
             .get(i)
             .map_or("kg", |n| if n.force_unit == "N" { "kg" } else { "kg·m²" });
+        let stiffness_unit = if unit == "kg" { "N/m" } else { "N·m/rad" };
         let said = format!(
-            "actuator {}: its drivetrain mode (stiffness {}, rotor {} {unit} through the \
-             transmission, load {} {unit} at home) is at {} Hz, damping ratio {}",
+            "actuator {}: its drivetrain mode (stiffness {} {stiffness_unit}, rotor {} {unit} \
+             through the transmission, load {} {unit} at home) is at {} Hz, damping ratio {}",
             names.actuator(i),
             short(d.stiffness),
             short(rotor),
@@ -533,9 +534,9 @@ fn drivetrains(m: &Mechanism, e: &dyn Evaluator, names: &Names) -> Vec<Finding> 
             out.push(Finding::new(Severity::Warning, SpecItem::Actuator(i), said + ", above the 500 Hz Nyquist frequency of the 1 kHz loop").hint(
                 "the loop cannot act on this mode and it aliases into the force readings: check the stiffness (N/m or N·m/rad) and rotor inertia (kg·m²), or damp it",
             ));
-        } else if frequency > NYQUIST * 0.4 && zeta < 0.1 {
-            out.push(Finding::new(Severity::Warning, SpecItem::Actuator(i), said + ", above a fifth of the 1 kHz loop rate and lightly damped").hint(
-                "the force loop's gains will be limited by this mode; more drivetrain damping or a stiffer or softer spring moves it",
+        } else if frequency > NYQUIST * 0.4 {
+            out.push(Finding::new(Severity::Warning, SpecItem::Actuator(i), said + ", above a fifth of the 1 kHz loop rate").hint(
+                "the one-period delay of the loop lags 72° or more there: the force loop's gain is held down for this mode (the runtime's drive model does so), so force tracking is slower; a softer spring or a heavier rotor lowers the mode",
             ));
         }
     }
@@ -551,7 +552,7 @@ fn drivetrains(m: &Mechanism, e: &dyn Evaluator, names: &Names) -> Vec<Finding> 
             SpecItem::Actuator(first),
             format!(
                 "drivetrain modes of {} drives at {}–{} Hz, below the 500 Hz Nyquist frequency of \
-                 the 1 kHz loop (lightly damped ones below 200 Hz)",
+                 the 1 kHz loop and below a fifth of its rate (200 Hz)",
                 modes.len(),
                 short(lo),
                 short(hi)
