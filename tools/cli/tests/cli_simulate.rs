@@ -54,7 +54,13 @@ fn the_reference_robot_gives_the_experiment_s_figures() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("scenario: mismatch"), "{stdout}");
-    assert!(stdout.contains("F6,7 peak"), "{stdout}");
+    // The redundant drives by number and name, the reference robot's 1.5 kg payload.
+    assert!(stdout.contains("int peak"), "{stdout}");
+    assert!(
+        stdout.contains("internal force error, of the redundant drives #6 l1, #7 l2"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("payload: 1.5 kg on `A`"), "{stdout}");
     let s = summary(&out);
     assert_eq!(s["mechanism"], "three_platform");
     assert_eq!(s["scenario"], "mismatch");
