@@ -89,7 +89,7 @@ fn the_reference_robot_gives_the_experiment_s_figures() {
     assert!(out.join("mismatch_active_internal_force.csv").is_file());
     // No guard acted: every count in simulate.json is zero.
     let guards = got["guards"].as_object().expect("guards");
-    assert_eq!(guards.len(), 10);
+    assert_eq!(guards.len(), parakin_runtime::GuardCounts::NAMES.len());
     assert!(guards.values().all(|c| c == 0), "{guards:?}");
 }
 
