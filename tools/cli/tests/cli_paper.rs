@@ -2,7 +2,7 @@
 //! on its own scenario and strategy, the same as a run made alone.
 
 use parakin_runtime::{ControlConfig, Strategy};
-use parakin_sim::experiment::{RunOptions, Scenario, run_reference};
+use parakin_sim::experiment::{GainRule, RunOptions, Scenario, run_reference};
 use std::process::Command;
 
 #[test]
@@ -33,7 +33,10 @@ fn paper_attaches_each_parallel_run_to_its_own_job() {
                 strategy,
                 scenario,
                 ControlConfig::default(),
-                &RunOptions::default(),
+                &RunOptions {
+                    gains: GainRule::Paper,
+                    ..RunOptions::default()
+                },
             )
             .expect("run");
             let figures = &json["scenarios"][scenario.name][strategy.key()];
