@@ -261,8 +261,15 @@ fn the_coordination_integrator_stays_within_its_bound() {
         Strategy::SynchronousCoordination,
         Strategy::NnSynchronousCoordination,
     ] {
+        // Frozen readings wind the position integrators up against the torque limits, which
+        // the watchdog would (rightly) end: off here, to see the coordination's bound alone.
+        let guards = GuardConfig {
+            watchdog_periods: u32::MAX,
+            ..GuardConfig::for_drives(&drives)
+        };
         let mut c = Control::new(strategy, config, &drives, &Robot::ROLES)
-            .expect("the reference robot's roles fit");
+            .expect("the reference robot's roles fit")
+            .with_guards(guards);
         let ideal = plan.ideal_measurement(&drives, 0.0);
         let mut m = ideal;
         for f in m.force.iter_mut().take(5) {

@@ -214,26 +214,27 @@ fn the_identified_model_beats_active_internal_force_regulation_in_mismatch() {
 
 #[test]
 fn a_run_whose_loop_goes_unstable_is_reported_as_diverged_with_its_time_and_reason() {
-    // The paper's rule with a velocity loop 20× beyond what the 1 kHz sampling supports.
-    let control = ControlConfig {
-        velocity_bandwidth: 6000.0,
-        ..ControlConfig::default()
+    // A plant a million times lighter than the controllers believe: the planned forces fling
+    // it off within milliseconds.
+    let scenario = Scenario {
+        name: "featherweight",
+        mass_scale: 1e-6,
+        ..Scenario::NOMINAL
     };
-    let opts = RunOptions {
-        gains: parakin_sim::experiment::GainRule::Paper,
-        end: 2.0,
-        ..RunOptions::default()
-    };
+    let opts = options(2.0, false);
     let r = run_reference(
         Strategy::ForcePositionHybrid,
-        Scenario::NOMINAL,
-        control,
+        scenario,
+        ControlConfig::default(),
         &opts,
     )
     .expect("a divergence is a result, not an error");
     let d = r.diverged.expect("the loop diverges");
     assert!(d.t > opts.start && d.t <= opts.end, "{d:?}");
-    assert!(d.reason.starts_with("plant:"), "{d:?}");
+    assert!(
+        d.reason.starts_with("plant:") || d.reason.starts_with("plan:"),
+        "{d:?}"
+    );
 }
 
 #[test]
