@@ -1,6 +1,7 @@
 //! The `parakin` command line and the tools it alone needs: plots ([`plot`]), the
 //! experiment's tables and files ([`report`]), the MuJoCo export ([`export`]), the
-//! workspace maps ([`workspace`]) and the benchmarks (`parakin bench`).
+//! workspace maps ([`workspace`]), the benchmarks (`parakin bench`), and the run-time
+//! specialisation of a spec that is not built in ([`jit`]).
 #![deny(missing_docs)]
 // No panics on user input: no unwrap, expect or unchecked index outside tests.
 #![cfg_attr(
@@ -13,6 +14,7 @@
 pub mod atomic;
 pub mod cli;
 pub mod export;
+pub mod jit;
 pub mod plot;
 pub mod report;
 pub mod workspace;

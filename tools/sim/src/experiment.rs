@@ -15,10 +15,11 @@
 //! what was identified. Each strategy's errors are measured against the plan its own
 //! controller follows.
 
+use crate::dense::{self, Matrix};
 use crate::faults::{FaultInjector, Injected};
 use crate::identification::{self, IdentificationError};
 use crate::plant::{ParameterError, Plant, PlantError, add_point_mass, scale_masses};
-use crate::trajectory::{SwingTrajectory, Trajectory};
+use crate::trajectory::Trajectory;
 use parakin_kernel::{Mechanism, Role};
 use parakin_runtime::distribution::DistributionError;
 use parakin_runtime::tuning::reflected_inertia;
@@ -208,6 +209,8 @@ pub enum ExperimentError {
     Identification(Box<IdentificationError>),
     /// The mechanism's roles do not fit the controller.
     Roles(RolesError),
+    /// A dense solve failed ([`crate::dense`]).
+    Dense(String),
 }
 
 impl std::fmt::Display for ExperimentError {
@@ -218,6 +221,7 @@ impl std::fmt::Display for ExperimentError {
             ExperimentError::Parameters(e) => write!(f, "scenario: {e}"),
             ExperimentError::Identification(e) => write!(f, "identification: {e}"),
             ExperimentError::Roles(e) => write!(f, "controller: {e}"),
+            ExperimentError::Dense(e) => write!(f, "linear algebra: {e}"),
         }
     }
 }
@@ -354,28 +358,28 @@ pub fn ideal_source_inertia<
 >(
     q: &[f64; N],
     parameters: &[f64; P],
-) -> [f64; A] {
+) -> Result<[f64; A], ExperimentError> {
     let mut mass = [[0.0; N]; N];
     M::mass_matrix(q, parameters, &mut mass);
     let mut jacobian = [[0.0; N]; A];
     M::actuator_jacobian(q, &mut jacobian);
-    let m = nalgebra::DMatrix::from_row_iterator(N, N, mass.iter().flatten().copied());
-    let Some(inverse) = m.try_inverse() else {
-        return [0.0; A];
+    let matrix = |rows: usize, values: &[[f64; N]]| {
+        Matrix::from_row_major(rows, N, values.iter().flatten().copied().collect())
     };
-    jacobian.map(|row| {
-        let row = nalgebra::DVector::from_row_slice(&row);
-        // A 1×1 product: its one entry (NaN, so 0, were it missing).
-        let mobility = (row.transpose() * &inverse * &row)
-            .get((0, 0))
-            .copied()
-            .unwrap_or(f64::NAN);
-        if mobility > 0.0 && mobility.is_finite() {
-            1.0 / mobility
-        } else {
-            0.0
-        }
-    })
+    let (Some(mass), Some(jacobian)) = (matrix(N, &mass), matrix(A, &jacobian)) else {
+        return Err(ExperimentError::Dense(
+            "the mass matrix or J_r is not of its size".into(),
+        ));
+    };
+    let Some(mobilities) =
+        dense::inverse_quadratic_forms(&mass, &jacobian).map_err(ExperimentError::Dense)?
+    else {
+        return Ok([0.0; A]);
+    };
+    Ok(core::array::from_fn(|i| match mobilities.get(i) {
+        Some(&mobility) if mobility > 0.0 && mobility.is_finite() => 1.0 / mobility,
+        _ => 0.0,
+    }))
 }
 
 /// Runs `strategy` in `scenario` along `trajectory` with the controllers' model `model`.
@@ -406,7 +410,7 @@ where
                 .with_ideal_source_inertia(&ideal_source_inertia::<M, N, A, P>(
                     &plan.state.q,
                     &model.parameters,
-                ))
+                )?)
         }
         GainRule::Synthesised => {
             let reflected = reflected_inertia::<M, N, A, P>(&M::HOME, &model.parameters);
@@ -573,12 +577,14 @@ where
 }
 
 /// The reference robot's run: `run` with the three-platform kernels and the swing.
+#[cfg(feature = "host")]
 pub fn run_reference(
     strategy: Strategy,
     scenario: Scenario,
     control: ControlConfig,
     options: &RunOptions,
 ) -> Result<RunResult, ExperimentError> {
+    use crate::trajectory::SwingTrajectory;
     use parakin_generated::three_platform::{ACTUATORS, DOF, PARAMETERS, ThreePlatform};
     run::<ThreePlatform, DOF, ACTUATORS, PARAMETERS, { ACTUATORS - DOF }>(
         strategy,

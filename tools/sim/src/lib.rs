@@ -11,6 +11,13 @@
 //!
 //! These use `std` and allocate where they are set up; the plant step itself allocates
 //! nothing.
+//!
+//! **Features.** `host` (default) adds what only the installed tools need: the evaluators
+//! and cycles (the symbolic engine, nalgebra), trajectory descriptions (the spec model),
+//! the reference robot's runs, and the [`dense`] backend on faer and nalgebra. Without it
+//! the crate is the generic code alone — plant, trajectories, experiment, faults,
+//! identification — on the embeddable crates and `std`: what `parakin simulate` compiles
+//! for a spec at run time, with the dense solves left to the program that loads it.
 #![deny(missing_docs)]
 // No panics on user input: no unwrap, expect or unchecked index outside tests.
 #![cfg_attr(
@@ -20,7 +27,10 @@
 // `!(x >= threshold)` is deliberate: it is true for NaN, which must fail the check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+#[cfg(feature = "host")]
 pub mod cycle;
+pub mod dense;
+#[cfg(feature = "host")]
 pub mod evaluator;
 pub mod experiment;
 pub mod faults;

@@ -13,6 +13,7 @@ use core::f64::consts::PI;
 
 pub use parakin_runtime::State;
 
+#[cfg(feature = "host")]
 use parakin_model::trajectory::Trajectory as Description;
 
 /// A trajectory in the N generalised coordinates, defined at every time.
@@ -103,6 +104,7 @@ impl Trajectory<5> for SwingTrajectory {
 
 /// A trajectory description for a mechanism of `N` coordinates: the description's exact
 /// q, q̇, q̈ as a [`State<N>`].
+#[cfg(feature = "host")]
 #[derive(Debug, Clone, PartialEq)]
 pub struct DescribedTrajectory<const N: usize> {
     description: Description,
@@ -129,6 +131,7 @@ impl core::fmt::Display for DofMismatch {
 
 impl std::error::Error for DofMismatch {}
 
+#[cfg(feature = "host")]
 impl<const N: usize> DescribedTrajectory<N> {
     /// The description, when it has `N` coordinates.
     pub fn new(description: Description) -> Result<Self, DofMismatch> {
@@ -148,6 +151,7 @@ impl<const N: usize> DescribedTrajectory<N> {
     }
 }
 
+#[cfg(feature = "host")]
 impl<const N: usize> Trajectory<N> for DescribedTrajectory<N> {
     fn sample(&self, t: f64) -> State<N> {
         let mut state = State {

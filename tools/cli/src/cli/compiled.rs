@@ -1,5 +1,6 @@
-//! Which compiled kernels a command runs on: those of this parakin's registry (a jit-built
-//! parakin's own spec) or the reference mechanisms', found by the hash of the spec's text.
+//! Which compiled kernels a command runs on: those of this parakin's registry or the
+//! reference mechanisms', found by the hash of the spec's text (any other spec is
+//! specialised at run time: [`crate::jit`]).
 
 use super::{Registry, SpecArg};
 use parakin_kernel::{Mechanism, MechanismVisitor};

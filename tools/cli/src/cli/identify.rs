@@ -158,7 +158,7 @@ impl MechanismVisitor for Identification {
 }
 
 /// Runs the command on the compiled kernels of the spec (those of `R` or the reference
-/// mechanisms'; [`super::run_with`] builds a parakin with them first for any other spec).
+/// mechanisms'; any other spec's specialised at run time, [`crate::jit`]).
 pub fn run<R: Registry>(args: &Args) -> Result<(), CliError> {
     let (text, name) = args.spec.source()?;
     args.spec.mechanism()?;
@@ -175,11 +175,18 @@ pub fn run<R: Registry>(args: &Args) -> Result<(), CliError> {
         noise: !args.no_noise,
         ..Options::default()
     };
-    let r = Either::<R>::visit(
+    let compiled = Either::<R>::visit(
         parakin_codegen::emit::spec_hash(&text),
         Identification { scenario, options },
-    )
-    .ok_or_else(|| CliError::Message(format!("{name}: no compiled kernels for this spec")))??;
+    );
+    let r = match compiled {
+        Some(report) => report?,
+        // Not built in: specialised at run time.
+        None => crate::jit::specialise(&text, &name, crate::jit::Progress::Stderr)
+            .map_err(|e| CliError::Message(e.to_string()))?
+            .identify(&scenario, &options)
+            .map_err(|e| CliError::Message(format!("{name}: {e}")))?,
+    };
     println!(
         "identification — {} ({} plant), {} samples at 1 kHz ({} with a saturated command), {} rows, {} base parameters",
         r.mechanism,

@@ -153,7 +153,8 @@ pub fn parse_vector(name: &str, text: &str, len: usize) -> Result<Vec<f64>, CliE
 }
 
 /// The compiled mechanisms a command can run on: the reference mechanisms of
-/// `parakin-generated`, and in a parakin built for one more spec ([`jit`]) that one too.
+/// `parakin-generated`, and in a parakin of a crate of one's own ([`run_with`]) its specs
+/// too. Any other spec is specialised at run time ([`crate::jit`]).
 pub trait Registry {
     /// Calls `visitor` with the compiled mechanism generated from the spec text whose
     /// FNV-1a 64 hash is `hash`; `None` if there is none.
@@ -182,12 +183,8 @@ pub fn run_with<R: Registry>() -> ExitCode {
     quiet_on_closed_pipes();
     let cli = Cli::parse();
     let result = match cli.command {
-        Command::Simulate(ref args) if compiled::needs_build::<R>(&args.spec) => {
-            return jit::run_in_build(args.spec.spec.as_deref(), "simulate");
-        }
-        Command::Identify(ref args) if compiled::needs_build::<R>(&args.spec) => {
-            return jit::run_in_build(args.spec.spec.as_deref(), "identify");
-        }
+        // `tune` on a spec that is not built in still builds a whole parakin for it (jit.rs);
+        // `simulate` and `identify` specialise only the kernels and the loop (crate::jit).
         Command::Tune(ref args) if compiled::needs_build::<R>(&args.spec) => {
             return jit::run_in_build(args.spec.spec.as_deref(), "tune");
         }

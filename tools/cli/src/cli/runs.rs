@@ -3,7 +3,7 @@
 
 use super::CliError;
 use parakin_runtime::Strategy;
-use parakin_sim::experiment::{ExperimentError, RunResult, Scenario};
+use parakin_sim::experiment::{RunResult, Scenario};
 use std::io::{IsTerminal, Write as _};
 use std::time::{Duration, Instant};
 
@@ -19,13 +19,14 @@ pub enum Progress {
 /// Runs every `(scenario, strategy)` of `jobs` with `run`, one worker per core taking the
 /// next job; the results come back in job order, so the output depends neither on the
 /// number of cores nor on which run finishes first (every run is seeded).
-pub fn run_jobs<F>(
+pub fn run_jobs<F, E>(
     jobs: &[(Scenario, Strategy)],
     run: F,
     progress: Progress,
 ) -> Result<Vec<RunResult>, CliError>
 where
-    F: Fn(Scenario, Strategy) -> Result<RunResult, ExperimentError> + Sync,
+    F: Fn(Scenario, Strategy) -> Result<RunResult, E> + Sync,
+    E: std::fmt::Display + Send,
 {
     let total = jobs.len();
     let start = Instant::now();

@@ -4,7 +4,8 @@
 //!
 //! The plant and the controllers are fixed-size code, specialised to a mechanism at
 //! compile time; the mechanism is picked at run time from the registry of the generated
-//! crate (`parakin_generated::visit_spec`, by the FNV-1a hash of the spec's text).
+//! crate (`parakin_generated::visit_spec`, by the FNV-1a hash of the spec's text), and any
+//! other spec is specialised at run time ([`crate::jit`]).
 
 use super::compiled::Either;
 use super::desired::Desired;
@@ -119,7 +120,7 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
     }
     let strategies = strategies(&args.strategy)?;
     let scenario = scenario(&args.scenario)?;
-    let (text, _) = args.spec.source()?;
+    let (text, name) = args.spec.source()?;
     let mechanism = args.spec.mechanism()?;
     let desired = Desired::choose(&mechanism, args.trajectory.as_deref())?;
     dyads_along(&mechanism, &desired)?;
@@ -132,21 +133,17 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
     };
     let reference = args.spec.spec.is_none()
         || text == parakin_model::REFERENCE_SPEC && matches!(desired, Desired::Swing(_));
+    let jobs: Vec<(Scenario, Strategy)> = strategies.iter().map(|&s| (scenario, s)).collect();
     let visitor = Simulation {
         desired: &desired,
-        jobs: strategies.iter().map(|&s| (scenario, s)).collect(),
+        jobs: jobs.clone(),
         options,
     };
     let hash = parakin_codegen::emit::spec_hash(&text);
-    let outcome = Either::<R>::visit(hash, visitor).ok_or_else(|| {
-        CliError::Message(format!(
-            "mechanism `{}` is not compiled into this parakin: simulate runs the plant and \
-             the controllers on compiled kernels; add the spec to model/specs/ (the \
-             generated crate compiles every spec there) and rebuild, or build them into a \
-             crate of your own with parakin_codegen::build (see examples/embed)",
-            mechanism.name
-        ))
-    })??;
+    let outcome = match Either::<R>::visit(hash, visitor) {
+        Some(outcome) => outcome?,
+        None => specialised(&text, &name, &desired, &jobs, &options)?,
+    };
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError::Message(format!("cannot create {}: {e}", args.out.display())))?;
     let rows: Vec<&RunResult> = outcome.results.iter().collect();
@@ -220,6 +217,38 @@ fn per_coordinate(values: &[f64]) -> Value {
 /// A finite number, or null.
 fn finite(v: f64) -> Value {
     if v.is_finite() { json!(v) } else { Value::Null }
+}
+
+/// The runs on the kernels of a spec that is not built in, specialised at run time
+/// ([`crate::jit`]).
+fn specialised(
+    text: &str,
+    name: &str,
+    desired: &Desired,
+    jobs: &[(Scenario, Strategy)],
+    options: &RunOptions,
+) -> Result<Outcome, CliError> {
+    let library = crate::jit::specialise(text, name, crate::jit::Progress::Stderr)
+        .map_err(|e| CliError::Message(e.to_string()))?;
+    let trajectory: &dyn crate::jit::Sampler = match desired {
+        Desired::Swing(swing) => swing,
+        Desired::Described { trajectory, .. } => trajectory,
+    };
+    let control = ControlConfig::default();
+    let results = run_jobs(
+        jobs,
+        |scenario, strategy| library.run(strategy, scenario, trajectory, control, options),
+        Progress::OnTerminal,
+    )?;
+    let force = library
+        .description()
+        .roles
+        .iter()
+        .enumerate()
+        .filter(|&(_, &role)| role == Role::Force)
+        .map(|(i, _)| i)
+        .collect();
+    Ok(Outcome { results, force })
 }
 
 /// The events the guards handled per strategy (`parakin_runtime::GuardCounts`), and in

@@ -14,8 +14,8 @@
 
 use super::IdentificationError;
 use super::regression::{ColumnLayout, condition_number, coulomb_column, joint_rows};
+use crate::dense::Matrix;
 use crate::trajectory::{State, Trajectory};
-use faer::Mat;
 use parakin_kernel::Mechanism;
 use parakin_runtime::{DriveSet, SplitMix64};
 
@@ -149,7 +149,7 @@ fn criterion<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usi
     coulomb_velocity: f64,
 ) -> Result<f64, IdentificationError> {
     let instants = options.instants.max(1);
-    let mut w = Mat::<f64>::zeros(instants * N, layout.base.len());
+    let mut w = Matrix::zeros(instants * N, layout.base.len());
     for i in 0..instants {
         let t = options.period * i as f64 / instants as f64;
         let s = trajectory.sample(t);
@@ -173,7 +173,7 @@ fn criterion<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usi
             }
         }
     }
-    condition_number(w.as_ref())
+    condition_number(&w)
 }
 
 /// The motor velocity θ̇m = L̇/r and acceleration θ̈m = L̈/r of every drive along the rigid

@@ -34,11 +34,11 @@ pub mod regression;
 pub mod report;
 pub mod signal;
 
+use crate::dense::{self, Matrix};
 use crate::experiment::{ExperimentError, RunOptions, Scenario, scenario_plant};
 use crate::plant::{Plant, PlantError};
 use crate::trajectory::{State, Trajectory};
 pub use excitation::{Excitation, ExcitationOptions, FourierTrajectory};
-use faer::Mat;
 pub use model::{PlantIdentification, identified_model, identify_plant};
 use parakin_kernel::{Mechanism, Role};
 use parakin_runtime::{
@@ -264,7 +264,7 @@ where
     .with_ideal_source_inertia(&crate::experiment::ideal_source_inertia::<M, N, A, P>(
         &plan.state.q,
         &M::NOMINAL_PARAMETERS,
-    ));
+    )?);
     let mut measurement = *plant.measurement();
     let steps = ((options.duration - options.start) / options.dt).round() as usize;
     let mut out = Record {
@@ -730,9 +730,9 @@ fn matrix(
     rows: &[Vec<f64>],
     columns: &[usize],
     weights: impl IntoIterator<Item = f64>,
-) -> Result<Mat<f64>, IdentificationError> {
+) -> Result<Matrix, IdentificationError> {
     // w is rows × columns: r < rows.len(), c < columns.len().
-    let mut w = Mat::zeros(rows.len(), columns.len());
+    let mut w = Matrix::zeros(rows.len(), columns.len());
     let mut weights = weights.into_iter();
     for (r, row) in rows.iter().enumerate() {
         let weight = weights.next().ok_or(IdentificationError::Length {
@@ -757,11 +757,7 @@ pub fn identify<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: 
     let inflation = (1.0 / (2.0 * motion.cutoff * options.row_step)).max(1.0);
     let (w, b) = joint_problem::<M, N, A, P>(motion, layout, drives)?;
     let unweighted = || std::iter::repeat(1.0);
-    let first = regression::solve(
-        matrix(&w, &layout.base, unweighted())?.as_ref(),
-        &b,
-        inflation,
-    )?;
+    let first = regression::solve(&matrix(&w, &layout.base, unweighted())?, &b, inflation)?;
     let weights: Vec<f64> = (0..N)
         .map(|j| {
             let (sum, count) = first
@@ -778,19 +774,15 @@ pub fn identify<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: 
     let row_weights = || weights.iter().copied().cycle();
     let weighted_b: Vec<f64> = b.iter().zip(row_weights()).map(|(v, w)| v * w).collect();
     let weighted = matrix(&w, &layout.base, row_weights())?;
-    let base = regression::solve(weighted.as_ref(), &weighted_b, inflation)?;
-    let gram = weighted.transpose() * &weighted;
+    let base = regression::solve(&weighted, &weighted_b, inflation)?;
+    let gram = dense::gram(&weighted).map_err(IdentificationError::Solver)?;
     let information = (0..gram.nrows())
         .map(|r| (0..gram.ncols()).map(|c| gram[(r, c)]).collect())
         .collect();
     let mut force_drive_friction = Vec::new();
     for &i in &layout.force_drives {
         let (rows, rhs) = motor_problem(motion, i, drives)?;
-        let fit = regression::solve(
-            matrix(&rows, &[0, 1, 2], unweighted())?.as_ref(),
-            &rhs,
-            inflation,
-        )?;
+        let fit = regression::solve(&matrix(&rows, &[0, 1, 2], unweighted())?, &rhs, inflation)?;
         force_drive_friction.push((i, fit));
     }
     Ok(Identified {
@@ -890,14 +882,16 @@ pub fn predicted_drive_forces<
                 })
                 .collect();
             // J_nrᵀ, N × N: column c the row of J_r of the c-th position drive.
-            let jnr_t: Vec<f64> = jacobian
-                .iter()
-                .enumerate()
-                .filter(|&(i, _)| is_position(i))
-                .flat_map(|(_, row)| row.iter().copied())
-                .collect();
-            let jnr_t = nalgebra::DMatrix::from_vec(N, N, jnr_t);
-            let Some(forces) = jnr_t.lu().solve(&nalgebra::DVector::from_vec(rhs)) else {
+            let mut jnr_t = Matrix::zeros(N, N);
+            let position_rows = jacobian.iter().enumerate().filter(|&(i, _)| is_position(i));
+            for (c, (_, row)) in position_rows.enumerate() {
+                for (r, &x) in row.iter().enumerate() {
+                    jnr_t[(r, c)] = x;
+                }
+            }
+            let Some(forces) =
+                dense::lu_solve(&jnr_t, &rhs).map_err(IdentificationError::Solver)?
+            else {
                 return Ok(None);
             };
             let mut out = *k.force;

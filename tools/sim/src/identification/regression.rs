@@ -24,9 +24,8 @@
 //! the identifiable combinations are β = θ_1 + K·θ_2.
 
 use super::IdentificationError;
+use crate::dense::{self, Matrix};
 use crate::trajectory::State;
-use faer::linalg::solvers::SolveLstsq;
-use faer::{Mat, MatRef};
 use parakin_kernel::{Mechanism, Role};
 use parakin_runtime::{DriveModel, DriveSet, SplitMix64};
 
@@ -242,7 +241,7 @@ pub fn layout<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: us
     let mut rng = SplitMix64::new(seed);
     // w is (states·N) × columns: k < states, r < N and c < columns, every row of
     // joint_rows holding the layout's columns.
-    let mut w = Mat::<f64>::zeros(states * N, columns);
+    let mut w = Matrix::zeros(states * N, columns);
     for k in 0..states {
         let s = State {
             q: M::RANGES.map(|[lo, hi]| lo + (hi - lo) * rng.uniform()),
@@ -272,9 +271,9 @@ pub fn layout<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: us
             w[(r, c)] /= norm;
         }
     }
-    let qr = w.col_piv_qr();
-    let r_factor = qr.R();
-    let (forward, _) = qr.P().arrays();
+    let qr = dense::col_piv_qr(&w).map_err(IdentificationError::Solver)?;
+    let r_factor = &qr.r;
+    let forward = qr.forward.as_slice();
     // R is min(rows, columns) × columns (upper trapezoidal), w at least 1 × 1 (above):
     // its diagonal up to min(rows, columns), and rank + d < columns below.
     let diagonal = columns.min(w.nrows());
@@ -321,8 +320,8 @@ pub fn layout<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: us
 
 /// The 2-norm condition number σ_max/σ_min of `w` with its columns normalised to unit
 /// length (faer's singular values); infinite when a column or σ_min is zero.
-pub fn condition_number(w: MatRef<'_, f64>) -> Result<f64, IdentificationError> {
-    let mut scaled = w.to_owned();
+pub fn condition_number(w: &Matrix) -> Result<f64, IdentificationError> {
+    let mut scaled = w.clone();
     for c in 0..w.ncols() {
         let n = (0..w.nrows())
             .map(|r| w[(r, c)].powi(2))
@@ -335,9 +334,7 @@ pub fn condition_number(w: MatRef<'_, f64>) -> Result<f64, IdentificationError> 
             scaled[(r, c)] /= n;
         }
     }
-    let sigma = scaled
-        .singular_values()
-        .map_err(|e| IdentificationError::Solver(format!("{e:?}")))?;
+    let sigma = dense::singular_values(&scaled).map_err(IdentificationError::Solver)?;
     let max = sigma.first().copied().unwrap_or(0.0);
     let min = sigma.last().copied().unwrap_or(0.0);
     Ok(if min > 0.0 { max / min } else { f64::INFINITY })
@@ -361,22 +358,19 @@ pub struct Fit {
 /// columns), with the standard deviations from faer's thin SVD of W. `variance_inflation`
 /// (≥ 1) accounts for rows that are not independent (see the module doc of
 /// `identification`).
-pub fn solve(
-    w: MatRef<'_, f64>,
-    b: &[f64],
-    variance_inflation: f64,
-) -> Result<Fit, IdentificationError> {
+pub fn solve(w: &Matrix, b: &[f64], variance_inflation: f64) -> Result<Fit, IdentificationError> {
     let (m, n) = (w.nrows(), w.ncols());
     if m <= n || b.len() != m {
         return Err(IdentificationError::Rank { rank: m.min(n) });
     }
-    // rhs is m × 1, b.len() = m (above); x is n × 1, the solution's rows.
-    let mut rhs = Mat::<f64>::zeros(m, 1);
-    for (i, &v) in b.iter().enumerate() {
-        rhs[(i, 0)] = v;
+    let values = dense::least_squares(w, b).map_err(IdentificationError::Solver)?;
+    if values.len() != n {
+        return Err(IdentificationError::Length {
+            what: "the least-squares solution",
+            expected: n,
+            found: values.len(),
+        });
     }
-    let x = w.col_piv_qr().solve_lstsq(&rhs);
-    let values: Vec<f64> = (0..n).map(|i| x[(i, 0)]).collect();
     let residual: Vec<f64> = b
         .iter()
         .enumerate()
@@ -389,20 +383,14 @@ pub fn solve(
         })
         .collect();
     let s2 = residual.iter().map(|r| r * r).sum::<f64>() / (m - n) as f64;
-    let svd = w
-        .thin_svd()
-        .map_err(|e| IdentificationError::Solver(format!("{e:?}")))?;
-    let sigma = svd.S().column_vector();
-    let v = svd.V();
+    let svd = dense::thin_svd(w).map_err(IdentificationError::Solver)?;
+    let (sigma, v) = (&svd.singular_values, &svd.v);
     let standard_deviations = (0..n)
         .map(|i| {
             let var: f64 = (0..n)
-                .map(|k| {
-                    if sigma[k] > 0.0 {
-                        (v[(i, k)] / sigma[k]).powi(2)
-                    } else {
-                        f64::INFINITY
-                    }
+                .map(|k| match sigma.get(k) {
+                    Some(&s) if s > 0.0 => (v[(i, k)] / s).powi(2),
+                    _ => f64::INFINITY,
                 })
                 .sum();
             (s2 * var * variance_inflation.max(1.0)).sqrt()

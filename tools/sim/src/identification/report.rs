@@ -395,6 +395,7 @@ where
 }
 
 /// [`run`] for the compiled reference robot.
+#[cfg(feature = "host")]
 pub fn run_reference(
     scenario: &Scenario,
     options: &Options,

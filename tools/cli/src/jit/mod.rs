@@ -1,0 +1,156 @@
+//! Specialisation of a spec that is not built into this parakin, at run time.
+//!
+//! The plant, the planner, the controllers and the identification's data collection are
+//! generic over a mechanism's fixed-size kernels, so running them on a new spec means
+//! compiling them for it. [`specialise`] builds, once per spec text, the smallest unit that
+//! must be monomorphised: a `cdylib` of the spec's generated kernels (generated here, by
+//! this binary's own code generator), the embeddable crates (`parakin-kernel`,
+//! `parakin-distribution`, `parakin-runtime`) and the generic part of `parakin-sim` (no
+//! faer, nalgebra, plots or command line), behind the narrow C interface of [`abi`]. It
+//! loads the library with `libloading`; the dense solves run back in this binary
+//! (`parakin_sim::dense`), and so do the reports.
+//!
+//! **Sources.** The crates' sources travel inside this binary (embedded at build time:
+//! `build.rs`), and are written into the cache, so an installed `parakin` needs no checkout.
+//!
+//! **Cache** ([`cache`]): `$PARAKIN_CACHE_DIR`, else the user's cache directory
+//! (`$XDG_CACHE_HOME/parakin` or `~/.cache/parakin`; `~/Library/Caches/parakin` on macOS,
+//! `%LOCALAPPDATA%\parakin` on Windows), then `jit/VERSION-BUILD/` for this parakin's
+//! version and build (a hash of every source that shapes the library), one folder per spec
+//! text under `specs/NAME-HASH/`, one cargo target folder for all of them (the dependencies
+//! are compiled once). An entry is loaded only if its key (version, build, spec hash),
+//! interface version and content hash all match; otherwise it is rebuilt. Builds hold a lock
+//! file, and finished libraries are moved into place by rename, so two processes never see
+//! a half-written entry.
+//!
+//! A Rust toolchain (`cargo`, or `$CARGO`) is needed the first time a spec is specialised;
+//! later runs load the cached library without it.
+
+pub mod abi;
+mod build;
+pub mod cache;
+mod library;
+
+pub use library::{Sampler, Specialised};
+
+use std::fmt;
+
+/// The embedded sources (written by `build.rs`).
+mod sources {
+    include!(concat!(env!("OUT_DIR"), "/jit_sources.rs"));
+}
+
+/// This build's id: a hash of the version and every source the library is built from.
+pub fn build_id() -> &'static str {
+    sources::BUILD_ID
+}
+
+/// Whether to show the progress of a build on stderr.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Progress {
+    /// A live status line on a terminal, one plain line otherwise.
+    Stderr,
+    /// Nothing.
+    Silent,
+}
+
+/// Why a spec could not be specialised.
+#[derive(Debug)]
+pub enum JitError {
+    /// No Rust toolchain to build with.
+    NoToolchain {
+        /// The mechanism.
+        mechanism: String,
+        /// The program tried.
+        cargo: String,
+        /// Why it could not be run.
+        reason: String,
+    },
+    /// The build failed; its output is in `log`.
+    BuildFailed {
+        /// The mechanism.
+        mechanism: String,
+        /// cargo's exit status.
+        status: String,
+        /// The build's output.
+        log: std::path::PathBuf,
+        /// Its last lines.
+        tail: String,
+    },
+    /// A file of the cache could not be read or written.
+    Io(String),
+    /// The built library does not load or answer as it must.
+    Library(String),
+    /// The spec does not generate.
+    Spec(String),
+}
+
+impl fmt::Display for JitError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            JitError::NoToolchain {
+                mechanism,
+                cargo,
+                reason,
+            } => write!(
+                f,
+                "mechanism `{mechanism}` is not built into this parakin, and compiling its \
+                 kernels for the plant and the controllers needs a Rust toolchain: `{cargo}` \
+                 could not be run ({reason}). Install one (https://rustup.rs) or point $CARGO \
+                 at cargo; it is needed once per spec. Without it, `eval`, `fk`, `swing` and \
+                 `workspace` still work on this spec (they interpret it)"
+            ),
+            JitError::BuildFailed {
+                mechanism,
+                status,
+                log,
+                tail,
+            } => write!(
+                f,
+                "building the kernels of `{mechanism}` failed ({status}); the build's output \
+                 is in {}{}",
+                log.display(),
+                if tail.is_empty() {
+                    String::new()
+                } else {
+                    format!(", ending:\n{tail}")
+                }
+            ),
+            JitError::Io(m) | JitError::Library(m) | JitError::Spec(m) => f.write_str(m),
+        }
+    }
+}
+
+impl std::error::Error for JitError {}
+
+/// The specialised library of the spec `text` (reported as `shown`): loaded from the cache,
+/// or built first (then `progress` says how far the build is).
+pub fn specialise(text: &str, shown: &str, progress: Progress) -> Result<Specialised, JitError> {
+    let mechanism = parakin_model::parse(text, shown).map_err(|e| JitError::Spec(e.to_string()))?;
+    let cache = cache::Cache::from_env()?;
+    let entry = cache.entry(&mechanism.name, text);
+    match Specialised::load(&entry) {
+        Ok(library) => return Ok(library),
+        Err(cache::Stale::Missing) => {}
+        Err(cache::Stale::Damaged(why)) => {
+            if progress == Progress::Stderr {
+                eprintln!(
+                    "parakin: the cached kernels of `{}` are not usable ({why}); rebuilding",
+                    mechanism.name
+                );
+            }
+        }
+    }
+    let _lock = cache.lock()?;
+    // Another process may have built it while this one waited for the lock.
+    if let Ok(library) = Specialised::load(&entry) {
+        return Ok(library);
+    }
+    build::build(&cache, &entry, &mechanism, text, shown, progress)?;
+    Specialised::load(&entry).map_err(|e| {
+        JitError::Library(format!(
+            "the library just built for `{}` does not load: {e}",
+            mechanism.name
+        ))
+    })
+}
