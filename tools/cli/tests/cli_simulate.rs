@@ -1,5 +1,5 @@
 //! `parakin simulate`: the paper's closed loop for the reference robot (equal to the
-//! experiment run in process), for a spec that is not built in (compiled on the fly), and
+//! experiment run in process), for a spec that is not built in (specialised at run time), and
 //! its bad input.
 
 use parakin_runtime::{ControlConfig, Strategy};
@@ -8,9 +8,14 @@ use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+/// parakin, its specialised kernels cached where `cli_jit`'s are (built once per run).
 fn parakin(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_parakin"))
         .args(args)
+        .env(
+            "PARAKIN_CACHE_DIR",
+            Path::new(env!("CARGO_TARGET_TMPDIR")).join("parakin-jit-cache"),
+        )
         .output()
         .expect("parakin runs")
 }
@@ -129,8 +134,7 @@ fn the_faults_scenario_reports_what_each_guard_handled() {
 #[test]
 fn a_spec_that_is_not_built_in_is_compiled_and_simulated() {
     // The embed example's robot (massless carriages, 3 DOF, 4 actuators) along its default
-    // trajectory: parakin builds a parakin with its kernels (minutes the first time) and
-    // runs the command there.
+    // trajectory: parakin specialises its kernels at run time (src/jit).
     let out = scratch("embed");
     let spec = root().join("examples/embed/robot.toml");
     let o = parakin(&[

@@ -204,6 +204,36 @@ pub fn build(
     Ok(())
 }
 
+/// Makes cargo rebuild the entry's library next time (its built files and fingerprints
+/// removed), for a built file that does not load.
+pub fn forget(cache: &Cache, entry: &Entry) {
+    let package = package(entry);
+    let release = cache.target().join("release");
+    let _ = std::fs::remove_file(built_library(cache, entry));
+    for dir in [release.join(".fingerprint"), release.join("deps")] {
+        let Ok(listing) = std::fs::read_dir(&dir) else {
+            continue;
+        };
+        for item in listing.flatten() {
+            let name = item.file_name().to_string_lossy().into_owned();
+            let ours = name.starts_with(&format!("{package}-"))
+                || name.starts_with(&format!(
+                    "{}{}-",
+                    std::env::consts::DLL_PREFIX,
+                    package.replace('-', "_")
+                ));
+            if ours {
+                let path = item.path();
+                let _ = if path.is_dir() {
+                    std::fs::remove_dir_all(path)
+                } else {
+                    std::fs::remove_file(path)
+                };
+            }
+        }
+    }
+}
+
 /// Runs cargo on the entry's crate, its output appended to `log`; whether it succeeded,
 /// the output's last lines and the exit status.
 fn cargo(
@@ -238,6 +268,7 @@ fn cargo(
         cargo: program.to_string_lossy().into_owned(),
         reason: e.to_string(),
     })?;
+    status.started();
     let (sender, receiver) = std::sync::mpsc::channel::<String>();
     let mut readers = Vec::new();
     if let Some(out) = child.stderr.take() {
@@ -283,8 +314,10 @@ fn cargo(
 /// The progress of a build on stderr.
 struct Status {
     mechanism: String,
+    log: PathBuf,
     terminal: bool,
     silent: bool,
+    announced: bool,
     start: Instant,
     compiled: usize,
     current: String,
@@ -293,22 +326,29 @@ struct Status {
 impl Status {
     fn new(mechanism: &str, log: &Path, progress: Progress) -> Self {
         let silent = progress == Progress::Silent;
-        let terminal = !silent && std::io::stderr().is_terminal();
-        if !silent && !terminal {
-            eprintln!(
-                "parakin: compiling the kernels of `{mechanism}` (not built into this parakin; \
-                 once per spec text, about a minute the first time); log: {}",
-                log.display()
-            );
-        }
         Self {
             mechanism: mechanism.to_string(),
-            terminal,
+            log: log.to_path_buf(),
+            terminal: !silent && std::io::stderr().is_terminal(),
             silent,
+            announced: false,
             start: Instant::now(),
             compiled: 0,
             current: "starting cargo".into(),
         }
+    }
+
+    /// Once cargo runs: off a terminal, the one plain line.
+    fn started(&mut self) {
+        if !self.silent && !self.terminal && !self.announced {
+            eprintln!(
+                "parakin: compiling the kernels of `{}` (not built into this parakin; once per \
+                 spec text, about a minute the first time); log: {}",
+                self.mechanism,
+                self.log.display()
+            );
+        }
+        self.announced = true;
     }
 
     fn line(&mut self, line: &str) {

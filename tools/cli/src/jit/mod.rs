@@ -147,10 +147,18 @@ pub fn specialise(text: &str, shown: &str, progress: Progress) -> Result<Special
         return Ok(library);
     }
     build::build(&cache, &entry, &mechanism, text, shown, progress)?;
-    Specialised::load(&entry).map_err(|e| {
-        JitError::Library(format!(
-            "the library just built for `{}` does not load: {e}",
-            mechanism.name
-        ))
-    })
+    match Specialised::load(&entry) {
+        Ok(library) => Ok(library),
+        // cargo's own copy may be the damaged one: built again from scratch, once.
+        Err(_) => {
+            build::forget(&cache, &entry);
+            build::build(&cache, &entry, &mechanism, text, shown, progress)?;
+            Specialised::load(&entry).map_err(|e| {
+                JitError::Library(format!(
+                    "the library just built for `{}` does not load: {e}",
+                    mechanism.name
+                ))
+            })
+        }
+    }
 }
