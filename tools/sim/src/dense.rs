@@ -53,7 +53,7 @@ impl Matrix {
     }
 
     /// Entry (r, c), `None` outside the matrix.
-    pub fn get(&self, r: usize, c: usize) -> Option<f64> {
+    pub fn entry(&self, r: usize, c: usize) -> Option<f64> {
         if r < self.rows && c < self.columns {
             self.values.get(r * self.columns + c).copied()
         } else {
@@ -157,7 +157,7 @@ pub struct Host;
 
 #[cfg(feature = "host")]
 fn to_faer(w: &Matrix) -> faer::Mat<f64> {
-    faer::Mat::from_fn(w.nrows(), w.ncols(), |r, c| w.get(r, c).unwrap_or(f64::NAN))
+    faer::Mat::from_fn(w.nrows(), w.ncols(), |r, c| w.entry(r, c).unwrap_or(f64::NAN))
 }
 
 #[cfg(feature = "host")]
