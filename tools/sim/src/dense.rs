@@ -157,7 +157,9 @@ pub struct Host;
 
 #[cfg(feature = "host")]
 fn to_faer(w: &Matrix) -> faer::Mat<f64> {
-    faer::Mat::from_fn(w.nrows(), w.ncols(), |r, c| w.entry(r, c).unwrap_or(f64::NAN))
+    faer::Mat::from_fn(w.nrows(), w.ncols(), |r, c| {
+        w.entry(r, c).unwrap_or(f64::NAN)
+    })
 }
 
 #[cfg(feature = "host")]

@@ -368,7 +368,7 @@ impl Status {
     fn tick(&self) {
         if self.terminal {
             eprint!(
-                "\r\x1b[2Kparakin: specialising `{}` — {} ({} crates, {:.0} s)",
+                "\r\x1b[2Kparakin: specialising `{}` — {} ({} compiled, {:.0} s)",
                 self.mechanism,
                 self.current,
                 self.compiled,
