@@ -95,22 +95,23 @@ fn variant(dir: &Path, tag: &str, edit: impl Fn(&str) -> String) -> PathBuf {
     path
 }
 
-/// The entries of the cache: its `jit/*/specs/*` folders.
+/// This parakin's folder of the cache (its version and build).
+fn this_build(cache: &Path) -> PathBuf {
+    cache.join("jit").join(format!(
+        "{}-{}",
+        env!("CARGO_PKG_VERSION"),
+        parakin::jit::build_id()
+    ))
+}
+
+/// The entries of this build in the cache: its `specs/*` folders.
 fn entries(cache: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    for build in std::fs::read_dir(cache.join("jit"))
+    let mut out: Vec<PathBuf> = std::fs::read_dir(this_build(cache).join("specs"))
         .into_iter()
         .flatten()
         .flatten()
-    {
-        for entry in std::fs::read_dir(build.path().join("specs"))
-            .into_iter()
-            .flatten()
-            .flatten()
-        {
-            out.push(entry.path());
-        }
-    }
+        .map(|e| e.path())
+        .collect();
     out.sort();
     out
 }
@@ -163,12 +164,33 @@ fn simulate(cache: &Path, spec: &Path, out: &Path, dir: &Path) -> (Value, String
 fn a_new_spec_is_specialised_once_per_text_and_a_bad_entry_rebuilt() {
     let dir = scratch("specialise");
     let cache = shared_cache();
+    // Earlier builds' folders (of other sources) are of no use to this run.
+    for build in std::fs::read_dir(cache.join("jit"))
+        .into_iter()
+        .flatten()
+        .flatten()
+    {
+        if build.path() != this_build(&cache) {
+            let _ = std::fs::remove_dir_all(build.path());
+        }
+    }
     let copy = variant(&dir, "copy", str::to_string);
     // The same name, one mass edited: a spec of its own.
     let heavier = variant(&dir, "heavier", |t| {
         assert!(t.contains("mass = 2.5"), "the platform's mass in the spec");
         t.replacen("mass = 2.5", "mass = 3.5", 1)
     });
+    // This test builds its two entries (an earlier run's are removed; the dependencies
+    // stay compiled).
+    for spec in [&copy, &heavier] {
+        let text = std::fs::read_to_string(spec).expect("spec");
+        let hash = format!("{:016x}", parakin_codegen::emit::spec_hash(&text));
+        for entry in entries(&cache) {
+            if entry.to_string_lossy().ends_with(&hash) {
+                std::fs::remove_dir_all(&entry).expect("remove an earlier run's entry");
+            }
+        }
+    }
 
     // The built-in kernels' figures, then the specialised copy's: the same.
     let builtin_spec = root().join("model/specs/planar_3rpr.toml");

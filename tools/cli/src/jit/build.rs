@@ -249,6 +249,9 @@ fn cargo(
     command
         .args(["build", "--release", "--color", "never", "--manifest-path"])
         .arg(entry.dir().join("Cargo.toml"))
+        // cargo's configuration from the cache's folders and the user's, not from
+        // wherever parakin was started.
+        .current_dir(entry.dir())
         .env("CARGO_TARGET_DIR", cache.target())
         .env("CARGO_TERM_PROGRESS_WHEN", "never")
         .stdin(Stdio::null())
