@@ -4,8 +4,8 @@
 //! The generic code (plant, experiment, identification) builds a [`Matrix`] and calls the
 //! functions here; they hand it to a [`Backend`]. With the `host` feature the backend is
 //! faer and nalgebra ([`Host`]). Without it — the specialised build of one spec that
-//! `parakin simulate` loads at run time — faer and nalgebra are not compiled at all: the
-//! loading program [`install`]s a backend that forwards to its own faer and nalgebra, so
+//! `parakin simulate` loads at run time — faer is not compiled at all: the loading
+//! program [`install`]s a backend that forwards to its own faer and nalgebra, so
 //! the same code computes the same figures on either side.
 
 use std::sync::OnceLock;

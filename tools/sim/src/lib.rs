@@ -13,10 +13,10 @@
 //! nothing.
 //!
 //! **Features.** `host` (default) adds what only the installed tools need: the evaluators
-//! and cycles (the symbolic engine, nalgebra), trajectory descriptions (the spec model),
-//! the reference robot's runs, and the [`dense`] backend on faer and nalgebra. Without it
+//! and cycles (the symbolic engine), trajectory descriptions (the spec model), the
+//! reference robot's runs, and the [`dense`] backend on faer and nalgebra. Without it
 //! the crate is the generic code alone — plant, trajectories, experiment, faults,
-//! identification — on the embeddable crates and `std`: what `parakin simulate` compiles
+//! identification — on the embeddable crates, nalgebra and `std`: what `parakin simulate` compiles
 //! for a spec at run time, with the dense solves left to the program that loads it.
 #![deny(missing_docs)]
 // No panics on user input: no unwrap, expect or unchecked index outside tests.

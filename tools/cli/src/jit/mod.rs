@@ -6,7 +6,7 @@
 //! must be monomorphised: a `cdylib` of the spec's generated kernels (generated here, by
 //! this binary's own code generator), the embeddable crates (`parakin-kernel`,
 //! `parakin-distribution`, `parakin-runtime`) and the generic part of `parakin-sim` (no
-//! faer, nalgebra, plots or command line), behind the narrow C interface of [`abi`]. It
+//! faer, plots or command line; nalgebra for the identification's small matrices), behind the narrow C interface of [`abi`]. It
 //! loads the library with `libloading`; the dense solves run back in this binary
 //! (`parakin_sim::dense`), and so do the reports.
 //!
