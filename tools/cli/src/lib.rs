@@ -13,8 +13,11 @@
 
 pub mod atomic;
 pub mod cli;
+pub mod draw;
 pub mod export;
 pub mod jit;
+pub mod limits;
+pub mod names;
 pub mod plot;
 pub mod report;
 pub mod workspace;

@@ -59,7 +59,13 @@ fn the_reference_robot_gives_the_experiment_s_figures() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(stdout.contains("scenario: mismatch"), "{stdout}");
-    assert!(stdout.contains("F6,7 peak"), "{stdout}");
+    // The redundant drives by number and name, the reference robot's 1.5 kg payload.
+    assert!(stdout.contains("int peak"), "{stdout}");
+    assert!(
+        stdout.contains("internal force error, of the redundant drives #6 l1, #7 l2"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("payload: 1.5 kg on `A`"), "{stdout}");
     let s = summary(&out);
     assert_eq!(s["mechanism"], "three_platform");
     assert_eq!(s["scenario"], "mismatch");
@@ -88,7 +94,7 @@ fn the_reference_robot_gives_the_experiment_s_figures() {
     assert!(out.join("mismatch_active_internal_force.csv").is_file());
     // No guard acted: every count in simulate.json is zero.
     let guards = got["guards"].as_object().expect("guards");
-    assert_eq!(guards.len(), 10);
+    assert_eq!(guards.len(), parakin_runtime::GuardCounts::NAMES.len());
     assert!(guards.values().all(|c| c == 0), "{guards:?}");
 }
 
@@ -169,7 +175,19 @@ fn a_spec_that_is_not_built_in_is_compiled_and_simulated() {
             .unwrap_or(0.0)
     };
     assert!(peak("active_internal_force") < peak("force_position_hybrid"));
-    assert!(out.join("fig13_nominal.png").is_file());
+    for figure in [
+        "desired_forces_nominal.png",
+        "internal_force_error_nominal.png",
+        "drive_error_nominal.png",
+    ] {
+        assert!(out.join(figure).is_file(), "{figure}");
+    }
+    assert!(!out.join("fig13_nominal.png").exists());
+    // The drives by number and name, the redundant one as what it is.
+    assert_eq!(s["names"]["redundant"][0], "#4 leg4");
+    assert_eq!(s["names"]["q"][0], "x");
+    let csv = std::fs::read_to_string(out.join("nominal_force_position_hybrid.csv")).expect("csv");
+    assert!(csv.starts_with("t,desired1_leg1,"), "{}", &csv[..60]);
 }
 
 #[test]

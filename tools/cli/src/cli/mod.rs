@@ -2,9 +2,11 @@
 //! the subcommands.
 
 mod bench;
+mod check;
 mod codegen;
 mod compiled;
 mod desired;
+mod draw;
 mod eval;
 mod export;
 mod fk;
@@ -36,8 +38,16 @@ struct Cli {
 enum Command {
     /// Time the kernels, the kernel cycle, the controllers and the plant, with baselines.
     Bench(bench::Args),
+    /// Check a spec for everything that makes it doubtful, not only invalid: forces at home
+    /// against the limits, strokes at the range corners, the conditioning of J_nr over the
+    /// ranges, drivetrain modes against the 1 kHz loop, masses and inertias out of scale.
+    /// Exits 0 clean, 1 with warnings, 2 with errors. The first thing to run on a new spec.
+    Check(check::Args),
     /// Print the Rust source generated for a spec (the embedded reference robot by default).
     Codegen(codegen::Args),
+    /// Draw the mechanism: bodies, frames, points, limbs, base and end effector, labelled
+    /// from the spec, at home, `--q` or along a `--trajectory` (PNG or SVG).
+    Draw(draw::Args),
     /// Evaluate kinematics (and dynamics) at a configuration and print JSON.
     Eval(eval::Args),
     /// Export a spec for an independent simulator (MuJoCo MJCF).
@@ -189,7 +199,12 @@ pub fn run_with<R: Registry>() -> ExitCode {
             return jit::run_in_build(args.spec.spec.as_deref(), "tune");
         }
         Command::Bench(args) => bench::run(&args),
+        Command::Check(args) => match check::run(&args) {
+            Ok(code) => return code,
+            Err(e) => Err(e),
+        },
         Command::Codegen(args) => codegen::run(&args),
+        Command::Draw(args) => draw::run(&args),
         Command::Eval(args) => eval::run(&args),
         Command::Export(args) => export::run(&args),
         Command::Fk(args) => fk::run(&args),

@@ -12,7 +12,7 @@ use super::desired::Desired;
 use super::runs::{Progress, run_jobs};
 use super::{CliError, SpecArg};
 use crate::report;
-use parakin_kernel::{Mechanism, MechanismVisitor, Role};
+use parakin_kernel::{Mechanism, MechanismVisitor};
 use parakin_runtime::{ControlConfig, GuardCounts, Strategy};
 use parakin_sim::experiment::{GainRule, RunOptions, RunResult, Scenario, run};
 use parakin_sim::faults::Injected;
@@ -34,12 +34,19 @@ pub struct Args {
     /// `nn_synchronous_coordination`, `identified_model`) or `all`.
     #[arg(long, default_value = "all")]
     strategy: String,
-    /// `nominal` (plant = model), `mismatch` (plant masses +15 %, a 1.5 kg payload on the
-    /// end effector, friction unknown to the controllers) or `faults` (the nominal plant with
-    /// NaN readings, 100 σ spikes, a 50 ms force-sensor dropout and a request beyond a
-    /// drive's limit injected between the plant and the controllers).
+    /// `nominal` (plant = model), `mismatch` (plant masses +15 %, a payload unknown to
+    /// the controllers on the end effector — a quarter of its mass unless `--payload`
+    /// says otherwise: 1.5 kg on the reference robot's 6 kg platform A — and friction
+    /// unknown to them) or `faults` (the nominal plant with NaN readings, 100 σ spikes, a
+    /// 50 ms force-sensor dropout and a request beyond a drive's limit injected between
+    /// the plant and the controllers).
     #[arg(long, default_value = "nominal")]
     scenario: String,
+    /// The mismatch payload, kg, at the end effector's origin (only with `--scenario
+    /// mismatch`); default a quarter of the end effector's mass
+    /// (`parakin_sim::experiment::MISMATCH_PAYLOAD_SHARE`).
+    #[arg(long, value_name = "KG", allow_hyphen_values = true)]
+    payload: Option<f64>,
     /// Directory for simulate.json, the CSV time series and the PNG plots.
     #[arg(long, default_value = "out")]
     out: PathBuf,
@@ -85,15 +92,73 @@ fn strategies(name: &str) -> Result<Vec<Strategy>, CliError> {
         })
 }
 
-fn scenario(name: &str) -> Result<Scenario, CliError> {
+/// The scenario `name` for `mechanism`: the mismatch's payload `payload` kg, or
+/// [`parakin_sim::experiment::MISMATCH_PAYLOAD_SHARE`] of the end effector's mass.
+pub fn scenario(
+    name: &str,
+    mechanism: &parakin_model::Mechanism,
+    payload: Option<f64>,
+) -> Result<Scenario, CliError> {
+    if let Some(kg) = payload {
+        if name != "mismatch" {
+            return Err(CliError::Message(format!(
+                "--payload is the mismatch scenario's payload; the `{name}` scenario has none \
+                 (give --scenario mismatch)"
+            )));
+        }
+        if !(kg.is_finite() && kg >= 0.0) {
+            return Err(CliError::Message(format!(
+                "--payload must be a mass of 0 kg or more, got {kg}"
+            )));
+        }
+    }
     match name {
         "nominal" => Ok(Scenario::NOMINAL),
-        "mismatch" => Ok(Scenario::MISMATCH),
+        "mismatch" => {
+            let rule = Scenario::mismatch_for(end_effector_mass(mechanism));
+            Ok(Scenario {
+                payload: payload.unwrap_or(rule.payload),
+                ..rule
+            })
+        }
         "faults" => Ok(Scenario::FAULTS),
         other => Err(CliError::Message(format!(
             "unknown scenario `{other}`: give `nominal`, `mismatch` or `faults`"
         ))),
     }
+}
+
+/// The mass of the end effector (`[mechanism] end_effector`, or the deepest body), kg.
+pub fn end_effector_mass(mechanism: &parakin_model::Mechanism) -> f64 {
+    mechanism
+        .bodies
+        .get(mechanism.end_effector)
+        .and_then(|b| b.inertia)
+        .map_or(0.0, |i| i.mass)
+}
+
+/// The plan along `desired` (every 10 ms, at the nominal parameters: the minimum-norm
+/// forces f_r the controllers distribute, before they are clipped to the limits) against
+/// the actuators' limits and strokes; the warnings printed before the runs start, the
+/// first saying so when the plan breaks a limit at the start already.
+fn check_plan(
+    mechanism: &parakin_model::Mechanism,
+    desired: &Desired,
+) -> Result<crate::limits::LimitScan, CliError> {
+    let evaluator = parakin_sim::evaluator::Interpreted::new(mechanism.clone());
+    let steps = (desired.duration() / 0.01).ceil().max(1.0) as usize;
+    let table = super::swing::swing_table(&evaluator, mechanism, desired, steps)?;
+    let scan = table.limits;
+    if scan.over_at_start() {
+        eprintln!(
+            "warning: the plan breaks an actuator's limit at the start already (t = 0 s, \
+             q = {}): the controllers clip it to the limit from the first period, and the \
+             run cannot track it",
+            table.names.state(&desired.sample(0.0).q)
+        );
+    }
+    scan.print();
+    Ok(scan)
 }
 
 /// Every 10 ms of `desired`, the dyads of `mechanism` within reach and away from their
@@ -119,11 +184,13 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
         return Err(CliError::Message("--substeps must be at least 1".into()));
     }
     let strategies = strategies(&args.strategy)?;
-    let scenario = scenario(&args.scenario)?;
     let (text, name) = args.spec.source()?;
     let mechanism = args.spec.mechanism()?;
+    let scenario = scenario(&args.scenario, &mechanism, args.payload)?;
+    let names = crate::names::Names::of(&mechanism);
     let desired = Desired::choose(&mechanism, args.trajectory.as_deref())?;
     dyads_along(&mechanism, &desired)?;
+    let limits = check_plan(&mechanism, &desired)?;
     let options = RunOptions {
         gains: gain_rule(&args.gains)?,
         substeps: args.substeps,
@@ -131,8 +198,10 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
         end: desired.duration(),
         ..RunOptions::default()
     };
-    let reference = args.spec.spec.is_none()
-        || text == parakin_model::REFERENCE_SPEC && matches!(desired, Desired::Swing(_));
+    // The paper's figures beside the reference robot's, along its swing, with its payload.
+    let reference = (args.spec.spec.is_none()
+        || text == parakin_model::REFERENCE_SPEC && matches!(desired, Desired::Swing(_)))
+        && (scenario.payload == 0.0 || scenario.payload == Scenario::MISMATCH.payload);
     let jobs: Vec<(Scenario, Strategy)> = strategies.iter().map(|&s| (scenario, s)).collect();
     let visitor = Simulation {
         desired: &desired,
@@ -155,15 +224,20 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
         desired.label(),
         desired.duration()
     );
+    if scenario.payload > 0.0 {
+        let body = mechanism
+            .bodies
+            .get(mechanism.end_effector)
+            .map_or("?", |b| b.name.as_str());
+        println!(
+            "payload: {} kg on `{body}`, unknown to the controllers",
+            crate::names::short(scenario.payload)
+        );
+    }
     println!(
         "{}",
         // The paper has no figures of the faults.
-        report::table_for(
-            scenario.name,
-            &rows,
-            &outcome.force,
-            reference && !scenario.faults
-        )
+        report::table_for(scenario.name, &rows, &names, reference && !scenario.faults)
     );
     println!("{}", guards_table(&outcome.results, scenario.faults));
     for result in &outcome.results {
@@ -172,11 +246,17 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
             result.scenario.name,
             result.strategy.key()
         ));
-        crate::atomic::write(&path, report::csv(result)).map_err(CliError::Message)?;
+        crate::atomic::write(&path, report::csv(result, &names)).map_err(CliError::Message)?;
     }
-    report::plots(&args.out, scenario.name, &rows, &outcome.force).map_err(CliError::Message)?;
-    let json = serde_json::to_string_pretty(&summary(&mechanism.name, scenario, &outcome.results))
-        .map_err(|e| CliError::Message(e.to_string()))?;
+    report::strategy_plots(&args.out, scenario.name, &rows, &names, desired.label())
+        .map_err(CliError::Message)?;
+    let mut json = summary(&mechanism.name, scenario, &outcome.results);
+    if let Value::Object(map) = &mut json {
+        map.insert("payload_kg".into(), json!(scenario.payload));
+        map.insert("names".into(), names_json(&names));
+        map.insert("warnings".into(), limits.warnings_json());
+    }
+    let json = serde_json::to_string_pretty(&json).map_err(|e| CliError::Message(e.to_string()))?;
     let path = args.out.join("simulate.json");
     crate::atomic::write(&path, json + "\n").map_err(CliError::Message)?;
     println!(
@@ -283,6 +363,17 @@ fn guards_table(results: &[RunResult], faults: bool) -> String {
     out
 }
 
+/// The drives by number and name: all, the redundant ones (the internal force error's),
+/// and the coordinates, with units.
+fn names_json(names: &crate::names::Names) -> Value {
+    json!({
+        "q": names.coordinates,
+        "actuators": names.all().iter().map(|&i| names.actuator(i)).collect::<Vec<_>>(),
+        "force_units": names.actuators.iter().map(|a| a.force_unit).collect::<Vec<_>>(),
+        "redundant": names.redundant().iter().map(|&i| names.actuator(i)).collect::<Vec<_>>(),
+    })
+}
+
 fn counts_json(entries: impl IntoIterator<Item = (&'static str, u32)>) -> Value {
     Value::Object(
         entries
@@ -377,10 +468,9 @@ impl<const N: usize> Trajectory<N> for SwingIn<N> {
     }
 }
 
-/// What a simulation returns: the runs, and the redundant (force) drives' indices.
+/// What a simulation returns: the runs.
 struct Outcome {
     results: Vec<RunResult>,
-    force: Vec<usize>,
 }
 
 /// The runs of one command, for the mechanism the registry hands over.
@@ -427,12 +517,42 @@ impl MechanismVisitor for Simulation<'_> {
                 )?
             }
         };
-        let force = M::ROLES
-            .iter()
-            .enumerate()
-            .filter(|&(_, &role)| role == Role::Force)
-            .map(|(i, _)| i)
-            .collect();
-        Ok(Outcome { results, force })
+        Ok(Outcome { results })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The mismatch payload is a quarter of the end effector's mass: the paper's 1.5 kg on
+    /// the reference robot (so its tables do not change), 0.625 kg on the 2.5 kg platform
+    /// of the planar 3-RPR; `--payload` sets it, and only in the mismatch scenario.
+    #[test]
+    fn the_mismatch_payload_fits_the_machine() {
+        let reference = parakin_model::reference();
+        assert_eq!(
+            scenario("mismatch", &reference, None).ok(),
+            Some(Scenario::MISMATCH)
+        );
+        let planar = parakin_model::parse(
+            include_str!("../../../../model/specs/planar_3rpr.toml"),
+            "planar_3rpr.toml",
+        )
+        .expect("spec");
+        let s = scenario("mismatch", &planar, None).expect("scenario");
+        assert_eq!((s.payload, s.mass_scale), (0.625, 1.15));
+        assert_eq!(
+            scenario("mismatch", &planar, Some(0.4))
+                .map(|s| s.payload)
+                .ok(),
+            Some(0.4)
+        );
+        assert!(scenario("nominal", &planar, Some(0.4)).is_err());
+        assert!(scenario("mismatch", &planar, Some(-1.0)).is_err());
+        assert_eq!(
+            scenario("nominal", &planar, None).ok(),
+            Some(Scenario::NOMINAL)
+        );
     }
 }
