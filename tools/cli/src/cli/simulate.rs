@@ -320,15 +320,7 @@ fn specialised(
         |scenario, strategy| library.run(strategy, scenario, trajectory, control, options),
         Progress::OnTerminal,
     )?;
-    let force = library
-        .description()
-        .roles
-        .iter()
-        .enumerate()
-        .filter(|&(_, &role)| role == Role::Force)
-        .map(|(i, _)| i)
-        .collect();
-    Ok(Outcome { results, force })
+    Ok(Outcome { results })
 }
 
 /// The events the guards handled per strategy (`parakin_runtime::GuardCounts`), and in
