@@ -161,9 +161,7 @@ impl<const N: usize, const A: usize, const R: usize> HybridController<N, A, R> {
         let c = self.config;
         for (axis, &m) in self.axes.iter_mut().zip(inertia) {
             if !axis.drive.driven && m.is_finite() && m >= 0.0 {
-                let kpv = c.inertia_margin * m * c.velocity_bandwidth;
-                axis.gains.velocity_kp = kpv;
-                axis.gains.velocity_ki = kpv * c.velocity_bandwidth / 5.0;
+                (axis.gains.velocity_kp, axis.gains.velocity_ki) = AxisGains::paper_velocity(&c, m);
             }
         }
         self

@@ -62,6 +62,15 @@ pub struct Gains<const A: usize> {
     pub axes: [AxisGains; A],
 }
 
+impl AxisGains {
+    /// The paper's rule's velocity loop on the inertia `inertia` it accelerates:
+    /// (K_pv, K_iv) = (m·J·ω_v, K_pv·ω_v/5).
+    pub fn paper_velocity(config: &ControlConfig, inertia: f64) -> (f64, f64) {
+        let kpv = config.inertia_margin * inertia * config.velocity_bandwidth;
+        (kpv, kpv * config.velocity_bandwidth / 5.0)
+    }
+}
+
 impl<const A: usize> Gains<A> {
     /// The paper's rule (the gains tuned once on the reference robot, [`ControlConfig`]'s
     /// documentation): K_pv = m·J·ω_v with J the rotor inertia (or `loop_inertia[i]` for an
@@ -94,12 +103,12 @@ impl<const A: usize> Gains<A> {
                 None => (ideal_inertia, 0.0, 0.0),
             };
             let kpp = c.position_bandwidth;
-            let kpv = c.inertia_margin * inertia * c.velocity_bandwidth;
+            let (kpv, kiv) = AxisGains::paper_velocity(c, inertia);
             *g = AxisGains {
                 position_kp: kpp,
                 position_ki: kpp * kpp / 5.0,
                 velocity_kp: kpv,
-                velocity_ki: kpv * c.velocity_bandwidth / 5.0,
+                velocity_ki: kiv,
                 velocity_filter: f64::INFINITY,
                 servo_damping: damping,
                 force_pid: [c.force_kp, c.force_ki, c.force_kd],
