@@ -52,8 +52,14 @@ pub struct ControlConfig {
     /// The computation delay the synthesis's margins include, in control periods (typ. 0:
     /// the command computed from a sample applies from that sample on).
     pub computation_delay: f64,
+    /// How Δτ_R follows the position drives' errors (the paper's integration, or tracking
+    /// the regularised optimum).
+    pub coordination_update: CoordinationUpdate,
     /// Whether the controller's drive model includes the Coulomb friction.
     pub known_friction: bool,
+    /// γ, the per-period rate of the coordination's online estimate of the position
+    /// drives' Coulomb friction where the model does not know it (0: none, the paper's).
+    pub friction_adaptation: f64,
     /// v_c of the friction model's tanh, rad/s (0.1).
     pub coulomb_velocity: f64,
     /// Network learning rate η (paper: 0.01).
@@ -72,6 +78,20 @@ pub struct ControlConfig {
     pub network_lambda_max: f64,
 }
 
+/// How the coordination moves Δτ_R each period ([`crate::control::coordination`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CoordinationUpdate {
+    /// The paper's: Δτ_R ← (1 − μ)·Δτ_R + κ·λ·K_sync·e_d. Integrating e_d until
+    /// K_cᵀ·W_e·e_d = 0 (the leak aside) settles at the unregularised least squares
+    /// whatever W_u: all of the position drives' error that K_c can reach goes to the
+    /// redundant drives.
+    Integrating,
+    /// Δτ_R ← Δτ_R + κ·λ·(K_sync·(e_d + K_c·Δτ_R) − Δτ_R): tracks the minimiser of
+    /// ‖e₀ − K_c·Δτ_R‖²_{W_e} + ‖Δτ_R‖²_{W_u} for the position drives' uncorrected
+    /// error e₀ = e_d + K_c·Δτ_R, so that W_u weighs the redundant drives' share.
+    Tracking,
+}
+
 impl Default for ControlConfig {
     fn default() -> Self {
         Self {
@@ -87,7 +107,9 @@ impl Default for ControlConfig {
             coordination_bound: 20.0,
             coordination_regularisation: 1e-3,
             computation_delay: 0.0,
+            coordination_update: CoordinationUpdate::Integrating,
             known_friction: true,
+            friction_adaptation: 0.0,
             coulomb_velocity: 0.1,
             learning_rate: 0.01,
             momentum: 0.9,

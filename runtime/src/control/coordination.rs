@@ -10,24 +10,37 @@
 //!     K_sync = (K_cᵀ·W_e·K_c + W_u)⁻¹·K_cᵀ·W_e
 //! ```
 //!
-//! minimises ‖e_d − K_c·Δτ_R‖²_{W_e} + ‖Δτ_R‖²_{W_u}: the position drives' remaining
-//! error against the redundant drives' extra load. With W_u ≪ W_e (the paper's 1e-3) it
-//! moves nearly all of e_d onto the redundant drives — with one redundant drive, all of
-//! it, the parasitic internal force that Müller (ASME IDETC 2008) describes for
-//! model-based control of redundantly actuated machines under model error. With
-//! W_u = W_e it is the least-squares split of the model error over every drive (the
-//! minimum-norm error that still delivers the same generalised force), which relieves the
-//! position drives without concentrating their error on the redundant ones
-//! ([`super::ControlConfig::coordination_regularisation`], the synthesised default).
+//! minimises ‖e₀ − K_c·Δτ_R‖²_{W_e} + ‖Δτ_R‖²_{W_u} for the position drives' error e₀
+//! without correction: the position drives' remaining error against the redundant
+//! drives' extra load. With W_u = W_e it is the least-squares split of the model error
+//! over every drive, the smallest error vector that still delivers the generalised force
+//! the plant needs; with W_u ≪ W_e (the paper's 1e-3) nearly all of e₀ goes onto the
+//! redundant drives — with one redundant drive, all of it, the parasitic internal force
+//! that Müller (ASME IDETC 2008) describes for model-based control of redundantly
+//! actuated machines under model error.
 //!
-//! Applied as a static correction Δτ_R = K_sync·e_d each period, the loop has gain
-//! K_sync·K_c with a one-period delay (e_d reacts to Δτ_R in the next sample); so the
-//! correction is integrated with a leak μ: Δτ_R ← (1 − μ)·Δτ_R + κ·λ·K_sync·e_d, which
-//! converges at the rate κ per period on a static error, λ = 1 (strategy 3) or the
-//! network's weights (strategy 5, trained online on ½·‖e_d‖² with ∂e_d/∂Δτ_R = −K_c).
+//! **The update** ([`super::CoordinationUpdate`]). e_d reacts to Δτ_R one sample later, and
+//! through the position loops, so Δτ_R moves at a rate κ per period:
+//! * the paper's `Integrating`: Δτ_R ← (1 − μ)·Δτ_R + κ·λ·K_sync·e_d, which rests where
+//!   K_cᵀ·W_e·e_d = 0 (the leak μ aside): the unregularised least squares, whatever W_u;
+//! * `Tracking` (the synthesised default): Δτ_R ← Δτ_R + κ·λ·(K_sync·e₀ − Δτ_R) with
+//!   e₀ = e_d + K_c·Δτ_R, which rests at the minimiser above, so W_u means what it says.
+//!
+//! λ = 1 (strategy 3) or the network's weights (strategy 5, trained online on ½·‖e_d‖²
+//! with ∂e_d/∂Δτ_R = −K_c).
+//!
+//! **Unknown friction.** Where the drive model does not know a position drive's Coulomb
+//! friction F_c, the current estimate carries it and the limb force does not:
+//! e_d = e + (F_c/K_f)·s with s = tanh(ω/v_c), a bias that no redistribution removes and
+//! that flips at every reversal. The coordination estimates ĉ = F_c/K_f per drive from
+//! those flips — the least-mean-squares fit of the high-passed e_d on the high-passed s,
+//! ĉ ← ĉ + γ·Δs·(Δe − ĉ·Δs), with Δx = x − x̄ and x̄ the low-pass of rate
+//! `FRICTION_HIGH_PASS` — which the smooth model error barely enters, and uses
+//! e_d − ĉ·s (γ = [`super::ControlConfig::friction_adaptation`], 0 in the paper's rule).
 
-use super::config::ControlConfig;
+use super::config::{ControlConfig, CoordinationUpdate};
 use super::force::{ERROR_MEAN_RATE, diverged};
+use super::friction::CoulombEstimate;
 use super::servo::{Axis, DriveInput, limit};
 use crate::guard::{GuardConfig, GuardCounts, Screened, bump};
 use crate::measurement::Measurement;
@@ -47,6 +60,9 @@ pub(super) struct Coordinator<const N: usize, const R: usize> {
     pub fallback: bool,
     /// Exponential mean square of the network's error (divergence guard).
     error_ms: f64,
+    /// The position drives' Coulomb friction as seen in e_d, estimated online where the
+    /// drive model does not know it.
+    friction: [CoulombEstimate; N],
 }
 
 impl<const N: usize, const R: usize> Coordinator<N, R> {
@@ -59,6 +75,7 @@ impl<const N: usize, const R: usize> Coordinator<N, R> {
             pending: None,
             fallback: false,
             error_ms: 0.0,
+            friction: [CoulombEstimate::default(); N],
         }
     }
 
@@ -96,16 +113,34 @@ impl<const N: usize, const R: usize> Coordinator<N, R> {
     ) {
         let (position_index, axes) = position_axes;
         let mut e = [0.0; N];
-        for (ek, &i) in e.iter_mut().zip(position_index) {
+        let drives = e.iter_mut().zip(position_index).zip(&mut self.friction);
+        for ((ek, &i), friction) in drives {
             let input = DriveInput::of(plan, measurement, screened, guards, i);
             let (Some(input), Some(axis)) = (input, axes.get(i)) else {
                 continue;
             };
             let d = &axis.drive;
             let own = d.own_torque(&input, config.coulomb_velocity);
-            *ek = input.measured_force - own / d.kf - input.force;
+            let raw = input.measured_force - own / d.kf - input.force;
+            *ek = if config.known_friction || config.friction_adaptation == 0.0 {
+                raw
+            } else {
+                let s = d.friction_regressor(&input, config.coulomb_velocity);
+                friction.correct(raw, s, config.friction_adaptation)
+            };
         }
-        let ksync_e: [f64; R] = plan.ksync.map(|row| dot(&row, &e));
+        let target = match config.coordination_update {
+            CoordinationUpdate::Integrating => e,
+            CoordinationUpdate::Tracking => {
+                // e₀ = e_d + K_c·Δτ_R: the position drives' error without the correction.
+                let mut e0 = e;
+                for (e0k, kc_row) in e0.iter_mut().zip(&plan.kc) {
+                    *e0k += dot(kc_row, &self.correction);
+                }
+                e0
+            }
+        };
+        let ksync_e: [f64; R] = plan.ksync.map(|row| dot(&row, &target));
         if networked && !self.fallback {
             let scale = config.network_error_scale;
             let e2: f64 = e.iter().map(|v| v * v).sum();
@@ -138,8 +173,15 @@ impl<const N: usize, const R: usize> Coordinator<N, R> {
         }
         let steps = self.lambda.iter().zip(&ksync_e).zip(bounds);
         for (correction, ((&lambda, &ke), &bound)) in self.correction.iter_mut().zip(steps) {
-            let updated = (1.0 - config.coordination_leak) * *correction
-                + config.coordination_rate * lambda * ke;
+            let updated = match config.coordination_update {
+                CoordinationUpdate::Integrating => {
+                    (1.0 - config.coordination_leak) * *correction
+                        + config.coordination_rate * lambda * ke
+                }
+                CoordinationUpdate::Tracking => {
+                    *correction + config.coordination_rate * lambda * (ke - *correction)
+                }
+            };
             let (limited, clamped) = limit(updated, bound);
             if clamped {
                 bump(&mut counts.integrator_clamped);

@@ -5,6 +5,7 @@
 //! * [`force`]: the force branches' PID (fixed gains or a network's);
 //! * [`coordination`]: the redistribution Δτ_R between the redundant and the position
 //!   drives;
+//! * [`friction`]: the online estimate of a drive's unknown Coulomb friction;
 //! * [`watchdog`]: the fall-back to a safe law when a drive's tracking or saturation
 //!   persists;
 //! * [`strategy`]: what each strategy runs on top ([`Law`]);
@@ -38,12 +39,13 @@ pub mod config;
 pub mod controller;
 pub mod coordination;
 pub mod force;
+pub mod friction;
 pub mod gains;
 pub mod servo;
 pub mod strategy;
 pub mod watchdog;
 
-pub use config::ControlConfig;
+pub use config::{ControlConfig, CoordinationUpdate};
 pub use controller::{Controller, HybridController, RolesError};
 pub use gains::{AxisGains, Gains};
 pub use strategy::{Coordination, ForceLoop, Law, Strategy};

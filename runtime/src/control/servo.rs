@@ -92,6 +92,13 @@ impl DriveBelief {
             + self.viscous * omega
             + self.coulomb * math::tanh(omega / coulomb_velocity)
     }
+
+    /// s = tanh(ω/v_c), the Coulomb friction's shape at the measured velocity: the
+    /// regressor of the coordination's friction estimate.
+    #[inline(always)]
+    pub fn friction_regressor(&self, input: &DriveInput, coulomb_velocity: f64) -> f64 {
+        math::tanh(input.measured_velocity / self.r / coulomb_velocity)
+    }
 }
 
 /// What the loops of one drive read in a period: the plan's values, the sensors' and the

@@ -51,23 +51,33 @@
 //! **Coordination.** The integration rate κ = T·min(ω_p, ω_f)/a², below the slowest
 //! position loop, through which a redistribution reaches the measured drive errors, and
 //! the slowest force loop, which carries it out; the
-//! correction's bound a quarter of each redundant drive's limit; the redundant drives'
-//! corrections weighed [`COORDINATION_WEIGHT`] times the position drives' errors
-//! (W_u = 10·W_e), where the paper's 1e-3 puts all of the position drives' error on the
-//! redundant ones (see [`crate::control::coordination`]). W_u = W_e would be the
-//! least-squares split of the model error over all drives; but the measured e_d also
-//! carries the position drives' own friction and inertia where the model does not know
-//! them, which no redistribution removes, so the weight leans on the redundant drives'
-//! side: on the machines of `model/specs` in `mismatch` (README), W_u = W_e left the
-//! single redundant drive 2–3× the baseline's error, W_u = 10·W_e 1.5–1.9× its peak and
-//! 0.6–1.1× its RMS, with the position drives' peaks at 55–90 % of the baseline's.
+//! correction's bound a quarter of each redundant drive's limit. The correction tracks the
+//! regularised optimum ([`CoordinationUpdate::Tracking`]) rather than integrating e_d, whose
+//! fixed point is the unregularised least squares whatever W_u and puts everything K_c
+//! reaches on the redundant drives (see [`crate::control::coordination`]); the redundant
+//! drives' corrections weigh [`COORDINATION_WEIGHT`] times the position drives' errors
+//! (W_u = 2·W_e). W_u = W_e would be the least-squares split of the model error over all
+//! drives, the smallest error vector that still delivers the generalised force the plant
+//! needs; the factor 2 leans towards the redundant drives, which the plan sized for less.
+//! The position drives' Coulomb friction, where the drive model does not know it, is
+//! estimated online from the jumps it leaves in e_d at velocity reversals
+//! ([`FRICTION_ADAPTATION`]), since it is in the current estimate but not in the limb
+//! force, and no redistribution can remove it.
+//!
+//! Measured on the machines of `model/specs` in `mismatch` (docs, `parakin simulate
+//! --scenario mismatch`): with the paper's integrating update and W_u = 10·W_e the
+//! all-drive peak stayed at 83–95 % of the baseline's on the single-redundant machines,
+//! with the redundant drive at 69–206 % of its peak; tracking with W_u = W_e brings the
+//! all-drive error to the least-squares floor (63 %/70 % of peak/RMS on the Delta) with
+//! the redundant drive at 131–317 %, W_u = 2·W_e the all-drive peak to 69–94 % with the
+//! redundant drive at 114–276 %, W_u = 3·W_e to 74–94 % with 99–248 %.
 
 pub mod complex;
 pub mod margins;
 pub mod plant;
 pub mod response;
 
-use crate::control::{AxisGains, ControlConfig, Gains};
+use crate::control::{AxisGains, ControlConfig, CoordinationUpdate, Gains};
 use crate::drive::DriveSet;
 use margins::{Margins, margins};
 use parakin_distribution::linalg;
@@ -84,7 +94,10 @@ pub const RESONANCE_SEPARATION: f64 = 1.25;
 pub const DELAY_BANDWIDTH: f64 = 0.5;
 /// W_u/W_e of the synthesised coordination: the weight of a redundant drive's correction
 /// against the position drives' errors in K_sync.
-pub const COORDINATION_WEIGHT: f64 = 10.0;
+pub const COORDINATION_WEIGHT: f64 = 2.0;
+/// γ of the position drives' online Coulomb friction estimate (per period; see
+/// [`crate::control::coordination`]): converges within a few reversals.
+pub const FRICTION_ADAPTATION: f64 = 0.1;
 /// The velocity feedback's low-pass corner, where it is used, over ω_v.
 pub const FILTER_SEPARATION: f64 = 4.0;
 /// The phase margin every synthesised loop is placed for (degrees); the requirement is 45°.
@@ -581,6 +594,8 @@ pub fn synthesise<const A: usize>(
     let config = ControlConfig {
         coordination_rate: rate,
         coordination_regularisation: COORDINATION_WEIGHT,
+        coordination_update: CoordinationUpdate::Tracking,
+        friction_adaptation: FRICTION_ADAPTATION,
         ..*base
     };
     Synthesis {

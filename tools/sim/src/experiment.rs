@@ -21,7 +21,7 @@ use crate::identification::{self, IdentificationError};
 use crate::plant::{ParameterError, Plant, PlantError, add_point_mass, scale_masses};
 use crate::trajectory::Trajectory;
 use parakin_kernel::{Mechanism, Role};
-use parakin_runtime::distribution::DistributionError;
+use parakin_runtime::distribution::{DistributionError, linalg};
 use parakin_runtime::tuning::reflected_inertia;
 use parakin_runtime::{
     ControlConfig, Controller, DriveSet, GuardConfig, GuardCounts, HybridController, Plan,
@@ -146,6 +146,11 @@ pub struct Metrics {
     pub drive_error_peak: f64,
     /// RMS over t and all drives.
     pub drive_error_rms: f64,
+    /// max over t of |P·e|, the least-squares floor of the drive error e
+    /// ([`drive_error_floor`]): what no distribution of internal force can remove.
+    pub drive_error_floor_peak: f64,
+    /// RMS over t and all drives of P·e.
+    pub drive_error_floor_rms: f64,
     /// Peak drive error during the start transient t ∈ [start, 0).
     pub start_transient_drive_error_peak: f64,
     /// Largest absolute network weight at the end (0 without networks).
@@ -180,6 +185,50 @@ pub struct Divergence {
     pub t: f64,
     /// What failed (the plant's or the planner's error).
     pub reason: String,
+}
+
+/// P·e = J_r·(J_rᵀ·J_r)⁻¹·J_rᵀ·e at the configuration q: the least-squares floor of the
+/// drive error e.
+///
+/// The true limb forces F deliver the generalised force the plant needs, J_rᵀ·F = τ, and
+/// the plan's F_des the one the model predicts; so J_rᵀ·e = τ − τ_model is fixed by the
+/// motion, and a controller can only add internal forces n (J_rᵀ·n = 0) to e. The smallest
+/// error any distribution of internal force leaves is e's component in the range of J_r,
+/// P·e (at each instant, in the Euclidean norm over the drives in their units). `None`
+/// where J_rᵀ·J_r is not positive definite (a singular pose).
+pub fn drive_error_floor<M, const N: usize, const A: usize, const P: usize>(
+    q: &[f64; N],
+    error: &[f64; A],
+) -> Option<[f64; A]>
+where
+    M: Mechanism<N, A, P>,
+{
+    let mut jacobian = [[0.0; N]; A];
+    M::actuator_jacobian(q, &mut jacobian);
+    let mut columns = [[0.0; A]; N];
+    for (r, row) in jacobian.iter().enumerate() {
+        for (column, &v) in columns.iter_mut().zip(row) {
+            if let Some(x) = column.get_mut(r) {
+                *x = v;
+            }
+        }
+    }
+    let dot = |a: &[f64; A], b: &[f64; A]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
+    let mut normal = [0.0; linalg::MAX_DIM * linalg::MAX_DIM];
+    let mut rhs = [0.0; linalg::MAX_DIM];
+    for (i, ci) in columns.iter().enumerate() {
+        *rhs.get_mut(i)? = dot(ci, error);
+        for (j, cj) in columns.iter().enumerate() {
+            *normal.get_mut(i * N + j)? = dot(ci, cj);
+        }
+    }
+    linalg::cholesky_in_place(&mut normal, N).ok()?;
+    linalg::cholesky_solve_in_place(&normal, N, &mut rhs);
+    let mut floor = [0.0; A];
+    for (f, row) in floor.iter_mut().zip(&jacobian) {
+        *f = row.iter().zip(&rhs).map(|(j, x)| j * x).sum();
+    }
+    Some(floor)
 }
 
 /// The outcome of one strategy in one scenario.
@@ -460,6 +509,7 @@ where
     let steps = ((options.end - options.start) / options.dt).round() as usize;
     let mut m = Metrics::default();
     let (mut internal_sq, mut internal_n, mut drive_sq, mut drive_n) = (0.0, 0usize, 0.0, 0usize);
+    let mut floor_sq = 0.0;
     let mut tracking_sq = [0.0; N];
     let mut tracking = Tracking {
         peak: vec![0.0; N],
@@ -519,6 +569,12 @@ where
                     internal_n += 1;
                 }
             }
+            if let Some(floor) = drive_error_floor::<M, N, A, P>(plant.q(), &error) {
+                for f in floor {
+                    m.drive_error_floor_peak = m.drive_error_floor_peak.max(f.abs());
+                    floor_sq += f * f;
+                }
+            }
             let coordinates = plant.q().iter().zip(&desired.q);
             for ((peak, sq), (q, q_d)) in tracking
                 .peak
@@ -543,6 +599,7 @@ where
     }
     m.internal_force_error_rms = (internal_sq / internal_n.max(1) as f64).sqrt();
     m.drive_error_rms = (drive_sq / drive_n.max(1) as f64).sqrt();
+    m.drive_error_floor_rms = (floor_sq / drive_n.max(1) as f64).sqrt();
     m.max_abs_weight = controller.max_abs_weight();
     let mut guards = controller.guard_counts();
     guards.add(&plan_guard.counts());

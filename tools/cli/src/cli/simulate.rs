@@ -239,6 +239,7 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
         // The paper has no figures of the faults.
         report::table_for(scenario.name, &rows, &names, reference && !scenario.faults)
     );
+    println!("{}", floor_line(&outcome.results));
     println!("{}", guards_table(&outcome.results, scenario.faults));
     for result in &outcome.results {
         let path = args.out.join(format!(
@@ -384,6 +385,26 @@ fn injected_json(i: &Injected) -> Value {
     ])
 }
 
+/// The least-squares floor of each strategy's drive error
+/// (`parakin_sim::experiment::drive_error_floor`), peak and RMS: how far any distribution
+/// of internal force could have brought its drive error.
+fn floor_line(results: &[RunResult]) -> String {
+    let figures = results
+        .iter()
+        .filter(|r| r.diverged.is_none())
+        .map(|r| {
+            format!(
+                "{} {:.4}/{:.4}",
+                r.strategy.key(),
+                r.metrics.drive_error_floor_peak,
+                r.metrics.drive_error_floor_rms
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    format!("drive error floor (its part no internal force can remove), peak/rms: {figures}\n")
+}
+
 /// `simulate.json`: `{"mechanism", "scenario", "strategies": {KEY: {metric: value, …,
 /// "guards": {EVENT: COUNT}}}}`; in the `faults` scenario each strategy also has
 /// `"faults": {"injected": {KIND: N}, "handled": {KIND: N}}`.
@@ -403,6 +424,14 @@ fn summary(mechanism: &str, scenario: Scenario, results: &[RunResult]) -> Value 
                     map.insert("tracking_error_rms".into(), Value::Null);
                 }
                 None => {
+                    map.insert(
+                        "drive_error_floor_peak".into(),
+                        json!(r.metrics.drive_error_floor_peak),
+                    );
+                    map.insert(
+                        "drive_error_floor_rms".into(),
+                        json!(r.metrics.drive_error_floor_rms),
+                    );
                     map.insert(
                         "tracking_error_peak".into(),
                         per_coordinate(&r.tracking.peak),

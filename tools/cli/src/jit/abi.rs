@@ -22,7 +22,7 @@
 
 use core::ffi::c_void;
 use parakin_kernel::Role;
-use parakin_runtime::{ControlConfig, GuardCounts, Strategy};
+use parakin_runtime::{ControlConfig, CoordinationUpdate, GuardCounts, Strategy};
 use parakin_sim::dense::{Matrix, PivotedQr, ThinSvd};
 use parakin_sim::experiment::{
     Divergence, GainRule, Metrics, RunOptions, RunResult, Scenario, Series, Tracking,
@@ -428,6 +428,8 @@ fn control(e: &mut Encoder, c: &ControlConfig) {
         network_lambda_max,
         coordination_regularisation,
         computation_delay,
+        friction_adaptation,
+        coordination_update,
     } = *c;
     e.f64(position_bandwidth)
         .f64(velocity_bandwidth)
@@ -449,7 +451,9 @@ fn control(e: &mut Encoder, c: &ControlConfig) {
         .f64(network_error_scale)
         .f64(network_lambda_max)
         .f64(coordination_regularisation)
-        .f64(computation_delay);
+        .f64(computation_delay)
+        .f64(friction_adaptation)
+        .bool(coordination_update == CoordinationUpdate::Tracking);
 }
 
 fn get_control(d: &mut Decoder<'_>) -> Result<ControlConfig, String> {
@@ -475,6 +479,12 @@ fn get_control(d: &mut Decoder<'_>) -> Result<ControlConfig, String> {
         network_lambda_max: d.f64()?,
         coordination_regularisation: d.f64()?,
         computation_delay: d.f64()?,
+        friction_adaptation: d.f64()?,
+        coordination_update: if d.bool()? {
+            CoordinationUpdate::Tracking
+        } else {
+            CoordinationUpdate::Integrating
+        },
     })
 }
 
@@ -782,6 +792,8 @@ pub fn encode_run(r: &RunResult) -> Vec<u8> {
         internal_force_error_rms,
         drive_error_peak,
         drive_error_rms,
+        drive_error_floor_peak,
+        drive_error_floor_rms,
         start_transient_drive_error_peak,
         max_abs_weight,
     } = *metrics;
@@ -797,6 +809,8 @@ pub fn encode_run(r: &RunResult) -> Vec<u8> {
         .f64(internal_force_error_rms)
         .f64(drive_error_peak)
         .f64(drive_error_rms)
+        .f64(drive_error_floor_peak)
+        .f64(drive_error_floor_rms)
         .f64(start_transient_drive_error_peak)
         .f64(max_abs_weight);
     e.f64s(time).f64s2(desired).f64s2(error);
@@ -828,6 +842,8 @@ pub fn decode_run(bytes: &[u8]) -> Result<RunResult, String> {
             internal_force_error_rms: d.f64()?,
             drive_error_peak: d.f64()?,
             drive_error_rms: d.f64()?,
+            drive_error_floor_peak: d.f64()?,
+            drive_error_floor_rms: d.f64()?,
             start_transient_drive_error_peak: d.f64()?,
             max_abs_weight: d.f64()?,
         },

@@ -1,0 +1,115 @@
+//! The online estimate of a drive's Coulomb friction from the jumps it leaves in a
+//! current-based force error at velocity reversals.
+//!
+//! A position drive's current estimate of its limb force carries the drive's Coulomb
+//! friction F_c where the model does not know it: e = e_limb + ĉ·s, with ĉ = F_c/K_f and
+//! s = tanh(ω/v_c) ∈ (−1, 1). The limb-force error e_limb is smooth; s jumps by ≈ 2 at each
+//! reversal. So the least-mean-squares fit of the high-passed e on the high-passed s,
+//!
+//! ```text
+//!     ĉ ← ĉ + γ·Δs·(Δe − ĉ·Δs),   Δx = x − x̄,   x̄ ← x̄ + h·Δx,
+//! ```
+//!
+//! sees the friction at the reversals and little of the model error, and e − ĉ·s is the
+//! limb-force error. Between reversals Δs ≈ 0 and ĉ holds.
+
+/// h of the low-passes whose differences feed the estimate: a window of ≈ 1/h = 20 periods,
+/// long against a reversal (a few periods) and short against the model error's changes.
+pub const HIGH_PASS: f64 = 0.05;
+
+/// The estimate of one drive.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct CoulombEstimate {
+    /// ĉ, the friction in the error's units.
+    pub friction: f64,
+    /// ē and s̄, the low-passes (NaN until the first sample).
+    slow_error: f64,
+    slow_regressor: f64,
+}
+
+impl Default for CoulombEstimate {
+    fn default() -> Self {
+        Self {
+            friction: 0.0,
+            slow_error: f64::NAN,
+            slow_regressor: 0.0,
+        }
+    }
+}
+
+impl CoulombEstimate {
+    /// Takes the error `error` with the friction's regressor `s` at the same sample,
+    /// updates ĉ at the rate `gamma` and returns `error − ĉ·s`.
+    pub fn correct(&mut self, error: f64, s: f64, gamma: f64) -> f64 {
+        if self.slow_error.is_nan() {
+            self.slow_error = error;
+            self.slow_regressor = s;
+        }
+        let de = error - self.slow_error;
+        let ds = s - self.slow_regressor;
+        self.slow_error += HIGH_PASS * de;
+        self.slow_regressor += HIGH_PASS * ds;
+        let updated = self.friction + gamma * ds * (de - self.friction * ds);
+        // A non-finite sample (a bad reading) leaves the estimate where it was.
+        if updated.is_finite() {
+            self.friction = updated;
+        } else {
+            self.slow_error = f64::NAN;
+        }
+        error - self.friction * s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A smooth error plus a friction of 5.65 (the hexapod's ball screws' 0.005 N·m over
+    /// K_f) on a drive reversing every 2 s, through the tanh in 1 % of its speed: ĉ within
+    /// 2 % after four reversals, and the corrected error within 0.2 of the smooth one
+    /// after.
+    #[test]
+    fn finds_the_friction_at_reversals() {
+        let (c, dt) = (5.65, 1e-3);
+        let mut estimate = CoulombEstimate::default();
+        let mut worst_after = 0.0f64;
+        for k in 0..10_000 {
+            let t = k as f64 * dt;
+            let velocity = (core::f64::consts::PI * t / 2.0).cos();
+            let s = (velocity / 0.01).tanh();
+            let smooth = 3.0 * (0.7 * t).sin() + 1.0;
+            let corrected = estimate.correct(smooth + c * s, s, 0.1);
+            if t > 8.5 {
+                worst_after = worst_after.max((corrected - smooth).abs());
+            }
+        }
+        assert!(
+            (estimate.friction - c).abs() < 0.02 * c,
+            "{}",
+            estimate.friction
+        );
+        assert!(worst_after < 0.2, "{worst_after}");
+    }
+
+    /// Without reversals there is nothing to learn: ĉ stays 0 on a smooth error.
+    #[test]
+    fn holds_without_reversals() {
+        let mut estimate = CoulombEstimate::default();
+        for k in 0..5_000 {
+            let t = k as f64 * 1e-3;
+            estimate.correct(2.0 * (1.3 * t).sin(), 1.0, 0.1);
+        }
+        assert_eq!(estimate.friction, 0.0);
+    }
+
+    /// A NaN reading leaves ĉ as it was.
+    #[test]
+    fn skips_non_finite_readings() {
+        let mut estimate = CoulombEstimate::default();
+        estimate.correct(1.0, 1.0, 0.1);
+        estimate.correct(-4.0, -1.0, 0.1);
+        let before = estimate.friction;
+        estimate.correct(f64::NAN, 1.0, 0.1);
+        assert_eq!(estimate.friction, before);
+    }
+}
