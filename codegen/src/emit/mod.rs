@@ -1,7 +1,9 @@
 //! From symbols to Rust source.
 
+mod constants;
 pub mod expr;
 pub mod module;
+mod trait_impl;
 
 pub use module::{
     EmitError, GeneratedModule, generate, generate_from, generate_module, module_index,
