@@ -264,6 +264,69 @@ impl Dynamics {
         let qdd: Vec<Id> = (0..n).map(|i| g.var(Input::Qdd, i)).collect();
         let gravity = vec3_const(g, m.gravity);
         let minus_g = vec3_const(g, m.gravity.map(|x| -x));
+        let model = InertialModel::new(g, m, k, frames, limb_frames, dyad_frames);
+        // c: velocities, bias accelerations, no gravity.
+        let zero3 = [g.zero(); 3];
+        let motion = frames.forward(g, &k.qd, None, zero3);
+        let coriolis = model.forces(g, &motion, true);
+        // τ: velocities, bias plus q̈ accelerations, the base accelerated by −g.
+        let motion = frames.forward(g, &k.qd, Some(&qdd), minus_g);
+        let inverse_dynamics = model.forces(g, &motion, true);
+        // G: at rest, the base accelerated by −g.
+        let rest = vec![g.zero(); n];
+        let motion = frames.forward(g, &rest, None, minus_g);
+        let gravity_forces = model.forces(g, &motion, false);
+
+        let mass_matrix = model.mass_matrix(g);
+        let mut inverse_dynamics_from_parts = Vec::with_capacity(n);
+        for i in 0..n {
+            let mq = g.dot(&mass_matrix[i], &qdd);
+            let cg = g.add(coriolis[i], gravity_forces[i]);
+            inverse_dynamics_from_parts.push(g.add(mq, cg));
+        }
+        let potential = model.potential_energy(g, gravity);
+        let kinetic_energy = kinetic_energy(g, &mass_matrix, &k.qd);
+
+        // c + G: velocities, bias accelerations, the base accelerated by −g. Built last, so
+        // the nodes of the other kernels (and their emitted names) do not depend on it.
+        let motion = frames.forward(g, &k.qd, None, minus_g);
+        let bias = model.forces(g, &motion, true);
+        Self {
+            mass_matrix,
+            coriolis,
+            gravity: gravity_forces,
+            inverse_dynamics,
+            inverse_dynamics_from_parts,
+            bias,
+            potential_energy: potential,
+            kinetic_energy,
+        }
+    }
+}
+
+/// The mechanism with its inertial parameters as graph inputs, in the order of
+/// [`all_parameters`]: what the generalised forces, M and V are formed from.
+struct InertialModel<'a> {
+    m: &'a Mechanism,
+    k: &'a Kinematics,
+    frames: &'a Frames,
+    limb_frames: &'a [LimbFrame],
+    dyad_frames: &'a [DyadFrame],
+    bodies: Vec<Body>,
+    limbs: Vec<LimbInertia>,
+    dyads: Vec<DyadInertia>,
+}
+
+impl<'a> InertialModel<'a> {
+    /// The parameters of the bodies, then the limbs, then the dyads of `m`.
+    fn new(
+        g: &mut Graph,
+        m: &'a Mechanism,
+        k: &'a Kinematics,
+        frames: &'a Frames,
+        limb_frames: &'a [LimbFrame],
+        dyad_frames: &'a [DyadFrame],
+    ) -> Self {
         // The next entry of π for a parameter with this spec value, or the constant 0 for
         // one that is not an input ([`is_free`]); in the order of [`all_parameters`].
         let mut param_index = 0usize;
@@ -317,66 +380,73 @@ impl Dynamics {
                 link_mu2: lower[2],
             });
         }
-        // The generalised forces of the bodies and limbs at the frame motions `motion`:
-        // inertial forces if `inertial`, else the static gravity forces (at rest, the base
-        // accelerated by −g).
-        let forces = |g: &mut Graph, motion: &[FrameMotion], inertial: bool| {
-            let mut w = vec![Wrench::zero(g); frames.frames.len()];
-            for body in &bodies {
-                let f = frames.body_frame[body.body];
-                w[f] = body.local.newton_euler(g, &motion[f]);
-            }
-            for (limb, p) in limb_frames.iter().zip(&limbs) {
-                let e = limb.end_motion(g, frames, motion);
-                let (n, r) = (limb.axis, limb.inverse_length);
-                let (fa, fb) = if inertial {
-                    limb_inertial_forces(g, n, r, p, &e)
-                } else {
-                    limb_gravity_forces(g, n, r, p, &e)
-                };
-                limb.apply(g, &mut w, Some(fa), Some(fb));
-            }
-            for (dyad, p) in dyad_frames.iter().zip(&dyads) {
-                let e = dyad.motion(g, k, motion, !inertial);
-                let force = dyad_force(g, dyad, p, &e, motion[0].acceleration, inertial);
-                dyad.apply(g, frames, &mut w, force);
-            }
-            frames.backward(g, n, w)
-        };
+        InertialModel {
+            m,
+            k,
+            frames,
+            limb_frames,
+            dyad_frames,
+            bodies,
+            limbs,
+            dyads,
+        }
+    }
 
-        // c: velocities, bias accelerations, no gravity.
-        let zero3 = [g.zero(); 3];
-        let motion = frames.forward(g, &k.qd, None, zero3);
-        let coriolis = forces(g, &motion, true);
-        // τ: velocities, bias plus q̈ accelerations, the base accelerated by −g.
-        let motion = frames.forward(g, &k.qd, Some(&qdd), minus_g);
-        let inverse_dynamics = forces(g, &motion, true);
-        // G: at rest, the base accelerated by −g.
-        let rest = vec![g.zero(); n];
-        let motion = frames.forward(g, &rest, None, minus_g);
-        let gravity_forces = forces(g, &motion, false);
+    /// The generalised forces of the bodies and limbs at the frame motions `motion`:
+    /// inertial forces if `inertial`, else the static gravity forces (at rest, the base
+    /// accelerated by −g).
+    fn forces(&self, g: &mut Graph, motion: &[FrameMotion], inertial: bool) -> Vec<Id> {
+        let frames = self.frames;
+        let mut w = vec![Wrench::zero(g); frames.frames.len()];
+        for body in &self.bodies {
+            let f = frames.body_frame[body.body];
+            w[f] = body.local.newton_euler(g, &motion[f]);
+        }
+        for (limb, p) in self.limb_frames.iter().zip(&self.limbs) {
+            let e = limb.end_motion(g, frames, motion);
+            let (n, r) = (limb.axis, limb.inverse_length);
+            let (fa, fb) = if inertial {
+                limb_inertial_forces(g, n, r, p, &e)
+            } else {
+                limb_gravity_forces(g, n, r, p, &e)
+            };
+            limb.apply(g, &mut w, Some(fa), Some(fb));
+        }
+        for (dyad, p) in self.dyad_frames.iter().zip(&self.dyads) {
+            let e = dyad.motion(g, self.k, motion, !inertial);
+            let force = dyad_force(g, dyad, p, &e, motion[0].acceleration, inertial);
+            dyad.apply(g, frames, &mut w, force);
+        }
+        frames.backward(g, self.m.dof(), w)
+    }
 
+    /// M(q, π): the composite-rigid-body algorithm with the limbs and the dyads' far
+    /// points, then each dyad's own terms.
+    fn mass_matrix(&self, g: &mut Graph) -> Vec<Vec<Id>> {
+        let (m, k, frames) = (self.m, self.k, self.frames);
+        let (limb_frames, dyad_frames) = (self.limb_frames, self.dyad_frames);
+        let (bodies, limbs, dyads) = (&self.bodies, &self.limbs, &self.dyads);
         let point_masses: Vec<_> = dyad_frames
             .iter()
-            .zip(&dyads)
+            .zip(dyads)
             .filter(|(d, _)| d.to_body != 0)
             .map(|(d, p)| (d.anchor, dyad_point_mass(g, d, p)))
             .collect();
         let mut mass_matrix =
-            mass_matrix(g, m, k, frames, &bodies, limb_frames, &limbs, &point_masses);
-        for (dyad, p) in dyad_frames.iter().zip(&dyads) {
+            mass_matrix(g, m, k, frames, bodies, limb_frames, limbs, &point_masses);
+        for (dyad, p) in dyad_frames.iter().zip(dyads) {
             dyad_mass_matrix(g, frames, dyad, p, &mut mass_matrix);
         }
-        let mut inverse_dynamics_from_parts = Vec::with_capacity(n);
-        for i in 0..n {
-            let mq = g.dot(&mass_matrix[i], &qdd);
-            let cg = g.add(coriolis[i], gravity_forces[i]);
-            inverse_dynamics_from_parts.push(g.add(mq, cg));
-        }
+        mass_matrix
+    }
 
+    /// V(q, π) in the field of gravity `gravity`.
+    fn potential_energy(&self, g: &mut Graph, gravity: Vec3) -> Id {
+        let (m, k, dyad_frames) = (self.m, self.k, self.dyad_frames);
+        let (bodies, limbs, dyads) = (&self.bodies, &self.limbs, &self.dyads);
         // V = −g·(Σ h_O + Σ_limbs (μ₀ˡ a + μ₀ᵘ b + (μ₁ˡ − μ₁ᵘ) n)), base frame.
         let mut weighted = [g.zero(); 3];
-        for body in &bodies {
+        for body in bodies {
             weighted = vec3_add(g, weighted, body.first_moment_world);
         }
         for (l, limb) in limbs.iter().enumerate() {
@@ -404,32 +474,21 @@ impl Dynamics {
             }
         }
         let gv = g.dot(&gravity, &weighted);
-        let potential = g.neg(gv);
-
-        let mut kinetic = g.zero();
-        for i in 0..n {
-            let row = g.dot(&mass_matrix[i], &k.qd);
-            let t = g.mul(k.qd[i], row);
-            kinetic = g.add(kinetic, t);
-        }
-        let half = g.constant(0.5);
-        let kinetic_energy = g.mul(half, kinetic);
-
-        // c + G: velocities, bias accelerations, the base accelerated by −g. Built last, so
-        // the nodes of the other kernels (and their emitted names) do not depend on it.
-        let motion = frames.forward(g, &k.qd, None, minus_g);
-        let bias = forces(g, &motion, true);
-        Self {
-            mass_matrix,
-            coriolis,
-            gravity: gravity_forces,
-            inverse_dynamics,
-            inverse_dynamics_from_parts,
-            bias,
-            potential_energy: potential,
-            kinetic_energy,
-        }
+        g.neg(gv)
     }
+}
+
+/// T = ½·q̇ᵀ·M·q̇ of the mass matrix `mass_matrix` at the velocities `qd`.
+fn kinetic_energy(g: &mut Graph, mass_matrix: &[Vec<Id>], qd: &[Id]) -> Id {
+    let n = qd.len();
+    let mut kinetic = g.zero();
+    for i in 0..n {
+        let row = g.dot(&mass_matrix[i], qd);
+        let t = g.mul(qd[i], row);
+        kinetic = g.add(kinetic, t);
+    }
+    let half = g.constant(0.5);
+    g.mul(half, kinetic)
 }
 
 fn limb_inertia(g: &mut Graph, r: Id, lower: [Id; 3], upper: [Id; 3]) -> LimbInertia {
