@@ -26,6 +26,26 @@ fn constants_fold() {
     assert_eq!(g.constant_value(sq), Some(3.0));
 }
 
+/// The kernel graph of every built-in spec and of the oracle's general mechanism holds its
+/// invariants, checked here in any build profile (not only where `debug_assertions` are on).
+#[test]
+fn every_spec_kernel_graph_holds_the_invariants() {
+    let codegen = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut specs: Vec<_> = std::fs::read_dir(codegen.join("../model/specs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    specs.sort();
+    specs.push(codegen.join("tests/oracle/general.toml"));
+    assert!(specs.len() >= 8, "{specs:?}");
+    for spec in &specs {
+        let m = parakin_model::load(spec).unwrap();
+        let set = parakin_codegen::derive::kernel_set(&m);
+        assert!(set.graph.len() > 100, "{}", spec.display());
+        assert_eq!(set.graph.check_invariants(), Ok(()), "{}", spec.display());
+    }
+}
+
 #[test]
 fn trivial_identities_vanish() {
     let mut g = Graph::new();

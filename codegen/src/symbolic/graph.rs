@@ -407,3 +407,68 @@ impl Graph {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small graph holding the invariants: x, y, x·y, sin(x·y).
+    fn small() -> Graph {
+        let mut g = Graph::new();
+        let x = g.var(Input::Q, 0);
+        let y = g.var(Input::Q, 1);
+        let p = g.mul(x, y);
+        g.sin(p);
+        g
+    }
+
+    #[test]
+    fn a_well_formed_graph_passes() {
+        assert_eq!(small().check_invariants(), Ok(()));
+    }
+
+    #[test]
+    fn a_child_after_its_parent_is_found() {
+        let mut g = small();
+        let last = Id(g.nodes.len() as u32 - 1);
+        g.nodes[0] = Node::Neg(last);
+        g.memo = g
+            .nodes
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (*n, Id(i as u32)))
+            .collect();
+        let err = g.check_invariants().unwrap_err();
+        assert!(err.contains("node 0 has child"), "{err}");
+    }
+
+    #[test]
+    fn unsorted_commutative_children_are_found() {
+        let mut g = small();
+        let Node::Mul(a, b) = g.nodes[2] else {
+            panic!("node 2 is x·y");
+        };
+        g.memo.remove(&g.nodes[2]);
+        g.nodes[2] = Node::Mul(b, a);
+        g.memo.insert(g.nodes[2], Id(2));
+        let err = g.check_invariants().unwrap_err();
+        assert!(err.contains("commutative node 2"), "{err}");
+    }
+
+    #[test]
+    fn a_memo_out_of_step_with_the_nodes_is_found() {
+        let mut g = small();
+        g.memo.remove(&g.nodes[1]);
+        let err = g.check_invariants().unwrap_err();
+        assert!(err.contains("memo holds 3 entries for 4 nodes"), "{err}");
+        let mut g = small();
+        let (x, y) = (g.nodes[0], g.nodes[1]);
+        g.memo.insert(x, Id(1));
+        g.memo.insert(y, Id(0));
+        let err = g.check_invariants().unwrap_err();
+        assert!(
+            err.contains("node 0 is not interned under its own id"),
+            "{err}"
+        );
+    }
+}
