@@ -6,6 +6,7 @@ pub mod frames;
 pub mod kernels;
 pub mod kinematics;
 pub mod limbs;
+mod parameters;
 pub mod spatial;
 
 pub use dynamics::{Dynamics, Parameter};
