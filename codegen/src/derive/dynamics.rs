@@ -59,135 +59,13 @@ use super::dyads::{DyadFrame, DyadMotion};
 use super::frames::{FrameMotion, Frames, Inertia, Wrench};
 use super::kinematics::Kinematics;
 use super::limbs::{EndMotion, LimbFrame};
+pub use super::parameters::{
+    Parameter, all_parameters, body_parameters, crank_parameters, is_free, link_parameters,
+    parameters,
+};
 use crate::symbolic::linalg::{Vec3, mat3_vec, vec3_add, vec3_const, vec3_scale, vec3_sub};
 use crate::symbolic::{Graph, Id, Input};
-use parakin_model::{CrankLink, LimbLink, Mechanism, RigidInertia};
-
-/// What an inertial parameter is, for documentation and for scaling at run time.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Parameter {
-    /// Name, e.g. `A.mass`, `A.h_x`, `A.i_xy`, `l3.lower.mu1`.
-    pub name: String,
-    /// Its value from the spec.
-    pub nominal: f64,
-}
-
-/// The inertial parameter vector π: the entries of [`all_parameters`] that are not zero in
-/// the spec (see [`is_free`]), in the same order.
-pub fn parameters(m: &Mechanism) -> Vec<Parameter> {
-    all_parameters(m)
-        .into_iter()
-        .filter(|p| is_free(p.nominal))
-        .collect()
-}
-
-/// Whether a parameter with this spec value is an input of the kernels. One that is zero in
-/// the spec — a first moment of a centre of mass on a body axis, a product of inertia of
-/// axes that are principal, the axial inertia of a rod — is structure, not data: the
-/// derivation uses the constant 0, and every term it multiplies folds away (for the
-/// reference robot 21 of the 40 body parameters, 11 % of the forward-dynamics kernel's
-/// operations). Scaling masses and adding point masses at body origins, what the plant's
-/// parameter helpers do, keep every such zero. To vary one, give it a non-zero value in the
-/// spec.
-pub fn is_free(nominal: f64) -> bool {
-    nominal != 0.0
-}
-
-/// Every inertial parameter of the spec, zero or not: 10 per moving body (m, h = m·c, and
-/// the inertia tensor I about the body origin in body axes: xx, yy, zz, xy, xz, yz), 3 per
-/// limb link (μ₀, μ₁, μ₂), in body order then limb order (lower link, then upper), then per
-/// dyad 2 of its crank (μ₁, μ₂, [`crank_parameters`]) and 3 of its distal link.
-pub fn all_parameters(m: &Mechanism) -> Vec<Parameter> {
-    let mut out = Vec::new();
-    for body in &m.bodies {
-        if let Some(inertia) = &body.inertia {
-            let names = [
-                "mass", "h_x", "h_y", "h_z", "i_xx", "i_yy", "i_zz", "i_xy", "i_xz", "i_yz",
-            ];
-            for (n, v) in names.iter().zip(body_parameters(inertia)) {
-                out.push(Parameter {
-                    name: format!("{}.{n}", body.name),
-                    nominal: v,
-                });
-            }
-        }
-    }
-    for limb in &m.limbs {
-        for (which, link) in [("lower", &limb.lower_link), ("upper", &limb.upper_link)] {
-            for (n, v) in ["mu0", "mu1", "mu2"].iter().zip(link_parameters(link)) {
-                out.push(Parameter {
-                    name: format!("{}.{which}.{n}", limb.name),
-                    nominal: v,
-                });
-            }
-        }
-    }
-    for dyad in &m.dyads {
-        for (n, v) in ["mu1", "mu2"]
-            .iter()
-            .zip(crank_parameters(&dyad.proximal_link))
-        {
-            out.push(Parameter {
-                name: format!("{}.proximal.{n}", dyad.name),
-                nominal: v,
-            });
-        }
-        for (n, v) in ["mu0", "mu1", "mu2"]
-            .iter()
-            .zip(link_parameters(&dyad.distal_link))
-        {
-            out.push(Parameter {
-                name: format!("{}.distal.{n}", dyad.name),
-                nominal: v,
-            });
-        }
-    }
-    out
-}
-
-/// (μ₁, μ₂) = (m·d, I + m·d²) of a dyad's crank: its first moment and its inertia about the
-/// pivot, all the dynamics of a link turning about a fixed axis.
-pub fn crank_parameters(c: &CrankLink) -> [f64; 2] {
-    [
-        c.mass * c.com_distance,
-        c.inertia + c.mass * c.com_distance * c.com_distance,
-    ]
-}
-
-/// (m, h, I) of a rigid body: h = m·c and the inertia tensor about the body origin
-/// I = I_c + m·(|c|²·1 − c·cᵀ) (entries of the tensor: i_xy = −∫ρ·x·y dV), in the order
-/// m, h_x, h_y, h_z, I_xx, I_yy, I_zz, I_xy, I_xz, I_yz. Linear in the mass at fixed
-/// geometry.
-pub fn body_parameters(b: &RigidInertia) -> [f64; 10] {
-    let c = b.com;
-    let i = b.inertia_com;
-    let cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2];
-    let inertia = |r: usize, s: usize| {
-        let delta = if r == s { cc } else { 0.0 };
-        i[r][s] + b.mass * (delta - c[r] * c[s])
-    };
-    [
-        b.mass,
-        b.mass * c[0],
-        b.mass * c[1],
-        b.mass * c[2],
-        inertia(0, 0),
-        inertia(1, 1),
-        inertia(2, 2),
-        inertia(0, 1),
-        inertia(0, 2),
-        inertia(1, 2),
-    ]
-}
-
-/// (μ₀, μ₁, μ₂) = (m, m·d, I⊥ + m·d²) of a limb link.
-pub fn link_parameters(l: &LimbLink) -> [f64; 3] {
-    [
-        l.mass,
-        l.mass * l.com_distance,
-        l.inertia_perpendicular + l.mass * l.com_distance * l.com_distance,
-    ]
-}
+use parakin_model::Mechanism;
 
 /// The symbolic dynamics.
 #[derive(Debug, Clone)]
@@ -264,6 +142,69 @@ impl Dynamics {
         let qdd: Vec<Id> = (0..n).map(|i| g.var(Input::Qdd, i)).collect();
         let gravity = vec3_const(g, m.gravity);
         let minus_g = vec3_const(g, m.gravity.map(|x| -x));
+        let model = InertialModel::new(g, m, k, frames, limb_frames, dyad_frames);
+        // c: velocities, bias accelerations, no gravity.
+        let zero3 = [g.zero(); 3];
+        let motion = frames.forward(g, &k.qd, None, zero3);
+        let coriolis = model.forces(g, &motion, true);
+        // τ: velocities, bias plus q̈ accelerations, the base accelerated by −g.
+        let motion = frames.forward(g, &k.qd, Some(&qdd), minus_g);
+        let inverse_dynamics = model.forces(g, &motion, true);
+        // G: at rest, the base accelerated by −g.
+        let rest = vec![g.zero(); n];
+        let motion = frames.forward(g, &rest, None, minus_g);
+        let gravity_forces = model.forces(g, &motion, false);
+
+        let mass_matrix = model.mass_matrix(g);
+        let mut inverse_dynamics_from_parts = Vec::with_capacity(n);
+        for i in 0..n {
+            let mq = g.dot(&mass_matrix[i], &qdd);
+            let cg = g.add(coriolis[i], gravity_forces[i]);
+            inverse_dynamics_from_parts.push(g.add(mq, cg));
+        }
+        let potential = model.potential_energy(g, gravity);
+        let kinetic_energy = kinetic_energy(g, &mass_matrix, &k.qd);
+
+        // c + G: velocities, bias accelerations, the base accelerated by −g. Built last, so
+        // the nodes of the other kernels (and their emitted names) do not depend on it.
+        let motion = frames.forward(g, &k.qd, None, minus_g);
+        let bias = model.forces(g, &motion, true);
+        Self {
+            mass_matrix,
+            coriolis,
+            gravity: gravity_forces,
+            inverse_dynamics,
+            inverse_dynamics_from_parts,
+            bias,
+            potential_energy: potential,
+            kinetic_energy,
+        }
+    }
+}
+
+/// The mechanism with its inertial parameters as graph inputs, in the order of
+/// [`all_parameters`]: what the generalised forces, M and V are formed from.
+struct InertialModel<'a> {
+    m: &'a Mechanism,
+    k: &'a Kinematics,
+    frames: &'a Frames,
+    limb_frames: &'a [LimbFrame],
+    dyad_frames: &'a [DyadFrame],
+    bodies: Vec<Body>,
+    limbs: Vec<LimbInertia>,
+    dyads: Vec<DyadInertia>,
+}
+
+impl<'a> InertialModel<'a> {
+    /// The parameters of the bodies, then the limbs, then the dyads of `m`.
+    fn new(
+        g: &mut Graph,
+        m: &'a Mechanism,
+        k: &'a Kinematics,
+        frames: &'a Frames,
+        limb_frames: &'a [LimbFrame],
+        dyad_frames: &'a [DyadFrame],
+    ) -> Self {
         // The next entry of π for a parameter with this spec value, or the constant 0 for
         // one that is not an input ([`is_free`]); in the order of [`all_parameters`].
         let mut param_index = 0usize;
@@ -317,66 +258,73 @@ impl Dynamics {
                 link_mu2: lower[2],
             });
         }
-        // The generalised forces of the bodies and limbs at the frame motions `motion`:
-        // inertial forces if `inertial`, else the static gravity forces (at rest, the base
-        // accelerated by −g).
-        let forces = |g: &mut Graph, motion: &[FrameMotion], inertial: bool| {
-            let mut w = vec![Wrench::zero(g); frames.frames.len()];
-            for body in &bodies {
-                let f = frames.body_frame[body.body];
-                w[f] = body.local.newton_euler(g, &motion[f]);
-            }
-            for (limb, p) in limb_frames.iter().zip(&limbs) {
-                let e = limb.end_motion(g, frames, motion);
-                let (n, r) = (limb.axis, limb.inverse_length);
-                let (fa, fb) = if inertial {
-                    limb_inertial_forces(g, n, r, p, &e)
-                } else {
-                    limb_gravity_forces(g, n, r, p, &e)
-                };
-                limb.apply(g, &mut w, Some(fa), Some(fb));
-            }
-            for (dyad, p) in dyad_frames.iter().zip(&dyads) {
-                let e = dyad.motion(g, k, motion, !inertial);
-                let force = dyad_force(g, dyad, p, &e, motion[0].acceleration, inertial);
-                dyad.apply(g, frames, &mut w, force);
-            }
-            frames.backward(g, n, w)
-        };
+        InertialModel {
+            m,
+            k,
+            frames,
+            limb_frames,
+            dyad_frames,
+            bodies,
+            limbs,
+            dyads,
+        }
+    }
 
-        // c: velocities, bias accelerations, no gravity.
-        let zero3 = [g.zero(); 3];
-        let motion = frames.forward(g, &k.qd, None, zero3);
-        let coriolis = forces(g, &motion, true);
-        // τ: velocities, bias plus q̈ accelerations, the base accelerated by −g.
-        let motion = frames.forward(g, &k.qd, Some(&qdd), minus_g);
-        let inverse_dynamics = forces(g, &motion, true);
-        // G: at rest, the base accelerated by −g.
-        let rest = vec![g.zero(); n];
-        let motion = frames.forward(g, &rest, None, minus_g);
-        let gravity_forces = forces(g, &motion, false);
+    /// The generalised forces of the bodies and limbs at the frame motions `motion`:
+    /// inertial forces if `inertial`, else the static gravity forces (at rest, the base
+    /// accelerated by −g).
+    fn forces(&self, g: &mut Graph, motion: &[FrameMotion], inertial: bool) -> Vec<Id> {
+        let frames = self.frames;
+        let mut w = vec![Wrench::zero(g); frames.frames.len()];
+        for body in &self.bodies {
+            let f = frames.body_frame[body.body];
+            w[f] = body.local.newton_euler(g, &motion[f]);
+        }
+        for (limb, p) in self.limb_frames.iter().zip(&self.limbs) {
+            let e = limb.end_motion(g, frames, motion);
+            let (n, r) = (limb.axis, limb.inverse_length);
+            let (fa, fb) = if inertial {
+                limb_inertial_forces(g, n, r, p, &e)
+            } else {
+                limb_gravity_forces(g, n, r, p, &e)
+            };
+            limb.apply(g, &mut w, Some(fa), Some(fb));
+        }
+        for (dyad, p) in self.dyad_frames.iter().zip(&self.dyads) {
+            let e = dyad.motion(g, self.k, motion, !inertial);
+            let force = dyad_force(g, dyad, p, &e, motion[0].acceleration, inertial);
+            dyad.apply(g, frames, &mut w, force);
+        }
+        frames.backward(g, self.m.dof(), w)
+    }
 
+    /// M(q, π): the composite-rigid-body algorithm with the limbs and the dyads' far
+    /// points, then each dyad's own terms.
+    fn mass_matrix(&self, g: &mut Graph) -> Vec<Vec<Id>> {
+        let (m, k, frames) = (self.m, self.k, self.frames);
+        let (limb_frames, dyad_frames) = (self.limb_frames, self.dyad_frames);
+        let (bodies, limbs, dyads) = (&self.bodies, &self.limbs, &self.dyads);
         let point_masses: Vec<_> = dyad_frames
             .iter()
-            .zip(&dyads)
+            .zip(dyads)
             .filter(|(d, _)| d.to_body != 0)
             .map(|(d, p)| (d.anchor, dyad_point_mass(g, d, p)))
             .collect();
         let mut mass_matrix =
-            mass_matrix(g, m, k, frames, &bodies, limb_frames, &limbs, &point_masses);
-        for (dyad, p) in dyad_frames.iter().zip(&dyads) {
+            mass_matrix(g, m, k, frames, bodies, limb_frames, limbs, &point_masses);
+        for (dyad, p) in dyad_frames.iter().zip(dyads) {
             dyad_mass_matrix(g, frames, dyad, p, &mut mass_matrix);
         }
-        let mut inverse_dynamics_from_parts = Vec::with_capacity(n);
-        for i in 0..n {
-            let mq = g.dot(&mass_matrix[i], &qdd);
-            let cg = g.add(coriolis[i], gravity_forces[i]);
-            inverse_dynamics_from_parts.push(g.add(mq, cg));
-        }
+        mass_matrix
+    }
 
+    /// V(q, π) in the field of gravity `gravity`.
+    fn potential_energy(&self, g: &mut Graph, gravity: Vec3) -> Id {
+        let (m, k, dyad_frames) = (self.m, self.k, self.dyad_frames);
+        let (bodies, limbs, dyads) = (&self.bodies, &self.limbs, &self.dyads);
         // V = −g·(Σ h_O + Σ_limbs (μ₀ˡ a + μ₀ᵘ b + (μ₁ˡ − μ₁ᵘ) n)), base frame.
         let mut weighted = [g.zero(); 3];
-        for body in &bodies {
+        for body in bodies {
             weighted = vec3_add(g, weighted, body.first_moment_world);
         }
         for (l, limb) in limbs.iter().enumerate() {
@@ -404,32 +352,21 @@ impl Dynamics {
             }
         }
         let gv = g.dot(&gravity, &weighted);
-        let potential = g.neg(gv);
-
-        let mut kinetic = g.zero();
-        for i in 0..n {
-            let row = g.dot(&mass_matrix[i], &k.qd);
-            let t = g.mul(k.qd[i], row);
-            kinetic = g.add(kinetic, t);
-        }
-        let half = g.constant(0.5);
-        let kinetic_energy = g.mul(half, kinetic);
-
-        // c + G: velocities, bias accelerations, the base accelerated by −g. Built last, so
-        // the nodes of the other kernels (and their emitted names) do not depend on it.
-        let motion = frames.forward(g, &k.qd, None, minus_g);
-        let bias = forces(g, &motion, true);
-        Self {
-            mass_matrix,
-            coriolis,
-            gravity: gravity_forces,
-            inverse_dynamics,
-            inverse_dynamics_from_parts,
-            bias,
-            potential_energy: potential,
-            kinetic_energy,
-        }
+        g.neg(gv)
     }
+}
+
+/// T = ½·q̇ᵀ·M·q̇ of the mass matrix `mass_matrix` at the velocities `qd`.
+fn kinetic_energy(g: &mut Graph, mass_matrix: &[Vec<Id>], qd: &[Id]) -> Id {
+    let n = qd.len();
+    let mut kinetic = g.zero();
+    for i in 0..n {
+        let row = g.dot(&mass_matrix[i], qd);
+        let t = g.mul(qd[i], row);
+        kinetic = g.add(kinetic, t);
+    }
+    let half = g.constant(0.5);
+    g.mul(half, kinetic)
 }
 
 fn limb_inertia(g: &mut Graph, r: Id, lower: [Id; 3], upper: [Id; 3]) -> LimbInertia {
