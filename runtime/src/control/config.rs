@@ -60,6 +60,10 @@ pub struct ControlConfig {
     /// γ, the per-period rate of the coordination's online estimate of the position
     /// drives' Coulomb friction where the model does not know it (0: none, the paper's).
     pub friction_adaptation: f64,
+    /// γ_f, the per-period rate of the force drives' friction feed-forward where the model
+    /// does not know their Coulomb friction ([`super::friction::CoulombEstimate::cancel`];
+    /// 0: none, the paper's).
+    pub force_friction_adaptation: f64,
     /// v_c of the friction model's tanh, rad/s (0.1).
     pub coulomb_velocity: f64,
     /// Network learning rate η (paper: 0.01).
@@ -110,6 +114,7 @@ impl Default for ControlConfig {
             coordination_update: CoordinationUpdate::Integrating,
             known_friction: true,
             friction_adaptation: 0.0,
+            force_friction_adaptation: 0.0,
             coulomb_velocity: 0.1,
             learning_rate: 0.01,
             momentum: 0.9,

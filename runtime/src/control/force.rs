@@ -7,8 +7,12 @@
 //! and without jumps of K_i·∫e when the network changes K_i. Its output u (N) is added to
 //! the force set-point of the drive's feed-forward, τ = K_f·(F_set + u) + …, so the loop's
 //! plant is the force per unit set-point: unity below the drivetrain mode, whatever the
-//! stiffness.
+//! stiffness. Where the drive model does not know the drive's Coulomb friction, an
+//! estimate of it is fed forward with the measured velocity's sign
+//! ([`super::friction::CoulombEstimate::cancel`]), so that a reversal's friction step does
+//! not wait for the integral.
 
+use super::friction::CoulombEstimate;
 use super::gains::AxisGains;
 use crate::guard::{GuardConfig, GuardCounts, bump};
 use crate::network::Network;
@@ -34,6 +38,8 @@ pub(super) struct Branch {
     pub fallback: bool,
     /// The exponential mean square of the network's error (divergence guard).
     error_ms: f64,
+    /// The feed-forward of the drive's Coulomb friction where the model does not know it.
+    pub friction: CoulombEstimate,
 }
 
 /// The state the branch saves before a period and restores when its command is refused.
@@ -51,6 +57,7 @@ impl Branch {
             gradient: [0.0; 3],
             fallback: false,
             error_ms: 0.0,
+            friction: CoulombEstimate::default(),
         }
     }
 

@@ -60,6 +60,30 @@ impl CoulombEstimate {
     }
 }
 
+impl CoulombEstimate {
+    /// The feed-forward form, for a force loop: `residual` is the loop's force error with
+    /// ĉ·s already added to the command, so a jump at a reversal is the part of the
+    /// friction the feed-forward missed; ĉ ← ĉ + γ·Δs·Δr moves ĉ until the reversals leave
+    /// no jump. Returns ĉ·s, the next command's feed-forward (N or N·m).
+    pub fn cancel(&mut self, residual: f64, s: f64, gamma: f64) -> f64 {
+        if self.slow_error.is_nan() {
+            self.slow_error = residual;
+            self.slow_regressor = s;
+        }
+        let dr = residual - self.slow_error;
+        let ds = s - self.slow_regressor;
+        self.slow_error += HIGH_PASS * dr;
+        self.slow_regressor += HIGH_PASS * ds;
+        let updated = self.friction + gamma * ds * dr;
+        if updated.is_finite() {
+            self.friction = updated;
+        } else {
+            self.slow_error = f64::NAN;
+        }
+        self.friction * s
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -89,6 +113,36 @@ mod tests {
             estimate.friction
         );
         assert!(worst_after < 0.2, "{worst_after}");
+    }
+
+    /// A force loop, PI at 10 rad/s with K_p = 0.5 on a drive whose force is its command less
+    /// an unknown friction of 5: with the feed-forward, the reversals after the first few
+    /// leave under a fifth of the peak error they leave without it (measured: 10 %).
+    #[test]
+    fn the_feed_forward_cancels_the_friction_steps() {
+        let peak_after = |gamma: f64| {
+            let (c, dt, kp, ki) = (5.0, 1e-3, 0.5, 10.0);
+            let mut estimate = CoulombEstimate::default();
+            let (mut integral, mut feedforward, mut measured) = (0.0, 0.0, 0.0);
+            let mut peak = 0.0f64;
+            for k in 0..20_000 {
+                let t = k as f64 * dt;
+                let s = ((core::f64::consts::PI * t / 2.0).cos() / 0.01).tanh();
+                let error = 0.0 - measured;
+                if gamma > 0.0 {
+                    feedforward = estimate.cancel(error, s, gamma);
+                }
+                integral += ki * dt * error;
+                let command = kp * error + integral + feedforward;
+                measured = command - c * s;
+                if t > 12.0 {
+                    peak = peak.max(error.abs());
+                }
+            }
+            peak
+        };
+        let (with, without) = (peak_after(0.02), peak_after(0.0));
+        assert!(with < 0.2 * without, "{with} with, {without} without");
     }
 
     /// Without reversals there is nothing to learn: ĉ stays 0 on a smooth error.

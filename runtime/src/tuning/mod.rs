@@ -62,7 +62,10 @@
 //! The position drives' Coulomb friction, where the drive model does not know it, is
 //! estimated online from the jumps it leaves in e_d at velocity reversals
 //! ([`FRICTION_ADAPTATION`]), since it is in the current estimate but not in the limb
-//! force, and no redistribution can remove it.
+//! force, and no redistribution can remove it. The force drives' own unknown Coulomb
+//! friction, a step of 2·F_c at each reversal that the force loop's integral removes only
+//! at ω_f, is fed forward from an estimate that the jumps of the force error drive to
+//! zero ([`FORCE_FRICTION_ADAPTATION`]).
 //!
 //! Measured on the machines of `model/specs` in `mismatch` (docs, `parakin simulate
 //! --scenario mismatch`): with the paper's integrating update and W_u = 10·W_e the
@@ -98,6 +101,11 @@ pub const COORDINATION_WEIGHT: f64 = 2.0;
 /// γ of the position drives' online Coulomb friction estimate (per period; see
 /// [`crate::control::coordination`]): converges within a few reversals.
 pub const FRICTION_ADAPTATION: f64 = 0.1;
+/// γ_f of the force drives' friction feed-forward (per period): a reversal moves ĉ by
+/// γ_f·g·Σ(Δs)²·(c − ĉ) with Σ(Δs)² ≈ 2²/(1 − 0.95²) ≈ 40 over the high-pass window and the
+/// force loop's immediate gain g ≤ 1 on the jump, so 0.02 closes at most 80 % of the gap
+/// per reversal: converging in a few, never overshooting.
+pub const FORCE_FRICTION_ADAPTATION: f64 = 0.02;
 /// The velocity feedback's low-pass corner, where it is used, over ω_v.
 pub const FILTER_SEPARATION: f64 = 4.0;
 /// The phase margin every synthesised loop is placed for (degrees); the requirement is 45°.
@@ -596,6 +604,7 @@ pub fn synthesise<const A: usize>(
         coordination_regularisation: COORDINATION_WEIGHT,
         coordination_update: CoordinationUpdate::Tracking,
         friction_adaptation: FRICTION_ADAPTATION,
+        force_friction_adaptation: FORCE_FRICTION_ADAPTATION,
         ..*base
     };
     Synthesis {

@@ -429,6 +429,7 @@ fn control(e: &mut Encoder, c: &ControlConfig) {
         coordination_regularisation,
         computation_delay,
         friction_adaptation,
+        force_friction_adaptation,
         coordination_update,
     } = *c;
     e.f64(position_bandwidth)
@@ -453,6 +454,7 @@ fn control(e: &mut Encoder, c: &ControlConfig) {
         .f64(coordination_regularisation)
         .f64(computation_delay)
         .f64(friction_adaptation)
+        .f64(force_friction_adaptation)
         .bool(coordination_update == CoordinationUpdate::Tracking);
 }
 
@@ -480,6 +482,7 @@ fn get_control(d: &mut Decoder<'_>) -> Result<ControlConfig, String> {
         coordination_regularisation: d.f64()?,
         computation_delay: d.f64()?,
         friction_adaptation: d.f64()?,
+        force_friction_adaptation: d.f64()?,
         coordination_update: if d.bool()? {
             CoordinationUpdate::Tracking
         } else {
