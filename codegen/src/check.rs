@@ -88,7 +88,7 @@ const ZERO_LENGTH: f64 = 1e-9;
 /// Checks the kinematics at home: every actuator coordinate finite, every limb of non-zero
 /// length (its direction, and so its row of J_r, is undefined otherwise), and J_nr — the
 /// rows of the position actuators — far from singular (smallest singular value at least
-/// [`SINGULAR_AT_HOME`]), so that the position actuators can hold the home configuration.
+/// 1e-6, `SINGULAR_AT_HOME`), so that the position actuators can hold the home configuration.
 ///
 /// The command line runs it on every spec it loads. The build API does not: the kernels of
 /// a mechanism that is singular at home are still right (the code generator's oracle

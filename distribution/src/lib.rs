@@ -20,8 +20,9 @@
 //!
 //! The crate is `#![no_std]` (square roots from `libm`), so that the distribution and
 //! coordination run on the same bare-metal targets as the generated kernels; the default
-//! `std` feature only adds the `std::error::Error` impls. The runtime re-exports it as
-//! `parakin::distribution` and `parakin::linalg`.
+//! `std` feature only adds the `std::error::Error` impls. The small dense factorisations it
+//! solves with are in [`linalg`]. `parakin-runtime` re-exports the crate as
+//! `parakin_runtime::distribution`.
 #![no_std]
 #![deny(missing_docs)]
 // No panics on user input: no unwrap, expect or unchecked index outside tests.

@@ -16,7 +16,7 @@
 //! (1/η − 1)·F·ẋ ≥ 0, as a real screw does; when the load back-drives the motor (F·ẋ < 0)
 //! the same formula *gains* (1/η − 1)·|F·ẋ|, so the model is not passive in that quadrant.
 //! The viscous damping and the series damping dominate that gain for the reference drives;
-//! the energy test uses η = 1 ([`super::PlantConfig::lossless`]).
+//! the energy test uses η = 1 (`parakin_sim::plant::PlantConfig::lossless`).
 //!
 //! An actuator without a drive (`None` in `M::DRIVES`) is an ideal force source: its
 //! "motor torque" is the force itself (r = K_f = 1) and it has no motor state.

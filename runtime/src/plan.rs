@@ -1,7 +1,9 @@
-//! The kernel cycle: what every controller needs from the generated kernels each period,
-//! evaluated at the *desired* state (q, q̇, q̈) of the trajectory with the controller's own
-//! (nominal) inertial parameters — the plan is a feed-forward, independent of the noisy
-//! measurements.
+//! The plan of one control period ([`Planner::plan`] → [`Plan`]): what every controller
+//! needs from the generated kernels, evaluated at the *desired* state (q, q̇, q̈) of the
+//! trajectory with the controller's own (nominal) inertial parameters — the kernel cycle
+//! ([`crate::kernel_cycle`]) plus J̇_r·q̇ and the desired forces clipped to the limits. The plan is
+//! a feed-forward, independent of the noisy measurements; [`PlanGuard`] refuses a
+//! near-singular one.
 
 use crate::cycle::{KernelCycle, kernel_cycle};
 use crate::drive::DriveSet;

@@ -261,7 +261,7 @@ pub fn five_point_second<const R: usize, const C: usize>(
 }
 
 /// The vector of a skew-symmetric matrix (its antisymmetric part, to be exact):
-/// vee([ω]×) = ω.
+/// `vee([ω]×) = ω`.
 pub fn vee(s: &Matrix3<f64>) -> Vector3<f64> {
     Vector3::new(
         0.5 * (s[(2, 1)] - s[(1, 2)]),

@@ -1,5 +1,5 @@
 //! Frequency responses of one drive's sampled loops, each as a product of factors whose
-//! phases are continuous from low frequency (what [`super::margins`] unwraps).
+//! phases are continuous from low frequency (what [`super::margins`](fn@super::margins) unwraps).
 //!
 //! The loops are those of [`crate::control`], run every period T:
 //!

@@ -36,7 +36,7 @@ use plotters::style::{FontStyle, register_font};
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-/// One line: points (xs[i], ys[i]) in order, under `name` in the legend.
+/// One line: points (`xs[i]`, `ys[i]`) in order, under `name` in the legend.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
     /// Name in the legend.
@@ -48,7 +48,7 @@ pub struct Series {
 }
 
 impl Series {
-    /// A series named `name` through the points (xs[i], ys[i]).
+    /// A series named `name` through the points (`xs[i]`, `ys[i]`).
     pub fn new(name: impl Into<String>, xs: Vec<f64>, ys: Vec<f64>) -> Self {
         Self {
             name: name.into(),

@@ -3,7 +3,7 @@
 //! within its stroke, J_nr and J_r regular, the forces holding a payload within the
 //! limits), how well conditioned J_nr and J_r are there, and the largest drive force.
 //!
-//! [`slice`] chooses the pairs and their grids, [`point`] evaluates one configuration,
+//! [`slice`](mod@slice) chooses the pairs and their grids, [`point`] evaluates one configuration,
 //! [`map`] a whole slice in parallel, [`output`] writes the CSV and the heat maps.
 
 pub mod map;

@@ -488,7 +488,7 @@ pub fn consistent_parameters(
 }
 
 /// A force drive's (J_m, B_m, F_c) from its own motor equation, made consistent (J_m at
-/// least [`ROTOR_INERTIA_FLOOR`] of the spec's `nominal`, the friction ≥ 0), and what was
+/// least `ROTOR_INERTIA_FLOOR` = 1e-3 of the spec's `nominal`, the friction ≥ 0), and what was
 /// wrong if anything. Each is its own base parameter: this projects, it shares nothing.
 pub fn consistent_drive(values: [f64; 3], nominal: f64) -> ([f64; 3], Option<String>) {
     let group = Group::Drive {

@@ -2,7 +2,7 @@
 //! identifiable combinations, the base parameters) and the rotor inertia, viscous and
 //! Coulomb friction of every drive.
 //!
-//! The steps, each in its own module:
+//! The steps (the functions here, the rest in the submodules named):
 //!
 //! 1. [`excitation`]: a periodic finite Fourier trajectory inside the ranges whose
 //!    coefficients minimise the condition number of the stacked base regressor;
@@ -17,7 +17,14 @@
 //!    with column pivoting for the base parameters and the estimate, the thin SVD for the
 //!    standard deviations), weighted per coordinate by the residual of a first, unweighted
 //!    solve;
-//! 5. [`validate`]: the prediction error of the identified model on a second trajectory.
+//! 5. [`consistency`]: the split of the base parameters into the column values nearest the
+//!    spec's, checked for physical consistency and projected where they are not;
+//! 6. [`prediction_error`]: the prediction error of the identified model on a second
+//!    trajectory.
+//!
+//! [`model`] runs the steps end to end and builds the controllers' model from them
+//! ([`identify_plant`], [`identified_model`]); [`report`] is one identification as
+//! `parakin identify` reports it.
 //!
 //! **Correlated rows.** The rows are taken every `row_step` (10 ms), much closer than the
 //! low-pass's independent samples (1/(2·f_c) apart), so the residual's noise is correlated
