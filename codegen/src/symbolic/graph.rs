@@ -380,7 +380,8 @@ impl Graph {
     }
 
     /// Checks the graph's invariants: children before parents, commutative children
-    /// sorted, the memo map consistent with the node vector. Used in debug builds and tests.
+    /// sorted, the memo map consistent with the node vector. Debug builds run it before
+    /// every schedule ([`super::schedule::Schedule::new`]); the tests run it too.
     pub fn check_invariants(&self) -> Result<(), String> {
         if self.memo.len() != self.nodes.len() {
             return Err(format!(

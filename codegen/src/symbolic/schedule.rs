@@ -55,8 +55,11 @@ impl std::fmt::Display for OperationCount {
 }
 
 impl Schedule {
-    /// The schedule of everything `outputs` depends on.
+    /// The schedule of everything `outputs` depends on, in node order — a valid evaluation
+    /// order because every node's children come before it, which debug builds check first
+    /// ([`Graph::check_invariants`]).
     pub fn new(g: &Graph, outputs: &[Id]) -> Self {
+        debug_assert_eq!(g.check_invariants(), Ok(()), "the symbolic graph's invariants");
         let mut reachable = vec![false; g.len()];
         let mut stack: Vec<Id> = outputs.to_vec();
         while let Some(id) = stack.pop() {
