@@ -6,45 +6,10 @@
 //!
 //! # The spec format
 //!
-//! - `[mechanism]`: `name` (a snake_case Rust identifier: it names the generated module),
-//!   optional `description`, `gravity = [x, y, z]`, optional `end_effector` (the body that
-//!   carries the tool or payload; default the deepest body of the tree).
-//! - Wherever a number is expected, a TOML number or a string holding an expression of
-//!   parameters: `+ - * / ^`, parentheses, `sqrt sin cos tan atan atan2(y, x) abs`, `pi`.
-//!   A non-finite result (`1/0`) is an error, and so is a magnitude above 1e12.
-//! - `[parameters]`: `name = value`, in any order; cycles are errors.
-//! - `[[coordinate]]`: `name`, `home`, optional `range = [min, max]` (default home ± 0.2).
-//! - `[[body]]`: `name` and either `fixed = true` (exactly one; it becomes body 0) or `mass`
-//!   (≥ 0: a massless carriage is allowed; the code generator then checks that M(q) at home
-//!   is positive definite, naming the coordinates that carry no inertia),
-//!   `com` and `inertia` (`[Ixx, Iyy, Izz]` or `[Ixx, Iyy, Izz, Ixy, Ixz, Iyz]`, about the
-//!   centre of mass, body axes).
-//! - `[[joint]]`: `name`, `type` (`revolute`, `prismatic`: `axis` + `coordinate`;
-//!   `universal`: `axes` + 2 `coordinates`; `free`: 6 `coordinates`), `parent`, `child`,
-//!   optional `parent_point` and `child_point` (default the origin). The joints must form a
-//!   tree rooted at the fixed body, each coordinate used by exactly one joint.
-//! - `[points]`: `name = { body, at = [x, y, z] }`.
-//! - `[limb_links]`: optional default `lower` and `upper` links
-//!   (`{ mass, com, inertia_perpendicular }`); `[[limb]]`: `name`, `from`, `to` (points on two
-//!   different bodies), `joints` (two of `revolute`, `universal`, `spherical`), optional
-//!   `lower_link` and `upper_link`. With `kind = "dyad"` (default `"length"`) a limb is a
-//!   crank driven at `from` (on the fixed body) about `axis` from `zero`, of length
-//!   `proximal`, and a distal link of length `distal` to `to`, in the assembly `branch`
-//!   (`positive`/`negative`), with three `joints` (the first revolute), `proximal_link =
-//!   { mass, com, inertia }` and `distal_link = { mass, com, inertia_perpendicular }`; its
-//!   actuator drives the crank angle ([`Dyad`]).
-//! - `[drives.NAME]`: `transmission` (`ball_screw` with `lead`, or `gear` with `ratio`),
-//!   `efficiency`, `rotor_inertia`, `viscous_damping`, `coulomb_friction`, `stiffness`,
-//!   `damping`.
-//! - `[[actuator]]`: `number` (1..=n, each once), optional `name` (default: what it drives),
-//!   `limb` or `coordinate`, `role` (`position` or `force`), `limit`, optional `drive`,
-//!   optional `stroke = [min, max]` (the range of the actuator coordinate: m for a limb's
-//!   length, m or rad for a coordinate; min < max, both finite). At least one actuator per
-//!   coordinate, and exactly one `position` actuator per coordinate. Whether home lies within a stroke needs L(q), so it is checked by the
-//!   tools that evaluate the kinematics (`parakin workspace`), not by the model.
-//!
-//! Every name is an identifier (`[A-Za-z_][A-Za-z0-9_]*`), unique within its kind.
-//!
+//! The format has one description, `docs/spec.md` in the repository: every field with its
+//! units, default and checks, the conventions (frames, units, names, the signs of forces),
+//! the errors, the limits on hostile input, and a tutorial that writes a new mechanism from
+//! an empty file. What a spec resolves into is [`mechanism`] ([`Mechanism`], [`Dyad`], …).
 //! Trajectories in a mechanism's coordinates have a TOML description of their own, parsed
 //! against a mechanism with the same diagnostics: see [`trajectory`].
 //!

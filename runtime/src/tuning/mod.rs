@@ -4,7 +4,7 @@
 //! [`synthesise`] takes each actuator's drive, its role and the mechanism's inertia seen
 //! along it at home ([`reflected_inertia`]: m_i = 1/(J_r·M⁻¹·J_rᵀ)_ii), builds the
 //! linearised two-mass plant of [`plant`], and places every loop by a rule, checking each
-//! candidate's margins on the sampled loop of [`response`] with [`margins`]: the hold's
+//! candidate's margins on the sampled loop of [`response`] with [`margins`](mod@margins): the hold's
 //! half period and the finite-difference velocity's half period, which make the loop's one
 //! period of delay, plus [`ControlConfig::computation_delay`] periods of computation
 //! (0 where the command computed from a sample is applied from that sample on, as the
@@ -67,7 +67,7 @@
 //! at ω_f, is fed forward from an estimate that the jumps of the force error drive to
 //! zero ([`FORCE_FRICTION_ADAPTATION`]).
 //!
-//! Measured on the machines of `model/specs` in `mismatch` (docs, `parakin simulate
+//! Measured on the machines of `model/specs` in `mismatch` (docs/control.md, `parakin simulate
 //! --scenario mismatch`): with the paper's integrating update and W_u = 10·W_e the
 //! all-drive peak stayed at 83–95 % of the baseline's on the single-redundant machines,
 //! with the redundant drive at 69–206 % of its peak; tracking with W_u = W_e brings the

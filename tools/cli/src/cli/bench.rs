@@ -1,6 +1,6 @@
 //! `parakin bench`: a quick timing of the kernels, the kernel cycle, the controllers and the
-//! plant, with the baselines beside them, as a Markdown table (README's Performance
-//! section) or JSON.
+//! plant, with the baselines beside them, as a Markdown table (the tables of
+//! docs/performance.md) or JSON.
 //!
 //! Each figure is the median over batches of the mean time per call within a batch, with
 //! the inputs cycling through seeded states and `std::hint::black_box` around inputs and

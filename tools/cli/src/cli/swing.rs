@@ -21,7 +21,7 @@ use std::path::PathBuf;
 pub struct Args {
     #[command(flatten)]
     spec: SpecArg,
-    /// Trajectory file (TOML: `[[coordinate]]` sinusoids or waypoints, see the README);
+    /// Trajectory file (TOML: `[[coordinate]]` sinusoids or waypoints, see docs/commands.md);
     /// default: the paper's swing for the reference robot's coordinates, the spec's default
     /// trajectory (every coordinate a sinusoid about home over 16 s) for any other spec.
     #[arg(long, value_name = "PATH")]
