@@ -59,7 +59,11 @@ impl Schedule {
     /// order because every node's children come before it, which debug builds check first
     /// ([`Graph::check_invariants`]).
     pub fn new(g: &Graph, outputs: &[Id]) -> Self {
-        debug_assert_eq!(g.check_invariants(), Ok(()), "the symbolic graph's invariants");
+        debug_assert_eq!(
+            g.check_invariants(),
+            Ok(()),
+            "the symbolic graph's invariants"
+        );
         let mut reachable = vec![false; g.len()];
         let mut stack: Vec<Id> = outputs.to_vec();
         while let Some(id) = stack.pop() {
