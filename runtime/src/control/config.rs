@@ -61,7 +61,7 @@ pub struct ControlConfig {
     /// drives' Coulomb friction where the model does not know it (0: none, the paper's).
     pub friction_adaptation: f64,
     /// γ_f, the per-period rate of the force drives' friction feed-forward where the model
-    /// does not know their Coulomb friction ([`super::friction::CoulombEstimate::cancel`];
+    /// does not know their Coulomb friction (`friction::CoulombEstimate::cancel`;
     /// 0: none, the paper's).
     pub force_friction_adaptation: f64,
     /// v_c of the friction model's tanh, rad/s (0.1).

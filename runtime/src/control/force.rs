@@ -9,7 +9,7 @@
 //! plant is the force per unit set-point: unity below the drivetrain mode, whatever the
 //! stiffness. Where the drive model does not know the drive's Coulomb friction, an
 //! estimate of it is fed forward with the measured velocity's sign
-//! ([`super::friction::CoulombEstimate::cancel`]), so that a reversal's friction step does
+//! (`friction::CoulombEstimate::cancel`), so that a reversal's friction step does
 //! not wait for the integral.
 
 use super::friction::CoulombEstimate;
