@@ -71,7 +71,11 @@ fn exact_data_recover_the_base_parameters() {
         motion.motor_acceleration.push(a);
         motion.times.push(t);
     }
-    let identified = identify::<Robot, N, A, P>(&motion, &layout, &drives, &options).unwrap();
+    let prior = layout
+        .base_values(&column_values(&layout, &Robot::NOMINAL_PARAMETERS, &drives))
+        .unwrap();
+    let identified =
+        identify::<Robot, N, A, P>(&motion, &layout, &drives, &prior, &options).unwrap();
     let true_base = layout
         .base_values(&column_values(&layout, &truth.parameters, &truth.drives))
         .unwrap();
@@ -220,8 +224,9 @@ fn data_that_do_not_fit_are_errors() {
         torque: vec![[0.0; A]; 2],
         coulomb: vec![[0.0; A]; 2],
     };
+    let prior = vec![0.0; layout.base.len()];
     assert_eq!(
-        identify::<Robot, N, A, P>(&motion, &layout, &drives, &options).unwrap_err(),
+        identify::<Robot, N, A, P>(&motion, &layout, &drives, &prior, &options).unwrap_err(),
         IdentificationError::Length {
             what: "the motion's forces",
             expected: 2,

@@ -549,6 +549,7 @@ fn identification_options(e: &mut Encoder, o: &Options) {
         reversal_velocity,
         max_cutoff,
         band_fraction,
+        prior_relative,
     } = *o;
     let ExcitationOptions {
         period,
@@ -578,6 +579,7 @@ fn identification_options(e: &mut Encoder, o: &Options) {
         .f64(coulomb_velocity)
         .usize(layout_states)
         .f64(reversal_velocity)
+        .f64(prior_relative)
         .f64(max_cutoff)
         .f64(band_fraction);
 }
@@ -606,6 +608,7 @@ fn get_identification_options(d: &mut Decoder<'_>) -> Result<Options, String> {
         coulomb_velocity: d.f64()?,
         layout_states: d.usize()?,
         reversal_velocity: d.f64()?,
+        prior_relative: d.f64()?,
         max_cutoff: d.f64()?,
         band_fraction: d.f64()?,
     })

@@ -16,7 +16,9 @@
 //! 4. [`identify`] ([`regression`]): the stacked least-squares problem solved with faer (QR
 //!    with column pivoting for the base parameters and the estimate, the thin SVD for the
 //!    standard deviations), weighted per coordinate by the residual of a first, unweighted
-//!    solve;
+//!    solve, with the spec's base parameters as a prior of their own size
+//!    ([`Options::prior_relative`]): the maximum a posteriori estimate, which keeps what
+//!    the data determine and leaves what they barely see at the spec's values;
 //! 5. [`consistency`]: the split of the base parameters into the column values nearest the
 //!    spec's, checked for physical consistency and projected where they are not;
 //! 6. [`prediction_error`]: the prediction error of the identified model on a second
@@ -166,6 +168,10 @@ pub struct Options {
     /// machine (its motors turn slowly through the gear, and any one of them reversing
     /// excluded the instant), and the reference robot's figures are the same without it.
     pub reversal_velocity: f64,
+    /// ρ of the spec's values as the identification's prior: each base parameter's
+    /// standard deviation a priori as a fraction of its spec value (1: the spec knows each
+    /// to its own size; 0: no prior, the plain least squares). See `with_prior_rows`.
+    pub prior_relative: f64,
 }
 
 impl Default for Options {
@@ -186,6 +192,7 @@ impl Default for Options {
             coulomb_velocity: 0.1,
             layout_states: 64,
             reversal_velocity: 0.0,
+            prior_relative: 1.0,
         }
     }
 }
@@ -754,11 +761,60 @@ fn matrix(
     Ok(w)
 }
 
-/// Solves the identification over `motion` (see the module doc).
+/// The weighted rows `weighted`·β ≈ `b` with one row per base parameter appended,
+/// √ν/s_b·β_b = √ν/s_b·β₀,b: the spec's values β₀ = `prior` as a Gaussian prior of standard
+/// deviation s_b = ρ·|β₀,b| (ρ = `relative`; floored at 1e-3 of the mean |β₀|, as the
+/// split's metric), the data's information divided by the rows' variance inflation ν.
+///
+/// The estimate is then the maximum a posteriori one, argmin ‖W·β − y‖²/ν + Σ_b
+/// ((β_b − β₀,b)/s_b)²: a parameter the data determine to much better than s_b keeps the
+/// data's value, one they barely see (the first moments of a slender leg along its axis,
+/// σ ≈ 10× the value on the hexapod) stays near the spec's, which a body can have, where
+/// the plain least squares left it at noise that no body can have and the projection onto
+/// the consistent set then had to move the well-determined ones too. ρ = 0: no prior.
+fn with_prior_rows(
+    weighted: &Matrix,
+    b: &[f64],
+    prior: &[f64],
+    relative: f64,
+    inflation: f64,
+) -> Result<(Matrix, Vec<f64>), IdentificationError> {
+    let (m, n) = (weighted.nrows(), weighted.ncols());
+    if !(relative > 0.0) {
+        return Ok((weighted.clone(), b.to_vec()));
+    }
+    if prior.len() != n {
+        return Err(IdentificationError::Length {
+            what: "the prior base parameters",
+            expected: n,
+            found: prior.len(),
+        });
+    }
+    let nonzero: Vec<f64> = prior.iter().map(|v| v.abs()).filter(|v| *v > 0.0).collect();
+    let floor = 1e-3 * nonzero.iter().sum::<f64>() / nonzero.len().max(1) as f64;
+    let mut augmented = Matrix::zeros(m + n, n);
+    for r in 0..m {
+        for c in 0..n {
+            augmented[(r, c)] = weighted[(r, c)];
+        }
+    }
+    let mut rhs = b.to_vec();
+    for (c, &value) in prior.iter().enumerate() {
+        let sigma = relative * value.abs().max(floor);
+        let weight = inflation.max(1.0).sqrt() / sigma;
+        augmented[(m + c, c)] = weight;
+        rhs.push(weight * value);
+    }
+    Ok((augmented, rhs))
+}
+
+/// Solves the identification over `motion` (see the module doc), with the spec's base
+/// parameters `prior` as the prior of [`Options::prior_relative`].
 pub fn identify<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
     motion: &Motion<N, A>,
     layout: &ColumnLayout,
     drives: &DriveSet<A>,
+    prior: &[f64],
     options: &Options,
 ) -> Result<Identified, IdentificationError> {
     let inflation = (1.0 / (2.0 * motion.cutoff * options.row_step)).max(1.0);
@@ -781,7 +837,16 @@ pub fn identify<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: 
     let row_weights = || weights.iter().copied().cycle();
     let weighted_b: Vec<f64> = b.iter().zip(row_weights()).map(|(v, w)| v * w).collect();
     let weighted = matrix(&w, &layout.base, row_weights())?;
-    let base = regression::solve(&weighted, &weighted_b, inflation)?;
+    let (with_prior, with_prior_b) = with_prior_rows(
+        &weighted,
+        &weighted_b,
+        prior,
+        options.prior_relative,
+        inflation,
+    )?;
+    let mut base = regression::solve(&with_prior, &with_prior_b, inflation)?;
+    // The data's own conditioning, which the prior's rows would hide.
+    base.condition_number = regression::condition_number(&weighted)?;
     let gram = dense::gram(&weighted).map_err(IdentificationError::Solver)?;
     let information = (0..gram.nrows())
         .map(|r| (0..gram.ncols()).map(|c| gram[(r, c)]).collect())

@@ -77,10 +77,11 @@ where
     let clock = std::time::Instant::now();
     let guess = excitation.trajectory.sample(recorded.first).q;
     let motion = estimate_motion::<M, N, A, P>(&recorded, &drives, &guess, options)?;
-    let identified = identify::<M, N, A, P>(&motion, &layout, &drives, options)?;
+    let nominal_theta = super::column_values(&layout, &M::NOMINAL_PARAMETERS, &drives);
+    let prior = layout.base_values(&nominal_theta)?;
+    let identified = identify::<M, N, A, P>(&motion, &layout, &drives, &prior, options)?;
     let identification_seconds = clock.elapsed().as_secs_f64();
 
-    let nominal_theta = super::column_values(&layout, &M::NOMINAL_PARAMETERS, &drives);
     let (theta, mut consistency) = consistent_parameters(
         &layout,
         &identified.base.values,
