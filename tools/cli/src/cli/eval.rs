@@ -3,7 +3,7 @@
 use super::{CliError, SpecArg, parse_vector};
 use crate::limits::{At, LimitScan};
 use crate::names::Names;
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 use parakin_runtime::distribution::{
     Dims, DistributionError, DistributionSettings, coordination_matrix, minimum_norm_forces,
     non_redundant_forces, synchronous_gain,
@@ -113,9 +113,40 @@ fn names_json(names: &Names) -> Value {
     })
 }
 
+/// Everything `parakin eval` reports at one state beside the state itself: matrices are
+/// A×N (J_r), N×N (M), N×R (K_c) and R×N (K_sync).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Evaluation {
+    /// L(q).
+    pub actuators: DVector<f64>,
+    /// J_r(q).
+    pub jr: DMatrix<f64>,
+    /// M(q).
+    pub mass: DMatrix<f64>,
+    /// c(q, q̇).
+    pub coriolis: DVector<f64>,
+    /// G(q).
+    pub gravity: DVector<f64>,
+    /// τ_req = M·q̈ + c + G.
+    pub tau_req: DVector<f64>,
+    /// f_nr = J_nr⁻ᵀ·τ_req.
+    pub f_nr: Vec<f64>,
+    /// f_r = J_r·(J_rᵀ·J_r)⁻¹·τ_req.
+    pub f_r: Vec<f64>,
+    /// K_c = J_d⁻ᵀ·J_Rᵀ.
+    pub kc: DMatrix<f64>,
+    /// K_sync = (K_cᵀ·We·K_c + Wu)⁻¹·K_cᵀ·We.
+    pub ksync: DMatrix<f64>,
+}
+
 /// Everything `parakin eval` reports at one state, at the spec's nominal parameters, with
 /// We = I and Wu = 1e-3·I for K_sync.
-pub fn evaluate(e: &dyn Evaluator, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<Value, CliError> {
+pub fn evaluation(
+    e: &dyn Evaluator,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Result<Evaluation, CliError> {
     let n = e.dof();
     let a = e.actuator_count();
     let params = e.nominal_parameters();
@@ -147,19 +178,36 @@ pub fn evaluate(e: &dyn Evaluator, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result
     let mut ksync = vec![0.0; r * n];
     synchronous_gain(&kc, &vec![1.0; n], &vec![1e-3; r], &mut ksync)
         .map_err(|err| failed("Ksync", err))?;
+    Ok(Evaluation {
+        actuators,
+        jr,
+        mass,
+        coriolis,
+        gravity,
+        tau_req: tau,
+        f_nr,
+        f_r,
+        kc: DMatrix::from_row_slice(n, r, &kc),
+        ksync: DMatrix::from_row_slice(r, n, &ksync),
+    })
+}
+
+/// [`evaluation`] as the JSON `parakin eval` prints, with the state.
+pub fn evaluate(e: &dyn Evaluator, q: &[f64], qd: &[f64], qdd: &[f64]) -> Result<Value, CliError> {
+    let v = evaluation(e, q, qd, qdd)?;
     Ok(json!({
         "q": q,
         "qd": qd,
         "qdd": qdd,
-        "actuators": actuators.as_slice(),
-        "J_r": rows(&jr),
-        "M": rows(&mass),
-        "c": coriolis.as_slice(),
-        "G": gravity.as_slice(),
-        "tau_req": tau.as_slice(),
-        "f_nr": f_nr,
-        "f_r": f_r,
-        "Kc": rows(&DMatrix::from_row_slice(n, r, &kc)),
-        "Ksync": rows(&DMatrix::from_row_slice(r, n, &ksync)),
+        "actuators": v.actuators.as_slice(),
+        "J_r": rows(&v.jr),
+        "M": rows(&v.mass),
+        "c": v.coriolis.as_slice(),
+        "G": v.gravity.as_slice(),
+        "tau_req": v.tau_req.as_slice(),
+        "f_nr": v.f_nr,
+        "f_r": v.f_r,
+        "Kc": rows(&v.kc),
+        "Ksync": rows(&v.ksync),
     }))
 }

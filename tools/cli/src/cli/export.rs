@@ -31,16 +31,21 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     match &args.format {
         Format::Mjcf { spec, timestep } => {
             let mechanism = spec.mechanism()?;
-            let defaults = MjcfOptions::default();
-            let options = MjcfOptions {
-                timestep: *timestep,
-                // MuJoCo's floor for a stable constraint time constant.
-                solref: [defaults.solref[0].max(2.0 * timestep), defaults.solref[1]],
-                ..defaults
-            };
-            let xml = mjcf(&mechanism, &options).map_err(|e| CliError::Message(e.to_string()))?;
-            print!("{xml}");
+            print!("{}", mjcf_model(&mechanism, *timestep)?);
             Ok(())
         }
     }
+}
+
+/// The MJCF model `parakin export mjcf` writes for `mechanism` with integration step
+/// `timestep` (s).
+pub fn mjcf_model(mechanism: &parakin_model::Mechanism, timestep: f64) -> Result<String, CliError> {
+    let defaults = MjcfOptions::default();
+    let options = MjcfOptions {
+        timestep,
+        // MuJoCo's floor for a stable constraint time constant.
+        solref: [defaults.solref[0].max(2.0 * timestep), defaults.solref[1]],
+        ..defaults
+    };
+    mjcf(mechanism, &options).map_err(|e| CliError::Message(e.to_string()))
 }

@@ -14,6 +14,7 @@ use std::path::PathBuf;
 /// Arguments of `parakin identify`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
+    /// The spec.
     #[command(flatten)]
     pub spec: SpecArg,
     /// The plant: `mismatch` (masses +15 %, and a payload on the end effector — a quarter
@@ -53,7 +54,8 @@ fn prediction(p: &PredictionError) -> Value {
     })
 }
 
-fn to_json(r: &Report) -> Value {
+/// `identification.json`.
+pub fn to_json(r: &Report) -> Value {
     let parameters: Map<String, Value> = r
         .parameters
         .iter()
@@ -163,14 +165,31 @@ impl MechanismVisitor for Identification {
     }
 }
 
-/// Runs the command on the compiled kernels of the spec (those of `R` or the reference
-/// mechanisms'; any other spec's specialised at run time, [`crate::jit`]).
-pub fn run<R: Registry>(args: &Args) -> Result<(), CliError> {
-    let (text, name) = args.spec.source()?;
-    let mechanism = args.spec.mechanism()?;
-    let scenario = match args.scenario.as_str() {
+/// What an identification is asked for, besides the spec.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Request {
+    /// `mismatch` or `nominal`.
+    pub scenario: String,
+    /// The mismatch payload, kg (`--payload`); `None` for the rule's.
+    pub payload: Option<f64>,
+    /// Sensor noise and encoder quantisation on.
+    pub noise: bool,
+    /// The progress of a run-time specialisation on stderr (the command line) or none.
+    pub progress: crate::jit::Progress,
+}
+
+/// Identifies spec `text` (read under `name`) as `parakin identify` does: on the compiled
+/// kernels of `R` or of the reference mechanisms, else on the spec's kernels specialised
+/// at run time ([`crate::jit`]).
+pub fn identification<R: Registry>(
+    text: &str,
+    name: &str,
+    request: &Request,
+) -> Result<Report, CliError> {
+    let mechanism = super::load(text, name)?;
+    let scenario = match request.scenario.as_str() {
         "mismatch" | "nominal" => {
-            super::simulate::scenario(&args.scenario, &mechanism, args.payload)?
+            super::simulate::scenario(&request.scenario, &mechanism, request.payload)?
         }
         other => {
             return Err(CliError::Message(format!(
@@ -179,21 +198,34 @@ pub fn run<R: Registry>(args: &Args) -> Result<(), CliError> {
         }
     };
     let options = Options {
-        noise: !args.no_noise,
+        noise: request.noise,
         ..Options::default()
     };
     let compiled = Either::<R>::visit(
-        parakin_codegen::emit::spec_hash(&text),
+        parakin_codegen::emit::spec_hash(text),
         Identification { scenario, options },
     );
-    let r = match compiled {
-        Some(report) => report?,
+    match compiled {
+        Some(report) => report,
         // Not built in: specialised at run time.
-        None => crate::jit::specialise(&text, &name, crate::jit::Progress::Stderr)
+        None => crate::jit::specialise(text, name, request.progress)
             .map_err(|e| CliError::Message(e.to_string()))?
             .identify(&scenario, &options)
-            .map_err(|e| CliError::Message(format!("{name}: {e}")))?,
+            .map_err(|e| CliError::Message(format!("{name}: {e}"))),
+    }
+}
+
+/// Runs the command on the compiled kernels of the spec (those of `R` or the reference
+/// mechanisms'; any other spec's specialised at run time, [`crate::jit`]).
+pub fn run<R: Registry>(args: &Args) -> Result<(), CliError> {
+    let (text, name) = args.spec.source()?;
+    let request = Request {
+        scenario: args.scenario.clone(),
+        payload: args.payload,
+        noise: !args.no_noise,
+        progress: crate::jit::Progress::Stderr,
     };
+    let r = identification::<R>(&text, &name, &request)?;
     println!(
         "identification — {} ({} plant), {} samples at 1 kHz ({} with a saturated command), {} rows, {} base parameters",
         r.mechanism,

@@ -7,17 +7,17 @@ mod codegen;
 mod compiled;
 mod desired;
 mod draw;
-mod eval;
-mod export;
-mod fk;
-mod identify;
+pub mod eval;
+pub mod export;
+pub mod fk;
+pub mod identify;
 mod jit;
 mod paper;
 mod runs;
-mod simulate;
+pub mod simulate;
 mod swing;
 mod tune;
-mod workspace;
+pub mod workspace;
 
 pub use swing::format_float;
 
@@ -128,12 +128,18 @@ impl SpecArg {
     /// checks as the build API's).
     pub fn mechanism(&self) -> Result<parakin_model::Mechanism, CliError> {
         let (text, name) = self.source()?;
-        let mechanism = parakin_model::parse(&text, &name)?;
-        let set = parakin_codegen::derive::kernel_set(&mechanism);
-        parakin_codegen::check::kinematics_at_home(&mechanism, &set)?;
-        parakin_codegen::check::mass_matrix_at_home(&mechanism, &set)?;
-        Ok(mechanism)
+        Ok(load(&text, &name)?)
     }
+}
+
+/// The mechanism of spec `text` read under `name`, parsed, validated and its mass matrix
+/// checked at home (the same checks as the build API's).
+pub fn load(text: &str, name: &str) -> Result<parakin_model::Mechanism, parakin_model::SpecError> {
+    let mechanism = parakin_model::parse(text, name)?;
+    let set = parakin_codegen::derive::kernel_set(&mechanism);
+    parakin_codegen::check::kinematics_at_home(&mechanism, &set)?;
+    parakin_codegen::check::mass_matrix_at_home(&mechanism, &set)?;
+    Ok(mechanism)
 }
 
 /// Parses a comma-separated vector of `len` finite numbers for option `--name`.

@@ -14,6 +14,8 @@ pub enum Progress {
     Always,
     /// Only on a terminal, and only once the runs have taken a second.
     OnTerminal,
+    /// Never (a library caller).
+    Never,
 }
 
 /// Runs every `(scenario, strategy)` of `jobs` with `run`, one worker per core taking the
@@ -36,6 +38,7 @@ where
             Progress::OnTerminal => {
                 std::io::stderr().is_terminal() && start.elapsed() > Duration::from_secs(1)
             }
+            Progress::Never => false,
         };
         if visible {
             eprint!(

@@ -23,6 +23,7 @@ use std::path::PathBuf;
 /// Arguments of `parakin simulate`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
+    /// The spec.
     #[command(flatten)]
     pub spec: SpecArg,
     /// Trajectory file (TOML); default: the swing for the reference robot's coordinates,
@@ -139,26 +140,24 @@ pub fn end_effector_mass(mechanism: &parakin_model::Mechanism) -> f64 {
 
 /// The plan along `desired` (every 10 ms, at the nominal parameters: the minimum-norm
 /// forces f_r the controllers distribute, before they are clipped to the limits) against
-/// the actuators' limits and strokes; the warnings printed before the runs start, the
-/// first saying so when the plan breaks a limit at the start already.
+/// the actuators' limits and strokes, and the warning that the plan breaks a limit at the
+/// start already, if it does.
 fn check_plan(
     mechanism: &parakin_model::Mechanism,
     desired: &Desired,
-) -> Result<crate::limits::LimitScan, CliError> {
+) -> Result<(crate::limits::LimitScan, Option<String>), CliError> {
     let evaluator = parakin_sim::evaluator::Interpreted::new(mechanism.clone());
     let steps = (desired.duration() / 0.01).ceil().max(1.0) as usize;
     let table = super::swing::swing_table(&evaluator, mechanism, desired, steps)?;
-    let scan = table.limits;
-    if scan.over_at_start() {
-        eprintln!(
-            "warning: the plan breaks an actuator's limit at the start already (t = 0 s, \
-             q = {}): the controllers clip it to the limit from the first period, and the \
-             run cannot track it",
+    let start = table.limits.over_at_start().then(|| {
+        format!(
+            "the plan breaks an actuator's limit at the start already (t = 0 s, q = {}): \
+             the controllers clip it to the limit from the first period, and the run cannot \
+             track it",
             table.names.state(&desired.sample(0.0).q)
-        );
-    }
-    scan.print();
-    Ok(scan)
+        )
+    });
+    Ok((table.limits, start))
 }
 
 /// Every 10 ms of `desired`, the dyads of `mechanism` within reach and away from their
@@ -178,51 +177,216 @@ fn dyads_along(mechanism: &parakin_model::Mechanism, desired: &Desired) -> Resul
     Ok(())
 }
 
-/// Runs the command.
-pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
-    if args.substeps == 0 {
+/// What a simulation is asked for, besides the spec: `parakin simulate`'s options.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Request {
+    /// A trajectory file; `None` for the swing (the reference robot's coordinates) or the
+    /// spec's default trajectory.
+    pub trajectory: Option<PathBuf>,
+    /// Strategies' keys, or `all`.
+    pub strategies: Vec<String>,
+    /// `nominal`, `mismatch` or `faults`.
+    pub scenario: String,
+    /// The mismatch payload, kg (`--payload`); `None` for the rule's.
+    pub payload: Option<f64>,
+    /// The controllers' gains: `synthesised` or `paper` (`--gains`).
+    pub gains: String,
+    /// RK4 substeps per 1 ms control period.
+    pub substeps: usize,
+    /// Sensor noise and encoder quantisation on.
+    pub noise: bool,
+    /// Progress on stderr (the command line: the runs' on a terminal, a run-time
+    /// specialisation's) or none (a library caller).
+    pub progress: bool,
+}
+
+impl Request {
+    /// `parakin simulate`'s defaults: every strategy along the default trajectory in the
+    /// nominal scenario, synthesised gains, 10 substeps, noise on, no progress.
+    pub fn new() -> Self {
+        Self {
+            trajectory: None,
+            strategies: vec!["all".into()],
+            scenario: "nominal".into(),
+            payload: None,
+            gains: "synthesised".into(),
+            substeps: 10,
+            noise: true,
+            progress: false,
+        }
+    }
+}
+
+impl Default for Request {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// A simulation's outcome: the runs in the order of the strategies asked for.
+#[derive(Debug, Clone)]
+pub struct Simulated {
+    /// The mechanism simulated.
+    pub mechanism: parakin_model::Mechanism,
+    /// Its coordinates and drives by number and name.
+    pub names: crate::names::Names,
+    /// What the trajectory is called (`the swing`, `trajectory FILE`, …).
+    pub trajectory: String,
+    /// The trajectory's duration, s.
+    pub duration: f64,
+    /// The scenario (its payload included).
+    pub scenario: Scenario,
+    /// One run per strategy.
+    pub results: Vec<RunResult>,
+    /// The plan against the actuators' limits and strokes.
+    pub limits: crate::limits::LimitScan,
+    /// The warning that the plan breaks a limit at its start already, if it does.
+    pub over_at_start: Option<String>,
+    /// Whether the paper's figures apply (the reference robot along the swing, with the
+    /// paper's payload or none).
+    pub reference: bool,
+    /// Whether the runs were on kernels specialised at run time ([`crate::jit`]) rather
+    /// than built in.
+    pub specialised: bool,
+}
+
+impl Simulated {
+    /// `simulate.json`: [`summary`] with the payload, the names and the plan's warnings.
+    pub fn to_json(&self) -> Value {
+        let mut json = summary(&self.mechanism.name, self.scenario, &self.results);
+        if let Value::Object(map) = &mut json {
+            map.insert("payload_kg".into(), json!(self.scenario.payload));
+            map.insert("names".into(), names_json(&self.names));
+            map.insert("warnings".into(), self.limits.warnings_json());
+        }
+        json
+    }
+
+    /// The strategies that diverged, each `KEY at t = T s (REASON)`.
+    pub fn diverged(&self) -> Vec<String> {
+        self.results
+            .iter()
+            .filter_map(|r| {
+                r.diverged
+                    .as_ref()
+                    .map(|d| format!("{} at t = {:.3} s ({})", r.strategy.key(), d.t, d.reason))
+            })
+            .collect()
+    }
+}
+
+/// Simulates spec `text` (read under `name`) as `parakin simulate` does: on the compiled
+/// kernels of `R` or of the reference mechanisms, else on the spec's kernels specialised
+/// at run time ([`crate::jit`]). A diverged run is a result (its `diverged` says where),
+/// not an error.
+pub fn simulate<R: super::Registry>(
+    text: &str,
+    name: &str,
+    request: &Request,
+) -> Result<Simulated, CliError> {
+    if request.substeps == 0 {
         return Err(CliError::Message("--substeps must be at least 1".into()));
     }
-    let strategies = strategies(&args.strategy)?;
-    let (text, name) = args.spec.source()?;
-    let mechanism = args.spec.mechanism()?;
-    let scenario = scenario(&args.scenario, &mechanism, args.payload)?;
+    let mut chosen: Vec<Strategy> = Vec::new();
+    for key in &request.strategies {
+        for s in strategies(key)? {
+            if !chosen.contains(&s) {
+                chosen.push(s);
+            }
+        }
+    }
+    let mechanism = super::load(text, name)?;
+    let scenario = scenario(&request.scenario, &mechanism, request.payload)?;
     let names = crate::names::Names::of(&mechanism);
-    let desired = Desired::choose(&mechanism, args.trajectory.as_deref())?;
+    let desired = Desired::choose(&mechanism, request.trajectory.as_deref())?;
     dyads_along(&mechanism, &desired)?;
-    let limits = check_plan(&mechanism, &desired)?;
+    let (limits, over_at_start) = check_plan(&mechanism, &desired)?;
+    if request.progress {
+        if let Some(warning) = &over_at_start {
+            eprintln!("warning: {warning}");
+        }
+        limits.print();
+    }
     let options = RunOptions {
-        gains: gain_rule(&args.gains)?,
-        substeps: args.substeps,
-        noise: !args.no_noise,
+        gains: gain_rule(&request.gains)?,
+        substeps: request.substeps,
+        noise: request.noise,
         end: desired.duration(),
         ..RunOptions::default()
     };
     // The paper's figures beside the reference robot's, along its swing, with its payload.
-    let reference = (args.spec.spec.is_none()
-        || text == parakin_model::REFERENCE_SPEC && matches!(desired, Desired::Swing(_)))
+    let reference = text == parakin_model::REFERENCE_SPEC
+        && matches!(desired, Desired::Swing(_))
         && (scenario.payload == 0.0 || scenario.payload == Scenario::MISMATCH.payload);
-    let jobs: Vec<(Scenario, Strategy)> = strategies.iter().map(|&s| (scenario, s)).collect();
+    let progress = if request.progress {
+        Progress::OnTerminal
+    } else {
+        Progress::Never
+    };
+    let jobs: Vec<(Scenario, Strategy)> = chosen.iter().map(|&s| (scenario, s)).collect();
     let visitor = Simulation {
         desired: &desired,
         jobs: jobs.clone(),
         options,
+        progress,
     };
-    let hash = parakin_codegen::emit::spec_hash(&text);
-    let outcome = match Either::<R>::visit(hash, visitor) {
-        Some(outcome) => outcome?,
-        None => specialised(&text, &name, &desired, &jobs, &options)?,
+    let hash = parakin_codegen::emit::spec_hash(text);
+    let (outcome, specialised) = match Either::<R>::visit(hash, visitor) {
+        Some(outcome) => (outcome?, false),
+        None => (
+            self::specialised(text, name, &desired, &jobs, &options, progress)?,
+            true,
+        ),
     };
+    Ok(Simulated {
+        trajectory: desired.label().to_string(),
+        duration: desired.duration(),
+        mechanism,
+        names,
+        scenario,
+        results: outcome.results,
+        limits,
+        over_at_start,
+        reference,
+        specialised,
+    })
+}
+
+/// Runs the command.
+pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
+    let (text, name) = args.spec.source()?;
+    let request = Request {
+        trajectory: args.trajectory.clone(),
+        strategies: vec![args.strategy.clone()],
+        scenario: args.scenario.clone(),
+        payload: args.payload,
+        gains: args.gains.clone(),
+        substeps: args.substeps,
+        noise: !args.no_noise,
+        progress: true,
+    };
+    let simulated = simulate::<R>(&text, &name, &request)?;
+    let Simulated {
+        mechanism,
+        names,
+        scenario,
+        results,
+        ..
+    } = &simulated;
+    // The reference robot by default (no --spec): its payload rule's figures.
+    let reference = simulated.reference
+        || args.spec.spec.is_none()
+            && (scenario.payload == 0.0 || scenario.payload == Scenario::MISMATCH.payload);
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError::Message(format!("cannot create {}: {e}", args.out.display())))?;
-    let rows: Vec<&RunResult> = outcome.results.iter().collect();
+    let rows: Vec<&RunResult> = results.iter().collect();
     println!(
         "mechanism: {} ({} DOF, {} actuators), along {} over {} s",
         mechanism.name,
         mechanism.dof(),
         mechanism.actuators.len(),
-        desired.label(),
-        desired.duration()
+        simulated.trajectory,
+        simulated.duration
     );
     if scenario.payload > 0.0 {
         let body = mechanism
@@ -237,44 +401,37 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
     println!(
         "{}",
         // The paper has no figures of the faults.
-        report::table_for(scenario.name, &rows, &names, reference && !scenario.faults)
+        report::table_for(scenario.name, &rows, names, reference && !scenario.faults)
     );
-    println!("{}", floor_line(&outcome.results));
-    println!("{}", guards_table(&outcome.results, scenario.faults));
-    for result in &outcome.results {
+    println!("{}", floor_line(results));
+    println!("{}", guards_table(results, scenario.faults));
+    for result in results {
         let path = args.out.join(format!(
             "{}_{}.csv",
             result.scenario.name,
             result.strategy.key()
         ));
-        crate::atomic::write(&path, report::csv(result, &names)).map_err(CliError::Message)?;
+        crate::atomic::write(&path, report::csv(result, names)).map_err(CliError::Message)?;
     }
-    report::strategy_plots(&args.out, scenario.name, &rows, &names, desired.label())
-        .map_err(CliError::Message)?;
-    let mut json = summary(&mechanism.name, scenario, &outcome.results);
-    if let Value::Object(map) = &mut json {
-        map.insert("payload_kg".into(), json!(scenario.payload));
-        map.insert("names".into(), names_json(&names));
-        map.insert("warnings".into(), limits.warnings_json());
-    }
-    let json = serde_json::to_string_pretty(&json).map_err(|e| CliError::Message(e.to_string()))?;
+    report::strategy_plots(
+        &args.out,
+        scenario.name,
+        &rows,
+        names,
+        &simulated.trajectory,
+    )
+    .map_err(CliError::Message)?;
+    let json = serde_json::to_string_pretty(&simulated.to_json())
+        .map_err(|e| CliError::Message(e.to_string()))?;
     let path = args.out.join("simulate.json");
     crate::atomic::write(&path, json + "\n").map_err(CliError::Message)?;
     println!(
         "errors: true plant force − desired force of the distribution, over t ∈ [0, {}] s; \
          wrote {}",
-        desired.duration(),
+        simulated.duration,
         args.out.display()
     );
-    let diverged: Vec<String> = outcome
-        .results
-        .iter()
-        .filter_map(|r| {
-            r.diverged
-                .as_ref()
-                .map(|d| format!("{} at t = {:.3} s ({})", r.strategy.key(), d.t, d.reason))
-        })
-        .collect();
+    let diverged = simulated.diverged();
     if diverged.is_empty() {
         Ok(())
     } else {
@@ -308,9 +465,14 @@ fn specialised(
     desired: &Desired,
     jobs: &[(Scenario, Strategy)],
     options: &RunOptions,
+    progress: Progress,
 ) -> Result<Outcome, CliError> {
-    let library = crate::jit::specialise(text, name, crate::jit::Progress::Stderr)
-        .map_err(|e| CliError::Message(e.to_string()))?;
+    let shown = match progress {
+        Progress::Never => crate::jit::Progress::Silent,
+        Progress::Always | Progress::OnTerminal => crate::jit::Progress::Stderr,
+    };
+    let library =
+        crate::jit::specialise(text, name, shown).map_err(|e| CliError::Message(e.to_string()))?;
     let trajectory: &dyn crate::jit::Sampler = match desired {
         Desired::Swing(swing) => swing,
         Desired::Described { trajectory, .. } => trajectory,
@@ -319,7 +481,7 @@ fn specialised(
     let results = run_jobs(
         jobs,
         |scenario, strategy| library.run(strategy, scenario, trajectory, control, options),
-        Progress::OnTerminal,
+        progress,
     )?;
     Ok(Outcome { results })
 }
@@ -408,7 +570,7 @@ fn floor_line(results: &[RunResult]) -> String {
 /// `simulate.json`: `{"mechanism", "scenario", "strategies": {KEY: {metric: value, …,
 /// "guards": {EVENT: COUNT}}}}`; in the `faults` scenario each strategy also has
 /// `"faults": {"injected": {KIND: N}, "handled": {KIND: N}}`.
-fn summary(mechanism: &str, scenario: Scenario, results: &[RunResult]) -> Value {
+pub fn summary(mechanism: &str, scenario: Scenario, results: &[RunResult]) -> Value {
     let mut strategies = Map::new();
     for r in results {
         let mut entry = report::metrics_json(&r.metrics);
@@ -499,6 +661,7 @@ struct Simulation<'a> {
     desired: &'a Desired,
     jobs: Vec<(Scenario, Strategy)>,
     options: RunOptions,
+    progress: Progress,
 }
 
 impl MechanismVisitor for Simulation<'_> {
@@ -523,7 +686,7 @@ impl MechanismVisitor for Simulation<'_> {
                     |scenario, strategy| {
                         run::<M, N, A, P, R>(strategy, scenario, &swing, control, options)
                     },
-                    Progress::OnTerminal,
+                    self.progress,
                 )?
             }
             Desired::Described { trajectory, .. } => {
@@ -534,7 +697,7 @@ impl MechanismVisitor for Simulation<'_> {
                     |scenario, strategy| {
                         run::<M, N, A, P, R>(strategy, scenario, &trajectory, control, options)
                     },
-                    Progress::OnTerminal,
+                    self.progress,
                 )?
             }
         };

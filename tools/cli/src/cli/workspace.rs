@@ -67,20 +67,59 @@ impl parakin_kernel::MechanismVisitor for CompiledKernels {
     }
 }
 
-/// Runs the command.
-pub fn run(args: &Args) -> Result<(), CliError> {
-    let grid = grid_size(args.grid)?;
-    if !(args.payload.is_finite() && args.payload >= 0.0) {
+/// What a workspace map is asked for, besides the spec.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Request {
+    /// Grid points per coordinate of each slice (2 to 1000).
+    pub grid: i64,
+    /// Mass held, kg, at the origin of `body`.
+    pub payload: f64,
+    /// The body carrying the payload; `None` for the body farthest from the base.
+    pub body: Option<String>,
+    /// One pair of coordinates (`beta,phi`, names or 1-based numbers), or `None` for the
+    /// default pairs.
+    pub pair: Option<String>,
+    /// Worker threads, at most the machine's cores; `None` for all cores.
+    pub threads: Option<usize>,
+    /// A progress bar on a terminal's stderr (the command line) or none.
+    pub progress: bool,
+}
+
+/// The maps of one request.
+#[derive(Debug, Clone)]
+pub struct Maps {
+    /// The mechanism mapped.
+    pub mechanism: Mechanism,
+    /// The coordinates' names.
+    pub names: Vec<String>,
+    /// The payload's body.
+    pub body: usize,
+    /// Whether a payload is held (`payload > 0`).
+    pub payload: bool,
+    /// The grid size.
+    pub grid: usize,
+    /// One map per slice.
+    pub maps: Vec<SliceMap>,
+    /// Where holding still at home already needs more than an actuator's limit (every
+    /// slice through home starts over it): one warning per actuator.
+    pub warnings: Vec<String>,
+    /// Why the slices without a reachable point have none (their points closest to every
+    /// limit), if there are such slices.
+    pub empty: Option<String>,
+}
+
+/// Maps spec `text` as `parakin workspace` does: the compiled kernels where the spec is
+/// built in (by its text's hash), else the interpreter.
+pub fn maps(text: &str, name: &str, request: &Request) -> Result<Maps, CliError> {
+    let grid = grid_size(request.grid)?;
+    if !(request.payload.is_finite() && request.payload >= 0.0) {
         return Err(CliError::Message(format!(
             "--payload must be a mass of 0 kg or more, got {}",
-            args.payload
+            request.payload
         )));
     }
-    let mechanism = args.spec.mechanism()?;
-    // The compiled kernels where the spec is built in (by its text's hash), else the
-    // interpreter.
-    let (text, _) = args.spec.source()?;
-    let hash = parakin_codegen::emit::spec_hash(&text);
+    let mechanism = super::load(text, name)?;
+    let hash = parakin_codegen::emit::spec_hash(text);
     let evaluator: Box<dyn Evaluator + Sync> =
         match parakin_generated::visit_spec(hash, CompiledKernels) {
             Some(compiled) => compiled,
@@ -91,7 +130,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         .iter()
         .map(|c| c.name.clone())
         .collect();
-    let pairs = match &args.pair {
+    let pairs = match &request.pair {
         Some(text) => vec![parse_pair(text, &names)?],
         None => default_pairs(names.len()),
     };
@@ -102,32 +141,81 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             names.len()
         )));
     }
-    let body = payload_body(&mechanism, args.body.as_deref())?;
-    let payload = (args.payload > 0.0).then(|| Payload {
+    let body = payload_body(&mechanism, request.body.as_deref())?;
+    let payload = (request.payload > 0.0).then(|| Payload {
         body,
-        weight: mechanism.gravity.map(|g| g * args.payload),
+        weight: mechanism.gravity.map(|g| g * request.payload),
     });
     let probe = Probe::new(evaluator.as_ref(), payload);
     check_home(&probe, &mechanism)?;
-    warn_at_home(&probe, &mechanism);
-    let threads = thread_count(args.threads)?;
+    let warnings = warnings_at_home(&probe, &mechanism);
+    if request.progress {
+        for w in &warnings {
+            eprintln!("warning: {w}");
+        }
+    }
+    let threads = thread_count(request.threads)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| CliError::Message(format!("cannot start {threads} threads: {e}")))?;
     let ranges: Vec<[f64; 2]> = mechanism.coordinates.iter().map(|c| c.range).collect();
     let home = mechanism.home();
-    let maps = with_progress(pairs.len() * grid * grid, |done| {
+    let compute = |done: &AtomicUsize| {
         pool.install(|| {
             pairs
                 .iter()
                 .map(|&pair| SliceMap::compute(&probe, pair, &ranges, &home, grid, done))
                 .collect::<Result<Vec<_>, String>>()
         })
-    })?;
-    // A slice without a reachable point is an error, said after its files are written so
-    // that the user sees why.
+    };
+    let maps = if request.progress {
+        with_progress(pairs.len() * grid * grid, compute)?
+    } else {
+        compute(&AtomicUsize::new(0))?
+    };
+    // A slice without a reachable point is explained, not refused: the command writes
+    // its files first, so that the user sees why.
     let empty = empty_slices(&maps, &mechanism, &names)?;
+    Ok(Maps {
+        mechanism,
+        names,
+        body,
+        payload: payload.is_some(),
+        grid,
+        maps,
+        warnings,
+        empty,
+    })
+}
+
+/// Runs the command.
+pub fn run(args: &Args) -> Result<(), CliError> {
+    let (text, name) = args.spec.source()?;
+    let request = Request {
+        grid: args.grid,
+        payload: args.payload,
+        body: args.body.clone(),
+        pair: args.pair.clone(),
+        threads: args.threads,
+        progress: true,
+    };
+    let Maps {
+        mechanism,
+        names,
+        body,
+        payload,
+        grid,
+        maps,
+        empty,
+        ..
+    } = maps(&text, &name, &request)?;
+    // The figures need the rayon pool too.
+    let threads = thread_count(args.threads)?;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| CliError::Message(format!("cannot start {threads} threads: {e}")))?;
 
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError::Message(format!("cannot create {}: {e}", args.out.display())))?;
@@ -141,8 +229,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     };
     let force_unit = force_unit(&mechanism);
     let held = match payload {
-        None => "no payload".to_string(),
-        Some(_) => {
+        false => "no payload".to_string(),
+        true => {
             let name = mechanism.bodies.get(body).map_or("?", |b| b.name.as_str());
             format!("{} kg on `{name}`", args.payload)
         }
@@ -179,7 +267,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
 
 /// A warning where holding still at home (the mechanism's weight and the payload) already
 /// needs more than an actuator's limit: every slice through home starts over it.
-fn warn_at_home(probe: &Probe<'_>, mechanism: &Mechanism) {
+fn warnings_at_home(probe: &Probe<'_>, mechanism: &Mechanism) -> Vec<String> {
+    let mut warnings = Vec::new();
     let home = mechanism.home();
     let report = probe.evaluate(&home);
     let names = crate::names::Names::of(mechanism);
@@ -191,17 +280,18 @@ fn warn_at_home(probe: &Probe<'_>, mechanism: &Mechanism) {
                 continue;
             };
             let unit = names.actuators.get(*i).map_or("N", |a| a.force_unit);
-            eprintln!(
-                "warning: holding still at home needs more than a limit: actuator {} needs \
-                 {} {unit} against its limit {} {unit} ({}×) at q = {}",
+            warnings.push(format!(
+                "holding still at home needs more than a limit: actuator {} needs {} {unit} \
+                 against its limit {} {unit} ({}×) at q = {}",
                 names.actuator(*i),
                 crate::names::short(f),
                 crate::names::short(*limit),
                 crate::names::short(f.abs() / limit),
                 names.state(&home)
-            );
+            ));
         }
     }
+    warnings
 }
 
 /// `--grid` as a count: 2..=[`MAX_GRID`].

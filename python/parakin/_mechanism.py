@@ -1,0 +1,355 @@
+"""`parakin.Mechanism`: one mechanism from its spec, and everything parakin computes for
+it, with NumPy arrays in and out."""
+
+from __future__ import annotations
+
+import os
+from typing import Any, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _parakin
+
+__all__ = ["COMPILED", "STRATEGIES", "Mechanism"]
+
+COMPILED: tuple[str, ...] = tuple(_parakin.COMPILED)
+"""The specs whose compiled kernels this parakin holds (those of ``model/specs/``)."""
+
+STRATEGIES: tuple[str, ...] = (
+    "force_position_hybrid",
+    "active_internal_force",
+    "nn_active_internal_force",
+    "synchronous_coordination",
+    "nn_synchronous_coordination",
+    "identified_model",
+)
+"""The strategies ``simulate`` runs (``parakin simulate --strategy``)."""
+
+ArrayLike = npt.ArrayLike
+PathLike = Union[str, "os.PathLike[str]"]
+
+_EVALUATE_KEYS = ("actuators", "J_r", "M", "c", "G", "tau_req", "f_nr", "f_r", "Kc", "Ksync")
+
+
+def _restore(text: str, path: str) -> "Mechanism":
+    """Unpickling: the mechanism of its spec text."""
+    return Mechanism.from_text(text, path)
+
+
+class Mechanism:
+    """A mechanism described by a parakin spec.
+
+    Make one with :meth:`from_spec`, :meth:`from_text` or :meth:`reference`. Specs built
+    into this parakin (:data:`parakin.COMPILED`, matched by the hash of the exact text) use
+    the compiled kernels (``compiled`` is True); any other spec is interpreted from the
+    same expression graph. A Mechanism pickles through its spec text, so
+    ``multiprocessing``, Dask and Ray can ship it.
+    """
+
+    __slots__ = ("_core",)
+
+    def __init__(self, core: _parakin.Core) -> None:
+        if not isinstance(core, _parakin.Core):
+            raise TypeError(
+                "make a Mechanism with Mechanism.from_spec(path), Mechanism.from_text(text) "
+                "or Mechanism.reference()"
+            )
+        self._core = core
+
+    # Loading -----------------------------------------------------------------------
+
+    @classmethod
+    def from_spec(cls, path: PathLike) -> "Mechanism":
+        """The mechanism of the spec file ``path`` (str or os.PathLike).
+
+        Raises :class:`parakin.SpecError` for a spec that is not valid and OSError for a
+        file that cannot be read.
+        """
+        return cls(_parakin.Core.from_file(os.fspath(path)))
+
+    @classmethod
+    def from_text(cls, text: str, path: str = "<string>") -> "Mechanism":
+        """The mechanism of spec ``text``; errors are reported under ``path``."""
+        if not isinstance(text, str):
+            raise TypeError(f"text must be a str (the spec's TOML), got {type(text).__name__}")
+        return cls(_parakin.Core.from_text(text, os.fspath(path)))
+
+    @classmethod
+    def reference(cls) -> "Mechanism":
+        """The paper's three-platform robot (7 actuators, 5 coordinates)."""
+        return cls(_parakin.Core.reference())
+
+    def __reduce__(self) -> tuple[Any, tuple[str, str]]:
+        return (_restore, (self._core.text, self._core.path))
+
+    def __repr__(self) -> str:
+        kind = "compiled" if self.compiled else "interpreted"
+        return (
+            f"<parakin.Mechanism {self.name!r}: {self.dof} coordinates, "
+            f"{self.n_actuators} actuators ({self.n_redundant} redundant), {kind}, "
+            f"from {self.path}>"
+        )
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Mechanism):
+            return NotImplemented
+        return self._core.text == other._core.text
+
+    def __hash__(self) -> int:
+        return hash(self._core.text)
+
+    # Attributes --------------------------------------------------------------------
+
+    @property
+    def name(self) -> str:
+        """The mechanism's name in the spec."""
+        return self._core.name
+
+    @property
+    def dof(self) -> int:
+        """N, the number of generalised coordinates."""
+        return self._core.dof
+
+    @property
+    def n_actuators(self) -> int:
+        """A, the number of actuators."""
+        return self._core.n_actuators
+
+    @property
+    def n_redundant(self) -> int:
+        """R = A − N, the number of redundant (force-controlled) actuators."""
+        return self._core.n_redundant
+
+    @property
+    def coordinates(self) -> list[str]:
+        """The coordinates' names, in order."""
+        return self._core.coordinates
+
+    @property
+    def actuator_names(self) -> list[str]:
+        """The actuators' names, in order."""
+        return self._core.actuator_names
+
+    @property
+    def home(self) -> np.ndarray:
+        """The home configuration, shape (N,)."""
+        return self._core.home
+
+    @property
+    def compiled(self) -> bool:
+        """True where compiled kernels serve the spec, False where it is interpreted."""
+        return self._core.compiled
+
+    @property
+    def text(self) -> str:
+        """The spec's text."""
+        return self._core.text
+
+    @property
+    def path(self) -> str:
+        """The name the spec was read under."""
+        return self._core.path
+
+    # Kernels -----------------------------------------------------------------------
+
+    def _states(self, what: str, x: ArrayLike, width: Optional[int] = None) -> tuple[np.ndarray, bool]:
+        """``x`` as a C-contiguous float64 array (K, width) and whether it was one state."""
+        width = self.dof if width is None else width
+        try:
+            a = np.asarray(x, dtype=np.float64)
+        except (TypeError, ValueError) as e:
+            raise ValueError(f"{what} must be numbers, shape ({width},) or (K, {width}): {e}") from None
+        if a.ndim == 1 and a.shape[0] == width:
+            single = True
+        elif a.ndim == 2 and a.shape[1] == width:
+            single = False
+        else:
+            raise ValueError(
+                f"{what} must have shape ({width},) or (K, {width}) for `{self.name}`, "
+                f"got shape {a.shape}"
+            )
+        bad = ~np.isfinite(a)
+        if bad.any():
+            where = tuple(int(i) for i in np.argwhere(bad)[0])
+            value = a[where]
+            at = f"index {where[0]}" if single else f"state {where[0]}, index {where[1]}"
+            raise ValueError(f"{what} must be finite: {value} at {at}")
+        return np.ascontiguousarray(a.reshape(-1, width)), single
+
+    def _rates(self, what: str, x: Optional[ArrayLike], q: np.ndarray, single: bool) -> np.ndarray:
+        """qd or qdd: zeros when omitted, else of q's shape."""
+        if x is None:
+            return np.zeros_like(q)
+        a, one = self._states(what, x)
+        if one != single or a.shape != q.shape:
+            shape = (self.dof,) if single else q.shape
+            raise ValueError(f"{what} must have the shape of q, {shape}, got {np.shape(x)}")
+        return a
+
+    def evaluate(
+        self, q: ArrayLike, qd: Optional[ArrayLike] = None, qdd: Optional[ArrayLike] = None
+    ) -> dict[str, np.ndarray]:
+        """Everything ``parakin eval`` reports at a state (q, q̇, q̈), omitted rates zero.
+
+        Keys, as ``parakin eval``: ``q``, ``qd``, ``qdd``, ``actuators`` (L, (A,)), ``J_r``
+        (A, N), ``M`` (N, N), ``c``, ``G``, ``tau_req`` = M·q̈ + c + G, ``f_nr`` =
+        J_nr⁻ᵀ·τ_req (N,), ``f_r`` = J_r·(J_rᵀ·J_r)⁻¹·τ_req (A,), ``Kc`` (N, R) and
+        ``Ksync`` (R, N) with We = I, Wu = 1e-3·I; at the spec's nominal parameters.
+
+        A batch, q of shape (K, N) (qd, qdd of the same shape or None), adds a leading K
+        axis to every value; it runs on every core with the GIL released.
+
+        Raises ValueError for a wrong shape or a non-finite input,
+        :class:`parakin.SingularPoseError` where the distribution is singular and
+        :class:`parakin.PoseError` where a kernel is not finite (out of reach).
+        """
+        qs, single = self._states("q", q)
+        qds = self._rates("qd", qd, qs, single)
+        qdds = self._rates("qdd", qdd, qs, single)
+        values = self._core.evaluate(qs, qds, qdds)
+        out: dict[str, np.ndarray] = {"q": qs, "qd": qds, "qdd": qdds}
+        out.update((key, values[key]) for key in _EVALUATE_KEYS)
+        if single:
+            return {key: value[0] for key, value in out.items()}
+        return out
+
+    def _kernel(self, which: str, q: ArrayLike) -> np.ndarray:
+        qs, single = self._states("q", q)
+        value = self._core.kernel(which, qs)
+        return value[0] if single else value
+
+    def actuators(self, q: ArrayLike) -> np.ndarray:
+        """L(q), the actuator coordinates: (A,), or (K, A) for a batch (``evaluate``'s
+        ``actuators``)."""
+        return self._kernel("actuators", q)
+
+    def jacobian(self, q: ArrayLike) -> np.ndarray:
+        """J_r(q) = ∂L/∂q: (A, N), or (K, A, N) for a batch (``evaluate``'s ``J_r``)."""
+        return self._kernel("J_r", q)
+
+    def mass_matrix(self, q: ArrayLike) -> np.ndarray:
+        """M(q) at the nominal parameters: (N, N), or (K, N, N) for a batch (``evaluate``'s
+        ``M``)."""
+        return self._kernel("M", q)
+
+    def fk(
+        self,
+        actuators: ArrayLike,
+        guess: Optional[ArrayLike] = None,
+        max_iterations: Optional[int] = None,
+    ) -> dict[str, Any]:
+        """Forward kinematics, as ``parakin fk``: q from the coordinates of every actuator
+        (A,), starting at ``guess`` (home by default).
+
+        Returns ``q`` (N,), ``residual`` (the largest |L(q) − L_measured|), ``iterations``
+        and ``converged``.
+        """
+        measured, single = self._states("actuators", actuators, self.n_actuators)
+        if not single:
+            raise ValueError(f"actuators must have shape ({self.n_actuators},), got {np.shape(actuators)}")
+        start = self.home if guess is None else self._states("guess", guess)[0][0]
+        if guess is not None and np.ndim(guess) != 1:
+            raise ValueError(f"guess must have shape ({self.dof},), got {np.shape(guess)}")
+        if max_iterations is not None and (int(max_iterations) != max_iterations or max_iterations < 1):
+            raise ValueError(f"max_iterations must be a positive integer, got {max_iterations}")
+        return self._core.fk(
+            measured[0].tolist(),
+            np.asarray(start, dtype=np.float64).tolist(),
+            None if max_iterations is None else int(max_iterations),
+        )
+
+    # Longer work (the GIL released) ------------------------------------------------
+
+    def simulate(
+        self,
+        scenario: str = "nominal",
+        strategies: Union[None, str, Sequence[str]] = None,
+        trajectory: Optional[PathLike] = None,
+        *,
+        substeps: int = 10,
+        noise: bool = True,
+    ) -> dict[str, Any]:
+        """The closed loop, as ``parakin simulate``: the plant with the spec's drives and
+        sensors under each strategy along ``trajectory`` (a trajectory TOML file; by
+        default the swing for the reference robot's coordinates, else the spec's default
+        trajectory).
+
+        ``scenario``: ``nominal``, ``mismatch`` or ``faults``; ``strategies``: a key of
+        :data:`parakin.STRATEGIES`, a list of them, or None for all.
+
+        Returns simulate.json's structure — ``mechanism``, ``scenario``, ``strategies``
+        (per strategy its metrics and ``guards``, and ``faults`` in that scenario) — and
+        ``series``: per strategy ``t`` (T,), ``desired`` (T, A) forces and ``error`` (T,
+        A) true minus desired; also ``trajectory``, ``duration`` and ``force_drives``.
+
+        Needs compiled kernels: raises :class:`parakin.NotCompiledError` for a spec that is
+        not built in.
+        """
+        if strategies is None:
+            names = ["all"]
+        elif isinstance(strategies, str):
+            names = [strategies]
+        else:
+            names = [str(s) for s in strategies]
+            if not names:
+                raise ValueError("strategies is empty: give None for all of them")
+        if int(substeps) != substeps or substeps < 1:
+            raise ValueError(f"substeps must be a positive integer, got {substeps}")
+        path = None if trajectory is None else os.fspath(trajectory)
+        return self._core.simulate(scenario, names, path, int(substeps), bool(noise))
+
+    def identify(self, scenario: str = "mismatch", *, noise: bool = True) -> dict[str, Any]:
+        """Identification of the plant's inertial parameters and drive friction from its
+        sensors, as ``parakin identify`` (identification.json's structure), with the
+        validation trajectory's position-drive forces under ``validation_forces``.
+
+        ``scenario``: ``mismatch`` or ``nominal``. Needs compiled kernels.
+        """
+        return self._core.identify(scenario, bool(noise))
+
+    def workspace(
+        self,
+        grid: int = 51,
+        payload: float = 0.0,
+        body: Optional[str] = None,
+        pair: Union[None, str, Sequence[Union[str, int]]] = None,
+        threads: Optional[int] = None,
+    ) -> dict[str, Any]:
+        """The workspace maps of ``parakin workspace``: over slices of two coordinates
+        (the others at home) on a ``grid``×``grid`` grid, whether each point is reachable
+        (strokes, singularities, force limits holding ``payload`` kg on ``body``).
+
+        Returns ``mechanism``, ``coordinates``, ``payload``, ``body``, ``grid`` and
+        ``slices``: per slice ``first``, ``second`` (coordinate names), ``x`` and ``y``
+        (grid values), and per point arrays of shape (len(y), len(x)): ``reachable``,
+        ``sigma_min_J_nr``, ``condition_J_nr``, ``sigma_min_J_r``, ``condition_J_r``,
+        ``max_force``, ``max_force_actuator`` (1-based), ``force_utilisation`` (NaN where
+        a value cannot be computed, as workspace.csv's empty cells), ``why_not`` (per
+        point the reasons, as workspace.csv's tokens) and ``summary``.
+
+        ``pair``: two coordinates (names or 1-based numbers, ``"beta,phi"`` or
+        ``("beta", "phi")``); default every pair for up to 6 coordinates, else neighbours.
+        """
+        if pair is not None and not isinstance(pair, str):
+            pair = ",".join(str(p) for p in pair)
+        if isinstance(grid, bool) or int(grid) != grid:
+            raise ValueError(f"grid must be an integer, got {grid!r}")
+        if threads is not None and (int(threads) != threads or threads < 1):
+            raise ValueError(f"threads must be a positive integer, got {threads!r}")
+        return self._core.workspace(
+            int(grid), float(payload), body, pair, None if threads is None else int(threads)
+        )
+
+    def tune(self) -> dict[str, Any]:
+        """``parakin tune``'s output, once the command exists: raises NotImplementedError
+        until then."""
+        raise NotImplementedError(
+            "Mechanism.tune(): `parakin tune` is not part of this parakin yet; tune() will "
+            "return what it writes once the command exists"
+        )
+
+    def export_mjcf(self, timestep: float = _parakin.MJCF_TIMESTEP) -> str:
+        """The MuJoCo MJCF model ``parakin export mjcf`` writes (tree joints with qpos = q,
+        limbs closed by connect equalities, a motor per actuator)."""
+        return self._core.export_mjcf(float(timestep))

@@ -1,0 +1,131 @@
+//! A batch of K states over the machine's cores: contiguous chunks, one per thread
+//! (`std::thread::scope`), each writing its own blocks of the outputs. Every state is
+//! computed on its own from its own inputs, so the result does not depend on the number
+//! of threads; an error is the one of the lowest failing state.
+
+use crate::backend::{Dims, Kernels, Single, StateError};
+use std::ops::Range;
+
+/// The fewest states worth a thread of their own.
+const MIN_CHUNK: usize = 512;
+
+/// The threads a batch runs on: the machine's cores.
+fn threads() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
+}
+
+/// K states in at most [`threads`] contiguous ranges of at least [`MIN_CHUNK`] states
+/// (one range, possibly empty, for a small batch).
+fn ranges(k: usize) -> Vec<Range<usize>> {
+    let count = (k / MIN_CHUNK).clamp(1, threads());
+    let base = k / count;
+    let extra = k % count;
+    let mut start = 0;
+    (0..count)
+        .map(|c| {
+            let len = base + usize::from(c < extra);
+            let r = start..start + len;
+            start += len;
+            r
+        })
+        .collect()
+}
+
+/// `buf` (blocks of `size` values, one per state) cut along `ranges`.
+fn split<'a>(mut buf: &'a mut [f64], size: usize, ranges: &[Range<usize>]) -> Vec<&'a mut [f64]> {
+    ranges
+        .iter()
+        .map(|r| {
+            let (head, tail) = std::mem::take(&mut buf).split_at_mut(r.len() * size);
+            buf = tail;
+            head
+        })
+        .collect()
+}
+
+/// The inputs of a range: its rows of N values.
+fn rows<'a>(x: &'a [f64], n: usize, r: &Range<usize>) -> &'a [f64] {
+    x.get(r.start * n..r.end * n).unwrap_or(&[])
+}
+
+/// Runs `work` on every range, the first on the calling thread, and returns the error of
+/// the lowest failing state.
+fn run<T: Send>(
+    parts: Vec<(Range<usize>, T)>,
+    work: impl Fn(&Range<usize>, T) -> Result<(), StateError> + Sync,
+) -> Result<(), StateError> {
+    let work = &work;
+    let results: Vec<Result<(), StateError>> = std::thread::scope(|scope| {
+        let mut parts = parts.into_iter();
+        let first = parts.next();
+        let handles: Vec<_> = parts
+            .map(|(r, part)| scope.spawn(move || work(&r, part).map_err(|e| e.shifted(r.start))))
+            .collect();
+        let mut results = vec![match first {
+            Some((r, part)) => work(&r, part).map_err(|e| e.shifted(r.start)),
+            None => Ok(()),
+        }];
+        for h in handles {
+            results.push(
+                h.join().unwrap_or_else(|_| {
+                    Err(StateError::Other(0, "a worker thread panicked".into()))
+                }),
+            );
+        }
+        results
+    });
+    results.into_iter().collect()
+}
+
+/// The outputs of [`Kernels::evaluate`] at K states, one buffer per key.
+pub fn evaluate(
+    kernels: &dyn Kernels,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    k: usize,
+) -> Result<Vec<Vec<f64>>, StateError> {
+    let dims: Dims = kernels.dims();
+    let n = dims.dof;
+    let sizes: Vec<usize> = dims
+        .evaluate_shapes()
+        .iter()
+        .map(|s| s.iter().product())
+        .collect();
+    let mut buffers: Vec<Vec<f64>> = sizes.iter().map(|s| vec![0.0; k * s]).collect();
+    let ranges = ranges(k);
+    // Per range, its block of every output.
+    let mut parts: Vec<(Range<usize>, Vec<&mut [f64]>)> =
+        ranges.iter().map(|r| (r.clone(), Vec::new())).collect();
+    for (buffer, &size) in buffers.iter_mut().zip(&sizes) {
+        for ((_, blocks), block) in parts.iter_mut().zip(split(buffer, size, &ranges)) {
+            blocks.push(block);
+        }
+    }
+    run(parts, |r, mut blocks| {
+        kernels.evaluate(rows(q, n, r), rows(qd, n, r), rows(qdd, n, r), &mut blocks)
+    })?;
+    Ok(buffers)
+}
+
+/// `which` at K states.
+pub fn single(
+    kernels: &dyn Kernels,
+    which: Single,
+    q: &[f64],
+    k: usize,
+) -> Result<Vec<f64>, StateError> {
+    let dims = kernels.dims();
+    let size: usize = which.shape(dims).iter().product();
+    let mut buffer = vec![0.0; k * size];
+    let ranges = ranges(k);
+    let parts: Vec<(Range<usize>, &mut [f64])> = ranges
+        .iter()
+        .cloned()
+        .zip(split(&mut buffer, size, &ranges))
+        .collect();
+    run(parts, |r, block| {
+        kernels.single(which, rows(q, dims.dof, r), block)
+    })?;
+    Ok(buffer)
+}

@@ -1,0 +1,24 @@
+//! `parakin._parakin`, the extension module of the Python package `parakin`: the kernels
+//! (compiled or interpreted), forward kinematics, the closed-loop simulation, the
+//! identification, the workspace maps and the MJCF export of any spec, through the public
+//! API of parakin's crates (`parakin-sim`, `parakin-runtime`, the `parakin` command line's
+//! library). The package's `parakin.Mechanism` wraps [`core::Core`].
+
+mod backend;
+mod batch;
+mod convert;
+mod core;
+
+use pyo3::prelude::*;
+
+#[pymodule]
+fn _parakin(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<core::Core>()?;
+    // The specs whose compiled kernels this build holds (module names of
+    // `parakin_generated`).
+    m.add("COMPILED", parakin_generated::MECHANISMS.to_vec())?;
+    m.add("REFERENCE_SPEC_NAME", parakin_model::REFERENCE_SPEC_NAME)?;
+    m.add("MJCF_TIMESTEP", core::default_timestep())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
