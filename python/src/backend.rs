@@ -5,10 +5,11 @@
 //! Every method works on a chunk of states laid out row-major (`q` is K×N) and writes
 //! row-major outputs; [`crate::batch`] splits a batch into chunks over the cores.
 
+use parakin::cli::CliError;
 use parakin::cli::eval::evaluation;
 use parakin::cli::fk::{EvaluatorKinematics, solve};
 use parakin_kernel::{Mechanism, MechanismVisitor};
-use parakin_runtime::distribution::DistributionError;
+use parakin_runtime::distribution::{self, DistributionError};
 use parakin_runtime::forward_kinematics::{FkOptions, ForwardKinematics};
 use parakin_runtime::{KernelCycle, Planner, State, kernel_cycle};
 use parakin_sim::evaluator::{Evaluator, Interpreted};
@@ -216,8 +217,21 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize, cons
                 qd: row(qd, i),
                 qdd: row(qdd, i),
             };
-            kernel_cycle(&planner, &state, &mut cycle)
-                .map_err(|e| StateError::of_distribution(i, "distribution", e))?;
+            let solved = kernel_cycle(&planner, &state, &mut cycle);
+            let kernels: [(&[f64], &'static str); 6] = [
+                (&cycle.l, "actuators"),
+                (cycle.jr.as_flattened(), "J_r"),
+                (cycle.m.as_flattened(), "M"),
+                (&cycle.c, "c"),
+                (&cycle.g, "G"),
+                (&cycle.tau_req, "tau_req"),
+            ];
+            // A kernel's non-finite value is the pose's fault, whatever the distribution
+            // made of it.
+            for (value, key) in kernels {
+                finite(value, i, key)?;
+            }
+            solved.map_err(|e| StateError::of_distribution(i, "distribution", e))?;
             let values: [&[f64]; 10] = [
                 &cycle.l,
                 cycle.jr.as_flattened(),
@@ -330,6 +344,65 @@ impl Tapes {
     }
 }
 
+impl Tapes {
+    /// What made `parakin eval`'s evaluation fail at state `i`: a kernel's non-finite value
+    /// (out of reach), else the distribution's error (singular), else `error`.
+    fn why(&self, i: usize, q: &[f64], qd: &[f64], qdd: &[f64], error: CliError) -> StateError {
+        let e = &self.evaluator;
+        let params = e.nominal_parameters();
+        let jr = row_major(&e.actuator_jacobian(q));
+        let tau = e.inverse_dynamics(q, qd, qdd, &params);
+        let kernels: [(Vec<f64>, &'static str); 3] = [
+            (e.actuator_coordinates(q).as_slice().to_vec(), "actuators"),
+            (jr.clone(), "J_r"),
+            (tau.as_slice().to_vec(), "tau_req"),
+        ];
+        for (value, key) in &kernels {
+            if let Err(err) = finite(value, i, key) {
+                return err;
+            }
+        }
+        let (position, force) = e.role_indices();
+        let dims = distribution::Dims {
+            actuators: e.actuator_count(),
+            dof: e.dof(),
+            position: &position,
+            force: &force,
+        };
+        let settings = distribution::DistributionSettings::default();
+        let mut f_nr = vec![0.0; e.dof()];
+        let mut f_r = vec![0.0; e.actuator_count()];
+        let checks = [
+            (
+                "f_nr",
+                distribution::non_redundant_forces(
+                    &jr,
+                    &dims,
+                    tau.as_slice(),
+                    &settings,
+                    &mut f_nr,
+                ),
+            ),
+            (
+                "f_r",
+                distribution::minimum_norm_forces(&jr, &dims, tau.as_slice(), &settings, &mut f_r),
+            ),
+        ];
+        for (what, check) in checks {
+            if let Err(err) = check {
+                return StateError::of_distribution(i, what, err);
+            }
+        }
+        StateError::Other(
+            i,
+            match error {
+                CliError::Message(m) => m,
+                CliError::Spec(s) => s.to_string(),
+            },
+        )
+    }
+}
+
 /// A matrix's entries row by row.
 fn row_major(m: &nalgebra::DMatrix<f64>) -> Vec<f64> {
     m.transpose().as_slice().to_vec()
@@ -362,13 +435,8 @@ impl Kernels for Tapes {
             let (Some(qi), Some(qdi), Some(qddi)) = (at(q), at(qd), at(qdd)) else {
                 break;
             };
-            let v = evaluation(&self.evaluator, &qi, &qdi, &qddi).map_err(|e| match e {
-                parakin::cli::CliError::Message(m) if m.contains("singular") => {
-                    StateError::Singular(i, m)
-                }
-                parakin::cli::CliError::Message(m) => StateError::Other(i, m),
-                parakin::cli::CliError::Spec(s) => StateError::Other(i, s.to_string()),
-            })?;
+            let v = evaluation(&self.evaluator, &qi, &qdi, &qddi)
+                .map_err(|e| self.why(i, &qi, &qdi, &qddi, e))?;
             let values: [Vec<f64>; 10] = [
                 v.actuators.as_slice().to_vec(),
                 row_major(&v.jr),

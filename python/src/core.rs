@@ -9,11 +9,15 @@ use crate::batch;
 use crate::convert::{array, cli_error, json, matrix, parakin_error, spec_error, vector};
 use numpy::{PyArrayMethods, PyReadonlyArray2, PyUntypedArrayMethods};
 use parakin::cli::{Builtin, identify, simulate, workspace};
+use parakin::workspace::PointReport;
 use parakin_runtime::forward_kinematics::FkOptions;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use std::path::PathBuf;
+
+/// One per-point value of a workspace map (workspace.csv's column), where it exists.
+type Column = fn(&PointReport) -> Option<f64>;
 
 /// A mechanism and its kernels.
 #[pyclass(frozen, module = "parakin._parakin")]
@@ -417,7 +421,7 @@ impl Core {
         for map in &maps.maps {
             let (a, b) = map.pair.names(&maps.names).map_err(PyValueError::new_err)?;
             let shape = [map.ys.len(), map.xs.len()];
-            let column = |f: &dyn Fn(&parakin::workspace::PointReport) -> Option<f64>| {
+            let column = |f: Column| {
                 map.points
                     .iter()
                     .map(|p| f(p).unwrap_or(f64::NAN))
@@ -437,19 +441,16 @@ impl Core {
                 .map(|p| p.blockers.iter().map(|b| b.token()).collect())
                 .collect();
             slice.set_item("why_not", why)?;
-            let columns: [(
-                &str,
-                &dyn Fn(&parakin::workspace::PointReport) -> Option<f64>,
-            ); 7] = [
-                ("sigma_min_J_nr", &|p| p.non_redundant.map(|c| c.sigma_min)),
-                ("condition_J_nr", &|p| p.non_redundant.map(|c| c.condition)),
-                ("sigma_min_J_r", &|p| p.redundant.map(|c| c.sigma_min)),
-                ("condition_J_r", &|p| p.redundant.map(|c| c.condition)),
-                ("max_force", &|p| p.holding.map(|h| h.max_force)),
-                ("max_force_actuator", &|p| {
+            let columns: [(&str, Column); 7] = [
+                ("sigma_min_J_nr", |p| p.non_redundant.map(|c| c.sigma_min)),
+                ("condition_J_nr", |p| p.non_redundant.map(|c| c.condition)),
+                ("sigma_min_J_r", |p| p.redundant.map(|c| c.sigma_min)),
+                ("condition_J_r", |p| p.redundant.map(|c| c.condition)),
+                ("max_force", |p| p.holding.map(|h| h.max_force)),
+                ("max_force_actuator", |p| {
                     p.holding.map(|h| (h.actuator + 1) as f64)
                 }),
-                ("force_utilisation", &|p| p.holding.map(|h| h.utilisation)),
+                ("force_utilisation", |p| p.holding.map(|h| h.utilisation)),
             ];
             for (key, f) in columns {
                 slice.set_item(key, array(py, column(f), &shape)?)?;

@@ -1,0 +1,144 @@
+"""simulate, identify, workspace, export_mjcf and tune: what the matching commands write."""
+
+import csv
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import parakin
+from conftest import ROOT, SPECS
+
+REFERENCE = ROOT / "model" / "specs" / "three_platform.toml"
+
+
+def test_simulate_is_simulate_json_with_series(cli, tmp_path):
+    m = parakin.Mechanism.reference()
+    strategy = "synchronous_coordination"
+    out = m.simulate("mismatch", strategy)
+    cli("simulate", "--scenario", "mismatch", "--strategy", strategy, "--out", tmp_path)
+    expected = json.loads((tmp_path / "simulate.json").read_text())
+    summary = {k: out[k] for k in expected}
+    assert summary == expected
+    assert list(out["strategies"]) == [strategy]
+    series = out["series"][strategy]
+    rows = np.loadtxt(tmp_path / f"mismatch_{strategy}.csv", delimiter=",", skiprows=1)
+    a = m.n_actuators
+    np.testing.assert_array_equal(series["t"], rows[:, 0])
+    np.testing.assert_array_equal(series["desired"], rows[:, 1 : 1 + a])
+    np.testing.assert_array_equal(series["error"], rows[:, 1 + a :])
+    assert series["desired"].shape == (len(series["t"]), a)
+    assert out["trajectory"] == "the swing" and out["force_drives"] == [5, 6]
+
+
+def test_simulate_several_strategies_and_all():
+    m = parakin.Mechanism.reference()
+    two = m.simulate("nominal", ["force_position_hybrid", "active_internal_force"], noise=False)
+    assert set(two["strategies"]) == {"force_position_hybrid", "active_internal_force"}
+    assert set(two["series"]) == set(two["strategies"])
+    with pytest.raises(ValueError, match="unknown strategy `bogus`"):
+        m.simulate(strategies="bogus")
+    with pytest.raises(ValueError, match="unknown scenario"):
+        m.simulate("stormy")
+
+
+def test_simulate_along_a_trajectory_file():
+    m = parakin.Mechanism.reference()
+    path = ROOT / "model" / "trajectories" / "three_platform_lift.toml"
+    out = m.simulate("nominal", "force_position_hybrid", trajectory=path, noise=False)
+    assert out["trajectory"] == f"trajectory {path}"
+    assert out["series"]["force_position_hybrid"]["t"][-1] <= out["duration"] + 1e-9
+
+
+def test_a_bad_trajectory_file_is_a_located_error(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[trajectory]\nwhat = 1\n")
+    with pytest.raises(parakin.SpecError) as caught:
+        parakin.Mechanism.reference().simulate(trajectory=bad)
+    assert caught.value.path == str(bad)
+
+
+@pytest.mark.parametrize("method", ["simulate", "identify"])
+def test_simulate_and_identify_need_compiled_kernels(method):
+    m = parakin.Mechanism.from_text(REFERENCE.read_text() + "\n# edited\n", "mine.toml")
+    assert not m.compiled
+    with pytest.raises(parakin.NotCompiledError) as caught:
+        getattr(m, method)()
+    text = str(caught.value)
+    assert "not compiled into this parakin" in text and "mine.toml" in text
+    assert caught.value.compiled == list(parakin.COMPILED)
+    for name in parakin.COMPILED:
+        assert name in text
+
+
+def test_identify_is_identification_json(cli, tmp_path):
+    m = parakin.Mechanism.reference()
+    out = m.identify("mismatch")
+    cli("identify", "--scenario", "mismatch", "--out", tmp_path)
+    expected = json.loads((tmp_path / "identification.json").read_text())
+    timing = {"identification_seconds", "design_seconds"}
+    assert set(out) == set(expected) | {"validation_forces"}
+    for key in set(expected) - timing:
+        want, got = expected[key], out[key]
+        if isinstance(want, list) and want and isinstance(want[0], (int, float)):
+            np.testing.assert_array_equal(got, want, err_msg=key)
+        else:
+            assert got == want, key
+    forces = out["validation_forces"]
+    assert forces["measured"].shape == forces["identified"].shape == (len(forces["drives"]), len(forces["t"]))
+    with pytest.raises(ValueError, match="unknown scenario"):
+        m.identify("faults")
+
+
+def _csv_value(cell: str) -> float:
+    return math.nan if cell == "" else float(cell)
+
+
+def test_workspace_is_workspace_csv(cli, tmp_path):
+    spec = next(p for p in SPECS if p.stem == "planar_3rpr")
+    m = parakin.Mechanism.from_spec(spec)
+    out = m.workspace(grid=9, payload=1.0, pair=("x", "phi"))
+    cli("workspace", "--spec", spec, "--grid", 9, "--payload", 1.0, "--pair", "x,phi", "--out", tmp_path)
+    with open(tmp_path / "workspace.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert out["coordinates"] == m.coordinates and out["grid"] == 9 and out["body"] == "platform"
+    (s,) = out["slices"]
+    assert (s["first"], s["second"]) == ("x", "phi")
+    assert s["reachable"].shape == (9, 9) and s["reachable"].dtype == bool
+    assert len(rows) == 81
+    for i, row in enumerate(rows):
+        iy, ix = divmod(i, 9)
+        assert float(row["first_value"]) == s["x"][ix] and float(row["second_value"]) == s["y"][iy]
+        assert (row["reachable"] == "true") == s["reachable"][iy, ix]
+        assert row["why_not"] == ";".join(s["why_not"][i])
+        for key in ["sigma_min_J_nr", "condition_J_nr", "sigma_min_J_r", "condition_J_r",
+                    "max_force", "max_force_actuator", "force_utilisation"]:
+            want, got = _csv_value(row[key]), s[key][iy, ix]
+            assert (math.isnan(want) and math.isnan(got)) or want == got, (i, key)
+    assert 0 < s["summary"]["reachable_fraction"] <= 1
+
+
+def test_workspace_default_pairs_and_errors():
+    m = parakin.Mechanism.reference()
+    out = m.workspace(grid=5)
+    assert len(out["slices"]) == 10  # every pair of 5 coordinates
+    with pytest.raises(ValueError, match="--grid"):
+        m.workspace(grid=1)
+    with pytest.raises(ValueError, match="no body `wing`"):
+        m.workspace(grid=5, body="wing")
+    with pytest.raises(ValueError, match="payload"):
+        m.workspace(grid=5, payload=-1)
+
+
+@pytest.mark.parametrize("spec", SPECS, ids=lambda p: p.stem)
+def test_export_mjcf_is_the_commands(spec, cli):
+    m = parakin.Mechanism.from_spec(spec)
+    assert m.export_mjcf() == cli("export", "mjcf", "--spec", spec)
+    assert m.export_mjcf(1e-3) == cli("export", "mjcf", "--spec", spec, "--timestep", "0.001")
+
+
+def test_tune_says_it_is_not_there_yet():
+    with pytest.raises(NotImplementedError, match="parakin tune"):
+        parakin.Mechanism.reference().tune()
