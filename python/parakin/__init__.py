@@ -8,9 +8,15 @@ any redundantly actuated parallel mechanism described by a parakin spec (TOML).
 >>> out["J_r"].shape
 (7, 5)
 
+Batches run on every core with the GIL released; ``parakin.set_threads(n)`` (or the
+environment variable ``PARAKIN_THREADS``) limits them, ``set_threads(None)`` restores all
+cores.
+
 Specs built into this parakin (``parakin.COMPILED``, the specs of ``model/specs/``,
 matched by the exact text) run on compiled kernels; any other spec is interpreted.
 """
+
+import os as _os
 
 from ._errors import (
     Diagnostic,
@@ -20,7 +26,12 @@ from ._errors import (
     SpecError,
 )
 from ._mechanism import COMPILED, STRATEGIES, Mechanism
-from ._parakin import __version__
+from ._parakin import __version__, get_threads, set_threads
+
+# The threads of a batch: $PARAKIN_THREADS (a process pool's workers may want 1), else
+# every core.
+if _os.environ.get("PARAKIN_THREADS"):
+    set_threads(int(_os.environ["PARAKIN_THREADS"]))
 
 __all__ = [
     "COMPILED",
@@ -32,4 +43,6 @@ __all__ = [
     "SingularPoseError",
     "SpecError",
     "__version__",
+    "get_threads",
+    "set_threads",
 ]

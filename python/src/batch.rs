@@ -5,16 +5,29 @@
 
 use crate::backend::{Dims, Kernels, Single, StateError};
 use std::ops::Range;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The fewest states worth a thread of their own.
 const MIN_CHUNK: usize = 512;
 
-/// The threads a batch runs on: the machine's cores.
-fn threads() -> usize {
-    std::thread::available_parallelism().map_or(1, |n| n.get())
+/// The threads a batch may use; 0 for the machine's cores ([`set_threads`]).
+static THREADS: AtomicUsize = AtomicUsize::new(0);
+
+/// Sets the threads a batch may use: `n`, or the machine's cores for `None` (one per
+/// process is what a process pool wants).
+pub fn set_threads(n: Option<usize>) {
+    THREADS.store(n.unwrap_or(0), Ordering::Relaxed);
 }
 
-/// K states in at most [`threads`] contiguous ranges of at least [`MIN_CHUNK`] states
+/// The threads a batch runs on: as set, else the machine's cores.
+pub fn threads() -> usize {
+    match THREADS.load(Ordering::Relaxed) {
+        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        n => n,
+    }
+}
+
+/// K states in at most [`threads()`] contiguous ranges of at least [`MIN_CHUNK`] states
 /// (one range, possibly empty, for a small batch).
 fn ranges(k: usize) -> Vec<Range<usize>> {
     let count = (k / MIN_CHUNK).clamp(1, threads());

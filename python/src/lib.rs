@@ -11,9 +11,30 @@ mod core;
 
 use pyo3::prelude::*;
 
+/// Sets the threads a batch may use (None: the machine's cores).
+#[pyfunction]
+#[pyo3(signature = (n))]
+fn set_threads(n: Option<usize>) -> PyResult<()> {
+    if n == Some(0) {
+        return Err(pyo3::exceptions::PyValueError::new_err(
+            "threads must be at least 1, or None for every core",
+        ));
+    }
+    batch::set_threads(n);
+    Ok(())
+}
+
+/// The threads a batch runs on.
+#[pyfunction]
+fn get_threads() -> usize {
+    batch::threads()
+}
+
 #[pymodule]
 fn _parakin(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<core::Core>()?;
+    m.add_function(wrap_pyfunction!(set_threads, m)?)?;
+    m.add_function(wrap_pyfunction!(get_threads, m)?)?;
     // The specs whose compiled kernels this build holds (module names of
     // `parakin_generated`).
     m.add("COMPILED", parakin_generated::MECHANISMS.to_vec())?;

@@ -51,3 +51,22 @@ def test_threads_share_a_mechanism():
         results = list(pool.map(lambda _: m.evaluate(q)["f_r"], range(4)))
     for r in results:
         np.testing.assert_array_equal(r, expected)
+
+
+def test_thread_count_does_not_change_results():
+    m = parakin.Mechanism.reference()
+    q = m.home + 0.01 * np.random.default_rng(9).standard_normal((3000, m.dof))
+    try:
+        parakin.set_threads(1)
+        assert parakin.get_threads() == 1
+        one = m.evaluate(q)
+        parakin.set_threads(3)
+        assert parakin.get_threads() == 3
+        three = m.evaluate(q)
+    finally:
+        parakin.set_threads(None)
+    assert parakin.get_threads() >= 1
+    for key in one:
+        np.testing.assert_array_equal(one[key], three[key])
+    with pytest.raises(ValueError, match="at least 1"):
+        parakin.set_threads(0)
