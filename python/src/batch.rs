@@ -5,6 +5,7 @@
 
 use crate::backend::{Dims, Kernels, Single, StateError};
 use std::ops::Range;
+use std::sync::OnceLock;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 /// The fewest states worth a thread of their own.
@@ -19,10 +20,17 @@ pub fn set_threads(n: Option<usize>) {
     THREADS.store(n.unwrap_or(0), Ordering::Relaxed);
 }
 
+/// The machine's cores, looked up once (`available_parallelism` reads the cgroup files on
+/// Linux: tens of µs, more than a single state's kernels).
+fn cores() -> usize {
+    static CORES: OnceLock<usize> = OnceLock::new();
+    *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
 /// The threads a batch runs on: as set, else the machine's cores.
 pub fn threads() -> usize {
     match THREADS.load(Ordering::Relaxed) {
-        0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
+        0 => cores(),
         n => n,
     }
 }
