@@ -14,17 +14,21 @@ from conftest import ROOT, SPECS
 REFERENCE = ROOT / "model" / "specs" / "three_platform.toml"
 
 
-def test_simulate_is_simulate_json_with_series(cli, tmp_path):
+@pytest.mark.parametrize(
+    "scenario, strategy",
+    [("mismatch", "synchronous_coordination"), ("faults", "active_internal_force")],
+)
+def test_simulate_is_simulate_json_with_series(cli, tmp_path, scenario, strategy):
     m = parakin.Mechanism.reference()
-    strategy = "synchronous_coordination"
-    out = m.simulate("mismatch", strategy)
-    cli("simulate", "--scenario", "mismatch", "--strategy", strategy, "--out", tmp_path)
+    out = m.simulate(scenario, strategy)
+    cli("simulate", "--scenario", scenario, "--strategy", strategy, "--out", tmp_path)
     expected = json.loads((tmp_path / "simulate.json").read_text())
     summary = {k: out[k] for k in expected}
     assert summary == expected
     assert list(out["strategies"]) == [strategy]
     series = out["series"][strategy]
-    rows = np.loadtxt(tmp_path / f"mismatch_{strategy}.csv", delimiter=",", skiprows=1)
+    assert ("faults" in out["strategies"][strategy]) == (scenario == "faults")
+    rows = np.loadtxt(tmp_path / f"{scenario}_{strategy}.csv", delimiter=",", skiprows=1)
     a = m.n_actuators
     np.testing.assert_array_equal(series["t"], rows[:, 0])
     np.testing.assert_array_equal(series["desired"], rows[:, 1 : 1 + a])

@@ -101,3 +101,12 @@ def test_not_utf8(tmp_path):
 def test_mechanism_is_not_built_directly():
     with pytest.raises(TypeError):
         parakin.Mechanism("three_platform")  # type: ignore[arg-type]
+
+
+def test_the_package_is_typed():
+    from importlib import resources
+
+    files = resources.files("parakin")
+    assert (files / "py.typed").is_file()
+    assert (files / "_parakin.pyi").is_file()
+    assert parakin.__version__
