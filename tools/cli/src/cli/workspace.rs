@@ -228,12 +228,11 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         units: &units,
     };
     let force_unit = force_unit(&mechanism);
-    let held = match payload {
-        false => "no payload".to_string(),
-        true => {
-            let name = mechanism.bodies.get(body).map_or("?", |b| b.name.as_str());
-            format!("{} kg on `{name}`", args.payload)
-        }
+    let held = if payload {
+        let name = mechanism.bodies.get(body).map_or("?", |b| b.name.as_str());
+        format!("{} kg on `{name}`", args.payload)
+    } else {
+        "no payload".to_string()
     };
     let figures: Vec<(PathBuf, _)> = maps
         .iter()
