@@ -269,6 +269,7 @@ class Mechanism:
         *,
         substeps: int = 10,
         noise: bool = True,
+        gains: str = "synthesised",
     ) -> dict[str, Any]:
         """The closed loop, as ``parakin simulate``: the plant with the spec's drives and
         sensors under each strategy along ``trajectory`` (a trajectory TOML file; by
@@ -276,7 +277,8 @@ class Mechanism:
         trajectory).
 
         ``scenario``: ``nominal``, ``mismatch`` or ``faults``; ``strategies``: a key of
-        :data:`parakin.STRATEGIES`, a list of them, or None for all.
+        :data:`parakin.STRATEGIES`, a list of them, or None for all; ``gains``:
+        ``synthesised`` from the spec (``parakin tune``'s) or ``paper``.
 
         Returns simulate.json's structure — ``mechanism``, ``scenario``, ``strategies``
         (per strategy its metrics and ``guards``, and ``faults`` in that scenario) — and
@@ -297,7 +299,7 @@ class Mechanism:
         if int(substeps) != substeps or substeps < 1:
             raise ValueError(f"substeps must be a positive integer, got {substeps}")
         path = None if trajectory is None else os.fspath(trajectory)
-        return self._core.simulate(scenario, names, path, int(substeps), bool(noise))
+        return self._core.simulate(scenario, names, path, int(substeps), bool(noise), gains)
 
     def identify(self, scenario: str = "mismatch", *, noise: bool = True) -> dict[str, Any]:
         """Identification of the plant's inertial parameters and drive friction from its
@@ -341,13 +343,12 @@ class Mechanism:
             int(grid), float(payload), body, pair, None if threads is None else int(threads)
         )
 
-    def tune(self) -> dict[str, Any]:
-        """``parakin tune``'s output, once the command exists: raises NotImplementedError
-        until then."""
-        raise NotImplementedError(
-            "Mechanism.tune(): `parakin tune` is not part of this parakin yet; tune() will "
-            "return what it writes once the command exists"
-        )
+    def tune(self, period: float = 1e-3, delay: float = 0.0) -> dict[str, Any]:
+        """The gains synthesised from the spec for every actuator, with the bandwidths,
+        the drivetrain mode, the reflected inertia and the margins of each drive's sampled
+        loops, as ``parakin tune`` prints them (``period``: the control period, s;
+        ``delay``: the drives' computation delay in periods). Needs compiled kernels."""
+        return self._core.tune(float(period), float(delay))
 
     def export_mjcf(self, timestep: float = _parakin.MJCF_TIMESTEP) -> str:
         """The MuJoCo MJCF model ``parakin export mjcf`` writes (tree joints with qpos = q,

@@ -396,7 +396,7 @@ impl Tapes {
         StateError::Other(
             i,
             match error {
-                CliError::Message(m) => m,
+                CliError::Message(m) | CliError::Diverged(m) => m,
                 CliError::Spec(s) => s.to_string(),
             },
         )
@@ -485,8 +485,8 @@ impl Kernels for Tapes {
             options,
         )
         .map_err(|e| match e {
-            parakin::cli::CliError::Message(m) => m,
-            parakin::cli::CliError::Spec(s) => s.to_string(),
+            CliError::Message(m) | CliError::Diverged(m) => m,
+            CliError::Spec(s) => s.to_string(),
         })
     }
 }

@@ -115,6 +115,7 @@ pub fn cli_error(py: Python<'_>, e: CliError) -> PyErr {
     match e {
         CliError::Spec(s) => spec_error(py, &s),
         CliError::Message(m) => PyValueError::new_err(m),
+        CliError::Diverged(m) => pyo3::exceptions::PyRuntimeError::new_err(m),
     }
 }
 

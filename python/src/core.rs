@@ -314,7 +314,7 @@ impl Core {
     }
 
     /// `parakin simulate`'s simulate.json, with every run's time series under `series`.
-    #[pyo3(signature = (scenario, strategies, trajectory, substeps, noise))]
+    #[pyo3(signature = (scenario, strategies, trajectory, substeps, noise, gains))]
     fn simulate<'py>(
         &self,
         py: Python<'py>,
@@ -323,6 +323,7 @@ impl Core {
         trajectory: Option<PathBuf>,
         substeps: usize,
         noise: bool,
+        gains: String,
     ) -> PyResult<Bound<'py, PyAny>> {
         if !self.kernels.compiled() {
             return Err(self.not_compiled(py, "simulate"));
@@ -331,6 +332,7 @@ impl Core {
             trajectory,
             strategies,
             scenario,
+            gains,
             substeps,
             noise,
             progress: false,
@@ -466,6 +468,17 @@ impl Core {
         }
         out.set_item("slices", slices)?;
         Ok(out)
+    }
+
+    /// `parakin tune`'s report: the gains synthesised from the spec and their margins.
+    fn tune<'py>(&self, py: Python<'py>, period: f64, delay: f64) -> PyResult<Bound<'py, PyAny>> {
+        if !self.kernels.compiled() {
+            return Err(self.not_compiled(py, "tune"));
+        }
+        let report = py
+            .detach(|| parakin::cli::tune::tuning::<Builtin>(&self.text, &self.path, period, delay))
+            .map_err(|e| cli_error(py, e))?;
+        json(py, &report)
     }
 
     /// `parakin export mjcf`'s MuJoCo model.

@@ -24,7 +24,7 @@ def test_simulate_is_simulate_json_with_series(cli, tmp_path, scenario, strategy
     cli("simulate", "--scenario", scenario, "--strategy", strategy, "--out", tmp_path)
     expected = json.loads((tmp_path / "simulate.json").read_text())
     summary = {k: out[k] for k in expected}
-    assert summary == expected
+    assert _plain(summary) == expected
     assert list(out["strategies"]) == [strategy]
     series = out["series"][strategy]
     assert ("faults" in out["strategies"][strategy]) == (scenario == "faults")
@@ -89,7 +89,7 @@ def test_identify_is_identification_json(cli, tmp_path):
         if isinstance(want, list) and want and isinstance(want[0], (int, float)):
             np.testing.assert_array_equal(got, want, err_msg=key)
         else:
-            assert got == want, key
+            assert _plain(got) == want, key
     forces = out["validation_forces"]
     assert forces["measured"].shape == forces["identified"].shape == (len(forces["drives"]), len(forces["t"]))
     with pytest.raises(ValueError, match="unknown scenario"):
@@ -143,6 +143,23 @@ def test_export_mjcf_is_the_commands(spec, cli):
     assert m.export_mjcf(1e-3) == cli("export", "mjcf", "--spec", spec, "--timestep", "0.001")
 
 
-def test_tune_says_it_is_not_there_yet():
-    with pytest.raises(NotImplementedError, match="parakin tune"):
-        parakin.Mechanism.reference().tune()
+def _plain(x):
+    """ndarrays as lists, for comparing with JSON."""
+    if isinstance(x, np.ndarray):
+        return x.tolist()
+    if isinstance(x, dict):
+        return {k: _plain(v) for k, v in x.items()}
+    if isinstance(x, list):
+        return [_plain(v) for v in x]
+    return x
+
+
+def test_tune_is_the_commands(cli_json):
+    m = parakin.Mechanism.reference()
+    assert _plain(m.tune()) == cli_json("tune")
+    assert _plain(m.tune(period=2e-3, delay=1.0)) == cli_json("tune", "--period", "0.002", "--delay", "1")
+    with pytest.raises(ValueError, match="--period"):
+        m.tune(period=0)
+    edited = parakin.Mechanism.from_text(m.text + "\n#\n")
+    with pytest.raises(parakin.NotCompiledError):
+        edited.tune()

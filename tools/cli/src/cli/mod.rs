@@ -16,7 +16,7 @@ mod paper;
 mod runs;
 pub mod simulate;
 mod swing;
-mod tune;
+pub mod tune;
 pub mod workspace;
 
 pub use swing::format_float;

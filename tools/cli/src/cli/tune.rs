@@ -15,6 +15,7 @@ use serde_json::{Map, Value, json};
 /// Arguments of `parakin tune`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
+    /// The spec.
     #[command(flatten)]
     pub spec: SpecArg,
     /// The control period, s.
@@ -26,36 +27,39 @@ pub struct Args {
     delay: f64,
 }
 
-/// Runs the command.
-pub fn run<R: super::Registry>(args: &Args) -> Result<(), CliError> {
-    if !(args.delay.is_finite() && args.delay >= 0.0) {
+/// `parakin tune`'s report for spec `text` (read under `name`) with control period
+/// `period` (s) and a computation delay of `delay` periods, on the compiled kernels of `R`
+/// or of the reference mechanisms.
+pub fn tuning<R: super::Registry>(
+    text: &str,
+    name: &str,
+    period: f64,
+    delay: f64,
+) -> Result<Value, CliError> {
+    if !(delay.is_finite() && delay >= 0.0) {
         return Err(CliError::Message(format!(
-            "--delay {} is not a number of periods >= 0",
-            args.delay
+            "--delay {delay} is not a number of periods >= 0"
         )));
     }
-    if !(args.period.is_finite() && args.period > 0.0) {
+    if !(period.is_finite() && period > 0.0) {
         return Err(CliError::Message(format!(
-            "--period {} is not a positive number of seconds",
-            args.period
+            "--period {period} is not a positive number of seconds"
         )));
     }
-    let (text, _) = args.spec.source()?;
-    let mechanism = args.spec.mechanism()?;
-    let hash = parakin_codegen::emit::spec_hash(&text);
-    let report = Either::<R>::visit(
-        hash,
-        Tune {
-            period: args.period,
-            delay: args.delay,
-        },
-    )
-    .ok_or_else(|| {
+    let mechanism = super::load(text, name)?;
+    let hash = parakin_codegen::emit::spec_hash(text);
+    Either::<R>::visit(hash, Tune { period, delay }).ok_or_else(|| {
         CliError::Message(format!(
             "mechanism `{}` is not compiled into this parakin: tune needs its kernels",
             mechanism.name
         ))
-    })??;
+    })?
+}
+
+/// Runs the command.
+pub fn run<R: super::Registry>(args: &Args) -> Result<(), CliError> {
+    let (text, name) = args.spec.source()?;
+    let report = tuning::<R>(&text, &name, args.period, args.delay)?;
     let text =
         serde_json::to_string_pretty(&report).map_err(|e| CliError::Message(e.to_string()))?;
     println!("{text}");
