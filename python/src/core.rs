@@ -315,6 +315,8 @@ impl Core {
 
     /// `parakin simulate`'s simulate.json, with every run's time series under `series`.
     #[pyo3(signature = (scenario, strategies, trajectory, substeps, noise, gains))]
+    // The arguments of `parakin simulate`, one by one as Python passes them.
+    #[allow(clippy::too_many_arguments)]
     fn simulate<'py>(
         &self,
         py: Python<'py>,
