@@ -95,7 +95,7 @@ fn limit_scan(mechanism: &parakin_model::Mechanism, value: &Value, q: &[f64]) ->
 /// What each entry of the arrays is: `"q"` the coordinates by name, `"actuators"` (and
 /// `f_r`, the rows of `J_r`) the actuators by number and name, `"f_nr"` the position
 /// actuators, `"redundant"` the force-controlled ones (the columns of `Kc`), with units.
-fn names_json(names: &Names) -> Value {
+pub fn names_json(names: &Names) -> Value {
     let labels =
         |indices: &[usize]| -> Vec<String> { indices.iter().map(|&i| names.actuator(i)).collect() };
     let (position, redundant): (Vec<usize>, Vec<usize>) = names

@@ -260,7 +260,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     print_summary(&mechanism.name, &maps, &names, force_unit, &held)?;
     match empty {
         None => Ok(()),
-        Some(why) => Err(CliError::Message(why)),
+        Some(why) => Err(CliError::Message(format!(
+            "{why}; the CSV and the figures show the slices"
+        ))),
     }
 }
 
@@ -449,7 +451,7 @@ fn empty_slices(
         Ok(None)
     } else {
         Ok(Some(format!(
-            "no reachable point in slice {}; the CSV and the figures show the slices",
+            "no reachable point in slice {}",
             empty.join("; slice ")
         )))
     }
