@@ -37,4 +37,5 @@ assert np.allclose(fk["q"], target, atol=1e-9)
 sim = m.simulate("nominal", "synchronous_coordination", noise=False)
 metrics = sim["strategies"]["synchronous_coordination"]
 print("internal force error peak:", round(metrics["internal_force_error_peak"], 4), "N")
+print("tracking error peak per coordinate:", dict(zip(m.coordinates, np.round(metrics["tracking_error_peak"], 6))))
 print("samples recorded:", sim["series"]["synchronous_coordination"]["t"].shape[0])

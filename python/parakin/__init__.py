@@ -13,7 +13,10 @@ environment variable ``PARAKIN_THREADS``) limits them, ``set_threads(None)`` res
 cores.
 
 Specs built into this parakin (``parakin.COMPILED``, the specs of ``model/specs/``,
-matched by the exact text) run on compiled kernels; any other spec is interpreted.
+matched by the exact text) run on compiled kernels; any other spec is interpreted, and its
+``simulate`` and ``identify`` run on its kernels specialised at run time (built once per
+spec text with cargo into ``$PARAKIN_CACHE_DIR``, else ``~/.cache/parakin``), as the
+command line's do.
 """
 
 import os as _os

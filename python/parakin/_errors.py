@@ -89,14 +89,22 @@ class SingularPoseError(PoseError):
 
 
 class NotCompiledError(RuntimeError):
-    """A command that needs compiled kernels (``simulate``, ``identify``) on a spec this
-    parakin has none for; ``compiled`` names the specs it has."""
+    """The kernels a command needs compiled cannot be had.
+
+    ``simulate`` and ``identify`` on a spec that is not built in specialise its kernels at
+    run time (as the command line does): this is raised when that cannot be done — no
+    Rust toolchain (``cargo`` on PATH, or ``$CARGO``), a failed build (``log`` is its
+    output's file) or an unusable library. ``tune`` raises it on any spec that is not
+    built in. ``compiled`` names the specs this parakin has built in.
+    """
 
     compiled: list[str]
+    log: Optional[str]
 
-    def __init__(self, text: str, compiled: Sequence[str]) -> None:
+    def __init__(self, text: str, compiled: Sequence[str], log: Optional[str] = None) -> None:
         super().__init__(text)
         self.compiled = list(compiled)
+        self.log = log
 
     def __reduce__(self):
-        return (type(self), (str(self), self.compiled))
+        return (type(self), (str(self), self.compiled, self.log))

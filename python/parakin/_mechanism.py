@@ -4,6 +4,7 @@ it, with NumPy arrays in and out."""
 from __future__ import annotations
 
 import os
+import warnings
 from typing import Any, Optional, Sequence, Union
 
 import numpy as np
@@ -43,7 +44,8 @@ class Mechanism:
     Make one with :meth:`from_spec`, :meth:`from_text` or :meth:`reference`. Specs built
     into this parakin (:data:`parakin.COMPILED`, matched by the hash of the exact text) use
     the compiled kernels (``compiled`` is True); any other spec is interpreted from the
-    same expression graph. A Mechanism pickles through its spec text, so
+    same expression graph, and its ``simulate`` and ``identify`` run on its kernels
+    specialised at run time (:meth:`specialise`). A Mechanism pickles through its spec text, so
     ``multiprocessing``, Dask and Ray can ship it.
     """
 
@@ -130,6 +132,15 @@ class Mechanism:
     def actuator_names(self) -> list[str]:
         """The actuators' names, in order."""
         return self._core.actuator_names
+
+    @property
+    def names(self) -> dict[str, list[str]]:
+        """``parakin eval``'s ``names``: ``q`` and ``q_units`` (the coordinates),
+        ``actuators`` (every actuator by number and name, ``#1 name``), ``actuator_units``
+        and ``force_units``, ``f_nr`` (the position actuators, the entries of
+        ``evaluate``'s ``f_nr``) and ``redundant`` (the force-controlled ones, the columns
+        of ``Kc``)."""
+        return self._core.names
 
     @property
     def home(self) -> np.ndarray:
@@ -267,6 +278,7 @@ class Mechanism:
         strategies: Union[None, str, Sequence[str]] = None,
         trajectory: Optional[PathLike] = None,
         *,
+        payload: Optional[float] = None,
         substeps: int = 10,
         noise: bool = True,
         gains: str = "synthesised",
@@ -277,16 +289,28 @@ class Mechanism:
         trajectory).
 
         ``scenario``: ``nominal``, ``mismatch`` or ``faults``; ``strategies``: a key of
-        :data:`parakin.STRATEGIES`, a list of them, or None for all; ``gains``:
-        ``synthesised`` from the spec (``parakin tune``'s) or ``paper``.
+        :data:`parakin.STRATEGIES`, a list of them, or None for all; ``payload``: the
+        mismatch scenario's payload on the end effector, kg (default a quarter of its
+        mass: 1.5 kg on the reference robot); ``gains``: ``synthesised`` from the spec
+        (``parakin tune``'s) or ``paper`` (the rule tuned once on the reference robot).
 
-        Returns simulate.json's structure — ``mechanism``, ``scenario``, ``strategies``
-        (per strategy its metrics and ``guards``, and ``faults`` in that scenario) — and
-        ``series``: per strategy ``t`` (T,), ``desired`` (T, A) forces and ``error`` (T,
-        A) true minus desired; also ``trajectory``, ``duration`` and ``force_drives``.
+        Returns simulate.json's structure — ``mechanism``, ``scenario``, ``payload_kg``,
+        ``names`` (coordinates and drives by number and name), ``warnings`` (the plan
+        against the actuators' limits and strokes), ``strategies`` (per strategy its
+        metrics, ``tracking_error_peak`` and ``tracking_error_rms`` per coordinate,
+        ``guards``, ``faults`` in that scenario, and ``diverged`` — ``t`` and ``reason``
+        — for a run that diverged, whose figures are then None) — and ``series``: per
+        strategy ``t`` (T,), ``desired`` (T, A) forces and ``error`` (T, A) true minus
+        desired; also ``trajectory``, ``duration``, ``force_drives`` (0-based indices of
+        the redundant drives), ``specialised``, ``diverged`` (one line per diverged
+        strategy; a :class:`RuntimeWarning` says so, where the command line exits with
+        status 3) and ``over_at_start``.
 
-        Needs compiled kernels: raises :class:`parakin.NotCompiledError` for a spec that is
-        not built in.
+        A spec that is not built in runs on its kernels specialised at run time, as
+        ``parakin simulate`` does: built once per spec text with cargo into the cache
+        (``$PARAKIN_CACHE_DIR``, else ``~/.cache/parakin``), then loaded; raises
+        :class:`parakin.NotCompiledError` where that cannot be done (no Rust toolchain, a
+        failed build).
         """
         if strategies is None:
             names = ["all"]
@@ -296,19 +320,48 @@ class Mechanism:
             names = [str(s) for s in strategies]
             if not names:
                 raise ValueError("strategies is empty: give None for all of them")
-        if int(substeps) != substeps or substeps < 1:
+        if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
             raise ValueError(f"substeps must be a positive integer, got {substeps}")
         path = None if trajectory is None else os.fspath(trajectory)
-        return self._core.simulate(scenario, names, path, int(substeps), bool(noise), gains)
+        out = self._core.simulate(
+            scenario,
+            names,
+            path,
+            None if payload is None else float(payload),
+            int(substeps),
+            bool(noise),
+            gains,
+        )
+        if out["diverged"]:
+            warnings.warn(
+                f"{self.name}: {'; '.join(out['diverged'])} diverged (its figures are None)",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+        return out
 
-    def identify(self, scenario: str = "mismatch", *, noise: bool = True) -> dict[str, Any]:
+    def identify(
+        self, scenario: str = "mismatch", *, payload: Optional[float] = None, noise: bool = True
+    ) -> dict[str, Any]:
         """Identification of the plant's inertial parameters and drive friction from its
         sensors, as ``parakin identify`` (identification.json's structure), with the
-        validation trajectory's position-drive forces under ``validation_forces``.
+        validation trajectory's position-drive forces under ``validation_forces`` and
+        ``specialised``.
 
-        ``scenario``: ``mismatch`` or ``nominal``. Needs compiled kernels.
+        ``scenario``: ``mismatch`` (masses +15 %, a payload of ``payload`` kg on the end
+        effector, by default a quarter of its mass) or ``nominal``. A spec that is not
+        built in is specialised at run time, as for :meth:`simulate`.
         """
-        return self._core.identify(scenario, bool(noise))
+        return self._core.identify(scenario, None if payload is None else float(payload), bool(noise))
+
+    def specialise(self) -> Optional[str]:
+        """Specialises the kernels of a spec that is not built in now (loads them from
+        the cache, or builds them once per spec text), as :meth:`simulate` and
+        :meth:`identify` do on first use; returns the library's path, None for a built-in
+        spec. Call it before shipping the mechanism to a process pool, so that the
+        workers find it cached. Raises :class:`parakin.NotCompiledError` where it cannot
+        be built."""
+        return self._core.specialise()
 
     def workspace(
         self,
@@ -332,6 +385,11 @@ class Mechanism:
 
         ``pair``: two coordinates (names or 1-based numbers, ``"beta,phi"`` or
         ``("beta", "phi")``); default every pair for up to 6 coordinates, else neighbours.
+
+        Also ``warnings`` (where holding still at home already needs more than an
+        actuator's limit) and ``unreachable``: None, or why the slices without a reachable
+        point have none (where the command line exits with an error after writing its
+        files; here a :class:`RuntimeWarning`).
         """
         if pair is not None and not isinstance(pair, str):
             pair = ",".join(str(p) for p in pair)
@@ -339,15 +397,26 @@ class Mechanism:
             raise ValueError(f"grid must be an integer, got {grid!r}")
         if threads is not None and (int(threads) != threads or threads < 1):
             raise ValueError(f"threads must be a positive integer, got {threads!r}")
-        return self._core.workspace(
+        out = self._core.workspace(
             int(grid), float(payload), body, pair, None if threads is None else int(threads)
         )
+        for warning in out["warnings"]:
+            warnings.warn(f"{self.name}: {warning}", RuntimeWarning, stacklevel=2)
+        if out["unreachable"] is not None:
+            warnings.warn(
+                f"{self.name}: {out['unreachable']}",
+                RuntimeWarning,
+                stacklevel=2,
+            )
+        return out
 
     def tune(self, period: float = 1e-3, delay: float = 0.0) -> dict[str, Any]:
         """The gains synthesised from the spec for every actuator, with the bandwidths,
         the drivetrain mode, the reflected inertia and the margins of each drive's sampled
         loops, as ``parakin tune`` prints them (``period``: the control period, s;
-        ``delay``: the drives' computation delay in periods). Needs compiled kernels."""
+        ``delay``: the drives' computation delay in periods). Needs a built-in spec:
+        raises :class:`parakin.NotCompiledError` on any other (``parakin tune --spec``
+        builds one from a source checkout)."""
         return self._core.tune(float(period), float(delay))
 
     def export_mjcf(self, timestep: float = _parakin.MJCF_TIMESTEP) -> str:

@@ -111,27 +111,51 @@ impl Core {
         }
     }
 
-    /// The error of a command that needs compiled kernels on a spec that has none.
-    fn not_compiled(&self, py: Python<'_>, what: &str) -> PyErr {
+    /// `tune`'s error on a spec that is not built in: the command line builds a whole
+    /// parakin for it from a source checkout, which the package does not do.
+    fn not_compiled(&self, py: Python<'_>) -> PyErr {
         let compiled: Vec<&str> = parakin_generated::MECHANISMS.to_vec();
         parakin_error(
             py,
             "NotCompiledError",
             (
                 format!(
-                    "{what} runs the plant and the controllers on compiled kernels, and mechanism \
-                     `{}` ({}) is not compiled into this parakin: its compiled specs are the \
-                     ones of model/specs/ ({}), matched by the exact text of the spec. \
-                     Simulate a spec of your own with the command line (`parakin {what} --spec \
-                     FILE` builds its kernels), or add it to model/specs/ and reinstall; the \
-                     Python package does not yet build kernels for a new spec",
+                    "tune reads the gains off compiled kernels, and mechanism `{}` ({}) is not \
+                     built into this parakin (its built-in specs are the ones of model/specs/: \
+                     {}, matched by the exact text of the spec); simulate and identify \
+                     specialise a new spec at run time, tune does not yet: run `parakin tune \
+                     --spec FILE` from a parakin source checkout, or add the spec to \
+                     model/specs/ and reinstall",
                     self.mechanism.name,
                     self.path,
                     compiled.join(", ")
                 ),
                 compiled,
+                py.None(),
             ),
         )
+    }
+
+    /// The kernels of a spec that is not built in, specialised at run time as the command
+    /// line's `simulate` and `identify` do ([`parakin::jit`]): loaded from the cache, or
+    /// built first (once per spec text; a line on stderr says so). A missing toolchain, a
+    /// failed build or an unusable library is `parakin.NotCompiledError` saying what is
+    /// missing.
+    fn specialised(&self, py: Python<'_>) -> PyResult<parakin::jit::Specialised> {
+        let (text, path) = (&self.text, &self.path);
+        let library =
+            py.detach(|| parakin::jit::specialise(text, path, parakin::jit::Progress::Stderr));
+        library.map_err(|e| {
+            let log = match &e {
+                parakin::jit::JitError::BuildFailed { log, .. } => Some(log.display().to_string()),
+                _ => None,
+            };
+            parakin_error(
+                py,
+                "NotCompiledError",
+                (e.to_string(), parakin_generated::MECHANISMS.to_vec(), log),
+            )
+        })
     }
 }
 
@@ -210,6 +234,14 @@ impl Core {
             .iter()
             .map(|a| a.name.clone())
             .collect()
+    }
+
+    /// `parakin eval`'s `names`: the coordinates and the actuators by number and name,
+    /// which are position (`f_nr`) and which redundant (the columns of `Kc`), with units.
+    #[getter]
+    fn names<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let names = parakin::names::Names::of(&self.mechanism);
+        json(py, &parakin::cli::eval::names_json(&names))
     }
 
     #[getter]
@@ -313,8 +345,9 @@ impl Core {
         json(py, &value)
     }
 
-    /// `parakin simulate`'s simulate.json, with every run's time series under `series`.
-    #[pyo3(signature = (scenario, strategies, trajectory, substeps, noise, gains))]
+    /// `parakin simulate`'s simulate.json, with every run's time series under `series`;
+    /// on kernels specialised at run time where the spec is not built in.
+    #[pyo3(signature = (scenario, strategies, trajectory, payload, substeps, noise, gains))]
     // The arguments of `parakin simulate`, one by one as Python passes them.
     #[allow(clippy::too_many_arguments)]
     fn simulate<'py>(
@@ -323,17 +356,19 @@ impl Core {
         scenario: String,
         strategies: Vec<String>,
         trajectory: Option<PathBuf>,
+        payload: Option<f64>,
         substeps: usize,
         noise: bool,
         gains: String,
     ) -> PyResult<Bound<'py, PyAny>> {
         if !self.kernels.compiled() {
-            return Err(self.not_compiled(py, "simulate"));
+            self.specialised(py)?;
         }
         let request = simulate::Request {
             trajectory,
             strategies,
             scenario,
+            payload,
             gains,
             substeps,
             noise,
@@ -342,12 +377,7 @@ impl Core {
         let simulated = py
             .detach(|| simulate::simulate::<Builtin>(&self.text, &self.path, &request))
             .map_err(|e| cli_error(py, e))?;
-        let summary = simulate::summary(
-            &simulated.mechanism.name,
-            simulated.scenario,
-            &simulated.results,
-        );
-        let out = json(py, &summary)?;
+        let out = json(py, &simulated.to_json())?;
         let series = PyDict::new(py);
         for r in &simulated.results {
             let run = PyDict::new(py);
@@ -359,25 +389,35 @@ impl Core {
         out.set_item("series", series)?;
         out.set_item("trajectory", simulated.trajectory.as_str())?;
         out.set_item("duration", simulated.duration)?;
-        out.set_item("force_drives", simulated.force.clone())?;
+        out.set_item("force_drives", simulated.names.redundant())?;
+        out.set_item("specialised", simulated.specialised)?;
+        out.set_item("diverged", simulated.diverged())?;
+        out.set_item("over_at_start", simulated.over_at_start.as_deref())?;
         Ok(out)
     }
 
     /// `parakin identify`'s identification.json, with the validation trajectory's forces
-    /// under `validation_forces`.
+    /// under `validation_forces`; on kernels specialised at run time where the spec is not
+    /// built in.
+    #[pyo3(signature = (scenario, payload, noise))]
     fn identify<'py>(
         &self,
         py: Python<'py>,
         scenario: String,
+        payload: Option<f64>,
         noise: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
         if !self.kernels.compiled() {
-            return Err(self.not_compiled(py, "identify"));
+            self.specialised(py)?;
         }
+        let request = identify::Request {
+            scenario,
+            payload,
+            noise,
+            progress: parakin::jit::Progress::Silent,
+        };
         let report = py
-            .detach(|| {
-                identify::identification::<Builtin>(&self.text, &self.path, &scenario, noise)
-            })
+            .detach(|| identify::identification::<Builtin>(&self.text, &self.path, &request))
             .map_err(|e| cli_error(py, e))?;
         let out = json(py, &identify::to_json(&report))?;
         let forces = &report.validation_forces;
@@ -388,7 +428,19 @@ impl Core {
         validation.set_item("identified", matrix(py, &forces.identified)?)?;
         validation.set_item("nominal", matrix(py, &forces.nominal)?)?;
         out.set_item("validation_forces", validation)?;
+        out.set_item("specialised", !self.kernels.compiled())?;
         Ok(out)
+    }
+
+    /// Specialises the spec's kernels now (loads them from the cache, or builds them):
+    /// what `simulate` and `identify` do first on a spec that is not built in. The
+    /// library's path; None for a built-in spec.
+    fn specialise(&self, py: Python<'_>) -> PyResult<Option<String>> {
+        if self.kernels.compiled() {
+            return Ok(None);
+        }
+        let library = self.specialised(py)?;
+        Ok(Some(library.path().display().to_string()))
     }
 
     /// `parakin workspace`'s maps: per slice the grid and, per point, what workspace.csv
@@ -469,13 +521,15 @@ impl Core {
             slices.append(slice)?;
         }
         out.set_item("slices", slices)?;
+        out.set_item("warnings", maps.warnings.clone())?;
+        out.set_item("unreachable", maps.empty.as_deref())?;
         Ok(out)
     }
 
     /// `parakin tune`'s report: the gains synthesised from the spec and their margins.
     fn tune<'py>(&self, py: Python<'py>, period: f64, delay: f64) -> PyResult<Bound<'py, PyAny>> {
         if !self.kernels.compiled() {
-            return Err(self.not_compiled(py, "tune"));
+            return Err(self.not_compiled(py));
         }
         let report = py
             .detach(|| parakin::cli::tune::tuning::<Builtin>(&self.text, &self.path, period, delay))
