@@ -52,6 +52,7 @@ def cli():
             raise AssertionError(f"parakin {' '.join(map(str, args))} failed: {done.stderr}")
         return done.stdout
 
+    run.path = path
     return run
 
 

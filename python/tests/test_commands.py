@@ -3,6 +3,7 @@
 import csv
 import json
 import math
+import subprocess
 from pathlib import Path
 
 import numpy as np
@@ -64,26 +65,31 @@ def test_a_bad_trajectory_file_is_a_located_error(tmp_path):
     assert caught.value.path == str(bad)
 
 
-@pytest.mark.parametrize("method", ["simulate", "identify"])
-def test_simulate_and_identify_need_compiled_kernels(method):
-    m = parakin.Mechanism.from_text(REFERENCE.read_text() + "\n# edited\n", "mine.toml")
-    assert not m.compiled
-    with pytest.raises(parakin.NotCompiledError) as caught:
-        getattr(m, method)()
-    text = str(caught.value)
-    assert "not compiled into this parakin" in text and "mine.toml" in text
-    assert caught.value.compiled == list(parakin.COMPILED)
-    for name in parakin.COMPILED:
-        assert name in text
+def test_simulate_with_a_payload_and_the_papers_gains(cli, tmp_path):
+    m = parakin.Mechanism.reference()
+    args = ["--scenario", "mismatch", "--strategy", "active_internal_force", "--no-noise"]
+    out = m.simulate("mismatch", "active_internal_force", payload=0.5, gains="paper", noise=False)
+    cli("simulate", *args, "--payload", 0.5, "--gains", "paper", "--out", tmp_path)
+    expected = json.loads((tmp_path / "simulate.json").read_text())
+    assert _plain({k: out[k] for k in expected}) == expected
+    assert out["payload_kg"] == 0.5 and not out["specialised"] and out["diverged"] == []
+    run = out["strategies"]["active_internal_force"]
+    assert run["tracking_error_peak"].shape == run["tracking_error_rms"].shape == (m.dof,)
+    assert np.all(run["tracking_error_rms"] <= run["tracking_error_peak"])
+    with pytest.raises(ValueError, match="--payload is the mismatch scenario's payload"):
+        m.simulate("nominal", payload=1.0)
+    with pytest.raises(ValueError, match="unknown gains `tuned`"):
+        m.simulate(gains="tuned")
 
 
 def test_identify_is_identification_json(cli, tmp_path):
     m = parakin.Mechanism.reference()
-    out = m.identify("mismatch")
-    cli("identify", "--scenario", "mismatch", "--out", tmp_path)
+    out = m.identify("mismatch", payload=1.0)
+    cli("identify", "--scenario", "mismatch", "--payload", 1.0, "--out", tmp_path)
     expected = json.loads((tmp_path / "identification.json").read_text())
     timing = {"identification_seconds", "design_seconds"}
-    assert set(out) == set(expected) | {"validation_forces"}
+    assert set(out) == set(expected) | {"validation_forces", "specialised"}
+    assert not out["specialised"]
     for key in set(expected) - timing:
         want, got = expected[key], out[key]
         if isinstance(want, list) and want and isinstance(want[0], (int, float)):
@@ -122,6 +128,25 @@ def test_workspace_is_workspace_csv(cli, tmp_path):
             want, got = _csv_value(row[key]), s[key][iy, ix]
             assert (math.isnan(want) and math.isnan(got)) or want == got, (i, key)
     assert 0 < s["summary"]["reachable_fraction"] <= 1
+    assert out["warnings"] == [] and out["unreachable"] is None
+
+
+def test_workspace_warns_of_a_payload_over_the_limits(cli, tmp_path):
+    spec = next(p for p in SPECS if p.stem == "planar_3rpr")
+    m = parakin.Mechanism.from_spec(spec)
+    with pytest.warns(RuntimeWarning, match="no reachable point in slice x × phi"):
+        out = m.workspace(grid=5, payload=1e4, pair="x,phi")
+    assert out["warnings"] and "holding still at home" in out["warnings"][0]
+    assert out["unreachable"].startswith("no reachable point in slice x × phi")
+    assert not out["slices"][0]["reachable"].any()
+    done = subprocess.run(
+        [cli.path, "workspace", "--spec", spec, "--grid", "5", "--payload", "1e4",
+         "--pair", "x,phi", "--out", tmp_path],
+        capture_output=True, text=True,
+    )
+    assert done.returncode == 2 and out["unreachable"] in done.stderr
+    for warning in out["warnings"]:
+        assert warning in done.stderr
 
 
 def test_workspace_default_pairs_and_errors():

@@ -35,7 +35,8 @@ def test_equal_to_parakin_eval(spec: Path, cli_json):
     ]:
         expected = cli_json("eval", "--spec", spec, *args)
         actual = m.evaluate(qi, qdi, qddi)
-        assert list(actual) == KEYS and set(expected) == set(KEYS)
+        assert list(actual) == KEYS and set(expected) == set(KEYS) | {"names", "warnings"}
+        assert m.names == expected["names"]
         for key in KEYS:
             value = actual[key]
             assert isinstance(value, np.ndarray) and value.dtype == np.float64, key
