@@ -4,6 +4,7 @@ import csv
 import json
 import math
 import subprocess
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -134,9 +135,12 @@ def test_workspace_is_workspace_csv(cli, tmp_path):
 def test_workspace_warns_of_a_payload_over_the_limits(cli, tmp_path):
     spec = next(p for p in SPECS if p.stem == "planar_3rpr")
     m = parakin.Mechanism.from_spec(spec)
-    with pytest.warns(RuntimeWarning, match="no reachable point in slice x × phi"):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
         out = m.workspace(grid=5, payload=1e4, pair="x,phi")
+    said = [str(w.message) for w in caught if w.category is RuntimeWarning]
     assert out["warnings"] and "holding still at home" in out["warnings"][0]
+    assert said == [f"planar_3rpr: {w}" for w in out["warnings"]] + [f"planar_3rpr: {out['unreachable']}"]
     assert out["unreachable"].startswith("no reachable point in slice x × phi")
     assert not out["slices"][0]["reachable"].any()
     done = subprocess.run(
