@@ -35,6 +35,38 @@ pub fn threads() -> usize {
     }
 }
 
+/// A zeroed output buffer of `len` values. A large one is fresh memory (calloc maps zero
+/// pages), whose page faults on first write cost more per state than writing the values:
+/// on Linux it is marked for transparent huge pages (`MADV_HUGEPAGE`, which the common
+/// `madvise` setting honours), so that the workers fault 2 MiB at a time, not 4 KiB.
+fn output(len: usize) -> Vec<f64> {
+    let buffer = vec![0.0; len];
+    #[cfg(target_os = "linux")]
+    advise_huge_pages(&buffer);
+    buffer
+}
+
+/// Asks the kernel to back the whole 2 MiB pages inside `buffer` by huge pages; a hint
+/// only (without effect where transparent huge pages are off), so its result is ignored.
+#[cfg(target_os = "linux")]
+fn advise_huge_pages(buffer: &[f64]) {
+    const HUGE: usize = 2 << 20;
+    let start = buffer.as_ptr() as usize;
+    let end = start + std::mem::size_of_val(buffer);
+    let (first, last) = (start.next_multiple_of(HUGE), end / HUGE * HUGE);
+    if last > first {
+        // SAFETY: `madvise` with MADV_HUGEPAGE on whole pages inside `buffer`'s allocation
+        // only changes how the kernel backs them; it reads and writes no memory.
+        unsafe {
+            libc::madvise(
+                first as *mut libc::c_void,
+                last - first,
+                libc::MADV_HUGEPAGE,
+            );
+        }
+    }
+}
+
 /// K states in at most [`threads()`] contiguous ranges of at least [`MIN_CHUNK`] states
 /// (one range, possibly empty, for a small batch).
 fn ranges(k: usize) -> Vec<Range<usize>> {
@@ -113,7 +145,7 @@ pub fn evaluate(
         .iter()
         .map(|s| s.iter().product())
         .collect();
-    let mut buffers: Vec<Vec<f64>> = sizes.iter().map(|s| vec![0.0; k * s]).collect();
+    let mut buffers: Vec<Vec<f64>> = sizes.iter().map(|s| output(k * s)).collect();
     let ranges = ranges(k);
     // Per range, its block of every output.
     let mut parts: Vec<(Range<usize>, Vec<&mut [f64]>)> =
@@ -138,7 +170,7 @@ pub fn single(
 ) -> Result<Vec<f64>, StateError> {
     let dims = kernels.dims();
     let size: usize = which.shape(dims).iter().product();
-    let mut buffer = vec![0.0; k * size];
+    let mut buffer = output(k * size);
     let ranges = ranges(k);
     let parts: Vec<(Range<usize>, &mut [f64])> = ranges
         .iter()
