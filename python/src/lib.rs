@@ -1,8 +1,9 @@
 //! `parakin._parakin`, the extension module of the Python package `parakin`: the kernels
 //! (compiled or interpreted), forward kinematics, the closed-loop simulation, the
-//! identification, the workspace maps and the MJCF export of any spec, through the public
-//! API of parakin's crates (`parakin-sim`, `parakin-runtime`, the `parakin` command line's
-//! library). The package's `parakin.Mechanism` wraps [`core::Core`].
+//! identification, the workspace maps, the gain synthesis and the MJCF export of any spec,
+//! through the public API of parakin's crates (`parakin-sim`, `parakin-runtime`, the
+//! `parakin` command line's library). The package's `parakin.Mechanism` wraps
+//! `_parakin.Core` (`core.rs`).
 
 mod backend;
 mod batch;
