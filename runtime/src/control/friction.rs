@@ -41,45 +41,41 @@ impl CoulombEstimate {
     /// Takes the error `error` with the friction's regressor `s` at the same sample,
     /// updates ĉ at the rate `gamma` and returns `error − ĉ·s`.
     pub fn correct(&mut self, error: f64, s: f64, gamma: f64) -> f64 {
+        let (de, ds) = self.high_passed(error, s);
+        self.accept(self.friction + gamma * ds * (de - self.friction * ds));
+        error - self.friction * s
+    }
+
+    /// Δx and Δs of the sample (x, s) against the low-passes, which then move towards it.
+    fn high_passed(&mut self, x: f64, s: f64) -> (f64, f64) {
         if self.slow_error.is_nan() {
-            self.slow_error = error;
+            self.slow_error = x;
             self.slow_regressor = s;
         }
-        let de = error - self.slow_error;
+        let dx = x - self.slow_error;
         let ds = s - self.slow_regressor;
-        self.slow_error += HIGH_PASS * de;
+        self.slow_error += HIGH_PASS * dx;
         self.slow_regressor += HIGH_PASS * ds;
-        let updated = self.friction + gamma * ds * (de - self.friction * ds);
-        // A non-finite sample (a bad reading) leaves the estimate where it was.
+        (dx, ds)
+    }
+
+    /// ĉ ← `updated` where it is finite; a non-finite one (a bad reading) leaves ĉ where it
+    /// was and restarts the low-passes.
+    fn accept(&mut self, updated: f64) {
         if updated.is_finite() {
             self.friction = updated;
         } else {
             self.slow_error = f64::NAN;
         }
-        error - self.friction * s
     }
-}
 
-impl CoulombEstimate {
     /// The feed-forward form, for a force loop: `residual` is the loop's force error with
     /// ĉ·s already added to the command, so a jump at a reversal is the part of the
     /// friction the feed-forward missed; ĉ ← ĉ + γ·Δs·Δr moves ĉ until the reversals leave
     /// no jump. Returns ĉ·s, the next command's feed-forward (N or N·m).
     pub fn cancel(&mut self, residual: f64, s: f64, gamma: f64) -> f64 {
-        if self.slow_error.is_nan() {
-            self.slow_error = residual;
-            self.slow_regressor = s;
-        }
-        let dr = residual - self.slow_error;
-        let ds = s - self.slow_regressor;
-        self.slow_error += HIGH_PASS * dr;
-        self.slow_regressor += HIGH_PASS * ds;
-        let updated = self.friction + gamma * ds * dr;
-        if updated.is_finite() {
-            self.friction = updated;
-        } else {
-            self.slow_error = f64::NAN;
-        }
+        let (dr, ds) = self.high_passed(residual, s);
+        self.accept(self.friction + gamma * ds * dr);
         self.friction * s
     }
 }
