@@ -343,3 +343,59 @@ fn a_failed_build_keeps_its_output_in_a_log_it_names() {
     assert!(text.contains("the linker is broken"), "{text}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn two_processes_specialising_the_same_new_spec_at_once_share_one_build() {
+    let dir = scratch("concurrent");
+    let cache = shared_cache();
+    let spec = variant(&dir, "concurrent", str::to_string);
+    let text = std::fs::read_to_string(&spec).expect("spec");
+    let hash = format!("{:016x}", parakin_codegen::emit::spec_hash(&text));
+    for entry in entries(&cache) {
+        if entry.to_string_lossy().ends_with(&hash) {
+            std::fs::remove_dir_all(&entry).expect("remove an earlier run's entry");
+        }
+    }
+    // Both start before either has an entry; the cache's lock lets one build and the other
+    // load what it built.
+    let start = |out: &str| {
+        Command::new(env!("CARGO_BIN_EXE_parakin"))
+            .args([
+                "simulate",
+                "--spec",
+                spec.to_str().expect("UTF-8"),
+                "--strategy",
+                "force_position_hybrid",
+                "--out",
+                dir.join(out).to_str().expect("UTF-8"),
+            ])
+            .current_dir(&dir)
+            .env("PARAKIN_CACHE_DIR", &cache)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("parakin starts")
+    };
+    let (a, b) = (start("a"), start("b"));
+    let (a, b) = (
+        a.wait_with_output().expect("parakin ends"),
+        b.wait_with_output().expect("parakin ends"),
+    );
+    let compiled = [&a, &b]
+        .iter()
+        .map(|o| succeeded(o))
+        .filter(|stderr| stderr.contains("compiling the kernels"))
+        .count();
+    assert_eq!(compiled, 1, "exactly one of the two processes builds");
+    assert_eq!(
+        json(&dir.join("a/simulate.json")),
+        json(&dir.join("b/simulate.json"))
+    );
+    // One entry for the text, whole: its manifest names a library that loads again.
+    let entry = entry_of(&cache, &spec);
+    let (library, _) = library_of(&entry);
+    assert!(library.is_file(), "{}", library.display());
+    let (again, stderr) = simulate(&cache, &spec, &dir.join("again"), &dir);
+    assert!(!stderr.contains("compiling"), "{stderr}");
+    assert_eq!(again, json(&dir.join("a/simulate.json")));
+}
