@@ -307,7 +307,7 @@ impl<const N: usize, const A: usize, const R: usize> Controller<N, A, R>
             let before = branch.save();
             if force_loop && !c.known_friction && c.force_friction_adaptation != 0.0 {
                 // The force error of the last command, whose feed-forward held ĉ·s.
-                let s = d.friction_regressor(&input, c.coulomb_velocity);
+                let s = d.coulomb_shape(&input, c.coulomb_velocity);
                 let error = set - input.measured_force;
                 force += branch
                     .friction

@@ -120,12 +120,11 @@ impl<const N: usize, const R: usize> Coordinator<N, R> {
                 continue;
             };
             let d = &axis.drive;
-            let own = d.own_torque(&input, config.coulomb_velocity);
-            let raw = input.measured_force - own / d.kf - input.force;
+            let s = d.coulomb_shape(&input, config.coulomb_velocity);
+            let raw = input.measured_force - d.own_torque(&input, s) / d.kf - input.force;
             *ek = if config.known_friction || config.friction_adaptation == 0.0 {
                 raw
             } else {
-                let s = d.friction_regressor(&input, config.coulomb_velocity);
                 friction.correct(raw, s, config.friction_adaptation)
             };
         }

@@ -84,19 +84,18 @@ impl DriveBelief {
 
     /// The torque the drive spends on itself beyond K_f·F at the measured velocity and the
     /// planned acceleration, as the controller's model knows it (what a current estimate
-    /// of the force is blind to).
+    /// of the force is blind to), with the Coulomb friction's shape `s` at that velocity
+    /// ([`DriveBelief::coulomb_shape`]).
     #[inline(always)]
-    pub fn own_torque(&self, input: &DriveInput, coulomb_velocity: f64) -> f64 {
+    pub fn own_torque(&self, input: &DriveInput, s: f64) -> f64 {
         let omega = input.measured_velocity / self.r;
-        self.rotor_inertia * input.acceleration / self.r
-            + self.viscous * omega
-            + self.coulomb * math::tanh(omega / coulomb_velocity)
+        self.rotor_inertia * input.acceleration / self.r + self.viscous * omega + self.coulomb * s
     }
 
-    /// s = tanh(ω/v_c), the Coulomb friction's shape at the measured velocity: the
-    /// regressor of the coordination's friction estimate.
+    /// s = tanh(ω/v_c), the Coulomb friction's shape at the measured velocity ω: in the
+    /// drive's own torque, and the regressor of the friction estimates.
     #[inline(always)]
-    pub fn friction_regressor(&self, input: &DriveInput, coulomb_velocity: f64) -> f64 {
+    pub fn coulomb_shape(&self, input: &DriveInput, coulomb_velocity: f64) -> f64 {
         math::tanh(input.measured_velocity / self.r / coulomb_velocity)
     }
 }

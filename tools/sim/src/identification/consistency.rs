@@ -39,7 +39,7 @@
 //! identified parameters were realisable).
 
 use super::IdentificationError;
-use super::regression::{ColumnLayout, value};
+use super::regression::{ColumnLayout, relative_floor, value};
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix4, SymmetricEigen};
 
 /// Alternating projections at most.
@@ -398,10 +398,7 @@ pub fn consistent_parameters(
         });
     }
     let g = base_map(layout)?;
-    let floor = {
-        let nonzero: Vec<f64> = prior.iter().map(|v| v.abs()).filter(|v| *v > 0.0).collect();
-        1e-3 * nonzero.iter().sum::<f64>() / nonzero.len().max(1) as f64
-    };
+    let floor = relative_floor(prior);
     let d2 = DVector::from_iterator(
         prior.len(),
         prior.iter().map(|v| {

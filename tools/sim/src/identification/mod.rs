@@ -763,8 +763,8 @@ fn matrix(
 
 /// The weighted rows `weighted`·β ≈ `b` with one row per base parameter appended,
 /// √ν/s_b·β_b = √ν/s_b·β₀,b: the spec's values β₀ = `prior` as a Gaussian prior of standard
-/// deviation s_b = ρ·|β₀,b| (ρ = `relative`; floored at 1e-3 of the mean |β₀|, as the
-/// split's metric), the data's information divided by the rows' variance inflation ν.
+/// deviation s_b = ρ·max(|β₀,b|, f) (ρ = `relative`, f = `regression::relative_floor` of
+/// β₀), the data's information divided by the rows' variance inflation ν.
 ///
 /// The estimate is then the maximum a posteriori one, argmin ‖W·β − y‖²/ν + Σ_b
 /// ((β_b − β₀,b)/s_b)²: a parameter the data determine to much better than s_b keeps the
@@ -790,21 +790,20 @@ fn with_prior_rows(
             found: prior.len(),
         });
     }
-    let nonzero: Vec<f64> = prior.iter().map(|v| v.abs()).filter(|v| *v > 0.0).collect();
-    let floor = 1e-3 * nonzero.iter().sum::<f64>() / nonzero.len().max(1) as f64;
-    let mut augmented = Matrix::zeros(m + n, n);
-    for r in 0..m {
-        for c in 0..n {
-            augmented[(r, c)] = weighted[(r, c)];
-        }
-    }
+    let floor = regression::relative_floor(prior);
+    let mut rows = weighted.as_row_major().to_vec();
     let mut rhs = b.to_vec();
     for (c, &value) in prior.iter().enumerate() {
         let sigma = relative * value.abs().max(floor);
         let weight = inflation.max(1.0).sqrt() / sigma;
-        augmented[(m + c, c)] = weight;
+        rows.extend((0..n).map(|k| if k == c { weight } else { 0.0 }));
         rhs.push(weight * value);
     }
+    let augmented = Matrix::from_row_major(m + n, n, rows).ok_or(IdentificationError::Length {
+        what: "the rows with the prior's",
+        expected: (m + n) * n,
+        found: weighted.as_row_major().len() + n * n,
+    })?;
     Ok((augmented, rhs))
 }
 

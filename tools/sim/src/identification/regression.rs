@@ -130,6 +130,17 @@ impl ColumnLayout {
     }
 }
 
+/// 10⁻³ of the mean of the non-zero |values| (10⁻³ where all are 0): the scale that
+/// metrics relative to each value's own size give a value that is 0 or nearly so.
+pub(super) fn relative_floor(values: &[f64]) -> f64 {
+    let nonzero: Vec<f64> = values
+        .iter()
+        .map(|v| v.abs())
+        .filter(|v| *v > 0.0)
+        .collect();
+    1e-3 * nonzero.iter().sum::<f64>() / nonzero.len().max(1) as f64
+}
+
 /// `values[index]`, or an error naming `what`.
 pub(super) fn value(
     values: &[f64],
