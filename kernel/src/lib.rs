@@ -42,6 +42,17 @@ pub enum Transmission {
     },
 }
 
+impl Transmission {
+    /// r, the joint's displacement per motor radian: lead/2π for a ball screw (m/rad),
+    /// 1/ratio for a gear (rad/rad).
+    pub fn output_per_motor_radian(&self) -> f64 {
+        match *self {
+            Transmission::BallScrew { lead } => lead / core::f64::consts::TAU,
+            Transmission::Gear { ratio } => 1.0 / ratio,
+        }
+    }
+}
+
 /// A servo drive as the spec describes it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Drive {

@@ -478,15 +478,6 @@ pub enum Driven {
     Coordinate(CoordinateId),
 }
 
-/// How the controller treats an actuator.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Role {
-    /// Position-controlled (non-redundant).
-    Position,
-    /// Force-controlled (redundant).
-    Force,
-}
-
 /// An actuator.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Actuator {
@@ -516,39 +507,10 @@ impl Actuator {
     }
 }
 
-/// The transmission between motor and joint.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum Transmission {
-    /// Ball screw of the given lead, m per motor turn.
-    BallScrew {
-        /// Lead, m.
-        lead: f64,
-    },
-    /// Gear of the given ratio (motor turns per joint turn).
-    Gear {
-        /// Ratio.
-        ratio: f64,
-    },
-}
-
-/// A servo drive: motor, transmission and a series elastic drivetrain.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Drive {
-    /// Transmission kind and ratio.
-    pub transmission: Transmission,
-    /// Transmission efficiency (0, 1].
-    pub efficiency: f64,
-    /// Rotor plus screw/gear inertia on the motor shaft, kg·m².
-    pub rotor_inertia: f64,
-    /// Viscous damping on the motor shaft, N·m·s/rad.
-    pub viscous_damping: f64,
-    /// Coulomb friction torque on the motor shaft, N·m.
-    pub coulomb_friction: f64,
-    /// Series stiffness between transmission output and joint (N/m or N·m/rad).
-    pub stiffness: f64,
-    /// Series damping between transmission output and joint (N·s/m or N·m·s/rad).
-    pub damping: f64,
-}
+/// The actuators' vocabulary is the kernel interface's (defined once, for the spec and for
+/// the generated kernels that carry it): how the controller treats an actuator, the
+/// transmission between motor and joint, and a servo drive.
+pub use parakin_kernel::{Drive, Role, Transmission};
 
 impl Mechanism {
     /// Number of generalised coordinates (degrees of freedom of the tree).

@@ -23,7 +23,7 @@
 //!
 //! The controllers' servo layer and the plant simulation share these conversions.
 
-use parakin_kernel::{Drive, Mechanism, Transmission, math};
+use parakin_kernel::{Drive, Mechanism, math};
 
 /// A drive or drive-set configuration that cannot be used.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -75,10 +75,7 @@ impl DriveModel {
     /// finite, non-negative damping and friction.
     pub fn new(actuator: usize, drive: Drive) -> Result<Self, DriveError> {
         let bad = |reason| Err(DriveError::InvalidDrive { actuator, reason });
-        let r = match drive.transmission {
-            Transmission::BallScrew { lead } => lead / (2.0 * core::f64::consts::PI),
-            Transmission::Gear { ratio } => 1.0 / ratio,
-        };
+        let r = drive.transmission.output_per_motor_radian();
         if !(r.is_finite() && r != 0.0) {
             return bad("lead or ratio must be finite and non-zero");
         }

@@ -272,20 +272,13 @@ fn generated_constants_match_the_model() {
     let limbs: Vec<&str> = m.limbs.iter().map(|l| l.name.as_str()).collect();
     assert_eq!(<Robot as Mechanism<N, A, P>>::LIMB_NAMES.to_vec(), limbs);
     for (i, a) in m.actuators.iter().enumerate() {
-        let role = match a.role {
-            parakin_model::Role::Position => Role::Position,
-            parakin_model::Role::Force => Role::Force,
-        };
-        assert_eq!(<Robot as Mechanism<N, A, P>>::ROLES[i], role);
+        assert_eq!(<Robot as Mechanism<N, A, P>>::ROLES[i], a.role);
         assert_eq!(<Robot as Mechanism<N, A, P>>::LIMITS[i], a.limit);
         assert_eq!(
             <Robot as Mechanism<N, A, P>>::STROKES[i],
             a.stroke_or_unbounded()
         );
-        assert_eq!(
-            <Robot as Mechanism<N, A, P>>::DRIVES[i].is_some(),
-            a.drive.is_some()
-        );
+        assert_eq!(<Robot as Mechanism<N, A, P>>::DRIVES[i], a.drive);
     }
     // The paper's roles: #1–5 position, #6–7 force.
     use Role::{Force, Position};

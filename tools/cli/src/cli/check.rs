@@ -27,7 +27,7 @@
 use super::{CliError, SpecArg};
 use crate::names::{Names, short};
 use nalgebra::DMatrix;
-use parakin_model::{Driven, Mechanism, SpecItem, Transmission};
+use parakin_model::{Driven, Mechanism, SpecItem};
 use parakin_runtime::distribution::{Dims, DistributionSettings, minimum_norm_forces};
 use parakin_sim::evaluator::{Evaluator, Interpreted};
 use std::process::ExitCode;
@@ -500,11 +500,7 @@ fn drivetrains(m: &Mechanism, e: &dyn Evaluator, names: &Names) -> Vec<Finding> 
         if !(d.stiffness > 0.0 && d.stiffness.is_finite()) {
             continue;
         }
-        // Joint-side displacement per motor radian.
-        let r = match d.transmission {
-            Transmission::BallScrew { lead } => lead / std::f64::consts::TAU,
-            Transmission::Gear { ratio } => 1.0 / ratio,
-        };
+        let r = d.transmission.output_per_motor_radian();
         let rotor = d.rotor_inertia / (r * r);
         let load = loads.get(i).copied().unwrap_or(f64::INFINITY);
         let compliance = 1.0 / rotor + if load.is_finite() { 1.0 / load } else { 0.0 };
