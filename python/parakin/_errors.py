@@ -91,11 +91,11 @@ class SingularPoseError(PoseError):
 class NotCompiledError(RuntimeError):
     """The kernels a command needs compiled cannot be had.
 
-    ``simulate`` and ``identify`` on a spec that is not built in specialise its kernels at
-    run time (as the command line does): this is raised when that cannot be done — no
-    Rust toolchain (``cargo`` on PATH, or ``$CARGO``), a failed build (``log`` is its
-    output's file) or an unusable library. ``tune`` raises it on any spec that is not
-    built in. ``compiled`` names the specs this parakin has built in.
+    ``simulate``, ``identify`` and ``tune`` on a spec that is not built in specialise its
+    kernels at run time (as the command line does): this is raised when that cannot be
+    done — no Rust toolchain (``cargo`` on PATH, or ``$CARGO``), a failed build (``log`` is
+    its output's file) or an unusable library. ``compiled`` names the specs this parakin
+    has built in.
     """
 
     compiled: list[str]

@@ -414,9 +414,9 @@ class Mechanism:
         """The gains synthesised from the spec for every actuator, with the bandwidths,
         the drivetrain mode, the reflected inertia and the margins of each drive's sampled
         loops, as ``parakin tune`` prints them (``period``: the control period, s;
-        ``delay``: the drives' computation delay in periods). Needs a built-in spec:
-        raises :class:`parakin.NotCompiledError` on any other (``parakin tune --spec``
-        builds one from a source checkout)."""
+        ``delay``: the drives' computation delay in periods). On a spec that is not built
+        in, on its kernels specialised at run time, as ``simulate`` does (raises
+        :class:`parakin.NotCompiledError` where that cannot be done)."""
         return self._core.tune(float(period), float(delay))
 
     def export_mjcf(self, timestep: float = _parakin.MJCF_TIMESTEP) -> str:

@@ -111,33 +111,8 @@ impl Core {
         }
     }
 
-    /// `tune`'s error on a spec that is not built in: the command line builds a whole
-    /// parakin for it from a source checkout, which the package does not do.
-    fn not_compiled(&self, py: Python<'_>) -> PyErr {
-        let compiled: Vec<&str> = parakin_generated::MECHANISMS.to_vec();
-        parakin_error(
-            py,
-            "NotCompiledError",
-            (
-                format!(
-                    "tune reads the gains off compiled kernels, and mechanism `{}` ({}) is not \
-                     built into this parakin (its built-in specs are the ones of model/specs/: \
-                     {}, matched by the exact text of the spec); simulate and identify \
-                     specialise a new spec at run time, tune does not yet: run `parakin tune \
-                     --spec FILE` from a parakin source checkout, or add the spec to \
-                     model/specs/ and reinstall",
-                    self.mechanism.name,
-                    self.path,
-                    compiled.join(", ")
-                ),
-                compiled,
-                py.None(),
-            ),
-        )
-    }
-
     /// The kernels of a spec that is not built in, specialised at run time as the command
-    /// line's `simulate` and `identify` do ([`parakin::jit`]): loaded from the cache, or
+    /// line's `simulate`, `identify` and `tune` do ([`parakin::jit`]): loaded from the cache, or
     /// built first (once per spec text; a line on stderr says so). A missing toolchain, a
     /// failed build or an unusable library is `parakin.NotCompiledError` saying what is
     /// missing.
@@ -526,13 +501,22 @@ impl Core {
         Ok(out)
     }
 
-    /// `parakin tune`'s report: the gains synthesised from the spec and their margins.
+    /// `parakin tune`'s report: the gains synthesised from the spec and their margins; on
+    /// kernels specialised at run time where the spec is not built in.
     fn tune<'py>(&self, py: Python<'py>, period: f64, delay: f64) -> PyResult<Bound<'py, PyAny>> {
         if !self.kernels.compiled() {
-            return Err(self.not_compiled(py));
+            self.specialised(py)?;
         }
         let report = py
-            .detach(|| parakin::cli::tune::tuning::<Builtin>(&self.text, &self.path, period, delay))
+            .detach(|| {
+                parakin::cli::tune::tuning::<Builtin>(
+                    &self.text,
+                    &self.path,
+                    period,
+                    delay,
+                    parakin::jit::Progress::Silent,
+                )
+            })
             .map_err(|e| cli_error(py, e))?;
         json(py, &report)
     }

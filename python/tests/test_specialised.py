@@ -1,4 +1,4 @@
-"""simulate and identify on a spec that is not built in: its kernels specialised at run time,
+"""simulate, identify and tune on a spec that is not built in: its kernels specialised at run time,
 as the command line does (`parakin::jit`), into the cache of ``$PARAKIN_CACHE_DIR`` (else
 the user's cache). The first run of a spec text builds its library with cargo (minutes
 from an empty cache); ``.ci/run`` points the cache at the Rust tests' one, which holds this
@@ -115,7 +115,7 @@ def test_without_a_toolchain_the_error_says_what_is_missing(tmp_path):
     assert "planar_3rpr" in done.stdout.split("compiled:")[1]
 
 
-def test_tune_on_a_new_spec_is_not_compiled(copy):
-    with pytest.raises(parakin.NotCompiledError, match="parakin tune --spec") as caught:
-        copy.tune()
-    assert caught.value.compiled == list(parakin.COMPILED) and caught.value.log is None
+def test_tune_on_a_new_spec_is_the_built_in_ones(copy):
+    built_in = parakin.Mechanism.from_spec(PLANAR)
+    for period, delay in [(1e-3, 0.0), (5e-4, 1.0)]:
+        assert_close(copy.tune(period, delay), built_in.tune(period, delay), f"tune({period}, {delay})")

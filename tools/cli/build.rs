@@ -3,7 +3,7 @@
 //! sources of the crates the specialised library is built from (`parakin-kernel`,
 //! `parakin-distribution`, `parakin-runtime`, `parakin-sim`: their manifests and `src/`),
 //! the workspace's manifest and lock file, and the library's own files (`jit/lib.rs`,
-//! `src/jit/abi.rs`). Writes `OUT_DIR/jit_sources.rs` with them and `BUILD_ID`, a hash of
+//! `jit/library.toml`, `src/jit/abi.rs` and its submodules under `src/jit/abi/`). Writes `OUT_DIR/jit_sources.rs` with them and `BUILD_ID`, a hash of
 //! all of them and of the code generator's and the spec model's sources: the cache key of
 //! this build's specialised libraries.
 
@@ -108,6 +108,11 @@ fn main() -> Result<(), String> {
             "the library's root module",
         ),
         (
+            "LIBRARY_MANIFEST",
+            manifest.join("jit/library.toml"),
+            "the library's manifest, its package name and paths filled in per spec",
+        ),
+        (
             "ABI",
             manifest.join("src/jit/abi.rs"),
             "the interface, compiled on both sides",
@@ -124,6 +129,29 @@ fn main() -> Result<(), String> {
             path.display().to_string()
         );
     }
+    // The interface's submodules (`src/jit/abi/`), written beside the library's `abi.rs`.
+    let abi_dir = manifest.join("src/jit/abi");
+    let mut modules = Vec::new();
+    files_under(&abi_dir, &mut modules)?;
+    modules.sort();
+    out.push_str(
+        "/// The interface's submodules: (path under `abi/`, text).\npub const ABI_MODULES: \
+         &[(&str, &str)] = &[\n",
+    );
+    for path in &modules {
+        let name = relative(&abi_dir, path)?;
+        let text =
+            std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        fnv(&mut hash, name.as_bytes());
+        fnv(&mut hash, &text);
+        let _ = writeln!(
+            out,
+            "    ({name:?}, include_str!({:?})),",
+            path.display().to_string()
+        );
+    }
+    out.push_str("];\n");
+    println!("cargo:rerun-if-changed={}", abi_dir.display());
     for dir in GENERATORS {
         let dir = root.join(dir);
         let mut sources = Vec::new();

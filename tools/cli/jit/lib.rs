@@ -1,7 +1,8 @@
 //! The library that `parakin` builds for one spec that is not built into it (see the `jit`
 //! module of the `parakin` crate): the spec's generated kernels (`spec.rs`), and the
 //! generic code monomorphised for them — the plant, the planner, the controllers, the
-//! experiment's loop and the identification's data collection and regressors — behind the
+//! experiment's loop, the identification's data collection and regressors, and the gains'
+//! synthesis (which reads the inertia reflected along each actuator off the kernels) — behind the
 //! narrow C interface of `abi.rs`. Everything else (the command line, the reports, the
 //! plots, the dense solves) stays in the program that loads it.
 //!
@@ -143,6 +144,9 @@ fn answer(host: Host, trajectory: *const c_void, request: &[u8]) -> Result<Vec<u
             parakin_sim::identification::report::run::<Spec, N, A, P, R>(&scenario, &options)
                 .map(|r| abi::encode_report(&r))
                 .map_err(|e| e.to_string())
+        }
+        Request::Tune { period, delay } => {
+            abi::Tuning::of::<Spec, N, A, P>(period, delay).map(|t| t.encode())
         }
     }
 }

@@ -1,4 +1,4 @@
-//! `simulate` and `identify` on specs that are not built in: specialised at run time into
+//! `simulate`, `identify` and `tune` on specs that are not built in: specialised at run time into
 //! the cache of `PARAKIN_CACHE_DIR` (`src/jit`). One cache for the whole test run (the
 //! library's dependencies are compiled once, by whichever test comes first); each test's
 //! spec texts are its own, so their entries are too.
@@ -284,6 +284,32 @@ fn a_new_spec_is_specialised_once_per_text_and_a_bad_entry_rebuilt() {
         "identification.json",
         &["identification_seconds", "design_seconds"],
     );
+
+    // tune on the specialised kernels: the built-in kernels' gains and margins; the
+    // heavier platform's own reflected inertias.
+    let tune = |spec: &Path| {
+        let o = parakin(
+            &cache,
+            &[
+                "tune",
+                "--spec",
+                spec.to_str().expect("UTF-8"),
+                "--delay",
+                "1",
+            ],
+            &dir,
+        );
+        succeeded(&o);
+        serde_json::from_slice::<Value>(&o.stdout).expect("tune's JSON")
+    };
+    let copy_tuning = tune(&copy);
+    assert_close(&copy_tuning, &tune(&builtin_spec), "tune", &[]);
+    let inertia = |v: &Value| v["actuators"][0]["reflected_inertia"].as_f64();
+    assert!(
+        inertia(&copy_tuning).is_some_and(|m| m > 0.0),
+        "{copy_tuning}"
+    );
+    assert_ne!(inertia(&tune(&heavier)), inertia(&copy_tuning));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -2,7 +2,7 @@
 //! reference mechanisms', found by the hash of the spec's text (any other spec is
 //! specialised at run time: [`crate::jit`]).
 
-use super::{Registry, SpecArg};
+use super::Registry;
 use parakin_kernel::{Mechanism, MechanismVisitor};
 
 /// A registry holding the compiled kernels of `R` or of the reference mechanisms.
@@ -36,21 +36,4 @@ impl MechanismVisitor for Probe {
         self,
     ) {
     }
-}
-
-/// Whether `spec` names a valid spec that no registry of this parakin has compiled: then a
-/// parakin with its kernels must be built ([`super::jit`]). Specs that do not load are
-/// left to the command, which reports their errors.
-pub fn needs_build<R: Registry>(spec: &SpecArg) -> bool {
-    if R::EXTENDED || spec.spec.is_none() {
-        return false;
-    }
-    let Ok((text, _)) = spec.source() else {
-        return false;
-    };
-    if spec.mechanism().is_err() {
-        return false;
-    }
-    let hash = parakin_codegen::emit::spec_hash(&text);
-    Either::<R>::visit(hash, Probe).is_none()
 }

@@ -11,7 +11,6 @@ pub mod eval;
 pub mod export;
 pub mod fk;
 pub mod identify;
-mod jit;
 mod paper;
 mod runs;
 pub mod simulate;
@@ -175,8 +174,6 @@ pub trait Registry {
     /// Calls `visitor` with the compiled mechanism generated from the spec text whose
     /// FNV-1a 64 hash is `hash`; `None` if there is none.
     fn visit_spec<V: parakin_kernel::MechanismVisitor>(hash: u64, visitor: V) -> Option<V::Output>;
-    /// Whether this parakin was built for a spec of its own (then it builds no other).
-    const EXTENDED: bool;
 }
 
 /// The reference mechanisms of `parakin-generated`.
@@ -186,7 +183,6 @@ impl Registry for Builtin {
     fn visit_spec<V: parakin_kernel::MechanismVisitor>(hash: u64, visitor: V) -> Option<V::Output> {
         parakin_generated::visit_spec(hash, visitor)
     }
-    const EXTENDED: bool = false;
 }
 
 /// Runs the command line on the reference mechanisms and returns the process exit code.
@@ -199,11 +195,6 @@ pub fn run_with<R: Registry>() -> ExitCode {
     quiet_on_closed_pipes();
     let cli = Cli::parse();
     let result = match cli.command {
-        // `tune` on a spec that is not built in still builds a whole parakin for it (jit.rs);
-        // `simulate` and `identify` specialise only the kernels and the loop (crate::jit).
-        Command::Tune(ref args) if compiled::needs_build::<R>(&args.spec) => {
-            return jit::run_in_build(args.spec.spec.as_deref(), "tune");
-        }
         Command::Bench(args) => bench::run(&args),
         Command::Check(args) => match check::run(&args) {
             Ok(code) => return code,

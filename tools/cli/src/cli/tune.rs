@@ -1,15 +1,19 @@
 //! `parakin tune`: the gains synthesised from the spec for every actuator, with the
 //! bandwidths, the drivetrain mode, the reflected inertia and the margins of each drive's
 //! sampled loops (the period and one period of delay included, linearised at home), and
-//! the paper's rule's gains with their margins beside them.
+//! the paper's rule's gains with their margins beside them. The synthesis reads the inertia
+//! reflected along each actuator off the mechanism's compiled kernels: the built-in ones,
+//! or a new spec's specialised at run time ([`crate::jit`]), by the same
+//! [`Tuning::of`].
 
 use super::compiled::Either;
 use super::{CliError, SpecArg};
+use crate::jit::abi::Tuning;
 use parakin_kernel::{Mechanism, MechanismVisitor, Role};
+use parakin_runtime::AxisGains;
 use parakin_runtime::tuning::{
     self, AxisTuning, LoopMargins, margins::Margins, response::Sampling,
 };
-use parakin_runtime::{AxisGains, ControlConfig, DriveSet};
 use serde_json::{Map, Value, json};
 
 /// Arguments of `parakin tune`.
@@ -29,12 +33,14 @@ pub struct Args {
 
 /// `parakin tune`'s report for spec `text` (read under `name`) with control period
 /// `period` (s) and a computation delay of `delay` periods, on the compiled kernels of `R`
-/// or of the reference mechanisms.
+/// or of the reference mechanisms, else on the spec's kernels specialised at run time
+/// (`progress`: how a build shows).
 pub fn tuning<R: super::Registry>(
     text: &str,
     name: &str,
     period: f64,
     delay: f64,
+    progress: crate::jit::Progress,
 ) -> Result<Value, CliError> {
     if !(delay.is_finite() && delay >= 0.0) {
         return Err(CliError::Message(format!(
@@ -46,24 +52,54 @@ pub fn tuning<R: super::Registry>(
             "--period {period} is not a positive number of seconds"
         )));
     }
-    let mechanism = super::load(text, name)?;
+    super::load(text, name)?;
     let hash = parakin_codegen::emit::spec_hash(text);
-    Either::<R>::visit(hash, Tune { period, delay }).ok_or_else(|| {
-        CliError::Message(format!(
-            "mechanism `{}` is not compiled into this parakin: tune needs its kernels",
-            mechanism.name
-        ))
-    })?
+    let tuning = match Either::<R>::visit(hash, Tune { period, delay }) {
+        Some(tuning) => tuning?,
+        None => crate::jit::specialise(text, name, progress)
+            .map_err(|e| CliError::Message(e.to_string()))?
+            .tune(period, delay)?,
+    };
+    Ok(report(&tuning, period, delay))
 }
 
 /// Runs the command.
 pub fn run<R: super::Registry>(args: &Args) -> Result<(), CliError> {
     let (text, name) = args.spec.source()?;
-    let report = tuning::<R>(&text, &name, args.period, args.delay)?;
+    let report = tuning::<R>(
+        &text,
+        &name,
+        args.period,
+        args.delay,
+        crate::jit::Progress::Stderr,
+    )?;
     let text =
         serde_json::to_string_pretty(&report).map_err(|e| CliError::Message(e.to_string()))?;
     println!("{text}");
     Ok(())
+}
+
+/// The report of `tuning`, synthesised for `period` and `delay`.
+fn report(tuning: &Tuning, period: f64, delay: f64) -> Value {
+    let sampling = Sampling { period, delay };
+    let actuators: Vec<Value> = tuning
+        .axes
+        .iter()
+        .zip(&tuning.paper)
+        .zip(&tuning.actuator_names)
+        .enumerate()
+        .map(|(i, ((axis, paper), name))| actuator_json(i + 1, name, axis, paper, &sampling))
+        .collect();
+    json!({
+        "mechanism": tuning.mechanism,
+        "period": period,
+        "delay_periods": delay,
+        "coordination": {
+            "rate": tuning.config.coordination_rate,
+            "regularisation": tuning.config.coordination_regularisation,
+        },
+        "actuators": actuators,
+    })
 }
 
 /// A finite number, or null (an infinite margin: the loop never crosses).
@@ -149,14 +185,14 @@ fn actuator_json(
     })
 }
 
-/// The synthesis of the compiled mechanism the registry hands over.
+/// The synthesis on the compiled mechanism the registry hands over.
 struct Tune {
     period: f64,
     delay: f64,
 }
 
 impl MechanismVisitor for Tune {
-    type Output = Result<Value, CliError>;
+    type Output = Result<Tuning, String>;
 
     fn visit<
         M: Mechanism<N, A, P>,
@@ -167,36 +203,6 @@ impl MechanismVisitor for Tune {
     >(
         self,
     ) -> Self::Output {
-        let drives =
-            DriveSet::<A>::of::<M, N, P>().map_err(|e| CliError::Message(e.to_string()))?;
-        let reflected = tuning::reflected_inertia::<M, N, A, P>(&M::HOME, &M::NOMINAL_PARAMETERS);
-        let base = ControlConfig {
-            computation_delay: self.delay,
-            ..ControlConfig::paper()
-        };
-        let sampling = Sampling {
-            period: self.period,
-            delay: self.delay,
-        };
-        let synthesis = base.synthesise(&drives, &M::ROLES, &reflected, self.period);
-        let paper = base.paper_gains(&drives, &reflected);
-        let actuators: Vec<Value> = synthesis
-            .axes
-            .iter()
-            .zip(&paper.axes)
-            .zip(M::ACTUATOR_NAMES)
-            .enumerate()
-            .map(|(i, ((axis, paper), name))| actuator_json(i + 1, name, axis, paper, &sampling))
-            .collect();
-        Ok(json!({
-            "mechanism": M::NAME,
-            "period": self.period,
-            "delay_periods": self.delay,
-            "coordination": {
-                "rate": synthesis.config.coordination_rate,
-                "regularisation": synthesis.config.coordination_regularisation,
-            },
-            "actuators": actuators,
-        }))
+        Tuning::of::<M, N, A, P>(self.period, self.delay)
     }
 }

@@ -20,6 +20,10 @@
 //! cross unchanged. Every struct is destructured field by field, so a field added on either
 //! side fails to compile here instead of being dropped.
 
+pub mod tuning;
+
+pub use tuning::Tuning;
+
 use core::ffi::c_void;
 use parakin_kernel::Role;
 use parakin_runtime::{ControlConfig, CoordinationUpdate, GuardCounts, Strategy};
@@ -33,7 +37,7 @@ use parakin_sim::identification::report::{Estimate, ForceComparison, Report};
 use parakin_sim::identification::{ExcitationOptions, Options, PredictionError};
 
 /// Version of this interface; a library of another is rebuilt.
-pub const ABI: u32 = 1;
+pub const ABI: u32 = 2;
 
 /// `parakin_jit_call` succeeded.
 pub const OK: i32 = 0;
@@ -128,6 +132,13 @@ pub enum Request {
         scenario: Scenario,
         /// The identification's options.
         options: Options,
+    },
+    /// [`Tuning::of`] the library's mechanism.
+    Tune {
+        /// The control period, s.
+        period: f64,
+        /// The computation delay, in periods.
+        delay: f64,
     },
 }
 
@@ -642,6 +653,9 @@ impl Request {
                 scenario(&mut e, sc);
                 identification_options(&mut e, o);
             }
+            Request::Tune { period, delay } => {
+                e.u64(3).f64(*period).f64(*delay);
+            }
         }
         e.finish()
     }
@@ -660,6 +674,10 @@ impl Request {
             2 => Request::Identify {
                 scenario: get_scenario(&mut d)?,
                 options: get_identification_options(&mut d)?,
+            },
+            3 => Request::Tune {
+                period: d.f64()?,
+                delay: d.f64()?,
             },
             v => return Err(format!("unknown request {v}")),
         };

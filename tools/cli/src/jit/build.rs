@@ -115,11 +115,6 @@ fn write_sources(dir: &Path) -> Result<(), JitError> {
     Ok(())
 }
 
-/// A TOML string of a path.
-fn toml_path(p: &Path) -> String {
-    toml::Value::String(p.display().to_string()).to_string()
-}
-
 /// The library's package name (unique per spec text: all share one target folder).
 fn package(entry: &Entry) -> String {
     format!("parakin-jit-{:016x}", entry.spec_hash())
@@ -135,23 +130,46 @@ fn built_library(cache: &Cache, entry: &Entry) -> PathBuf {
     ))
 }
 
-fn write_crate(cache: &Cache, entry: &Entry, name: &str, generated: &str) -> Result<(), JitError> {
-    let sources = cache.sources();
-    let manifest = format!(
+/// The library's manifest from the template `template` (`jit/library.toml`): its package
+/// named `package_name`, each dependency's path that of its crate under `sources`, and a
+/// first line naming the mechanism `name`.
+pub fn library_crate_manifest(
+    template: &str,
+    package_name: &str,
+    name: &str,
+    sources: &Path,
+) -> Result<String, String> {
+    let mut manifest: toml::Table = template.parse().map_err(|e| format!("{e}"))?;
+    let Some(toml::Value::Table(package_table)) = manifest.get_mut("package") else {
+        return Err("the template has no [package]".into());
+    };
+    package_table.insert("name".into(), toml::Value::String(package_name.to_string()));
+    let Some(toml::Value::Table(dependencies)) = manifest.get_mut("dependencies") else {
+        return Err("the template has no [dependencies]".into());
+    };
+    for (dependency, spec) in dependencies.iter_mut() {
+        let Some(toml::Value::String(path)) = spec.get_mut("path") else {
+            return Err(format!(
+                "the template's dependency `{dependency}` has no path"
+            ));
+        };
+        *path = sources.join(&*path).display().to_string();
+    }
+    let body = toml::to_string(&manifest).map_err(|e| e.to_string())?;
+    Ok(format!(
         "# Written by parakin: the specialised kernels of `{name}` (see the `jit` module of \
-         the parakin crate).\n\
-         [package]\nname = \"{package}\"\nversion = \"0.0.0\"\nedition = \"2024\"\n\
-         publish = false\n\n[lib]\ncrate-type = [\"cdylib\"]\npath = \"src/lib.rs\"\n\n\
-         [dependencies]\n\
-         parakin-kernel = {{ path = {kernel}, features = [\"std\"] }}\n\
-         parakin-runtime = {{ path = {runtime}, features = [\"std\"] }}\n\
-         parakin-sim = {{ path = {sim}, default-features = false }}\n\n\
-         [workspace]\n\n[profile.release]\ndebug = false\n",
-        package = package(entry),
-        kernel = toml_path(&sources.join("kernel")),
-        runtime = toml_path(&sources.join("runtime")),
-        sim = toml_path(&sources.join("tools/sim")),
-    );
+         the parakin crate).\n{body}"
+    ))
+}
+
+fn write_crate(cache: &Cache, entry: &Entry, name: &str, generated: &str) -> Result<(), JitError> {
+    let manifest = library_crate_manifest(
+        sources::LIBRARY_MANIFEST,
+        &package(entry),
+        name,
+        &cache.sources(),
+    )
+    .map_err(|e| JitError::Io(format!("the embedded jit/library.toml: {e}")))?;
     let dir = entry.dir();
     write_if_changed(&dir.join("Cargo.toml"), &manifest)?;
     // The project's versions of the registry's crates.
@@ -160,6 +178,9 @@ fn write_crate(cache: &Cache, entry: &Entry, name: &str, generated: &str) -> Res
     }
     write_if_changed(&dir.join("src/lib.rs"), sources::LIBRARY)?;
     write_if_changed(&dir.join("src/abi.rs"), sources::ABI)?;
+    for (path, text) in sources::ABI_MODULES {
+        write_if_changed(&dir.join("src/abi").join(path), text)?;
+    }
     write_if_changed(&dir.join("src/spec.rs"), generated)?;
     write_if_changed(&dir.join("src/key.txt"), entry.key())?;
     Ok(())
@@ -436,6 +457,39 @@ mod tests {
         assert!(dependencies.contains_key("parakin-kernel") && dependencies.contains_key("libm"));
         assert!(!dependencies.contains_key("parakin-model"));
         assert!(!out.contains_key("profile"));
+    }
+
+    #[test]
+    fn the_library_manifest_names_the_spec_and_depends_on_embedded_crates() {
+        let sources = Path::new("/cache/sources");
+        let text = library_crate_manifest(
+            sources::LIBRARY_MANIFEST,
+            "parakin-jit-0123456789abcdef",
+            "pan_tilt",
+            sources,
+        )
+        .expect("fills in");
+        assert!(text.starts_with("# Written by parakin: the specialised kernels of `pan_tilt`"));
+        let manifest: toml::Table = text.parse().expect("TOML");
+        assert_eq!(
+            manifest["package"]["name"].as_str(),
+            Some("parakin-jit-0123456789abcdef")
+        );
+        assert_eq!(
+            manifest["lib"]["crate-type"].as_array().expect("list"),
+            &vec![toml::Value::String("cdylib".into())]
+        );
+        let dependencies = manifest["dependencies"].as_table().expect("table");
+        assert!(!dependencies.is_empty());
+        for (name, spec) in dependencies {
+            let path = Path::new(spec["path"].as_str().expect("a path"));
+            let member = path.strip_prefix(sources).expect("under the sources");
+            let manifest = format!("{}/Cargo.toml", member.display());
+            assert!(
+                sources::FILES.iter().any(|(p, _)| *p == manifest),
+                "{name}: {manifest} is not embedded"
+            );
+        }
     }
 
     #[test]

@@ -276,6 +276,12 @@ impl Specialised {
         abi::decode_run(&self.request(&request, Some(trajectory))?)
     }
 
+    /// [`abi::Tuning::of`] this spec's kernels: the gains synthesised for control period
+    /// `period` (s) with a computation delay of `delay` periods.
+    pub fn tune(&self, period: f64, delay: f64) -> Result<abi::Tuning, String> {
+        abi::Tuning::decode(&self.request(&Request::Tune { period, delay }, None)?)
+    }
+
     /// `parakin_sim::identification::report::run` on this spec's kernels.
     pub fn identify(&self, scenario: &Scenario, options: &Options) -> Result<Report, String> {
         let request = Request::Identify {

@@ -26,10 +26,11 @@
 //! A Rust toolchain (`cargo`, or `$CARGO`) is needed the first time a spec is specialised;
 //! later runs load the cached library without it.
 //!
-//! **As a library** (the command line's `simulate` and `identify`, and the Python
+//! **As a library** (the command line's `simulate`, `identify` and `tune`, and the Python
 //! bindings): [`specialise`] the spec's text, then [`Specialised::run`] one strategy in one
 //! scenario along any [`Sampler`] (the swing, a trajectory description) — the same
-//! `parakin_sim::experiment::run` as on built-in kernels — or [`Specialised::identify`];
+//! `parakin_sim::experiment::run` as on built-in kernels — or [`Specialised::identify`], or
+//! [`Specialised::tune`];
 //! [`Specialised::description`] tells the mechanism's sizes and roles. A [`Specialised`]
 //! is `Send + Sync`: runs may go in parallel.
 
