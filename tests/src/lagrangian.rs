@@ -22,6 +22,10 @@
 //!   τ = M_num·q̈ + (d/dt M_num)·q̇ − ½·∂(q̇ᵀ·M_num·q̇)/∂q + ∂V/∂q,
 //!
 //! whose q-derivatives are again five-point differences (of M_num and V).
+//!
+//! [`NumericLagrangian::kinetic`] does not go through M_num: it sums ½·m·v·v + ½·ωᵀ·I·ω
+//! over the elements with their velocities along q̇ itself (one five-point difference of
+//! each pose along q(t) = q + t·q̇), so that the generated T can be held against it.
 
 use crate::five_point;
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
@@ -215,80 +219,78 @@ impl<K: Kernels<N, A, P>, const N: usize, const A: usize, const P: usize>
         }
     }
 
+    /// The CoM velocity v and the angular velocity ω of an element along q(t) = q + t·q̇ at
+    /// t = 0, by five-point differences of its pose, step [`INNER_STEP`] in t (with q̇ = e_k:
+    /// the k-th columns of J_c and J_ω).
+    fn velocity(
+        e: &Element,
+        q: &SVector<f64, N>,
+        qd: &SVector<f64, N>,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let h = INNER_STEP;
+        let path = |t: f64| q + qd * t;
+        let v = five_point(|t| Self::com(e, &path(t)), h);
+        let w = match *e {
+            Element::Body { index, .. } => {
+                let (r, _) = Self::pose(q, index);
+                let dr = five_point(|t| Self::pose(&path(t), index).0, h);
+                crate::vee(&(dr * r.transpose()))
+            }
+            Element::Link { limb, .. } => {
+                let (_, _, n) = Self::limb(q, limb);
+                let dn = five_point(|t| Self::limb(&path(t), limb).2, h);
+                n.cross(&dn)
+            }
+            Element::Crank {
+                dyad, axis, length, ..
+            } => {
+                let [b, c, _] = Self::dyad(q, dyad);
+                let r = c - b;
+                let dr = five_point(|t| Self::dyad(&path(t), dyad)[1], h);
+                axis * (axis.dot(&r.cross(&dr)) / (length * length))
+            }
+            Element::Distal { dyad, .. } => {
+                let n = Self::distal_axis(q, dyad);
+                let dn = five_point(|t| Self::distal_axis(&path(t), dyad), h);
+                n.cross(&dn)
+            }
+        };
+        (v, w)
+    }
+
+    /// An element's mass and its inertia about its CoM in world axes at q (a spin-free link
+    /// or a dyad's link: I⊥ or I about the crank's axis times the identity, which acts on
+    /// its ω, perpendicular to the link or along the axis, as that scalar).
+    fn inertia(e: &Element, q: &SVector<f64, N>) -> (f64, Matrix3<f64>) {
+        match *e {
+            Element::Body {
+                index,
+                mass,
+                ref inertia,
+                ..
+            } => {
+                let (r, _) = Self::pose(q, index);
+                (mass, r * inertia * r.transpose())
+            }
+            Element::Link { mass, inertia, .. }
+            | Element::Crank { mass, inertia, .. }
+            | Element::Distal { mass, inertia, .. } => (mass, Matrix3::identity() * inertia),
+        }
+    }
+
     /// M_num(q).
     pub fn mass_matrix(&self, q: &SVector<f64, N>) -> SMatrix<f64, N, N> {
-        let h = INNER_STEP;
         let mut m = SMatrix::<f64, N, N>::zeros();
         for e in &self.elements {
             let mut jc = SMatrix::<f64, 3, N>::zeros();
             let mut jw = SMatrix::<f64, 3, N>::zeros();
             for k in 0..N {
-                let ek = unit::<N>(k);
-                jc.set_column(k, &five_point(|t| Self::com(e, &(q + ek * t)), h));
+                let (v, w) = Self::velocity(e, q, &unit::<N>(k));
+                jc.set_column(k, &v);
+                jw.set_column(k, &w);
             }
-            match *e {
-                Element::Body {
-                    index,
-                    mass,
-                    ref inertia,
-                    ..
-                } => {
-                    let (r, _) = Self::pose(q, index);
-                    for k in 0..N {
-                        let ek = unit::<N>(k);
-                        let dr = five_point(|t| Self::pose(&(q + ek * t), index).0, h);
-                        jw.set_column(k, &crate::vee(&(dr * r.transpose())));
-                    }
-                    let world = r * inertia * r.transpose();
-                    m += jc.transpose() * jc * mass + jw.transpose() * world * jw;
-                }
-                Element::Link {
-                    limb,
-                    mass,
-                    inertia,
-                    ..
-                } => {
-                    let (_, _, n) = Self::limb(q, limb);
-                    for k in 0..N {
-                        let ek = unit::<N>(k);
-                        let dn = five_point(|t| Self::limb(&(q + ek * t), limb).2, h);
-                        jw.set_column(k, &n.cross(&dn));
-                    }
-                    m += jc.transpose() * jc * mass + jw.transpose() * jw * inertia;
-                }
-                Element::Crank {
-                    dyad,
-                    axis,
-                    length,
-                    mass,
-                    inertia,
-                    ..
-                } => {
-                    let [b, c, _] = Self::dyad(q, dyad);
-                    let r = c - b;
-                    for k in 0..N {
-                        let ek = unit::<N>(k);
-                        let dr = five_point(|t| Self::dyad(&(q + ek * t), dyad)[1], h);
-                        let rate = axis.dot(&r.cross(&dr)) / (length * length);
-                        jw.set_column(k, &(axis * rate));
-                    }
-                    m += jc.transpose() * jc * mass + jw.transpose() * jw * inertia;
-                }
-                Element::Distal {
-                    dyad,
-                    mass,
-                    inertia,
-                    ..
-                } => {
-                    let n = Self::distal_axis(q, dyad);
-                    for k in 0..N {
-                        let ek = unit::<N>(k);
-                        let dn = five_point(|t| Self::distal_axis(&(q + ek * t), dyad), h);
-                        jw.set_column(k, &n.cross(&dn));
-                    }
-                    m += jc.transpose() * jc * mass + jw.transpose() * jw * inertia;
-                }
-            }
+            let (mass, inertia) = Self::inertia(e, q);
+            m += jc.transpose() * jc * mass + jw.transpose() * inertia * jw;
         }
         m
     }
@@ -309,9 +311,17 @@ impl<K: Kernels<N, A, P>, const N: usize, const A: usize, const P: usize>
             .sum()
     }
 
-    /// T(q, q̇) = ½·q̇ᵀ·M_num·q̇.
+    /// T(q, q̇) = Σ ½·m·v·v + ½·ωᵀ·I·ω over the elements, from their velocities along q̇
+    /// ([`Self::velocity`]: one directional difference of each pose, not through M_num).
     pub fn kinetic(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
-        0.5 * qd.dot(&(self.mass_matrix(q) * qd))
+        self.elements
+            .iter()
+            .map(|e| {
+                let (v, w) = Self::velocity(e, q, qd);
+                let (mass, inertia) = Self::inertia(e, q);
+                0.5 * mass * v.dot(&v) + 0.5 * w.dot(&(inertia * w))
+            })
+            .sum()
     }
 
     /// ∂V/∂q by five-point differences.

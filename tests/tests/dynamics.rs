@@ -17,49 +17,108 @@ fn dm(q: &Q, k: usize, h: f64) -> Mn {
     five_point(|t| kernels::mass(&(q + ek * t), &p), h)
 }
 
-#[test]
-fn mass_matrix_is_symmetric_positive_definite() {
-    // Exact symmetry (the kernel mirrors the lower triangle) and Cholesky success with the
-    // smallest eigenvalue > 0 at 250 random q; no step, no tolerance. Measured: smallest
-    // eigenvalue ≥ 0.133 (mixed units kg·m² / kg), condition number ≤ 109.
-    let p = nominal();
-    let mut rng = Rng::new(0x2001);
-    let mut smallest = f64::INFINITY;
-    for _ in 0..SAMPLES {
-        let q = rng.q();
-        let m = kernels::mass(&q, &p);
-        assert_eq!(m, m.transpose(), "M not symmetric at {q:?}");
-        assert!(Cholesky::new(m).is_some(), "Cholesky fails at {q:?}: {m}");
-        let eig = SymmetricEigen::new(m).eigenvalues;
-        let min = eig.min();
-        smallest = smallest.min(min);
-        assert!(min > 0.0, "λ_min = {min} at {q:?}");
-    }
-    assert!(smallest.is_finite());
+/// The reference robot's numeric Lagrangian (parakin_tests::lagrangian).
+fn numeric()
+-> NumericLagrangian<parakin_tests::Robot, N, { parakin_tests::A }, { parakin_tests::P }> {
+    NumericLagrangian::new(&parakin_model::reference())
 }
 
 #[test]
-fn energy_identity_mdot_minus_2c_is_skew() {
-    // q̇ᵀ·(Ṁ − 2C)·q̇ = q̇ᵀ·Ṁ·q̇ − 2·q̇ᵀ·c = 0 at 250 random (q, q̇), with
-    // Ṁ = dM(q + t·q̇)/dt by a five-point difference, step h = 2e-4 (the best of 1e-3…1e-4:
-    // truncation h⁴/30·M⁽⁵⁾ and rounding ≈ 1.5·ε·|M|/h ≈ 2e-11 balance there); tolerance
-    // |q̇ᵀ(Ṁ − 2C)q̇| ≤ 1e-9·max(1, |q̇ᵀ·Ṁ·q̇|). Measured worst 7.6e-12.
+fn mass_matrix_is_symmetric_positive_definite() {
+    // Against M_num, assembled independently from the generated poses and the spec's
+    // physical inertial data (parakin_tests::lagrangian: Σ m·J_cᵀ·J_c + J_ωᵀ·I·J_ω with
+    // five-point velocities, step 1e-3), at 250 random q. Symmetry: the kernel computes one
+    // triangle and mirrors it, so M = Mᵀ proves nothing; every entry of *both* triangles is
+    // held against M_num's own, |M_ij − M_num,ij| ≤ 1e-10·√(M_num,ii·M_num,jj) (the scale of
+    // entry ij of a positive definite matrix, |M_ij| ≤ √(M_ii·M_jj), in its own units kg,
+    // kg·m or kg·m²; M_num's differences err by ≲ 3e-10 kg on M_ss ≈ 13 kg and far less
+    // elsewhere). Positive definiteness: Cholesky succeeds, the smallest eigenvalue equals
+    // M_num's to 1e-9·λ_max (Weyl: |Δλ| ≤ ‖ΔM‖₂ ≤ N·max|ΔM_ij|) and is ≥ 0.1 (mixed units).
+    // Measured: entries worst 2.3e-11, λ_min worst 5.4e-15, smallest λ_min 0.133 (condition
+    // number ≤ 109).
+    let p = nominal();
+    let lagrangian = numeric();
+    let mut rng = Rng::new(0x2001);
+    let (mut worst_entry, mut worst_eig, mut smallest) = (0.0f64, 0.0f64, f64::INFINITY);
+    for _ in 0..SAMPLES {
+        let q = rng.q();
+        let m = kernels::mass(&q, &p);
+        let m_num = lagrangian.mass_matrix(&q);
+        for i in 0..N {
+            for j in 0..N {
+                let scale = (m_num[(i, i)] * m_num[(j, j)]).sqrt();
+                let e = (m[(i, j)] - m_num[(i, j)]).abs() / scale;
+                worst_entry = worst_entry.max(e);
+                assert!(
+                    e <= 1e-10,
+                    "M[{i}][{j}] = {} vs M_num's {} ({e:e} of √(M_ii·M_jj)) at {q:?}",
+                    m[(i, j)],
+                    m_num[(i, j)]
+                );
+            }
+        }
+        assert!(Cholesky::new(m).is_some(), "Cholesky fails at {q:?}: {m}");
+        let eig = SymmetricEigen::new(m).eigenvalues;
+        let eig_num = SymmetricEigen::new(m_num).eigenvalues;
+        let (min, min_num) = (eig.min(), eig_num.min());
+        let e = (min - min_num).abs() / eig_num.max();
+        worst_eig = worst_eig.max(e);
+        assert!(e <= 1e-9, "λ_min = {min} vs M_num's {min_num} at {q:?}");
+        smallest = smallest.min(min);
+        assert!(min >= 0.1, "λ_min = {min} at {q:?}");
+    }
+    eprintln!("M: entries {worst_entry:e}, λ_min {worst_eig:e}, smallest λ_min {smallest}");
+}
+
+#[test]
+fn mdot_minus_2c_is_skew_symmetric() {
+    // N = Ṁ − 2C is skew-symmetric as a matrix, Nᵀ = −N, at 250 random (q, q̇). C is not a
+    // kernel output; c = C(q, q̇)·q̇ is a quadratic form in q̇ (checked first: c(q, −q̇) =
+    // c(q, q̇) and c(q, 2q̇) = 4·c(q, q̇) to 1e-12 relative, rounding), so its polarisation
+    // C(q, q̇)·e_j = (c(q, q̇ + u·e_j) − c(q, q̇ − u·e_j))/(4u), u = QD_MAX (exact for a
+    // quadratic form, up to rounding), is the C of the Christoffel symbols (the one with
+    // Γ_ijk = Γ_ikj). Ṁ = dM(q + t·q̇)/dt by a five-point difference, step h = 2e-4 (the
+    // best of 1e-3…1e-4: truncation h⁴/30·M⁽⁵⁾ and rounding ≈ 1.5·ε·|M|/h ≈ 2e-11 balance
+    // there). This checks the N·(N+1)/2 entries of N + Nᵀ = 2·(Ṁ − C − Cᵀ) at each sample,
+    // not only the scalar q̇ᵀ·N·q̇ (which the Christoffel test's c = Σ Γ·q̇·q̇ already
+    // implies at its own samples): |N_ij + N_ji| ≤ 2e-10·max(1, ‖Ṁ‖∞) (units of M per s).
+    // Measured worst 3.8e-11; c quadratic to 0 (bit-identical).
     let p = nominal();
     let h = 2e-4;
+    let u = QD_MAX;
     let mut rng = Rng::new(0x2002);
+    let (mut worst, mut worst_quadratic) = (0.0f64, 0.0f64);
     for _ in 0..SAMPLES {
         let q = rng.q();
         let qd = rng.qd(QD_MAX);
-        let mdot = five_point(|t| kernels::mass(&(q + qd * t), &p), h);
         let c = kernels::coriolis(&q, &qd, &p);
-        let quad = qd.dot(&(mdot * qd));
-        let residual = quad - 2.0 * qd.dot(&c);
-        let err = residual.abs() / quad.abs().max(1.0);
-        assert!(
-            err <= 1e-9,
-            "q̇ᵀ(Ṁ − 2C)q̇ = {residual:e} (q̇ᵀṀq̇ = {quad}) at q = {q:?}, q̇ = {qd:?}"
-        );
+        for (scaled, factor) in [(-qd, 1.0), (qd * 2.0, 4.0)] {
+            let e = norm_error(&kernels::coriolis(&q, &scaled, &p), &(c * factor), 1e-6);
+            worst_quadratic = worst_quadratic.max(e);
+            assert!(e <= 1e-12, "c not quadratic in q̇ ({e:e}) at {q:?}, {qd:?}");
+        }
+        let columns: [Q; N] = core::array::from_fn(|j| {
+            (kernels::coriolis(&q, &(qd + unit(j) * u), &p)
+                - kernels::coriolis(&q, &(qd - unit(j) * u), &p))
+                / (4.0 * u)
+        });
+        let cm = Mn::from_columns(&columns);
+        let mdot = five_point(|t| kernels::mass(&(q + qd * t), &p), h);
+        let n = mdot - cm * 2.0;
+        let scale = mdot.amax().max(1.0);
+        for i in 0..N {
+            for j in i..N {
+                let e = (n[(i, j)] + n[(j, i)]).abs() / scale;
+                worst = worst.max(e);
+                assert!(
+                    e <= 2e-10,
+                    "N[{i}][{j}] + N[{j}][{i}] = {:e} (‖Ṁ‖∞ = {scale}) at q = {q:?}, q̇ = {qd:?}\n{n}",
+                    n[(i, j)] + n[(j, i)]
+                );
+            }
+        }
     }
+    eprintln!("Ṁ − 2C: skew to {worst:e}; c quadratic to {worst_quadratic:e}");
 }
 
 #[test]
@@ -114,20 +173,33 @@ fn gravity_forces_are_the_gradient_of_the_potential() {
 }
 
 #[test]
-fn kinetic_energy_is_half_qd_m_qd() {
-    // T = ½·q̇ᵀ·M·q̇ at 250 random (q, q̇), no step; tolerance
-    // |T − ½q̇ᵀMq̇| ≤ 1e-12·max(1e-3 J, ½q̇ᵀMq̇). Measured: bit-identical (0).
+fn kinetic_energy_is_that_of_the_moving_bodies() {
+    // The generated T against Σ ½·m·v·v + ½·ωᵀ·I·ω over the bodies and limb links, with v
+    // and ω from a five-point difference of each generated pose along q(t) = q + t·q̇
+    // (step 1e-3 s; parakin_tests::lagrangian's `kinetic`, not through M), at 250 random
+    // (q, q̇); tolerance |T − T_num| ≤ 1e-11·max(1e-3 J, T_num) (the velocities' rounding
+    // ≈ 1.5·ε·|x|/h ≈ 2e-13 relative, doubled in v·v). Measured worst 1.6e-12.
+    // And T = ½·q̇ᵀ·M·q̇ of the generated M, to 1e-12 (measured: bit-identical).
     let p = nominal();
+    let lagrangian = numeric();
     let mut rng = Rng::new(0x2005);
+    let mut worst = 0.0f64;
     for _ in 0..SAMPLES {
         let q = rng.q();
         let qd = rng.qd(QD_MAX);
         let t = kernels::kinetic(&q, &qd, &p);
+        let t_num = lagrangian.kinetic(&q, &qd);
+        let err = (t - t_num).abs() / t_num.max(1e-3);
+        worst = worst.max(err);
+        assert!(
+            err <= 1e-11,
+            "T = {t} J vs {t_num} J of the bodies at {q:?}, {qd:?}"
+        );
         let quad = 0.5 * qd.dot(&(kernels::mass(&q, &p) * qd));
         let err = (t - quad).abs() / quad.abs().max(1e-3);
         assert!(err <= 1e-12, "T = {t} vs ½q̇ᵀMq̇ = {quad} at {q:?}");
-        assert!(t > 0.0);
     }
+    eprintln!("T against the bodies' velocities: worst {worst:e}");
 }
 
 /// q̈ of the free tree: M·q̈ = −c − G (no drive forces, gravity on).
@@ -252,12 +324,7 @@ fn inverse_dynamics_matches_a_numeric_lagrangian() {
     // G 9.0e-12, c 7.9e-10, τ 2.1e-11; V agrees to 1.4e-14 J. (Other steps were worse:
     // outer 2e-3 gives τ 1.8e-10, 4e-3 gives 2.8e-9; inner 2e-4 with outer 2e-4, 1.9e-10.)
     let p = nominal();
-    let lagrangian = NumericLagrangian::<
-        parakin_tests::Robot,
-        N,
-        { parakin_tests::A },
-        { parakin_tests::P },
-    >::new(&parakin_model::reference());
+    let lagrangian = numeric();
     let mut rng = Rng::new(0x2007);
     for _ in 0..100 {
         let q = rng.q();
@@ -301,11 +368,11 @@ fn inverse_dynamics_matches_a_numeric_lagrangian() {
 /// The numeric-Lagrangian check of the mechanism the registry hands over, at 20 random
 /// (q, q̇, q̈) of its ranges with q̇, q̈ within ±QD_MAX, ±QDD_MAX: τ of the generated
 /// `inverse_dynamics` against M_num·q̈ + c_num + G_num to 1e-7·max(1, ‖τ_num‖∞), as for the
-/// reference robot above; returns the worst.
+/// reference robot above (returns the worst), and its T against the moving elements'.
 struct AgainstLagrangian(u64);
 
 impl parakin_kernel::MechanismVisitor for AgainstLagrangian {
-    type Output = f64;
+    type Output = (f64, f64);
 
     fn visit<
         M: parakin_kernel::Mechanism<N, A, P>,
@@ -315,12 +382,12 @@ impl parakin_kernel::MechanismVisitor for AgainstLagrangian {
         const R: usize,
     >(
         self,
-    ) -> f64 {
+    ) -> (f64, f64) {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
         let spec = parakin_model::load(&root.join(M::SPEC_FILE)).unwrap_or_else(|e| panic!("{e}"));
         let lagrangian = NumericLagrangian::<M, N, A, P>::new(&spec);
         let mut rng = Rng::new(self.0);
-        let mut worst = 0.0f64;
+        let (mut worst, mut worst_t) = (0.0f64, 0.0f64);
         for _ in 0..20 {
             let q: [f64; N] =
                 core::array::from_fn(|i| rng.uniform(M::RANGES[i][0], M::RANGES[i][1]));
@@ -341,15 +408,30 @@ impl parakin_kernel::MechanismVisitor for AgainstLagrangian {
                 M::NAME
             );
             worst = worst.max(err);
+            // T of the generated kernel against the elements' velocities, as for the
+            // reference robot, to 2e-9·max(1e-3 J, T_num): the dyads' poses difference less
+            // well (measured worst 5.3e-10 for planar_4rrr, 5.2e-11 for delta_redundant,
+            // ≤ 7.4e-13 for the others).
+            let t = M::kinetic_energy(&q, &qd, &M::NOMINAL_PARAMETERS);
+            let t_num = lagrangian.kinetic(&qv, &qdv);
+            let err = (t - t_num).abs() / t_num.max(1e-3);
+            assert!(
+                err <= 2e-9,
+                "{}: T = {t} J vs {t_num} J of the moving elements at q = {q:?}, q̇ = {qd:?}",
+                M::NAME
+            );
+            worst_t = worst_t.max(err);
         }
-        worst
+        (worst, worst_t)
     }
 }
 
 #[test]
 fn every_spec_in_model_specs_matches_its_numeric_lagrangian() {
-    for (name, worst) in parakin_tests::for_every_spec(|k| AgainstLagrangian(0x2100 + k as u64)) {
-        eprintln!("{name}: τ against the numeric Lagrangian, worst {worst:e}");
+    for (name, (worst, worst_t)) in
+        parakin_tests::for_every_spec(|k| AgainstLagrangian(0x2100 + k as u64))
+    {
+        eprintln!("{name}: against the numeric Lagrangian, worst τ {worst:e}, T {worst_t:e}");
     }
 }
 
