@@ -9,8 +9,10 @@ fn parse(text: &str) -> Result<parakin_model::Mechanism, String> {
     parakin_model::parse(text, "five_bar.toml").map_err(|e| e.to_string())
 }
 
-/// The spec with `from` replaced by `to` (exactly once).
+/// The spec with `from` replaced by `to` (exactly once; an edit that changes nothing is a
+/// mistake of the test).
 fn edit(from: &str, to: &str) -> String {
+    assert_ne!(from, to, "the edit changes nothing");
     assert_eq!(FIVE_BAR.matches(from).count(), 1, "`{from}` is not unique");
     FIVE_BAR.replace(from, to)
 }
@@ -112,11 +114,25 @@ fn length_limb_fields_on_a_dyad_and_dyad_fields_on_a_length_limb_are_errors() {
 
 #[test]
 fn a_dyad_needs_three_joints_the_first_revolute() {
+    // Only the driven joint must be revolute: arm3 (the last arm, before `# Direct`) as an
+    // RUS arm parses and keeps its joints, and nothing else changes.
+    let links = "proximal_link = { mass = 0.30, com = 0.08, inertia = 1.2e-3 }\n\
+                 distal_link = { mass = 0.20, com = 0.12, inertia_perpendicular = 1.1e-3 }\n\n# Direct";
     let text = edit(
-        "proximal_link = { mass = 0.30, com = 0.08, inertia = 1.2e-3 }\ndistal_link = { mass = 0.20, com = 0.12, inertia_perpendicular = 1.1e-3 }\n\n# Direct",
-        "proximal_link = { mass = 0.30, com = 0.08, inertia = 1.2e-3 }\ndistal_link = { mass = 0.20, com = 0.12, inertia_perpendicular = 1.1e-3 }\n\n# Direct",
+        &format!("joints = [\"revolute\", \"revolute\", \"revolute\"]\n{links}"),
+        &format!("joints = [\"revolute\", \"universal\", \"spherical\"]\n{links}"),
     );
-    assert!(parse(&text).is_ok());
+    let rus = parse(&text).expect("an RUS arm parses");
+    let rrr = parse(FIVE_BAR).expect("the five-bar parses");
+    assert_eq!(
+        rus.dyads[2].joints,
+        [EndJoint::Revolute, EndJoint::Universal, EndJoint::Spherical]
+    );
+    for i in 0..2 {
+        assert_eq!(rus.dyads[i].joints, rrr.dyads[i].joints, "arm{}", i + 1);
+    }
+    assert_eq!(rus.dyads[2].name, "arm3");
+    assert_eq!(rus.dyads[2].axis, rrr.dyads[2].axis);
     let text = FIVE_BAR.replacen(
         "joints = [\"revolute\", \"revolute\", \"revolute\"]",
         "joints = [\"spherical\", \"revolute\", \"revolute\"]",
