@@ -13,10 +13,30 @@ fn options(end: f64, noise: bool) -> RunOptions {
     }
 }
 
+/// The bound on the drive error peak (N; N·m for #5) over the first quarter cycle with
+/// noise, 2.5× what each strategy measured (synthesised gains, seed 1).
+fn quarter_cycle_bound(scenario: Scenario, strategy: Strategy) -> f64 {
+    match (scenario.name, strategy) {
+        // Noise and the drivetrains' transients only: measured 0.076–0.104 N (such
+        // noise-level figures move by up to ~25 % on a rounding-level change,
+        // docs/experiment.md; well inside the margin).
+        ("nominal", _) => 0.25,
+        // The identified plant leaves the noise level too: measured 0.087 N.
+        (_, Strategy::IdentifiedModel) => 0.25,
+        // Coordination moves the position drives' unplanned load onto the redundant ones:
+        // measured 12.2 and 12.1 N.
+        (_, Strategy::SynchronousCoordination | Strategy::NnSynchronousCoordination) => 30.0,
+        // The baseline and the force loops carry the unmodelled masses and friction on the
+        // position drives: measured 32.0, 32.4 and 31.4 N.
+        _ => 80.0,
+    }
+}
+
 #[test]
 fn every_controller_tracks_the_swing_in_both_scenarios() {
     // Over the first quarter cycle (the fastest lateral motion), with noise: every strategy
-    // stays finite and keeps the drive error far below the force limits (1000 N, 60 N·m).
+    // stays finite and keeps the drive error peak within 2.5× of what it measured
+    // (`quarter_cycle_bound`), far below the force limits (1000 N, 60 N·m) too.
     for scenario in [Scenario::NOMINAL, Scenario::MISMATCH] {
         for strategy in Strategy::ALL {
             let r = run_reference(
@@ -26,10 +46,12 @@ fn every_controller_tracks_the_swing_in_both_scenarios() {
                 &options(4.0, true),
             )
             .unwrap_or_else(|e| panic!("{} / {}: {e}", scenario.name, strategy.key()));
+            assert!(r.diverged.is_none(), "{:?}", r.diverged);
             let m = r.metrics;
+            let bound = quarter_cycle_bound(scenario, strategy);
             assert!(
-                m.drive_error_peak.is_finite() && m.drive_error_peak < 100.0,
-                "{} / {}: drive error peak {}",
+                m.drive_error_peak.is_finite() && m.drive_error_peak < bound,
+                "{} / {}: drive error peak {} (bound {bound})",
                 scenario.name,
                 strategy.key(),
                 m.drive_error_peak
@@ -40,40 +62,70 @@ fn every_controller_tracks_the_swing_in_both_scenarios() {
 
 #[test]
 fn closing_the_force_loop_lowers_the_internal_force_error() {
-    // Noise off, plant = model, one full cycle.
+    // Noise off, plant = model, one full cycle: the force loop must take at least 10 % off
+    // the baseline's internal force error peak and 20 % off its RMS (measured: 75.4 % and
+    // 66.6 % of the baseline's, 0.0204 N against 0.0270 N and 0.00176 N against 0.00264 N;
+    // noise off, these figures move by < 1 % with the integration step, tested below).
     let opts = options(16.0, false);
     let run = |s| run_reference(s, Scenario::NOMINAL, ControlConfig::default(), &opts).unwrap();
     let base = run(Strategy::ForcePositionHybrid).metrics;
     let active = run(Strategy::ActiveInternalForce).metrics;
+    let peak = active.internal_force_error_peak / base.internal_force_error_peak;
+    let rms = active.internal_force_error_rms / base.internal_force_error_rms;
     assert!(
-        active.internal_force_error_peak < base.internal_force_error_peak,
-        "active {} vs baseline {}",
+        peak < 0.9,
+        "active {} vs baseline {}: {:.1} % of the peak",
         active.internal_force_error_peak,
-        base.internal_force_error_peak
+        base.internal_force_error_peak,
+        100.0 * peak
     );
-    assert!(active.internal_force_error_rms < base.internal_force_error_rms);
+    assert!(rms < 0.8, "active leaves {:.1} % of the RMS", 100.0 * rms);
 }
 
 #[test]
 fn coordination_lowers_the_drive_error() {
+    // Noise off, plant = model, one full cycle: coordination must take at least 10 % off the
+    // baseline's all-drive error peak and 20 % off its RMS (measured: 74.5 % and 67.0 %,
+    // 0.0439 N against 0.0590 N and 0.00229 N against 0.00342 N). Most of that is the force
+    // loop strategy 3 runs too (active_internal_force alone: 76.4 % and 67.4 %; with the
+    // coordination switched off this test still passes): here the plan is the plant's and
+    // there is little load to move. What the coordination itself does is asserted in
+    // `mismatch` (tests/coordination.rs, and the quarter-cycle bounds above).
     let opts = options(16.0, false);
     let run = |s| run_reference(s, Scenario::NOMINAL, ControlConfig::default(), &opts).unwrap();
     let base = run(Strategy::ForcePositionHybrid).metrics;
     let sync = run(Strategy::SynchronousCoordination).metrics;
+    let peak = sync.drive_error_peak / base.drive_error_peak;
+    let rms = sync.drive_error_rms / base.drive_error_rms;
     assert!(
-        sync.drive_error_peak < base.drive_error_peak,
-        "coordination {} vs baseline {}",
+        peak < 0.9,
+        "coordination {} vs baseline {}: {:.1} % of the peak",
         sync.drive_error_peak,
-        base.drive_error_peak
+        base.drive_error_peak,
+        100.0 * peak
+    );
+    assert!(
+        rms < 0.8,
+        "coordination leaves {:.1} % of the RMS",
+        100.0 * rms
     );
 }
 
 #[test]
 fn network_weights_stay_bounded_over_ten_cycles() {
     // 10 cycles of 16 s with noise in the mismatch scenario: the weights start in
-    // [−0.5, 0.5] and must stay within a bound that rules out drift (|w| < 10).
-    let opts = RunOptions {
+    // [−0.5, 0.5] and must stay within a bound that rules out drift, |w| < 3 (measured
+    // max |w| 1.16 for nn_active_internal_force, 0.80 for nn_synchronous_coordination;
+    // after one cycle 0.51 and 0.69), and the learning must not wear the tracking down: the
+    // drive error peak over the 10 cycles stays within 10 % of the first cycle's (measured:
+    // equal, 33.9 N and 12.7 N, both reached in the first cycle).
+    let ten = RunOptions {
         end: 160.0,
+        record_every: 1000,
+        ..RunOptions::default()
+    };
+    let one = RunOptions {
+        end: 16.0,
         record_every: 1000,
         ..RunOptions::default()
     };
@@ -81,20 +133,26 @@ fn network_weights_stay_bounded_over_ten_cycles() {
         Strategy::NnActiveInternalForce,
         Strategy::NnSynchronousCoordination,
     ] {
-        let r = run_reference(
-            strategy,
-            Scenario::MISMATCH,
-            ControlConfig::default(),
-            &opts,
-        )
-        .unwrap();
-        let w = r.metrics.max_abs_weight;
+        let run = |o: &RunOptions| {
+            let r =
+                run_reference(strategy, Scenario::MISMATCH, ControlConfig::default(), o).unwrap();
+            assert!(r.diverged.is_none(), "{}: {:?}", strategy.key(), r.diverged);
+            r.metrics
+        };
+        let (m, first) = (run(&ten), run(&one));
+        let w = m.max_abs_weight;
         assert!(
-            w.is_finite() && w < 10.0,
+            w.is_finite() && w < 3.0,
             "{}: max |w| = {w}",
             strategy.key()
         );
-        assert!(r.metrics.drive_error_peak < 100.0);
+        assert!(
+            m.drive_error_peak <= 1.1 * first.drive_error_peak,
+            "{}: drive error peak {} over 10 cycles, {} over the first",
+            strategy.key(),
+            m.drive_error_peak,
+            first.drive_error_peak
+        );
     }
 }
 
@@ -189,27 +247,42 @@ fn the_same_run_gives_the_same_numbers() {
 #[test]
 fn the_identified_model_beats_active_internal_force_regulation_in_mismatch() {
     // With the reference noise, one full cycle: the plant identified from its sensors, then
-    // planned and fed forward with, leaves less of both errors than the best feedback
-    // strategy on the nominal model (measured 0.070 N and 0.118 N against 3.40 N and
-    // 32.8 N).
+    // planned and fed forward with, leaves less than 5 % of each of the best feedback
+    // strategy's errors on the nominal model (measured: internal force peak 0.055 N against
+    // 4.12 N, 1.3 %; its RMS 0.0141 N against 0.551 N, 2.6 %; drive error peak 0.096 N
+    // against 33.4 N, 0.29 %; its RMS 0.0186 N against 15.8 N, 0.12 %: the margin is ≥ 1.9×).
     let opts = options(16.0, true);
     let run = |s| run_reference(s, Scenario::MISMATCH, ControlConfig::default(), &opts).unwrap();
     let active = run(Strategy::ActiveInternalForce).metrics;
     let identified = run(Strategy::IdentifiedModel).metrics;
-    assert!(
-        identified.internal_force_error_peak < active.internal_force_error_peak,
-        "internal force: identified {} vs active {}",
-        identified.internal_force_error_peak,
-        active.internal_force_error_peak
-    );
-    assert!(
-        identified.drive_error_peak < active.drive_error_peak,
-        "drive: identified {} vs active {}",
-        identified.drive_error_peak,
-        active.drive_error_peak
-    );
-    assert!(identified.internal_force_error_rms < active.internal_force_error_rms);
-    assert!(identified.drive_error_rms < active.drive_error_rms);
+    for (what, i, a) in [
+        (
+            "internal force peak",
+            identified.internal_force_error_peak,
+            active.internal_force_error_peak,
+        ),
+        (
+            "internal force RMS",
+            identified.internal_force_error_rms,
+            active.internal_force_error_rms,
+        ),
+        (
+            "drive peak",
+            identified.drive_error_peak,
+            active.drive_error_peak,
+        ),
+        (
+            "drive RMS",
+            identified.drive_error_rms,
+            active.drive_error_rms,
+        ),
+    ] {
+        assert!(
+            i < 0.05 * a,
+            "{what}: identified {i} vs active {a} ({:.2} %)",
+            100.0 * i / a
+        );
+    }
 }
 
 #[test]
