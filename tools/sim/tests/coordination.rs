@@ -1,6 +1,6 @@
 //! The coordination's claims, each with a stated margin: the least-squares floor of the
-//! drive error is what it says, and in the mismatch plant the synthesised strategies
-//! relieve the drives by the figures the docs report.
+//! drive error is what it says, and in the mismatch plant the synthesised strategies and
+//! the identified model relieve the drives by the figures the docs report.
 
 use parakin_generated::{MECHANISMS, visit_mechanism};
 use parakin_kernel::{Mechanism, MechanismVisitor};
@@ -89,16 +89,24 @@ fn mismatch(strategy: Strategy) -> Metrics {
 
 #[test]
 fn in_mismatch_the_synthesised_strategies_relieve_the_drives() {
-    // The reference robot, mismatch, noise on, one cycle, synthesised gains. Measured
-    // (docs/control.md): AIFR leaves 10 % of the baseline's internal RMS, coordination 39 %
-    // of the all-drive peak and 38 % of its RMS; the bounds leave a margin of ×2.5 and
-    // ×1.5.
+    // The reference robot, mismatch, noise on (seed 1), one cycle, synthesised gains: what
+    // docs/control.md's table and docs/experiment.md claim, each against the baseline
+    // (force_position_hybrid: internal force error peak 6.11 N, RMS 5.61 N; all-drive error
+    // peak 34.5 N, RMS 17.3 N), with the margin over the measured ratio:
+    // - active_internal_force leaves < 20 % of the internal RMS (measured 9.8 %, ×2.0);
+    // - synchronous_coordination leaves < 60 % of the all-drive peak and RMS (measured
+    //   38.5 % and 37.7 %, ×1.6), and moves that load onto the redundant drives: their
+    //   internal RMS rises above 120 % of the baseline's (measured 145.8 %, ×1.2);
+    // - identified_model removes nearly all of both: < 2 % of the internal peak and 0.5 %
+    //   of its RMS, < 0.6 % of the all-drive peak and 0.25 % of its RMS (measured 0.90 %,
+    //   0.25 %, 0.28 %, 0.11 %: the noise level, ×2.2, ×2.0, ×2.1, ×2.3).
     let base = mismatch(Strategy::ForcePositionHybrid);
     let active = mismatch(Strategy::ActiveInternalForce);
     let coordinated = mismatch(Strategy::SynchronousCoordination);
+    let identified = mismatch(Strategy::IdentifiedModel);
     let internal = active.internal_force_error_rms / base.internal_force_error_rms;
     assert!(
-        internal < 0.25,
+        internal < 0.2,
         "AIFR: {:.1} % of the internal RMS",
         100.0 * internal
     );
@@ -108,8 +116,43 @@ fn in_mismatch_the_synthesised_strategies_relieve_the_drives() {
         peak < 0.6 && rms < 0.6,
         "coordination: {peak:.3} of the peak, {rms:.3} of the RMS"
     );
+    let moved = coordinated.internal_force_error_rms / base.internal_force_error_rms;
+    assert!(
+        moved > 1.2,
+        "coordination: {:.1} % of the internal RMS",
+        100.0 * moved
+    );
+    for (what, ratio, bound) in [
+        (
+            "internal peak",
+            identified.internal_force_error_peak / base.internal_force_error_peak,
+            0.02,
+        ),
+        (
+            "internal RMS",
+            identified.internal_force_error_rms / base.internal_force_error_rms,
+            0.005,
+        ),
+        (
+            "drive peak",
+            identified.drive_error_peak / base.drive_error_peak,
+            0.006,
+        ),
+        (
+            "drive RMS",
+            identified.drive_error_rms / base.drive_error_rms,
+            0.0025,
+        ),
+    ] {
+        assert!(
+            ratio < bound,
+            "identified model: {:.2} % of the baseline's {what} (bound {:.2} %)",
+            100.0 * ratio,
+            100.0 * bound
+        );
+    }
     // The floor bounds every strategy from below.
-    for m in [base, active, coordinated] {
+    for m in [base, active, coordinated, identified] {
         assert!(m.drive_error_floor_rms <= m.drive_error_rms, "{m:?}");
         assert!(
             m.drive_error_floor_peak <= m.drive_error_peak + 1e-12,
