@@ -160,21 +160,46 @@ fn a_spec_that_is_not_built_in_is_compiled_and_simulated() {
     );
     let s = summary(&out);
     assert_eq!(s["mechanism"], "planar_4rpr");
-    for strategy in Strategy::ALL {
-        for key in METRICS {
-            let v = s["strategies"][strategy.key()][key]
-                .as_f64()
-                .unwrap_or(f64::NAN);
-            assert!(v.is_finite() && v >= 0.0, "{} {key} = {v}", strategy.key());
-        }
-    }
-    // The force loop beats the open-loop baseline on the redundant drive.
-    let peak = |k: &str| {
-        s["strategies"][k]["internal_force_error_peak"]
+    let figure = |strategy: &str, key: &str| {
+        s["strategies"][strategy][key]
             .as_f64()
-            .unwrap_or(0.0)
+            .unwrap_or_else(|| panic!("{strategy} {key}: {}", s["strategies"][strategy][key]))
     };
-    assert!(peak("active_internal_force") < peak("force_position_hybrid"));
+    // Every figure (N) is finite and below 0.5 N, 2.5× the largest measured (the
+    // baseline's peak, 0.202 N; the drives' limits are 500 N); an RMS is at most its peak,
+    // and the redundant drive is one of all the drives, so the all-drive peak is at least
+    // the internal one (measured: equal for the baseline, 0.08 ≥ 0.066 N for
+    // active_internal_force).
+    for strategy in Strategy::ALL {
+        let key = strategy.key();
+        for metric in METRICS {
+            let v = figure(key, metric);
+            assert!(v.is_finite() && v < 0.5, "{key} {metric} = {v}");
+        }
+        for (rms, peak) in [
+            ("internal_force_error_rms", "internal_force_error_peak"),
+            ("drive_error_rms", "drive_error_peak"),
+        ] {
+            assert!(
+                figure(key, rms) <= figure(key, peak),
+                "{key}: {rms} > {peak}"
+            );
+        }
+        assert!(
+            figure(key, "drive_error_peak") >= figure(key, "internal_force_error_peak"),
+            "{key}: the all-drive peak below the redundant drive's"
+        );
+    }
+    // The force loop takes at least half the open-loop baseline's peak off the redundant
+    // drive (measured: 0.066 N against 0.202 N, 32.7 %; margin ×1.5).
+    let (active, base) = (
+        figure("active_internal_force", "internal_force_error_peak"),
+        figure("force_position_hybrid", "internal_force_error_peak"),
+    );
+    assert!(
+        active < 0.5 * base,
+        "active {active} N against the baseline's {base} N"
+    );
     for figure in [
         "desired_forces_nominal.png",
         "internal_force_error_nominal.png",
