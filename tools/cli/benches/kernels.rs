@@ -1,8 +1,9 @@
-//! Every kernel of the reference robot and the kernel cycle, each in three implementations:
+//! Every kernel of the reference robot (the fused `dynamics_cycle` and
+//! `forward_dynamics_terms` too) and the kernel cycle, each in three implementations:
 //! `generated` (the compiled kernels), `interpreted` (the same expression graph as codegen
 //! tapes, registers preallocated) and `nalgebra_fd` (nalgebra dynamic matrices and finite
-//! differences, `parakin_sim::cycle::naive`). After the run the ratios to `generated` are
-//! printed from criterion's estimates.
+//! differences, `parakin_sim::cycle::naive`; none for `forward_dynamics_terms`, the plant's
+//! kernel). After the run the ratios to `generated` are printed from criterion's estimates.
 //!
 //! `cargo bench -p parakin --bench kernels`
 
@@ -24,7 +25,7 @@ use std::time::SystemTime;
 const FUNCTIONS: [&str; 3] = ["generated", "interpreted", "nalgebra_fd"];
 
 /// (group, the kernels of the set it evaluates).
-const GROUPS: [(&str, &[&str]); 8] = [
+const GROUPS: [(&str, &[&str]); 10] = [
     ("kernel_poses", &[]),
     ("kernel_L", &["actuator_coordinates"]),
     ("kernel_J_r", &["actuator_jacobian"]),
@@ -33,6 +34,9 @@ const GROUPS: [(&str, &[&str]); 8] = [
     ("kernel_c", &["coriolis_forces"]),
     ("kernel_G", &["gravity_forces"]),
     ("kernel_inverse_dynamics", &["inverse_dynamics"]),
+    ("kernel_dynamics_cycle", &["dynamics_cycle"]),
+    // The plant's kernel: no nalgebra + FD counterpart (`parakin bench` has none either).
+    ("kernel_forward_dynamics_terms", &["forward_dynamics_terms"]),
 ];
 
 fn tapes(set: &KernelSet, group: &str, names: &[&str]) -> Vec<TapeKernel> {
@@ -91,6 +95,30 @@ fn generated(group: &str, s: &parakin_sim::trajectory::State<DOF>) {
             K::gravity_forces(&s.q, p, &mut o);
             black_box(o);
         }
+        "kernel_dynamics_cycle" => {
+            let mut o = (
+                [0.0; ACTUATORS],
+                [[0.0; DOF]; ACTUATORS],
+                [[0.0; DOF]; DOF],
+                [0.0; DOF],
+                [0.0; DOF],
+                [0.0; DOF],
+            );
+            K::dynamics_cycle(
+                &s.q, &s.qd, &s.qdd, p, &mut o.0, &mut o.1, &mut o.2, &mut o.3, &mut o.4, &mut o.5,
+            );
+            black_box(o);
+        }
+        "kernel_forward_dynamics_terms" => {
+            let mut o = (
+                [0.0; ACTUATORS],
+                [[0.0; DOF]; ACTUATORS],
+                [[0.0; DOF]; DOF],
+                [0.0; DOF],
+            );
+            K::forward_dynamics_terms(&s.q, &s.qd, p, &mut o.0, &mut o.1, &mut o.2, &mut o.3);
+            black_box(o);
+        }
         _ => {
             let mut o = [0.0; DOF];
             K::inverse_dynamics(&s.q, &s.qd, &s.qdd, p, &mut o);
@@ -123,6 +151,9 @@ fn naive(model: &NaiveModel, group: &str, (q, qd, qdd): (&[f64], &[f64], &[f64])
         }
         "kernel_G" => {
             black_box(model.gravity_forces(q));
+        }
+        "kernel_dynamics_cycle" => {
+            black_box(model.dynamics(q, qd, qdd));
         }
         _ => {
             black_box(model.inverse_dynamics(q, qd, qdd));
@@ -164,14 +195,16 @@ fn kernels(c: &mut Criterion) {
                 }
             })
         });
-        let mut i = 0;
-        g.bench_function("nalgebra_fd", |b| {
-            b.iter(|| {
-                let (q, qd, qdd) = black_box(&dynamic[i % dynamic.len()]);
-                i += 1;
-                naive(&model, group, (q, qd, qdd));
-            })
-        });
+        if group != "kernel_forward_dynamics_terms" {
+            let mut i = 0;
+            g.bench_function("nalgebra_fd", |b| {
+                b.iter(|| {
+                    let (q, qd, qdd) = black_box(&dynamic[i % dynamic.len()]);
+                    i += 1;
+                    naive(&model, group, (q, qd, qdd));
+                })
+            });
+        }
         g.finish();
     }
 

@@ -1,7 +1,8 @@
 //! The plant and the experiment: one plant step (1 ms control period = 10 RK4 substeps of
 //! the rigid mechanism with drives and sensors; every step from the same state), with M, c
-//! and G at every RK4 stage (the default) and once per substep; and one whole experiment
-//! run of one strategy (t = −1…16 s: 17 000 control cycles and plant steps).
+//! and G at every RK4 stage (the default) and once per substep, and with 5 substeps at every
+//! stage; and one whole experiment run of one strategy (t = −1…16 s: 17 000 control cycles
+//! and plant steps).
 //!
 //! `cargo bench -p parakin --bench plant`
 
@@ -27,12 +28,14 @@ fn plant(c: &mut Criterion) {
         .plan(&SwingTrajectory::default().sample(0.37))
         .expect("regular swing");
     let mut g = c.benchmark_group("plant_step");
-    for (name, update) in [
-        ("every_stage", RigidUpdate::EveryStage),
-        ("every_substep", RigidUpdate::EverySubstep),
+    for (name, update, substeps) in [
+        ("every_stage", RigidUpdate::EveryStage, 10),
+        ("every_substep", RigidUpdate::EverySubstep, 10),
+        ("every_stage_5_substeps", RigidUpdate::EveryStage, 5),
     ] {
         let mut config = P::default_config();
         config.rigid_update = update;
+        config.substeps = substeps;
         let plant =
             P::with_config(config, &plan.state.q, &plan.state.qd, &plan.forces).expect("plant");
         let torques = *plant.applied_torques();
