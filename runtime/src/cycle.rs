@@ -8,7 +8,7 @@
 //! and the clipping.) The tools crate `parakin-sim` has the same set interpreted and
 //! naive, as baselines.
 
-use crate::plan::Planner;
+use crate::planner::Planner;
 use crate::state::State;
 use parakin_distribution::{
     Dims, DistributionError, minimum_norm_forces, non_redundant_and_coordination, synchronous_gain,

@@ -39,6 +39,7 @@ pub mod guard;
 pub mod measurement;
 pub mod network;
 pub mod plan;
+mod planner;
 pub mod rng;
 pub mod state;
 pub mod tuning;

@@ -4,14 +4,18 @@
 //! ([`crate::kernel_cycle`]) plus J̇_r·q̇ and the desired forces clipped to the limits. The plan is
 //! a feed-forward, independent of the noisy measurements; [`PlanGuard`] refuses a
 //! near-singular one.
+//!
+//! The [`Planner`] itself (the distribution, parameters and weights it plans with) is
+//! defined below the kernel cycle, which runs with it, and re-exported here.
 
 use crate::cycle::{KernelCycle, kernel_cycle};
 use crate::drive::DriveSet;
 use crate::guard::{GuardCounts, bump};
 use crate::measurement::Measurement;
+pub use crate::planner::Planner;
 use crate::state::State;
-use parakin_distribution::{DistributionError, Distributor, clip_to_limits};
-use parakin_kernel::{Mechanism, Role};
+use parakin_distribution::{DistributionError, clip_to_limits};
+use parakin_kernel::Mechanism;
 
 /// The plan of one control period.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -37,35 +41,9 @@ pub struct Plan<const N: usize, const A: usize, const R: usize> {
     pub ksync: [[f64; N]; R],
 }
 
-/// Evaluates plans for mechanism `M`.
-#[derive(Debug, Clone, Copy)]
-pub struct Planner<M, const N: usize, const A: usize, const P: usize, const R: usize> {
-    /// The distribution (roles, singularity threshold).
-    pub distributor: Distributor<N, A, R>,
-    /// The controller's inertial parameters (what it believes).
-    pub parameters: [f64; P],
-    /// We (N), the weights of the drive errors in K_sync.
-    pub we: [f64; N],
-    /// Wu (R), the weights of the corrections in K_sync.
-    pub wu: [f64; R],
-    mechanism: core::marker::PhantomData<M>,
-}
-
 impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize, const R: usize>
     Planner<M, N, A, P, R>
 {
-    /// A planner with the spec's roles and nominal parameters, We = I, Wu = 1e-3·I.
-    pub fn new() -> Result<Self, DistributionError> {
-        let roles = M::ROLES.map(|r| r == Role::Force);
-        Ok(Self {
-            distributor: Distributor::new(&roles, Default::default())?,
-            parameters: M::NOMINAL_PARAMETERS,
-            we: [1.0; N],
-            wu: [1e-3; R],
-            mechanism: core::marker::PhantomData,
-        })
-    }
-
     /// The plan at `state`: the kernel cycle ([`kernel_cycle`]: L, J_r, M, c, G, τ_req,
     /// f_nr, f_r, K_c, K_sync), plus J̇_r·q̇ for the actuator accelerations and the
     /// clipping of f_r to the limits.
