@@ -1,13 +1,12 @@
-//! The controller's settings, and where the per-actuator gains come from.
-
-use super::gains::Gains;
-use crate::drive::DriveSet;
-use crate::tuning::{self, Synthesis};
-use parakin_kernel::Role;
+//! The controller's settings ([`ControlConfig`]). The per-actuator gains come from them
+//! by the paper's rule ([`ControlConfig::paper_gains`], in [`super::gains`]) or synthesised
+//! from the spec ([`ControlConfig::synthesise`], in [`crate::tuning`]); both build on this
+//! module, which knows neither.
 
 /// The controller's settings: the paper's rule's bandwidths and gains (the default,
 /// [`ControlConfig::paper`]), the coordination's and the networks' settings. Per-actuator
-/// gains come from [`Gains::paper`] of these settings or from [`ControlConfig::synthesise`].
+/// gains come from [`Gains::paper`](super::Gains::paper) of these settings or from
+/// [`ControlConfig::synthesise`].
 ///
 /// The paper's rule's tuning procedure (done once, on the nominal scenario with noise on, never against the
 /// paper's numbers): the cascades are placed by bandwidth on the motor inertia
@@ -132,29 +131,5 @@ impl ControlConfig {
     /// the paper's tables.
     pub fn paper() -> Self {
         Self::default()
-    }
-
-    /// Gains synthesised from the spec for `drives` with roles `roles`, the mechanism's
-    /// inertia `reflected_inertia` along each actuator at home
-    /// ([`tuning::reflected_inertia`]) and the control period `period` (s): the rules of
-    /// [`crate::tuning`], with `self`'s network and friction settings.
-    pub fn synthesise<const A: usize>(
-        &self,
-        drives: &DriveSet<A>,
-        roles: &[Role; A],
-        reflected_inertia: &[f64; A],
-        period: f64,
-    ) -> Synthesis<A> {
-        tuning::synthesise(self, drives, roles, reflected_inertia, period)
-    }
-
-    /// The paper's rule's per-actuator gains for `drives` (ideal sources with the
-    /// mechanism's inertia `loop_inertia` along them; zeros for none).
-    pub fn paper_gains<const A: usize>(
-        &self,
-        drives: &DriveSet<A>,
-        loop_inertia: &[f64; A],
-    ) -> Gains<A> {
-        Gains::paper(self, drives, loop_inertia)
     }
 }

@@ -37,6 +37,18 @@ pub struct AxisGains {
     pub coordination_bound: f64,
 }
 
+impl ControlConfig {
+    /// The paper's rule's per-actuator gains for `drives` (ideal sources with the
+    /// mechanism's inertia `loop_inertia` along them; zeros for none).
+    pub fn paper_gains<const A: usize>(
+        &self,
+        drives: &DriveSet<A>,
+        loop_inertia: &[f64; A],
+    ) -> Gains<A> {
+        Gains::paper(self, drives, loop_inertia)
+    }
+}
+
 impl AxisGains {
     /// No loop at all.
     pub const ZERO: AxisGains = AxisGains {

@@ -474,6 +474,22 @@ pub fn loop_margins(
     }
 }
 
+impl ControlConfig {
+    /// Gains synthesised from the spec for `drives` with roles `roles`, the mechanism's
+    /// inertia `reflected_inertia` along each actuator at home
+    /// ([`reflected_inertia`]) and the control period `period` (s): the rules of
+    /// this module ([`synthesise`]), with `self`'s network and friction settings.
+    pub fn synthesise<const A: usize>(
+        &self,
+        drives: &DriveSet<A>,
+        roles: &[Role; A],
+        reflected_inertia: &[f64; A],
+        period: f64,
+    ) -> Synthesis<A> {
+        synthesise(self, drives, roles, reflected_inertia, period)
+    }
+}
+
 /// Gains for `drives` with roles `roles`, the mechanism's inertia `reflected_inertia`
 /// along each actuator at home ([`reflected_inertia`]) and control period `period` (s),
 /// with `base`'s computation delay ([`ControlConfig::computation_delay`]), by the rules of
