@@ -19,6 +19,10 @@ use crate::trajectory::{State, Trajectory};
 use parakin_kernel::Mechanism;
 use parakin_runtime::{DriveSet, SplitMix64};
 
+// `motor_motion` is the regression's (the rows' motor columns along a rigid motion), and
+// keeps its public path here.
+pub use super::regression::motor_motion;
+
 /// A finite Fourier series in each of N coordinates.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FourierTrajectory<const N: usize> {
@@ -174,28 +178,6 @@ fn criterion<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usi
         }
     }
     condition_number(&w)
-}
-
-/// The motor velocity θ̇m = L̇/r and acceleration θ̈m = L̈/r of every drive along the rigid
-/// motion `s` (L̇ = J_r·q̇, L̈ = J_r·q̈ + J̇_r·q̇): the drive-side motion when the drivetrain
-/// does not deflect, what the search assumes.
-pub fn motor_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
-    s: &State<N>,
-    drives: &DriveSet<A>,
-) -> ([f64; A], [f64; A]) {
-    let mut jacobian = [[0.0; N]; A];
-    let mut rate = [0.0; A];
-    M::actuator_jacobian(&s.q, &mut jacobian);
-    M::actuator_jacobian_rate_times_qd(&s.q, &s.qd, &mut rate);
-    let r = drives.output_per_motor_radian();
-    let mut velocity = [0.0; A];
-    let mut acceleration = [0.0; A];
-    let motor = velocity.iter_mut().zip(&mut acceleration);
-    for ((v, a), ((j, rate), r)) in motor.zip(jacobian.iter().zip(&rate).zip(r)) {
-        *v = j.iter().zip(&s.qd).map(|(a, b)| a * b).sum::<f64>() / r;
-        *a = (j.iter().zip(&s.qdd).map(|(a, b)| a * b).sum::<f64>() + rate) / r;
-    }
-    (velocity, acceleration)
 }
 
 /// Searches the excitation: `candidates` seeded random coefficient sets (a_jk, b_jk

@@ -211,6 +211,28 @@ pub fn coulomb_column<const A: usize>(
     motor_velocity.map(|w| DriveModel::friction_regressor(w, 0.0, coulomb_velocity)[2])
 }
 
+/// The motor velocity θ̇m = L̇/r and acceleration θ̈m = L̈/r of every drive along the rigid
+/// motion `s` (L̇ = J_r·q̇, L̈ = J_r·q̈ + J̇_r·q̇): the drive-side motion when the drivetrain
+/// does not deflect, what the excitation search and the layout's random states assume.
+pub fn motor_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
+    s: &State<N>,
+    drives: &DriveSet<A>,
+) -> ([f64; A], [f64; A]) {
+    let mut jacobian = [[0.0; N]; A];
+    let mut rate = [0.0; A];
+    M::actuator_jacobian(&s.q, &mut jacobian);
+    M::actuator_jacobian_rate_times_qd(&s.q, &s.qd, &mut rate);
+    let r = drives.output_per_motor_radian();
+    let mut velocity = [0.0; A];
+    let mut acceleration = [0.0; A];
+    let motor = velocity.iter_mut().zip(&mut acceleration);
+    for ((v, a), ((j, rate), r)) in motor.zip(jacobian.iter().zip(&rate).zip(r)) {
+        *v = j.iter().zip(&s.qd).map(|(a, b)| a * b).sum::<f64>() / r;
+        *a = (j.iter().zip(&s.qdd).map(|(a, b)| a * b).sum::<f64>() + rate) / r;
+    }
+    (velocity, acceleration)
+}
+
 /// The column layout of mechanism `M` with drives `drives`: the base parameters from the
 /// regressor at `states` seeded random states (q uniform in the ranges, q̇ in ±0.5, q̈ in
 /// ±1, motor motion from the rigid motion).
@@ -259,7 +281,7 @@ pub fn layout<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: us
             qd: core::array::from_fn(|_| rng.uniform() - 0.5),
             qdd: core::array::from_fn(|_| 2.0 * rng.uniform() - 1.0),
         };
-        let (v, a) = super::excitation::motor_motion::<M, N, A, P>(&s, drives);
+        let (v, a) = motor_motion::<M, N, A, P>(&s, drives);
         let c = coulomb_column(&v, coulomb_velocity);
         let rows = joint_rows::<M, N, A, P>(&s, &v, &a, &c, drives, &layout)?;
         for (r, row) in (0..N).zip(&rows) {
