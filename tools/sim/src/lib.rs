@@ -4,6 +4,10 @@
 //!   mechanism, integrated with RK4;
 //! * [`trajectory`]: reference trajectories, the paper's swing among them;
 //! * [`experiment`]: the paper's closed loop, a strategy of `parakin-runtime` on the plant;
+//! * [`identification`]: the plant's parameters and drive friction from its sensors, which
+//!   the experiment's identified-model strategy runs first; both build on the plant run of
+//!   a scenario and on the errors (the private `scenario` and `error`, re-exported by
+//!   them);
 //! * [`faults`]: the `faults` scenario's injections between the plant and the controller;
 //! * [`evaluator`] and [`cycle`]: the kernels and the kernel cycle behind one interface,
 //!   compiled, interpreted from any spec at run time, or naive (nalgebra and finite
@@ -30,10 +34,12 @@
 #[cfg(feature = "host")]
 pub mod cycle;
 pub mod dense;
+mod error;
 #[cfg(feature = "host")]
 pub mod evaluator;
 pub mod experiment;
 pub mod faults;
 pub mod identification;
 pub mod plant;
+mod scenario;
 pub mod trajectory;

@@ -38,8 +38,8 @@
 //! [`Consistency::base_shift`] says how far its base parameters moved from β̂ (0 when the
 //! identified parameters were realisable).
 
-use super::IdentificationError;
 use super::regression::{ColumnLayout, relative_floor, value};
+use crate::error::IdentificationError;
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix4, SymmetricEigen};
 
 /// Alternating projections at most.

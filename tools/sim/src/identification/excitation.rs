@@ -12,9 +12,9 @@
 //! is `fill` times the distance from q0 to the nearer end of the coordinate's range: the
 //! motion stays inside `M::RANGES`.
 
-use super::IdentificationError;
 use super::regression::{ColumnLayout, condition_number, coulomb_column, joint_rows};
 use crate::dense::Matrix;
+use crate::error::IdentificationError;
 use crate::trajectory::{State, Trajectory};
 use parakin_kernel::Mechanism;
 use parakin_runtime::{DriveSet, SplitMix64};

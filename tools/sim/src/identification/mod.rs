@@ -43,9 +43,12 @@ pub mod regression;
 pub mod report;
 pub mod signal;
 
+pub use crate::error::IdentificationError;
+
 use crate::dense::{self, Matrix};
-use crate::experiment::{ExperimentError, RunOptions, Scenario, scenario_plant};
+use crate::error::ExperimentError;
 use crate::plant::{Plant, PlantError};
+use crate::scenario::{RunOptions, Scenario, scenario_plant};
 use crate::trajectory::{State, Trajectory};
 pub use excitation::{Excitation, ExcitationOptions, FourierTrajectory};
 pub use model::{PlantIdentification, identified_model, identify_plant};
@@ -56,78 +59,6 @@ use parakin_runtime::{
 };
 pub use regression::{ColumnLayout, Fit};
 use signal::{LowPass, Series};
-
-/// Why an identification failed.
-#[derive(Debug, Clone, PartialEq)]
-pub enum IdentificationError {
-    /// The excitation search failed.
-    Excitation {
-        /// What went wrong.
-        reason: &'static str,
-    },
-    /// The regressor has too few independent columns or rows.
-    Rank {
-        /// The rank found.
-        rank: usize,
-    },
-    /// A faer decomposition failed.
-    Solver(String),
-    /// The measured signals could not be turned into a motion.
-    Signal {
-        /// What went wrong.
-        reason: &'static str,
-    },
-    /// The closed-loop run failed.
-    Experiment(ExperimentError),
-    /// A series or a row does not hold as many values as the others or the layout need.
-    Length {
-        /// Which series or row.
-        what: &'static str,
-        /// The length needed.
-        expected: usize,
-        /// Its length.
-        found: usize,
-    },
-    /// An index (a column of the layout, an actuator) is past the values it indexes.
-    Index {
-        /// What is indexed.
-        what: &'static str,
-        /// The index.
-        index: usize,
-        /// How many values there are.
-        len: usize,
-    },
-}
-
-impl std::fmt::Display for IdentificationError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            IdentificationError::Excitation { reason } => write!(f, "excitation: {reason}"),
-            IdentificationError::Rank { rank } => {
-                write!(f, "the regressor has rank {rank}, too low to solve")
-            }
-            IdentificationError::Solver(e) => write!(f, "faer: {e}"),
-            IdentificationError::Signal { reason } => write!(f, "signals: {reason}"),
-            IdentificationError::Experiment(e) => write!(f, "run: {e}"),
-            IdentificationError::Length {
-                what,
-                expected,
-                found,
-            } => write!(f, "{what}: {found} values where {expected} are needed"),
-            IdentificationError::Index { what, index, len } => {
-                write!(f, "{what}: index {index} past the {len} values")
-            }
-        }
-    }
-}
-
-impl std::error::Error for IdentificationError {}
-
-impl<E: Into<ExperimentError>> From<E> for IdentificationError {
-    fn from(e: E) -> Self {
-        IdentificationError::Experiment(e.into())
-    }
-}
 
 /// Everything an identification run is set up with.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -224,7 +155,7 @@ pub struct Truth<const A: usize, const P: usize> {
 fn plant_parameters<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
     scenario: &Scenario,
 ) -> Result<[f64; P], IdentificationError> {
-    Ok(crate::experiment::plant_parameters::<M, N, A, P>(scenario)?)
+    Ok(crate::scenario::plant_parameters::<M, N, A, P>(scenario)?)
 }
 
 /// The plant's values in `scenario` (for the report only).
@@ -275,7 +206,7 @@ where
         &M::ROLES,
     )
     .map_err(ExperimentError::Roles)?
-    .with_ideal_source_inertia(&crate::experiment::ideal_source_inertia::<M, N, A, P>(
+    .with_ideal_source_inertia(&crate::scenario::ideal_source_inertia::<M, N, A, P>(
         &plan.state.q,
         &M::NOMINAL_PARAMETERS,
     )?);

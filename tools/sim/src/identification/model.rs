@@ -3,11 +3,12 @@
 
 use super::consistency::{Consistency, consistent_parameters};
 use super::{
-    ColumnLayout, Excitation, IdentificationError, Identified, Motion, Options, estimate_motion,
-    excitation, identify, record, regression,
+    ColumnLayout, Excitation, Identified, Motion, Options, estimate_motion, excitation, identify,
+    record, regression,
 };
-use crate::experiment::{ControllerModel, Scenario};
+use crate::error::IdentificationError;
 use crate::plant::PlantError;
+use crate::scenario::{ControllerModel, Scenario};
 use crate::trajectory::Trajectory;
 use parakin_kernel::{Drive, Mechanism};
 use parakin_runtime::DriveSet;

@@ -23,8 +23,8 @@
 //! are the base columns, the others are W_2 = W_1·K with K = R_11⁻¹·R_12 (unscaled), and
 //! the identifiable combinations are β = θ_1 + K·θ_2.
 
-use super::IdentificationError;
 use crate::dense::{self, Matrix};
+use crate::error::IdentificationError;
 use crate::trajectory::State;
 use parakin_kernel::{Mechanism, Role};
 use parakin_runtime::{DriveModel, DriveSet, SplitMix64};

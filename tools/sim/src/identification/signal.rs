@@ -19,7 +19,7 @@
 //! sense (A ≥ N equations) by Gauss–Newton, q ← q + (J_rᵀ·J_r)⁻¹·J_rᵀ·(ℓ − L(q)), each
 //! sample started from the previous one's solution.
 
-use super::IdentificationError;
+use crate::error::IdentificationError;
 use parakin_kernel::Mechanism;
 
 /// The truncated Fourier series of one or more channels over a window.
