@@ -1,11 +1,13 @@
 //! The plant identified end to end (excitation, record, motion, solve) and the controllers'
 //! model built from it: the planner's π and the feed-forward's drives.
 
-use super::consistency::{Consistency, consistent_parameters};
-use super::{
-    ColumnLayout, Excitation, Identified, Motion, Options, estimate_motion, excitation, identify,
-    record, regression,
-};
+use super::consistency::{self, Consistency, consistent_parameters};
+use super::estimate::{Identified, column_values, identify};
+use super::excitation::{self, Excitation};
+use super::motion::{Motion, estimate_motion};
+use super::options::Options;
+use super::recording::record;
+use super::regression::{self, ColumnLayout};
 use crate::error::IdentificationError;
 use crate::plant::PlantError;
 use crate::scenario::{ControllerModel, Scenario};
@@ -78,7 +80,7 @@ where
     let clock = std::time::Instant::now();
     let guess = excitation.trajectory.sample(recorded.first).q;
     let motion = estimate_motion::<M, N, A, P>(&recorded, &drives, &guess, options)?;
-    let nominal_theta = super::column_values(&layout, &M::NOMINAL_PARAMETERS, &drives);
+    let nominal_theta = column_values(&layout, &M::NOMINAL_PARAMETERS, &drives);
     let prior = layout.base_values(&nominal_theta)?;
     let identified = identify::<M, N, A, P>(&motion, &layout, &drives, &prior, options)?;
     let identification_seconds = clock.elapsed().as_secs_f64();
@@ -94,7 +96,7 @@ where
         let value = |k: usize| f.values.get(k).copied().unwrap_or(f64::NAN);
         let values = [value(0), value(1), value(2)];
         let nominal = drives.model(*i).map_or(0.0, |m| m.drive.rotor_inertia);
-        let (values, problem) = super::consistency::consistent_drive(values, nominal);
+        let (values, problem) = consistency::consistent_drive(values, nominal);
         if let Some(problem) = problem {
             consistency
                 .violations

@@ -2,6 +2,11 @@
 
 use super::consistency::Consistency;
 use super::*;
+use crate::plant::Plant;
+use crate::scenario::Scenario;
+use crate::trajectory::Trajectory;
+use parakin_kernel::{Mechanism, Role};
+use parakin_runtime::DriveSet;
 
 /// Measured against predicted forces of the position drives along the validation
 /// trajectory ([`predicted_drive_forces`]).
