@@ -21,6 +21,12 @@ pub fn identifier(name: &str) -> String {
     s
 }
 
+/// The mechanism type's name in a module called `module_name`: `three_platform` →
+/// `ThreePlatform`.
+pub fn type_name(module_name: &str) -> String {
+    camel_case(module_name)
+}
+
 /// `three_platform` → `ThreePlatform`.
 pub fn camel_case(name: &str) -> String {
     name.split('_')

@@ -5,7 +5,8 @@ use super::constants::constants;
 use super::expr::{InputNames, argument_name, inputs_read, kernel_body};
 use super::trait_impl::trait_impl;
 use crate::derive::{Kernel, KernelSet, Shape, kernel_set};
-use crate::naming::{camel_case, identifier};
+use crate::naming::identifier;
+pub use crate::naming::type_name;
 use crate::symbolic::{Input, OperationCount, Schedule};
 use parakin_model::Mechanism;
 use proc_macro2::{Literal, TokenStream};
@@ -159,12 +160,6 @@ pub fn generate_from(
     spec_name: &str,
 ) -> Result<GeneratedModule, EmitError> {
     generate_module(m, set, spec_text, spec_name, &m.name)
-}
-
-/// The mechanism type's name in a module called `module_name`: `three_platform` →
-/// `ThreePlatform`.
-pub fn type_name(module_name: &str) -> String {
-    camel_case(module_name)
 }
 
 /// As [`generate_from`], for a module called `module_name` (a Rust identifier, usually the

@@ -2,8 +2,7 @@
 //! associated constants, the kernels as methods, and the poses and Jacobians of the bodies,
 //! limbs and dyads chosen by index.
 
-use super::module::type_name;
-use crate::naming::identifier;
+use crate::naming::{identifier, type_name};
 use parakin_model::Mechanism;
 use proc_macro2::TokenStream;
 use quote::{format_ident, quote};
