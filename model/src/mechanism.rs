@@ -134,7 +134,7 @@ impl SpecLocations {
         coordinates: &[usize],
         message: &str,
         hint: &str,
-    ) -> crate::SpecError {
+    ) -> crate::diagnostic::SpecError {
         let spans: Vec<_> = coordinates
             .iter()
             .filter_map(|&i| self.coordinates.get(i).cloned())
@@ -143,7 +143,12 @@ impl SpecLocations {
     }
 
     /// An error at the `[[body]]` entries of `bodies` (body indices).
-    pub fn error_at_bodies(&self, bodies: &[usize], message: &str, hint: &str) -> crate::SpecError {
+    pub fn error_at_bodies(
+        &self,
+        bodies: &[usize],
+        message: &str,
+        hint: &str,
+    ) -> crate::diagnostic::SpecError {
         let spans: Vec<_> = bodies
             .iter()
             .filter_map(|&i| self.bodies.get(i).cloned())
@@ -158,7 +163,7 @@ impl SpecLocations {
         actuators: &[usize],
         message: &str,
         hint: &str,
-    ) -> crate::SpecError {
+    ) -> crate::diagnostic::SpecError {
         let spans: Vec<_> = actuators
             .iter()
             .filter_map(|&i| self.actuators.get(i).cloned())
@@ -171,7 +176,7 @@ impl SpecLocations {
         mut spans: Vec<std::ops::Range<usize>>,
         message: &str,
         hint: &str,
-    ) -> crate::SpecError {
+    ) -> crate::diagnostic::SpecError {
         if spans.is_empty() {
             spans.push(self.whole.clone());
         }

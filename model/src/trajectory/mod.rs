@@ -66,8 +66,9 @@ mod parse;
 
 pub use motion::{Motion, Point, Sinusoid, Waypoints};
 
-use crate::diagnostic::{Diags, Source};
-use crate::{Mechanism, SpecError};
+use crate::diagnostic::{Diags, Source, SpecError};
+use crate::mechanism::Mechanism;
+use crate::text::{check_text, spec_text};
 
 /// The length of the default trajectory's cycle, s.
 pub const DEFAULT_DURATION: f64 = 16.0;
@@ -193,7 +194,7 @@ pub fn parse(
     mechanism: &Mechanism,
 ) -> Result<Trajectory, SpecError> {
     let src = Source::new(source, file_name);
-    crate::check_text(&src)?;
+    check_text(&src)?;
     let mut diags = Diags::default();
     let Some(raw) = parse::raw(source, &mut diags) else {
         return Err(diags.into_error(&src));
@@ -207,5 +208,5 @@ pub fn load(path: &std::path::Path, mechanism: &Mechanism) -> Result<Trajectory,
     let bytes =
         std::fs::read(path).map_err(|e| SpecError::unreadable_file(path, "trajectory", &e))?;
     let name = path.display().to_string();
-    parse(crate::spec_text(&bytes, &name)?, &name, mechanism)
+    parse(spec_text(&bytes, &name)?, &name, mechanism)
 }

@@ -10,10 +10,10 @@ use super::Trajectory;
 use super::motion::{Motion, Sinusoid, Waypoints};
 use crate::diagnostic::{Diags, Source, Span};
 use crate::expr;
+use crate::mechanism::{Coordinate, Mechanism};
 use crate::raw::{self, SStr, SVal, SVec, Value};
 use crate::resolve::{map_span, text_base};
 use crate::suggest;
-use crate::{Coordinate, Mechanism};
 
 /// The whole trajectory file.
 #[derive(Debug, Deserialize)]

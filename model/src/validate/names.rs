@@ -41,27 +41,27 @@ pub(super) fn mechanism_name(v: &mut Validator, d: &Draft) {
 }
 
 /// The sizes: past these the kernels could be derived but not controlled (see
-/// [`crate::MAX_ACTUATORS`]); each first item past a limit is located.
+/// [`crate::limits::MAX_ACTUATORS`]); each first item past a limit is located.
 pub(super) fn sizes(v: &mut Validator, d: &Draft) {
     check_count(
         v,
         "coordinates",
         d.coordinates.iter().map(|c| &c.name.span),
-        crate::MAX_COORDINATES,
+        crate::limits::MAX_COORDINATES,
         "the controllers' solves hold at most this many degrees of freedom",
     );
     check_count(
         v,
         "actuators",
         d.actuators.iter().map(|a| &a.number.1),
-        crate::MAX_ACTUATORS,
+        crate::limits::MAX_ACTUATORS,
         "the redundant force distribution solves in stack scratch of this many rows",
     );
     check_count(
         v,
         "limbs",
         d.limbs.iter().map(|l| &l.name.span),
-        crate::MAX_LIMBS,
+        crate::limits::MAX_LIMBS,
         "every limb adds a constraint to the derivation; split the spec or merge passive limbs",
     );
 }
