@@ -6,8 +6,8 @@ use std::collections::HashMap;
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::Trajectory;
 use super::motion::{Motion, Sinusoid, Waypoints};
+use super::whole::{Trajectory, coordinate_names};
 use crate::diagnostic::{Diags, Source, Span};
 use crate::expr;
 use crate::mechanism::{Coordinate, Mechanism};
@@ -139,7 +139,7 @@ impl Resolver<'_, '_, '_> {
         };
         ok.then(|| Trajectory {
             duration,
-            names: super::coordinate_names(self.mechanism),
+            names: coordinate_names(self.mechanism),
             motions,
         })
     }
