@@ -7,16 +7,18 @@
 //! that depends on one already in error is skipped silently, so one mistake gives one
 //! diagnostic.
 //!
-//! The [`draft`] is what this phase produces. [`names`] declares and looks up the names of
-//! each kind of item, [`values`] turns numbers, expressions and lists into checked values,
-//! [`parameters`] evaluates the `[parameters]`, and [`items`] resolves each kind of item
-//! (coordinates, bodies and points, joints, limbs, drives, actuators) in that order, the
-//! order [`Resolver::spec`] walks the spec in.
+//! The [`draft`] is what this phase produces; the `resolver` is the state every step
+//! shares. [`names`] declares and looks up the names of each kind of item, [`values`]
+//! turns numbers, expressions and lists into checked values, [`parameters`] evaluates the
+//! `[parameters]`, and [`items`] resolves each kind of item (coordinates, bodies and
+//! points, joints, limbs, drives, actuators) in that order, the order [`Resolver::spec`]
+//! walks the spec in.
 
 mod draft;
 mod items;
 mod names;
 mod parameters;
+mod resolver;
 mod values;
 
 use std::collections::HashMap;
@@ -25,15 +27,8 @@ use crate::diagnostic::{Diags, Source};
 use crate::raw;
 pub(crate) use draft::*;
 use names::named;
+use resolver::Resolver;
 pub(crate) use values::{map_span, text_base};
-
-struct Resolver<'s, 't> {
-    source: &'s Source<'t>,
-    diags: Diags,
-    /// Parameter values; `None` for a parameter whose definition is in error.
-    params: HashMap<String, Option<f64>>,
-    param_names: Vec<String>,
-}
 
 /// Resolves a parsed spec; `Err` with every problem this phase found.
 pub(crate) fn resolve(spec: &raw::Spec, source: &Source) -> Result<Draft, Diags> {

@@ -3,8 +3,8 @@
 
 use std::collections::HashMap;
 
-use super::Resolver;
 use super::draft::{Named, Ref};
+use super::resolver::Resolver;
 use crate::diagnostic::Span;
 use crate::expr;
 use crate::raw::SStr;

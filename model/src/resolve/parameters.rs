@@ -8,7 +8,7 @@
 
 use std::collections::HashMap;
 
-use super::Resolver;
+use super::resolver::Resolver;
 use super::values::map_span;
 use crate::diagnostic::Span;
 use crate::expr::{self, Expr};

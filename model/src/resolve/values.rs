@@ -2,8 +2,8 @@
 //! physical magnitude, lists of a given length, intervals; and the mapping of a span inside
 //! an expression's text to the file.
 
-use super::Resolver;
 use super::draft::{Num, Vec3};
+use super::resolver::Resolver;
 use crate::diagnostic::Span;
 use crate::expr::{self, Expr};
 use crate::raw::{SVal, SVec, Value};

@@ -6,9 +6,9 @@ use std::collections::HashMap;
 use crate::diagnostic::Span;
 use crate::mechanism::{Driven, Role};
 use crate::raw;
-use crate::resolve::Resolver;
 use crate::resolve::draft::DActuator;
 use crate::resolve::names::{Namespace, named};
+use crate::resolve::resolver::Resolver;
 
 impl Resolver<'_, '_> {
     /// The actuators, in spec order; `None` if one is in error. `limbs`, `coordinates` and

@@ -3,9 +3,9 @@
 
 use crate::diagnostic::Span;
 use crate::raw::{self, SVec};
-use crate::resolve::Resolver;
 use crate::resolve::draft::{DBody, DInertia, DPoint};
 use crate::resolve::names::{Namespace, named};
+use crate::resolve::resolver::Resolver;
 
 impl Resolver<'_, '_> {
     /// The bodies that resolved, and the namespace of all their names.

@@ -1,9 +1,9 @@
 //! The `[[coordinate]]`s: a name, a home and an optional range.
 
 use crate::raw;
-use crate::resolve::Resolver;
 use crate::resolve::draft::DCoordinate;
 use crate::resolve::names::{Namespace, named};
+use crate::resolve::resolver::Resolver;
 
 impl Resolver<'_, '_> {
     /// The coordinates that resolved, and the namespace of all their names.

@@ -2,9 +2,9 @@
 //! and the motor's and drivetrain's constants.
 
 use crate::raw::{self, SStr};
-use crate::resolve::Resolver;
 use crate::resolve::draft::{DDrive, DTransmission};
 use crate::resolve::names::{Namespace, named};
+use crate::resolve::resolver::Resolver;
 
 impl Resolver<'_, '_> {
     /// The drives, one per `[drives]` entry (`None` where it is in error), and the

@@ -3,9 +3,9 @@
 
 use crate::diagnostic::Span;
 use crate::raw::{self, SStr, SVec};
-use crate::resolve::Resolver;
 use crate::resolve::draft::{DJoint, DJointKind, Ref, Vec3};
 use crate::resolve::names::{Namespace, named};
+use crate::resolve::resolver::Resolver;
 
 impl Resolver<'_, '_> {
     /// The joints that resolved; `bodies` and `coordinates` are the namespaces they refer to.

@@ -5,9 +5,9 @@
 use crate::diagnostic::Span;
 use crate::mechanism::{Branch, EndJoint};
 use crate::raw;
-use crate::resolve::Resolver;
 use crate::resolve::draft::{DCrank, DDyad, DLimb, DLimbKind, DLink, DPoint, Ref};
 use crate::resolve::names::{Namespace, named};
+use crate::resolve::resolver::Resolver;
 
 impl Resolver<'_, '_> {
     /// The limbs that resolved, and the namespace of all their names; `points` are the
