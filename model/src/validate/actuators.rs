@@ -4,7 +4,7 @@
 
 use std::collections::HashMap;
 
-use super::Validator;
+use super::validator::Validator;
 use crate::diagnostic::Span;
 use crate::mechanism::{Actuator, Drive, Driven, Role};
 use crate::resolve::{DActuator, Draft};

@@ -1,7 +1,7 @@
 //! The bodies: exactly one fixed, which becomes body 0 (the others keep spec order), and
 //! mass properties a rigid body can have.
 
-use super::Validator;
+use super::validator::Validator;
 use crate::diagnostic::Span;
 use crate::mechanism::{Body, RigidInertia};
 use crate::resolve::Draft;

@@ -1,6 +1,6 @@
 //! The coordinates: at least one, each with a non-empty range that holds its home.
 
-use super::Validator;
+use super::validator::Validator;
 use crate::mechanism::Coordinate;
 use crate::resolve::Draft;
 

@@ -1,7 +1,7 @@
 //! The drives: a transmission with a positive lead or ratio, an efficiency in (0, 1], a
 //! positive rotor inertia and stiffness, and friction and damping that are not negative.
 
-use super::Validator;
+use super::validator::Validator;
 use crate::mechanism::{Drive, Transmission};
 use crate::resolve::{DTransmission, Draft};
 

@@ -2,8 +2,8 @@
 //! physical mass and inertia; a dyad driven from the base, its `zero` perpendicular to its
 //! axis, and at home within reach of its far point and away from the fold.
 
-use super::Validator;
 use super::home::home_point;
+use super::validator::Validator;
 use crate::mechanism::{Attachment, Coordinate, CrankLink, Driven, Dyad, Joint, Limb, LimbLink};
 use crate::resolve::{DDyad, DLimbKind, DLink, Draft};
 

@@ -4,11 +4,11 @@
 //! Bodies are reindexed so that the fixed body is 0 (the others keep spec order) and joints
 //! are ordered parent before child (spec order where the tree allows).
 //!
-//! One pass per concern, in this order, each reporting into the one [`Diags`]: the
-//! mechanism's name and sizes ([`names`]), the [`coordinates`], the [`bodies`], the joint
-//! [`tree`], the [`limbs`] and dyads (the dyads' poses at [`home`] checked once all else
-//! is valid), the [`drives`] and the [`actuators`]; [`build`] assembles the [`Mechanism`]
-//! from what they return.
+//! One pass per concern, in this order, each reporting into the one [`Diags`] of the
+//! `validator` they share: the mechanism's name and sizes ([`names`]), the
+//! [`coordinates`], the [`bodies`], the joint [`tree`], the [`limbs`] and dyads (the dyads'
+//! poses at [`home`] checked once all else is valid), the [`drives`] and the
+//! [`actuators`]; [`build`] assembles the [`Mechanism`] from what they return.
 //!
 //! The passes index the draft's lists with the indices resolution gave them: a reference's
 //! `index` is the position of the named item in its own list (bodies, joints, coordinates,
@@ -25,62 +25,12 @@ mod home;
 mod limbs;
 mod names;
 mod tree;
+mod validator;
 
 use crate::diagnostic::{Diags, Source, Span};
 use crate::mechanism::{Attachment, Mechanism, NamedPoint, SpecLocations};
-use crate::resolve::{Draft, Num, Vec3};
-
-struct Validator<'s, 't> {
-    source: &'s Source<'t>,
-    diags: Diags,
-}
-
-impl Validator<'_, '_> {
-    fn line(&self, span: &Span) -> usize {
-        self.source.line(span.start)
-    }
-
-    /// Reports `what` unless `ok`.
-    fn require(&mut self, ok: bool, num: &Num, message: String, hint: &str) -> bool {
-        if !ok {
-            self.diags.error_hint(num.span.clone(), message, hint);
-        }
-        ok
-    }
-
-    fn positive(&mut self, what: &str, num: &Num) -> bool {
-        self.require(
-            num.v > 0.0,
-            num,
-            format!("{what} must be positive, found {}", num.v),
-            "give a value greater than 0",
-        )
-    }
-
-    fn non_negative(&mut self, what: &str, num: &Num) -> bool {
-        self.require(
-            num.v >= 0.0,
-            num,
-            format!("{what} must not be negative, found {}", num.v),
-            "give a value of 0 or more",
-        )
-    }
-
-    /// A unit vector along `axis`, or an error for a zero-length one.
-    fn unit(&mut self, axis: &Vec3) -> Option<[f64; 3]> {
-        let [x, y, z] = axis.v;
-        let norm = (x * x + y * y + z * z).sqrt();
-        if norm.is_nan() || norm <= 1e-12 || !norm.is_finite() {
-            self.diags.error_hint(
-                axis.span.clone(),
-                "axis has zero length",
-                "give a direction, e.g. `[0, 0, 1]`; it is normalised",
-            );
-            return None;
-        }
-        Some([x / norm, y / norm, z / norm])
-    }
-}
+use crate::resolve::Draft;
+use validator::Validator;
 
 /// Validates a draft and builds the mechanism; `Err` with every problem found.
 pub(crate) fn validate(d: Draft, source: &Source) -> Result<Mechanism, Diags> {

@@ -1,6 +1,6 @@
 //! The mechanism's name, and the sizes parakin supports.
 
-use super::Validator;
+use super::validator::Validator;
 use crate::diagnostic::Span;
 use crate::resolve::Draft;
 

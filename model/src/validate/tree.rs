@@ -6,8 +6,8 @@
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
 
-use super::Validator;
 use super::bodies::BodyOrder;
+use super::validator::Validator;
 use crate::diagnostic::Span;
 use crate::mechanism::{Joint, JointKind};
 use crate::resolve::{DJoint, DJointKind, Draft};
