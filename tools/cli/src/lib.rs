@@ -1,7 +1,8 @@
 //! The `parakin` command line and the tools it alone needs: plots ([`plot`]), the
 //! experiment's tables and files ([`report`]), the MuJoCo export ([`export`]), the
-//! workspace maps ([`workspace`]), the benchmarks (`parakin bench`), and the run-time
-//! specialisation of a spec that is not built in ([`jit`]).
+//! workspace maps ([`workspace`]), the benchmarks (`parakin bench`), the run-time
+//! specialisation of a spec that is not built in ([`jit`]), and the float format of their
+//! CSV ([`floats`]).
 #![deny(missing_docs)]
 // No panics on user input: no unwrap, expect or unchecked index outside tests.
 #![cfg_attr(
@@ -15,6 +16,7 @@ pub mod atomic;
 pub mod cli;
 pub mod draw;
 pub mod export;
+pub mod floats;
 pub mod jit;
 pub mod limits;
 pub mod names;

@@ -19,7 +19,7 @@ mod swing;
 pub mod tune;
 pub mod workspace;
 
-pub use swing::format_float;
+pub use crate::floats::format_float;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;

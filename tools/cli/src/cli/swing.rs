@@ -5,6 +5,7 @@
 
 use super::desired::Desired;
 use super::{CliError, SpecArg};
+use crate::floats::format_float;
 use crate::limits::{At, LimitScan};
 use crate::names::Names;
 use crate::plot::{Figure, Panel, Series, write_png};
@@ -371,17 +372,6 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     write_csv(&table)
 }
 
-/// A float for the CSV: its shortest exact form, in exponent notation when that is shorter
-/// (|v| < 1e-5 or ≥ 1e16); −0 as 0.
-pub fn format_float(v: f64) -> String {
-    let v = v + 0.0;
-    if v != 0.0 && v.is_finite() && !(1e-5..1e16).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
-}
-
 /// Prints the table as CSV on stdout, floats in their shortest exact form.
 fn write_csv(table: &SwingTable) -> Result<(), CliError> {
     let stdout = std::io::stdout();
@@ -410,30 +400,6 @@ fn write_csv(table: &SwingTable) -> Result<(), CliError> {
 mod tests {
     use super::*;
     use parakin_sim::trajectory::{SwingTrajectory, Trajectory};
-
-    #[test]
-    fn floats_are_short_and_exact() {
-        for v in [
-            0.0,
-            -0.0,
-            0.3,
-            -23.76268695735409,
-            2.0410779985789222e-17,
-            1e-5,
-            9.9e-6,
-            1e300,
-        ] {
-            let text = format_float(v);
-            assert_eq!(text.parse::<f64>().ok(), Some(v + 0.0), "{v} as {text}");
-            assert!(!text.starts_with("-0") || v != 0.0, "{text}");
-        }
-        assert_eq!(format_float(-0.0), "0");
-        assert_eq!(
-            format_float(2.0410779985789222e-17),
-            "2.0410779985789222e-17"
-        );
-        assert_eq!(format_float(16.0), "16");
-    }
 
     #[test]
     fn dt_must_divide_the_cycle() {

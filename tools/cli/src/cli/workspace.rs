@@ -392,7 +392,7 @@ fn check_home(probe: &Probe<'_>, mechanism: &Mechanism) -> Result<(), CliError> 
                     a.number,
                     a.name,
                     i + 1,
-                    super::format_float(l),
+                    crate::floats::format_float(l),
                     unit
                 )))
             }

@@ -1,7 +1,7 @@
 //! A run's files: one CSV row per grid point and one heat-map figure per slice.
 
 use super::map::SliceMap;
-use crate::cli::format_float;
+use crate::floats::format_float;
 use crate::plot::{HeatFigure, HeatMap, Scale};
 use std::io::Write;
 
