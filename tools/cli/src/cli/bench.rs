@@ -10,7 +10,7 @@
 //! as baselines. With `--spec` no compiled kernels exist for the spec in this binary, so the
 //! interpreted tapes are timed (and the naive baseline beside them).
 
-use super::{CliError, SpecArg};
+use super::shared::{CliError, SpecArg};
 use parakin_codegen::derive::kernel_set;
 use parakin_codegen::symbolic::Inputs;
 use parakin_generated::Mechanism as _;

@@ -24,7 +24,7 @@
 //!   of mass), which no body of that mass and size has, or below 1e-3·m·r² (its mass
 //!   all within 3 % of its size): warning.
 
-use super::{CliError, SpecArg};
+use super::shared::{CliError, SpecArg};
 use crate::names::{Names, short};
 use nalgebra::DMatrix;
 use parakin_model::{Driven, Mechanism, SpecItem, Transmission};

@@ -1,6 +1,6 @@
 //! `parakin codegen`: print the generated source, or the operation count of each kernel.
 
-use super::{CliError, SpecArg};
+use super::shared::{CliError, SpecArg};
 
 /// Arguments of `parakin codegen`.
 #[derive(Debug, clap::Args)]

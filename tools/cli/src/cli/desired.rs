@@ -1,7 +1,7 @@
 //! The desired trajectory of a command: the paper's swing for the reference robot's
 //! coordinates, a trajectory file (`--trajectory FILE`), or the spec's default trajectory.
 
-use super::CliError;
+use super::shared::CliError;
 use parakin_model::trajectory::{self, Sample};
 use parakin_model::{Mechanism, Trajectory as Description};
 use parakin_sim::trajectory::{SwingTrajectory, Trajectory};

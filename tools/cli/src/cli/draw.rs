@@ -2,7 +2,7 @@
 //! at `--q`, or along a trajectory with a few faint poses of it.
 
 use super::desired::Desired;
-use super::{CliError, SpecArg, parse_vector};
+use super::shared::{CliError, SpecArg, parse_vector};
 use crate::plot::write_drawing;
 use std::path::PathBuf;
 

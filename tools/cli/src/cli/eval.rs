@@ -1,6 +1,6 @@
 //! `parakin eval`: the kernels at one state, as JSON.
 
-use super::{CliError, SpecArg, parse_vector};
+use super::shared::{CliError, SpecArg, parse_vector};
 use crate::limits::{At, LimitScan};
 use crate::names::Names;
 use nalgebra::{DMatrix, DVector};

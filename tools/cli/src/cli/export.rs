@@ -1,7 +1,7 @@
 //! `parakin export`: a spec in another tool's format, for verification against an
 //! independent simulator.
 
-use super::{CliError, SpecArg};
+use super::shared::{CliError, SpecArg};
 use crate::export::mjcf::{MjcfOptions, mjcf};
 
 /// Arguments of `parakin export`.

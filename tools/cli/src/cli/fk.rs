@@ -5,7 +5,7 @@
 //! ([`MechanismKinematics`]) without `--spec` and by the interpreted kernels of any spec
 //! ([`EvaluatorKinematics`]) with it.
 
-use super::{CliError, SpecArg, parse_vector};
+use super::shared::{CliError, SpecArg, parse_vector};
 use parakin_generated::Mechanism as _;
 use parakin_generated::three_platform::{ACTUATORS, DOF, PARAMETERS, ThreePlatform};
 use parakin_runtime::forward_kinematics::{

@@ -1,8 +1,9 @@
 //! `parakin identify`: identification of the plant's inertial parameters and drive friction
 //! from its sensors along an optimised excitation (`parakin_sim::identification`).
 
+use super::Registry;
 use super::compiled::Either;
-use super::{CliError, Registry, SpecArg};
+use super::shared::{CliError, SpecArg};
 use crate::plot::{Figure, Panel, Series, write_png};
 use parakin_kernel::{Mechanism, MechanismVisitor};
 use parakin_sim::experiment::Scenario;
@@ -186,7 +187,7 @@ pub fn identification<R: Registry>(
     name: &str,
     request: &Request,
 ) -> Result<Report, CliError> {
-    let mechanism = super::load(text, name)?;
+    let mechanism = super::shared::load(text, name)?;
     let scenario = match request.scenario.as_str() {
         "mismatch" | "nominal" => {
             super::simulate::scenario(&request.scenario, &mechanism, request.payload)?

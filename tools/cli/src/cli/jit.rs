@@ -10,7 +10,7 @@
 //! (`target/parakin-jit/target/`): the first build compiles parakin's dependencies (about
 //! two minutes on two cores), a later spec only its kernels and parakin's own crates.
 
-use super::CliError;
+use super::shared::CliError;
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};

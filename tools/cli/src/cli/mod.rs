@@ -1,5 +1,7 @@
-//! The `parakin` command line: argument parsing, spec loading and error reporting shared by
-//! the subcommands.
+//! The `parakin` command line: the subcommands, their dispatch and the reporting of their
+//! errors. What the subcommands share — the error a command fails with, the spec argument
+//! and the loading of a spec, vector options — is in `shared`, below every subcommand and
+//! re-exported here.
 
 mod bench;
 mod check;
@@ -14,15 +16,16 @@ pub mod identify;
 mod jit;
 mod paper;
 mod runs;
+mod shared;
 pub mod simulate;
 mod swing;
 pub mod tune;
 pub mod workspace;
 
 pub use crate::floats::format_float;
+pub use shared::{CliError, SpecArg, load, parse_vector};
 
 use clap::{Parser, Subcommand};
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// parakin: specialised kernels and force–position control for redundantly actuated
@@ -72,100 +75,6 @@ enum Command {
     /// at home): reachability (strokes, force limits holding `--payload`), σ_min and
     /// condition of J_nr and J_r, the largest drive force; heat-map PNGs and a CSV.
     Workspace(workspace::Args),
-}
-
-/// A failure of a command, reported on stderr with a non-zero exit.
-#[derive(Debug)]
-pub enum CliError {
-    /// A bad spec; its diagnostics are rendered with the source.
-    Spec(parakin_model::SpecError),
-    /// Bad arguments or another failure, with its message.
-    Message(String),
-    /// A run that diverged after the command wrote what it could (exit code 3).
-    Diverged(String),
-}
-
-impl From<parakin_model::SpecError> for CliError {
-    fn from(e: parakin_model::SpecError) -> Self {
-        CliError::Spec(e)
-    }
-}
-
-impl From<String> for CliError {
-    fn from(e: String) -> Self {
-        CliError::Message(e)
-    }
-}
-
-/// Which spec a command works on.
-#[derive(Debug, Clone, clap::Args)]
-pub struct SpecArg {
-    /// Spec file (TOML); the embedded reference robot when omitted.
-    #[arg(long, value_name = "PATH")]
-    pub spec: Option<PathBuf>,
-}
-
-impl SpecArg {
-    /// The spec's text and the name it is reported under.
-    pub fn source(&self) -> Result<(String, String), CliError> {
-        match &self.spec {
-            None => Ok((
-                parakin_model::REFERENCE_SPEC.to_string(),
-                parakin_model::REFERENCE_SPEC_NAME.to_string(),
-            )),
-            Some(path) => {
-                let bytes = std::fs::read(path).map_err(|e| {
-                    CliError::Message(format!("cannot read spec {}: {e}", path.display()))
-                })?;
-                let name = path.display().to_string();
-                let text = parakin_model::spec_text(&bytes, &name)?;
-                Ok((text.to_string(), name))
-            }
-        }
-    }
-
-    /// The parsed and validated mechanism, its mass matrix checked at home (the same
-    /// checks as the build API's).
-    pub fn mechanism(&self) -> Result<parakin_model::Mechanism, CliError> {
-        let (text, name) = self.source()?;
-        Ok(load(&text, &name)?)
-    }
-}
-
-/// The mechanism of spec `text` read under `name`, parsed, validated and its mass matrix
-/// checked at home (the same checks as the build API's).
-pub fn load(text: &str, name: &str) -> Result<parakin_model::Mechanism, parakin_model::SpecError> {
-    let mechanism = parakin_model::parse(text, name)?;
-    let set = parakin_codegen::derive::kernel_set(&mechanism);
-    parakin_codegen::check::kinematics_at_home(&mechanism, &set)?;
-    parakin_codegen::check::mass_matrix_at_home(&mechanism, &set)?;
-    Ok(mechanism)
-}
-
-/// Parses a comma-separated vector of `len` finite numbers for option `--name`.
-pub fn parse_vector(name: &str, text: &str, len: usize) -> Result<Vec<f64>, CliError> {
-    let values: Vec<&str> = text.split(',').map(str::trim).collect();
-    if values.len() != len {
-        return Err(CliError::Message(format!(
-            "--{name} needs {len} comma-separated values, got {}",
-            values.len()
-        )));
-    }
-    values
-        .iter()
-        .enumerate()
-        .map(|(i, v)| match v.parse::<f64>() {
-            Ok(x) if x.is_finite() => Ok(x),
-            Ok(_) => Err(CliError::Message(format!(
-                "--{name}: value {} (`{v}`) is not finite",
-                i + 1
-            ))),
-            Err(_) => Err(CliError::Message(format!(
-                "--{name}: value {} (`{v}`) is not a number",
-                i + 1
-            ))),
-        })
-        .collect()
 }
 
 /// The compiled mechanisms a command can run on: the reference mechanisms of

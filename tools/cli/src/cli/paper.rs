@@ -1,7 +1,7 @@
 //! `parakin paper`: the paper's Section 6 experiment on the reference robot.
 
-use super::CliError;
 use super::runs::{Progress, run_jobs};
+use super::shared::CliError;
 use crate::report;
 use parakin_generated::Mechanism;
 use parakin_generated::three_platform::ThreePlatform;

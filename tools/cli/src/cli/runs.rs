@@ -1,7 +1,7 @@
 //! Closed-loop runs of the experiment on the machine's cores, shared by `paper` and
 //! `simulate`.
 
-use super::CliError;
+use super::shared::CliError;
 use parakin_runtime::Strategy;
 use parakin_sim::experiment::{RunResult, Scenario};
 use std::io::{IsTerminal, Write as _};

@@ -10,7 +10,7 @@
 use super::compiled::Either;
 use super::desired::Desired;
 use super::runs::{Progress, run_jobs};
-use super::{CliError, SpecArg};
+use super::shared::{CliError, SpecArg};
 use crate::report;
 use parakin_kernel::{Mechanism, MechanismVisitor};
 use parakin_runtime::{ControlConfig, GuardCounts, Strategy};
@@ -295,7 +295,7 @@ pub fn simulate<R: super::Registry>(
             }
         }
     }
-    let mechanism = super::load(text, name)?;
+    let mechanism = super::shared::load(text, name)?;
     let scenario = scenario(&request.scenario, &mechanism, request.payload)?;
     let names = crate::names::Names::of(&mechanism);
     let desired = Desired::choose(&mechanism, request.trajectory.as_deref())?;

@@ -4,7 +4,7 @@
 //! default trajectory (`parakin_model::trajectory`), and `--trajectory FILE` any other.
 
 use super::desired::Desired;
-use super::{CliError, SpecArg};
+use super::shared::{CliError, SpecArg};
 use crate::floats::format_float;
 use crate::limits::{At, LimitScan};
 use crate::names::Names;

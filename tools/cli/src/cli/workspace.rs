@@ -1,7 +1,7 @@
 //! `parakin workspace`: heat maps and a CSV of where the mechanism can go, over slices of
 //! its coordinate ranges (see [`crate::workspace`]), with a summary table on stdout.
 
-use super::{CliError, SpecArg};
+use super::shared::{CliError, SpecArg};
 use crate::plot::write_heat_png;
 use crate::workspace::output::{Axes, slice_figure, write_csv};
 use crate::workspace::slice::{actuator_units, coordinate_units};
@@ -118,7 +118,7 @@ pub fn maps(text: &str, name: &str, request: &Request) -> Result<Maps, CliError>
             request.payload
         )));
     }
-    let mechanism = super::load(text, name)?;
+    let mechanism = super::shared::load(text, name)?;
     let hash = parakin_codegen::emit::spec_hash(text);
     let evaluator: Box<dyn Evaluator + Sync> =
         match parakin_generated::visit_spec(hash, CompiledKernels) {
