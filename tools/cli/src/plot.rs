@@ -11,6 +11,11 @@
 //! ragged). Points with a non-finite coordinate are left out and break the line there. Series are coloured in order from a ten-colour palette (Tableau 10), the same
 //! index the same colour in every panel, so a strategy keeps its colour across panels.
 //!
+//! The line plots are defined here, the heat maps and the drawings of a mechanism
+//! ([`Scene`]) in submodules beside them; all three build on what they share — the error,
+//! the sizes and fonts, the atomic write (`render`) and the PNG backend's wrapper
+//! (`crisp`) — which knows none of them.
+//!
 //! ```no_run
 //! use parakin::plot::{Figure, Panel, Series, write_png};
 //! let t: Vec<f64> = (0..=160).map(|k| k as f64 * 0.1).collect();
@@ -21,20 +26,22 @@
 //! # Ok::<(), parakin::plot::PlotError>(())
 //! ```
 
+mod crisp;
 mod drawing;
 mod heatmap;
+mod render;
 
 pub use drawing::{Drawing, Ink, Point3, Primitive, Scene, View, write_drawing};
 pub use heatmap::{HeatFigure, HeatMap, Scale, write_heat_png};
+pub use render::{MAX_SIZE, MIN_SIZE, PALETTE, PlotError};
 
-use ab_glyph::FontRef;
 use crisp::Crisp;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::FontStyle;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
-use plotters::style::{FontStyle, register_font};
-use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
+use render::{FAMILY, Sizes, draw_error, drawable, faces, padded, validate_size, write_with};
+use std::path::Path;
 
 /// One line: points (`xs[i]`, `ys[i]`) in order, under `name` in the legend.
 #[derive(Debug, Clone, PartialEq)]
@@ -141,147 +148,6 @@ impl Figure {
     }
 }
 
-/// Why a figure could not be written.
-#[derive(Debug, Clone, PartialEq)]
-pub enum PlotError {
-    /// The figure has no panels.
-    NoPanels,
-    /// A heat map's grid is malformed (see [`HeatMap`]).
-    BadGrid {
-        /// Caption of the map.
-        panel: String,
-        /// What is wrong.
-        message: String,
-    },
-    /// A series has different numbers of xs and ys.
-    LengthMismatch {
-        /// Caption of its panel.
-        panel: String,
-        /// Name of the series.
-        series: String,
-        /// Number of xs.
-        xs: usize,
-        /// Number of ys.
-        ys: usize,
-    },
-    /// A panel has no point with both coordinates finite.
-    NoData {
-        /// Caption of the panel.
-        panel: String,
-    },
-    /// A panel's data span a range its axes cannot show: beyond ±f64::MAX once padded,
-    /// or of no length.
-    BadRange {
-        /// Caption of the panel.
-        panel: String,
-    },
-    /// The image size is outside [`MIN_SIZE`]..=[`MAX_SIZE`] pixels per side.
-    BadSize {
-        /// Requested width.
-        width: u32,
-        /// Requested height.
-        height: u32,
-    },
-    /// The path has no file name to write to.
-    BadPath(PathBuf),
-    /// The embedded font could not be loaded.
-    Font,
-    /// Drawing or encoding failed.
-    Draw(String),
-    /// The finished file could not be moved into place.
-    Io {
-        /// Destination.
-        path: PathBuf,
-        /// The system's message.
-        message: String,
-    },
-}
-
-impl core::fmt::Display for PlotError {
-    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-        match self {
-            PlotError::NoPanels => write!(f, "the figure has no panels"),
-            PlotError::BadGrid { panel, message } => {
-                write!(f, "heat map `{panel}`: {message}")
-            }
-            PlotError::LengthMismatch {
-                panel,
-                series,
-                xs,
-                ys,
-            } => write!(
-                f,
-                "series `{series}` of panel `{panel}` has {xs} x values but {ys} y values"
-            ),
-            PlotError::NoData { panel } => {
-                write!(f, "panel `{panel}` has no point with finite coordinates")
-            }
-            PlotError::BadRange { panel } => write!(
-                f,
-                "panel `{panel}`: the data's range is too large or of no length for axes"
-            ),
-            PlotError::BadSize { width, height } => write!(
-                f,
-                "image size {width}×{height} px: each side must be {MIN_SIZE}..={MAX_SIZE} px"
-            ),
-            PlotError::BadPath(p) => write!(f, "cannot write a plot to `{}`", p.display()),
-            PlotError::Font => write!(f, "the embedded DejaVu font could not be loaded"),
-            PlotError::Draw(m) => write!(f, "drawing the plot failed: {m}"),
-            PlotError::Io { path, message } => {
-                write!(f, "cannot write plot {}: {message}", path.display())
-            }
-        }
-    }
-}
-
-impl std::error::Error for PlotError {}
-
-/// The smallest image side, in pixels.
-pub const MIN_SIZE: u32 = 100;
-/// The largest image side, in pixels.
-pub const MAX_SIZE: u32 = 16384;
-
-/// The series colours, in order (Tableau 10).
-pub const PALETTE: [(u8, u8, u8); 10] = [
-    (31, 119, 180),
-    (255, 127, 14),
-    (44, 160, 44),
-    (214, 39, 40),
-    (148, 103, 189),
-    (140, 86, 75),
-    (227, 119, 194),
-    (127, 127, 127),
-    (188, 189, 34),
-    (23, 190, 207),
-];
-
-/// The font family every text of a figure uses; registered from the embedded DejaVu Sans.
-const FAMILY: &str = "sans-serif";
-
-/// The embedded faces, parsed once.
-struct Faces {
-    regular: FontRef<'static>,
-    bold: FontRef<'static>,
-}
-
-/// Parses the embedded fonts and registers them with plotters (which lays text out with
-/// them), once per process.
-fn faces() -> Result<&'static Faces, PlotError> {
-    static FACES: OnceLock<Option<Faces>> = OnceLock::new();
-    FACES
-        .get_or_init(|| {
-            let (regular, bold) = (dejavu::sans::regular(), dejavu::sans::bold());
-            register_font(FAMILY, FontStyle::Normal, regular).ok()?;
-            register_font(FAMILY, FontStyle::Bold, bold).ok()?;
-            Some(Faces {
-                regular: FontRef::try_from_slice(regular).ok()?,
-                bold: FontRef::try_from_slice(bold).ok()?,
-            })
-        })
-        .as_ref()
-        .ok_or(PlotError::Font)
-}
-
 /// Writes `figure` as a `width`×`height` PNG to `path` (whatever its extension). The file
 /// appears only when complete: it is drawn to a temporary file beside it and renamed.
 pub fn write_png(path: &Path, figure: &Figure, width: u32, height: u32) -> Result<(), PlotError> {
@@ -309,49 +175,6 @@ pub fn write_svg(path: &Path, figure: &Figure, width: u32, height: u32) -> Resul
     })
 }
 
-/// Draws to a temporary file with extension `ext` beside `path`, then renames it (the
-/// figure is validated by the caller).
-fn write_with(
-    path: &Path,
-    ext: &str,
-    width: u32,
-    height: u32,
-    draw: impl FnOnce(&Path, (u32, u32)) -> Result<(), PlotError>,
-) -> Result<(), PlotError> {
-    faces()?;
-    path.file_name()
-        .ok_or_else(|| PlotError::BadPath(path.to_path_buf()))?;
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    if !dir.is_dir() {
-        return Err(PlotError::Io {
-            path: path.to_path_buf(),
-            message: format!("no directory {}", dir.display()),
-        });
-    }
-    // The backends choose the format by extension: the temporary name ends in it. The
-    // backend is dropped inside `draw`, so the temporary file is closed when it returns.
-    crate::atomic::write_by(
-        path,
-        ext,
-        |tmp| draw(tmp, (width, height)),
-        |e| PlotError::Io {
-            path: path.to_path_buf(),
-            message: e.to_string(),
-        },
-    )
-}
-
-/// Whether `width`×`height` is a size the writers accept.
-fn validate_size(width: u32, height: u32) -> Result<(), PlotError> {
-    if !(MIN_SIZE..=MAX_SIZE).contains(&width) || !(MIN_SIZE..=MAX_SIZE).contains(&height) {
-        return Err(PlotError::BadSize { width, height });
-    }
-    Ok(())
-}
-
 fn validate(figure: &Figure, width: u32, height: u32) -> Result<(), PlotError> {
     validate_size(width, height)?;
     if figure.panels.is_empty() {
@@ -377,10 +200,6 @@ fn validate(figure: &Figure, width: u32, height: u32) -> Result<(), PlotError> {
     Ok(())
 }
 
-fn draw_error<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> PlotError {
-    PlotError::Draw(e.to_string())
-}
-
 /// The finite points of a series.
 fn finite_points(s: &Series) -> impl Iterator<Item = (f64, f64)> + '_ {
     s.xs.iter()
@@ -398,48 +217,6 @@ fn bounds(panel: &Panel) -> Option<((f64, f64), (f64, f64))> {
             ((xa.min(x), xb.max(x)), (ya.min(y), yb.max(y)))
         }),
     )
-}
-
-/// A range of positive length: padded by `pad` of its span, or around a constant value.
-fn padded(lo: f64, hi: f64, pad: f64) -> (f64, f64) {
-    let span = hi - lo;
-    if span > 1e-12 * lo.abs().max(hi.abs()) && span.is_finite() {
-        (lo - pad * span, hi + pad * span)
-    } else {
-        let half = if lo == 0.0 { 1.0 } else { 0.1 * lo.abs() };
-        (lo - half, hi + half)
-    }
-}
-
-/// Whether plotters can divide `lo..hi` into ticks: finite and of finite positive length
-/// (on an infinite range it does not return).
-fn drawable(lo: f64, hi: f64) -> bool {
-    lo.is_finite() && hi.is_finite() && lo < hi && (hi - lo).is_finite()
-}
-
-/// Pixel sizes of the figure's texts and marks.
-struct Sizes {
-    title: u32,
-    caption: u32,
-    axis: u32,
-    ticks: u32,
-    legend: u32,
-    line: u32,
-}
-
-impl Sizes {
-    fn for_width(width: u32) -> Self {
-        let k = (f64::from(width) / 1200.0).clamp(0.6, 3.0);
-        let px = |base: f64| (base * k).round().max(8.0) as u32;
-        Self {
-            title: px(22.0),
-            caption: px(17.0),
-            axis: px(15.0),
-            ticks: px(13.0),
-            legend: px(14.0),
-            line: px(2.0).clamp(1, 6),
-        }
-    }
 }
 
 fn colour(index: usize) -> RGBColor {
@@ -586,225 +363,10 @@ fn draw_legend<DB: DrawingBackend>(
     Ok(())
 }
 
-/// The PNG backend's wrapper: text and wide lines drawn properly.
-mod crisp {
-    use super::Faces;
-    use ab_glyph::{Font, FontRef, PxScale, ScaleFont, point};
-    use plotters::prelude::DrawingBackend;
-    use plotters::style::text_anchor::{HPos, VPos};
-    use plotters::style::{FontStyle, FontTransform};
-    use plotters_backend::{
-        BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingErrorKind,
-    };
-
-    /// A one-pixel line of one colour, the brush stroke of [`Crisp::draw_path`].
-    struct Thin(BackendColor);
-
-    impl BackendStyle for Thin {
-        fn color(&self) -> BackendColor {
-            self.0
-        }
-    }
-
-    /// A drawing backend that delegates to `inner` but draws text with the embedded faces at
-    /// their proper glyph positions, and wide lines with a square brush.
-    pub(super) struct Crisp<B> {
-        pub(super) inner: B,
-        pub(super) faces: &'static Faces,
-    }
-
-    impl<B: DrawingBackend> Crisp<B> {
-        fn face(&self, style: FontStyle) -> &'static FontRef<'static> {
-            match style {
-                FontStyle::Bold => &self.faces.bold,
-                _ => &self.faces.regular,
-            }
-        }
-    }
-
-    /// Glyphs of `text` laid out on a baseline at the font's ascent (so the box's top is y = 0),
-    /// and the box's width and height in pixels.
-    fn layout(font: &FontRef<'static>, size: f64, text: &str) -> (Vec<ab_glyph::Glyph>, i32, i32) {
-        let scale = PxScale::from(size as f32);
-        let scaled = font.as_scaled(scale);
-        let mut caret = 0.0f32;
-        let mut previous = None;
-        let mut glyphs = Vec::with_capacity(text.len());
-        for c in text.chars() {
-            let id = scaled.glyph_id(c);
-            if let Some(p) = previous {
-                caret += scaled.kern(p, id);
-            }
-            glyphs.push(id.with_scale_and_position(scale, point(caret, scaled.ascent())));
-            caret += scaled.h_advance(id);
-            previous = Some(id);
-        }
-        let height = scaled.ascent() - scaled.descent();
-        (glyphs, caret.ceil() as i32, height.ceil() as i32)
-    }
-
-    impl<B: DrawingBackend> DrawingBackend for Crisp<B> {
-        type ErrorType = B::ErrorType;
-
-        fn get_size(&self) -> (u32, u32) {
-            self.inner.get_size()
-        }
-
-        fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            self.inner.ensure_prepared()
-        }
-
-        fn present(&mut self) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            self.inner.present()
-        }
-
-        fn draw_pixel(
-            &mut self,
-            point: BackendCoord,
-            color: BackendColor,
-        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            self.inner.draw_pixel(point, color)
-        }
-
-        fn draw_line<S: BackendStyle>(
-            &mut self,
-            from: BackendCoord,
-            to: BackendCoord,
-            style: &S,
-        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            if style.stroke_width() <= 1 {
-                self.inner.draw_line(from, to, style)
-            } else {
-                self.draw_path([from, to], style)
-            }
-        }
-
-        fn draw_rect<S: BackendStyle>(
-            &mut self,
-            upper_left: BackendCoord,
-            bottom_right: BackendCoord,
-            style: &S,
-            fill: bool,
-        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            self.inner.draw_rect(upper_left, bottom_right, style, fill)
-        }
-
-        fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
-            &mut self,
-            path: I,
-            style: &S,
-        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            let mut points: Vec<BackendCoord> = path.into_iter().collect();
-            points.dedup();
-            let width = i32::try_from(style.stroke_width()).unwrap_or(1);
-            if width <= 1 {
-                return self.inner.draw_path(points, style);
-            }
-            let brush = Thin(style.color());
-            let low = -(width - 1) / 2;
-            for dx in low..low + width {
-                for dy in low..low + width {
-                    self.inner
-                        .draw_path(points.iter().map(|(x, y)| (x + dx, y + dy)), &brush)?;
-                }
-            }
-            Ok(())
-        }
-
-        fn draw_circle<S: BackendStyle>(
-            &mut self,
-            center: BackendCoord,
-            radius: u32,
-            style: &S,
-            fill: bool,
-        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            self.inner.draw_circle(center, radius, style, fill)
-        }
-
-        fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
-            &mut self,
-            vert: I,
-            style: &S,
-        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            self.inner.fill_polygon(vert, style)
-        }
-
-        fn draw_text<S: BackendTextStyle>(
-            &mut self,
-            text: &str,
-            style: &S,
-            pos: BackendCoord,
-        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            let colour = style.color();
-            if colour.alpha == 0.0 {
-                return Ok(());
-            }
-            let font = self.face(style.style());
-            let (glyphs, width, height) = layout(font, style.size(), text);
-            let dx = match style.anchor().h_pos {
-                HPos::Left => 0,
-                HPos::Right => -width,
-                HPos::Center => -width / 2,
-            };
-            let dy = match style.anchor().v_pos {
-                VPos::Top => 0,
-                VPos::Center => -height / 2,
-                VPos::Bottom => -height,
-            };
-            let transform = style.transform();
-            for glyph in glyphs {
-                let Some(outline) = font.outline_glyph(glyph) else {
-                    continue;
-                };
-                let bounds = outline.px_bounds();
-                let (x0, y0) = (bounds.min.x as i32 + dx, bounds.min.y as i32 + dy);
-                let mut coverage = Vec::new();
-                outline.draw(|x, y, c| coverage.push((x as i32, y as i32, c)));
-                for (x, y, c) in coverage {
-                    let (tx, ty) = rotate(&transform, x0 + x, y0 + y);
-                    let ink = BackendColor {
-                        alpha: colour.alpha * f64::from(c.clamp(0.0, 1.0)),
-                        rgb: colour.rgb,
-                    };
-                    self.inner.draw_pixel((pos.0 + tx, pos.1 + ty), ink)?;
-                }
-            }
-            Ok(())
-        }
-
-        fn estimate_text_size<S: BackendTextStyle>(
-            &self,
-            text: &str,
-            style: &S,
-        ) -> Result<(u32, u32), DrawingErrorKind<B::ErrorType>> {
-            let (_, width, height) = layout(self.face(style.style()), style.size(), text);
-            Ok((width.max(0) as u32, height.max(0) as u32))
-        }
-
-        fn blit_bitmap(
-            &mut self,
-            pos: BackendCoord,
-            size: (u32, u32),
-            src: &[u8],
-        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            self.inner.blit_bitmap(pos, size, src)
-        }
-    }
-
-    /// A text transform applied to a pixel offset from the text's anchor.
-    fn rotate(transform: &FontTransform, x: i32, y: i32) -> (i32, i32) {
-        match transform {
-            FontTransform::None => (x, y),
-            FontTransform::Rotate90 => (-y, x),
-            FontTransform::Rotate180 => (-x, -y),
-            FontTransform::Rotate270 => (y, -x),
-        }
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::path::PathBuf;
 
     fn temp_dir(name: &str) -> PathBuf {
         let dir = std::env::temp_dir().join(format!("parakin-plot-{name}-{}", std::process::id()));

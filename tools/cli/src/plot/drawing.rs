@@ -3,8 +3,8 @@
 //! scale on both axes, as PNG or SVG. What the primitives are — bodies, limbs, frames —
 //! is the caller's ([`crate::draw`]); this module only draws them.
 
-use super::{FAMILY, PlotError, Sizes, draw_error, faces, validate_size, write_with};
-use crate::plot::crisp::Crisp;
+use super::crisp::Crisp;
+use super::render::{FAMILY, PlotError, Sizes, draw_error, faces, validate_size, write_with};
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;

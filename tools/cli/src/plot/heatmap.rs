@@ -24,7 +24,7 @@
 //! ```
 
 use super::crisp::Crisp;
-use super::{
+use super::render::{
     FAMILY, PlotError, Sizes, draw_error, drawable, faces, padded, validate_size, write_with,
 };
 use plotters::coord::Shift;
