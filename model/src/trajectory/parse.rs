@@ -6,14 +6,14 @@ use std::collections::HashMap;
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::Trajectory;
 use super::motion::{Motion, Sinusoid, Waypoints};
+use super::whole::{Trajectory, coordinate_names};
 use crate::diagnostic::{Diags, Source, Span};
 use crate::expr;
+use crate::mechanism::{Coordinate, Mechanism};
 use crate::raw::{self, SStr, SVal, SVec, Value};
 use crate::resolve::{map_span, text_base};
 use crate::suggest;
-use crate::{Coordinate, Mechanism};
 
 /// The whole trajectory file.
 #[derive(Debug, Deserialize)]
@@ -139,7 +139,7 @@ impl Resolver<'_, '_, '_> {
         };
         ok.then(|| Trajectory {
             duration,
-            names: super::coordinate_names(self.mechanism),
+            names: coordinate_names(self.mechanism),
             motions,
         })
     }
