@@ -60,4 +60,4 @@ pub use parakin_distribution as distribution;
 pub use parakin_kernel::{Mechanism, Role};
 pub use plan::{Plan, PlanGuard, Planner};
 pub use rng::SplitMix64;
-pub use state::State;
+pub use state::{SeededStates, State};

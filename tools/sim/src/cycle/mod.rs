@@ -22,7 +22,7 @@ pub use interpreted::{InterpretedCycle, TapeKernel};
 
 pub use parakin_runtime::{KernelCycle, kernel_cycle};
 
-use parakin_runtime::{Planner, State};
+use parakin_runtime::{Planner, SeededStates, State};
 
 /// The reference robot's kernel cycle type.
 pub type ReferenceCycle = KernelCycle<
@@ -40,24 +40,14 @@ pub type ReferencePlanner = Planner<
     { parakin_generated::three_platform::REDUNDANT },
 >;
 
-/// `count` seeded states of a mechanism with coordinate ranges `ranges`: q uniform in the
-/// ranges, q̇ in ±0.5 and q̈ in ±1 per component (the benchmarks' and `parakin bench`'s
-/// inputs; the same seed gives the same states on every platform).
+/// The first `count` [`SeededStates`] of a mechanism with coordinate ranges `ranges` from
+/// `seed` (the benchmarks' and `parakin bench`'s inputs).
 pub fn seeded_states<const N: usize>(
     ranges: &[[f64; 2]; N],
     seed: u64,
     count: usize,
 ) -> Vec<State<N>> {
-    let mut rng = parakin_runtime::SplitMix64::new(seed);
-    (0..count)
-        .map(|_| {
-            // `map` calls in index order: one draw per coordinate, q₀ first.
-            let q = ranges.map(|[lo, hi]| lo + (hi - lo) * rng.uniform());
-            let qd = core::array::from_fn(|_| rng.uniform() - 0.5);
-            let qdd = core::array::from_fn(|_| 2.0 * rng.uniform() - 1.0);
-            State { q, qd, qdd }
-        })
-        .collect()
+    SeededStates::new(ranges, seed).take(count).collect()
 }
 
 #[cfg(test)]
