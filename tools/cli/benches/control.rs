@@ -5,10 +5,8 @@
 //!
 //! `cargo bench -p parakin --bench control`
 
-mod common;
-
-use common::{criterion, measuring};
 use criterion::Criterion;
+use parakin_bench_support::{Run, STATES, measuring};
 use parakin_generated::Mechanism as _;
 use parakin_generated::three_platform::{ACTUATORS, DOF, PARAMETERS, ThreePlatform};
 use parakin_runtime::{ControlConfig, Controller, HybridController, Planner, Strategy};
@@ -25,7 +23,7 @@ fn control(c: &mut Criterion) {
     let trajectory = SwingTrajectory::default();
     // Desired states along the swing and their plans; the measurement of a plant started
     // on the first of them.
-    let samples: Vec<State<DOF>> = (0..common::STATES)
+    let samples: Vec<State<DOF>> = (0..STATES)
         .map(|k| trajectory.sample(0.37 + 1.93 * k as f64))
         .collect();
     let plans: Vec<_> = samples
@@ -96,7 +94,7 @@ fn control(c: &mut Criterion) {
 }
 
 fn main() {
-    let mut c = criterion();
+    let mut c = Run::start(env!("CARGO_TARGET_TMPDIR")).criterion();
     control(&mut c);
     c.final_summary();
     if measuring() {

@@ -7,9 +7,10 @@
 
 mod common;
 
-use common::{criterion, print_ratios, states};
+use common::states;
 use criterion::Criterion;
 use nalgebra::{DMatrix, DVector};
+use parakin_bench_support::Run;
 use parakin_generated::Mechanism as _;
 use parakin_generated::three_platform::{ACTUATORS, DOF, ThreePlatform};
 use parakin_runtime::distribution::{
@@ -19,7 +20,6 @@ use parakin_runtime::distribution::{
 use parakin_sim::cycle::{ReferenceCycle, ReferencePlanner, kernel_cycle};
 use std::cell::Cell;
 use std::hint::black_box;
-use std::time::SystemTime;
 
 const R: usize = ACTUATORS - DOF;
 const FUNCTIONS: [&str; 3] = ["fixed", "slices", "nalgebra"];
@@ -253,9 +253,9 @@ fn distribution(c: &mut Criterion) {
 }
 
 fn main() {
-    let since = SystemTime::now();
-    let mut c = criterion();
+    let run = Run::start(env!("CARGO_TARGET_TMPDIR"));
+    let mut c = run.criterion();
     distribution(&mut c);
     c.final_summary();
-    print_ratios("distribution", &GROUPS, &FUNCTIONS, since);
+    run.print_ratios("distribution", &GROUPS, &FUNCTIONS);
 }

@@ -6,8 +6,9 @@
 
 mod common;
 
-use common::{criterion, states};
+use common::states;
 use criterion::Criterion;
+use parakin_bench_support::Run;
 use parakin_generated::Mechanism as _;
 use parakin_generated::three_platform::{ACTUATORS, DOF, PARAMETERS, ThreePlatform};
 use parakin_runtime::{FkOptions, ForwardKinematics};
@@ -57,7 +58,7 @@ fn forward_kinematics(c: &mut Criterion) {
 }
 
 fn main() {
-    let mut c = criterion();
+    let mut c = Run::start(env!("CARGO_TARGET_TMPDIR")).criterion();
     forward_kinematics(&mut c);
     c.final_summary();
 }

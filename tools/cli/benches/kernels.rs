@@ -8,8 +8,9 @@
 
 mod common;
 
-use common::{criterion, dynamic_states, print_ratios, states};
+use common::states;
 use criterion::Criterion;
+use parakin_bench_support::Run;
 use parakin_codegen::derive::{KernelSet, kernel_set};
 use parakin_codegen::symbolic::Inputs;
 use parakin_generated::Mechanism as _;
@@ -19,9 +20,16 @@ use parakin_sim::cycle::{
     InterpretedCycle, ReferenceCycle, ReferencePlanner, TapeKernel, kernel_cycle,
 };
 use std::hint::black_box;
-use std::time::SystemTime;
 
 const FUNCTIONS: [&str; 3] = ["generated", "interpreted", "nalgebra_fd"];
+
+/// The seeded states as vectors, for the interpreted and nalgebra baselines.
+fn dynamic_states() -> Vec<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    states()
+        .iter()
+        .map(|s| (s.q.to_vec(), s.qd.to_vec(), s.qdd.to_vec()))
+        .collect()
+}
 
 /// (group, the kernels of the set it evaluates).
 const GROUPS: [(&str, &[&str]); 8] = [
@@ -210,11 +218,11 @@ fn kernels(c: &mut Criterion) {
 }
 
 fn main() {
-    let since = SystemTime::now();
-    let mut c = criterion();
+    let run = Run::start(env!("CARGO_TARGET_TMPDIR"));
+    let mut c = run.criterion();
     kernels(&mut c);
     c.final_summary();
     let mut groups: Vec<&str> = GROUPS.iter().map(|(g, _)| *g).collect();
     groups.push("kernel_cycle");
-    print_ratios("kernels", &groups, &FUNCTIONS, since);
+    run.print_ratios("kernels", &groups, &FUNCTIONS);
 }

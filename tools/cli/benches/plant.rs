@@ -5,10 +5,8 @@
 //!
 //! `cargo bench -p parakin --bench plant`
 
-mod common;
-
-use common::criterion;
 use criterion::{BatchSize, Criterion};
+use parakin_bench_support::Run;
 use parakin_generated::three_platform::{ACTUATORS, DOF, PARAMETERS, ThreePlatform};
 use parakin_runtime::{ControlConfig, Planner, Strategy};
 use parakin_sim::experiment::{RunOptions, Scenario, run_reference};
@@ -64,7 +62,7 @@ fn plant(c: &mut Criterion) {
 }
 
 fn main() {
-    let mut c = criterion();
+    let mut c = Run::start(env!("CARGO_TARGET_TMPDIR")).criterion();
     plant(&mut c);
     c.final_summary();
 }
