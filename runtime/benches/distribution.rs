@@ -3,21 +3,23 @@
 //! form the interpreter uses with run-time dimensions (`slices`), and nalgebra's dynamic
 //! factorisations (`nalgebra`: LU for f_nr and K_c, Cholesky for f_r and K_sync).
 //!
-//! `cargo bench -p parakin --bench distribution`
+//! It measures `parakin-distribution` from `parakin-runtime`, which re-exports it, because
+//! its inputs are the planner's kernel cycles at the seeded states (`Planner`,
+//! `kernel_cycle`, `SeededStates`), which a bench of the distribution crate could not reach
+//! without a dev-dependency on the crate that depends on it.
+//!
+//! `cargo bench -p parakin-runtime --bench distribution`
 
-mod common;
-
-use common::states;
 use criterion::Criterion;
 use nalgebra::{DMatrix, DVector};
-use parakin_bench_support::Run;
+use parakin_bench_support::{Run, SEED, STATES};
 use parakin_generated::Mechanism as _;
-use parakin_generated::three_platform::{ACTUATORS, DOF, ThreePlatform};
+use parakin_generated::three_platform::{ACTUATORS, DOF, PARAMETERS, ThreePlatform};
 use parakin_runtime::distribution::{
     Dims, DistributionSettings, Distributor, clip_to_limits, coordination_matrix,
     minimum_norm_forces, non_redundant_and_coordination, non_redundant_forces, synchronous_gain,
 };
-use parakin_sim::cycle::{ReferenceCycle, ReferencePlanner, kernel_cycle};
+use parakin_runtime::{KernelCycle, Planner, SeededStates, kernel_cycle};
 use std::cell::Cell;
 use std::hint::black_box;
 
@@ -73,15 +75,16 @@ fn nalgebra_ksync(kc: &DMatrix<f64>) -> Option<DMatrix<f64>> {
 }
 
 fn distribution(c: &mut Criterion) {
-    let planner = ReferencePlanner::new().expect("reference partition");
+    let planner = Planner::<ThreePlatform, DOF, ACTUATORS, PARAMETERS, R>::new()
+        .expect("reference partition");
     let d: Distributor<DOF, ACTUATORS, R> = planner.distributor;
     let (position, force) = (d.partition.position, d.partition.force);
     let settings = DistributionSettings::default();
-    let inputs: Vec<Input> = states()
-        .iter()
+    let inputs: Vec<Input> = SeededStates::new(&ThreePlatform::RANGES, SEED)
+        .take(STATES)
         .map(|s| {
-            let mut k = ReferenceCycle::zeros();
-            kernel_cycle(&planner, s, &mut k).expect("regular states");
+            let mut k = KernelCycle::zeros();
+            kernel_cycle(&planner, &s, &mut k).expect("regular states");
             Input {
                 jr: k.jr,
                 tau: k.tau_req,
