@@ -4,7 +4,11 @@
 //! differences, `parakin_sim::cycle::naive`). After the run the ratios to `generated` are
 //! printed from criterion's estimates.
 //!
-//! `cargo bench -p parakin --bench kernels`
+//! It sits beside its baselines: the interpreted tapes and the naive model are this crate's,
+//! and a bench of `parakin-generated` could not reach them without a dev-dependency on this
+//! crate, which depends on it.
+//!
+//! `cargo bench -p parakin-sim --bench kernels`
 
 mod common;
 

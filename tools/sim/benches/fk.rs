@@ -2,7 +2,10 @@
 //! previous 1 ms period's q along the swing (the control-loop case, target ≤ 2 µs) and from
 //! home at seeded random states of the workspace.
 //!
-//! `cargo bench -p parakin --bench fk`
+//! It measures `parakin-runtime` from this crate because the control-loop case's inputs are
+//! samples of this crate's swing trajectory.
+//!
+//! `cargo bench -p parakin-sim --bench fk`
 
 mod common;
 

@@ -3,7 +3,7 @@
 //! and G at every RK4 stage (the default) and once per substep; and one whole experiment
 //! run of one strategy (t = −1…16 s: 17 000 control cycles and plant steps).
 //!
-//! `cargo bench -p parakin --bench plant`
+//! `cargo bench -p parakin-sim --bench plant`
 
 use criterion::{BatchSize, Criterion};
 use parakin_bench_support::Run;

@@ -3,7 +3,10 @@
 //! cycle's set plus J̇_r·q̇ and the clipping, as the experiment runs it) followed by the
 //! update — and, for comparison, `kernel_cycle` followed by the update.
 //!
-//! `cargo bench -p parakin --bench control`
+//! It measures `parakin-runtime` from this crate because its inputs are this crate's: the
+//! desired states along the swing trajectory, and the measurement and drives of a plant.
+//!
+//! `cargo bench -p parakin-sim --bench control`
 
 use criterion::Criterion;
 use parakin_bench_support::{Run, STATES, measuring};
