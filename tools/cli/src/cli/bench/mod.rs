@@ -10,7 +10,12 @@
 //! as baselines. With `--spec` no compiled kernels exist for the spec in this binary, so the
 //! interpreted tapes are timed (and the naive baseline beside them).
 
+mod machine;
+mod timer;
+mod workspace_slice;
+
 use super::{CliError, SpecArg};
+use machine::Machine;
 use parakin_codegen::derive::kernel_set;
 use parakin_codegen::symbolic::Inputs;
 use parakin_generated::Mechanism as _;
@@ -32,7 +37,9 @@ use parakin_sim::plant::Plant;
 use parakin_sim::trajectory::{State, SwingTrajectory, Trajectory};
 use serde_json::{Map, Value, json};
 use std::hint::black_box;
-use std::time::{Duration, Instant};
+use std::time::Instant;
+use timer::{Job, Timer, median};
+use workspace_slice::WORKSPACE_GRID;
 
 /// Arguments of `parakin bench`.
 #[derive(Debug, clap::Args)]
@@ -52,86 +59,6 @@ const R: usize = ACTUATORS - DOF;
 const SEED: u64 = 0x5eed;
 /// States the inputs cycle through (a power of two).
 const STATES: usize = 8;
-
-/// The timer: `batches` batches of about `batch` each after a calibration.
-#[derive(Debug, Clone, Copy)]
-struct Timer {
-    batches: usize,
-    batch: Duration,
-}
-
-impl Timer {
-    fn new(quick: bool) -> Self {
-        if quick {
-            Self {
-                batches: 5,
-                batch: Duration::from_micros(400),
-            }
-        } else {
-            Self {
-                batches: 11,
-                batch: Duration::from_millis(6),
-            }
-        }
-    }
-
-    /// The iterations of `f` that take about one batch (this also warms it up).
-    fn calibrate(&self, f: &mut Job<'_>) -> u64 {
-        let mut iterations = 1u64;
-        loop {
-            let elapsed = run_batch(f, iterations);
-            if elapsed >= self.batch || iterations >= 1 << 32 {
-                return iterations;
-            }
-            let grow = if elapsed.is_zero() {
-                16.0
-            } else {
-                (self.batch.as_secs_f64() / elapsed.as_secs_f64()).min(16.0)
-            };
-            iterations = ((iterations as f64 * grow * 1.05).ceil() as u64).max(iterations + 1);
-        }
-    }
-
-    /// Median ns per call of every job. The batches go round-robin over the jobs, so that
-    /// a disturbance of the machine (other processes) falls on all of them alike.
-    fn measure(&self, jobs: &mut [Job<'_>]) -> Vec<f64> {
-        let iterations: Vec<u64> = jobs.iter_mut().map(|f| self.calibrate(f)).collect();
-        let mut samples = vec![Vec::with_capacity(self.batches); jobs.len()];
-        for _ in 0..self.batches {
-            for ((f, &n), s) in jobs.iter_mut().zip(&iterations).zip(&mut samples) {
-                let elapsed = run_batch(f, n);
-                s.push(elapsed.as_nanos() as f64 / n as f64);
-            }
-        }
-        samples.iter_mut().map(|s| median(s)).collect()
-    }
-}
-
-/// One timed call: a closure over its inputs and outputs.
-type Job<'a> = Box<dyn FnMut() + 'a>;
-
-fn run_batch(f: &mut Job<'_>, iterations: u64) -> Duration {
-    let start = Instant::now();
-    for _ in 0..iterations {
-        f();
-    }
-    start.elapsed()
-}
-
-/// The median of `v` (sorted here); NaN for none.
-fn median(v: &mut [f64]) -> f64 {
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    // The two middle values, the same one for an odd count.
-    let (Some(&lower), Some(&upper)) = (v.get(n.saturating_sub(1) / 2), v.get(n / 2)) else {
-        return f64::NAN;
-    };
-    if n % 2 == 1 {
-        upper
-    } else {
-        0.5 * (lower + upper)
-    }
-}
 
 /// One row of the kernel table.
 #[derive(Debug, Clone)]
@@ -680,38 +607,6 @@ fn identification_run() -> Result<f64, CliError> {
     Ok(median(&mut seconds))
 }
 
-/// The machine: CPU model, logical CPUs, today's date (UTC).
-fn machine() -> (String, usize, String) {
-    let cpu = std::fs::read_to_string("/proc/cpuinfo")
-        .ok()
-        .and_then(|t| {
-            t.lines()
-                .find(|l| l.starts_with("model name"))
-                .and_then(|l| l.split(':').nth(1))
-                .map(|s| s.trim().to_string())
-        })
-        .unwrap_or_else(|| "unknown CPU".into());
-    let cpus = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let days = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map_or(0, |d| d.as_secs() / 86_400) as i64;
-    (cpu, cpus, civil_date(days))
-}
-
-/// Days since 1970-01-01 → `YYYY-MM-DD` (H. Hinnant's algorithm).
-fn civil_date(days: i64) -> String {
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    format!("{y:04}-{m:02}-{d:02}")
-}
-
 fn ns_text(ns: Option<f64>) -> String {
     match ns {
         None => "—".into(),
@@ -744,7 +639,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let module = parakin_codegen::emit::generate_from(&mechanism, &set, &text, &name)
         .map_err(|e| CliError::Message(e.to_string()))?;
     let codegen_s = codegen_start.elapsed().as_secs_f64();
-    let workspace_s = workspace_slice_seconds(&mechanism, compiled, args.quick)?;
+    let workspace_s = workspace_slice::seconds(&mechanism, compiled, args.quick)?;
     let operations = |key: &str| -> Option<usize> {
         let names: Vec<String> = module
             .operation_counts
@@ -883,7 +778,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         .iter()
         .find(|r| r.key == "kernel_cycle")
         .ok_or_else(|| CliError::Message("no kernel cycle row".into()))?;
-    let (cpu, cpus, date) = machine();
+    let Machine { cpu, cpus, date } = Machine::this();
     if args.json {
         let column = |f: &dyn Fn(&Row) -> Option<f64>| -> Value {
             let mut m = Map::new();
@@ -1081,61 +976,4 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         );
     }
     Ok(())
-}
-
-/// Grid points per coordinate of the timed workspace slice.
-const WORKSPACE_GRID: usize = 100;
-
-/// Seconds to map one [`WORKSPACE_GRID`]² slice of the first two coordinates, no payload,
-/// on rayon's global pool (the machine's cores): the median of 5 runs (3 with `quick`).
-fn workspace_slice_seconds(
-    mechanism: &parakin_model::Mechanism,
-    compiled: bool,
-    quick: bool,
-) -> Result<f64, CliError> {
-    use crate::workspace::{Pair, Probe, SliceMap};
-    let evaluator: Box<dyn parakin_sim::evaluator::Evaluator + Sync> = if compiled {
-        Box::new(parakin_sim::evaluator::Reference::default())
-    } else {
-        Box::new(parakin_sim::evaluator::Interpreted::new(mechanism.clone()))
-    };
-    if mechanism.dof() < 2 {
-        return Ok(f64::NAN);
-    }
-    let probe = Probe::new(evaluator.as_ref(), None);
-    let ranges: Vec<[f64; 2]> = mechanism.coordinates.iter().map(|c| c.range).collect();
-    let home = mechanism.home();
-    let pair = Pair {
-        first: 0,
-        second: 1,
-    };
-    let mut times: Vec<f64> = (0..if quick { 3 } else { 5 })
-        .map(|_| {
-            let done = std::sync::atomic::AtomicUsize::new(0);
-            let start = Instant::now();
-            let map = SliceMap::compute(&probe, pair, &ranges, &home, WORKSPACE_GRID, &done)?;
-            let seconds = start.elapsed().as_secs_f64();
-            black_box(map);
-            Ok(seconds)
-        })
-        .collect::<Result<_, String>>()?;
-    Ok(median(&mut times))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn civil_dates() {
-        assert_eq!(civil_date(0), "1970-01-01");
-        assert_eq!(civil_date(19_723), "2024-01-01");
-        assert_eq!(civil_date(11_016), "2000-02-29");
-    }
-
-    #[test]
-    fn medians() {
-        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
-        assert_eq!(median(&mut [4.0, 1.0, 2.0, 3.0]), 2.5);
-    }
 }

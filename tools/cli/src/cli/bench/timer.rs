@@ -1,0 +1,99 @@
+//! The timer of `parakin bench`: each job's iterations calibrated to about one batch, then
+//! batches round-robin over all the jobs, and the median of each job's batches.
+
+use std::time::{Duration, Instant};
+
+/// One timed call: a closure over its inputs and outputs.
+pub(super) type Job<'a> = Box<dyn FnMut() + 'a>;
+
+/// The timer: `batches` batches of about `batch` each after a calibration.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Timer {
+    /// Batches per job.
+    pub(super) batches: usize,
+    /// The duration a batch is calibrated to.
+    pub(super) batch: Duration,
+}
+
+impl Timer {
+    /// The full budget, or a much shorter one with `quick`.
+    pub(super) fn new(quick: bool) -> Self {
+        if quick {
+            Self {
+                batches: 5,
+                batch: Duration::from_micros(400),
+            }
+        } else {
+            Self {
+                batches: 11,
+                batch: Duration::from_millis(6),
+            }
+        }
+    }
+
+    /// The iterations of `f` that take about one batch (this also warms it up).
+    fn calibrate(&self, f: &mut Job<'_>) -> u64 {
+        let mut iterations = 1u64;
+        loop {
+            let elapsed = run_batch(f, iterations);
+            if elapsed >= self.batch || iterations >= 1 << 32 {
+                return iterations;
+            }
+            let grow = if elapsed.is_zero() {
+                16.0
+            } else {
+                (self.batch.as_secs_f64() / elapsed.as_secs_f64()).min(16.0)
+            };
+            iterations = ((iterations as f64 * grow * 1.05).ceil() as u64).max(iterations + 1);
+        }
+    }
+
+    /// Median ns per call of every job. The batches go round-robin over the jobs, so that
+    /// a disturbance of the machine (other processes) falls on all of them alike.
+    pub(super) fn measure(&self, jobs: &mut [Job<'_>]) -> Vec<f64> {
+        let iterations: Vec<u64> = jobs.iter_mut().map(|f| self.calibrate(f)).collect();
+        let mut samples = vec![Vec::with_capacity(self.batches); jobs.len()];
+        for _ in 0..self.batches {
+            for ((f, &n), s) in jobs.iter_mut().zip(&iterations).zip(&mut samples) {
+                let elapsed = run_batch(f, n);
+                s.push(elapsed.as_nanos() as f64 / n as f64);
+            }
+        }
+        samples.iter_mut().map(|s| median(s)).collect()
+    }
+}
+
+fn run_batch(f: &mut Job<'_>, iterations: u64) -> Duration {
+    let start = Instant::now();
+    for _ in 0..iterations {
+        f();
+    }
+    start.elapsed()
+}
+
+/// The median of `v` (sorted here); NaN for none.
+pub(super) fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    // The two middle values, the same one for an odd count.
+    let (Some(&lower), Some(&upper)) = (v.get(n.saturating_sub(1) / 2), v.get(n / 2)) else {
+        return f64::NAN;
+    };
+    if n % 2 == 1 {
+        upper
+    } else {
+        0.5 * (lower + upper)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn medians() {
+        assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+        assert_eq!(median(&mut [4.0, 1.0, 2.0, 3.0]), 2.5);
+        assert!(median(&mut []).is_nan());
+    }
+}
