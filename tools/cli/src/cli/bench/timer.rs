@@ -1,10 +1,22 @@
 //! The timer of `parakin bench`: each job's iterations calibrated to about one batch, then
 //! batches round-robin over all the jobs, and the median of each job's batches.
 
+use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 /// One timed call: a closure over its inputs and outputs.
 pub(super) type Job<'a> = Box<dyn FnMut() + 'a>;
+
+/// A job that calls `f` on each of `inputs` in turn, round and round, the input behind
+/// `black_box`.
+pub(super) fn cycling<'a, T>(inputs: &'a [T], mut f: impl FnMut(&'a T) + 'a) -> Job<'a> {
+    let mut inputs = inputs.iter().cycle();
+    Box::new(move || {
+        if let Some(input) = inputs.next() {
+            f(black_box(input));
+        }
+    })
+}
 
 /// The timer: `batches` batches of about `batch` each after a calibration.
 #[derive(Debug, Clone, Copy)]
@@ -95,5 +107,16 @@ mod tests {
         assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
         assert_eq!(median(&mut [4.0, 1.0, 2.0, 3.0]), 2.5);
         assert!(median(&mut []).is_nan());
+    }
+
+    #[test]
+    fn a_cycling_job_goes_round_its_inputs() {
+        let seen = std::cell::RefCell::new(Vec::new());
+        let mut job = cycling(&[1, 2, 3], |x| seen.borrow_mut().push(*x));
+        for _ in 0..5 {
+            job();
+        }
+        drop(job);
+        assert_eq!(seen.into_inner(), [1, 2, 3, 1, 2]);
     }
 }

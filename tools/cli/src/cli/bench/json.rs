@@ -1,0 +1,102 @@
+//! The JSON rendering of a [`Report`] (`parakin bench --json`): one object with the
+//! primary figures, each column's, the operation counts, the ratios and the control table.
+
+use super::control::Control;
+use super::report::Report;
+use super::rows::KernelTimes;
+use parakin_runtime::Strategy;
+use serde_json::{Value, json};
+
+/// The report as one JSON object.
+pub(super) fn report(r: &Report) -> Value {
+    let cycle = &r.kernels.cycle;
+    let mut fields: Vec<(&str, Value)> = vec![
+        ("mechanism", json!(r.mechanism)),
+        ("spec", json!(r.spec)),
+        ("implementation", json!(r.implementation())),
+        ("kernel_cycle_ns", json!(r.primary(cycle))),
+        ("kernels", column(r, |k| r.primary(k))),
+        ("operation_counts", operation_counts(r)),
+        (
+            "interpreted",
+            json!({
+                "kernel_cycle_ns": cycle.interpreted,
+                "kernels": column(r, |k| k.interpreted),
+            }),
+        ),
+        (
+            "naive",
+            json!({
+                "kernel_cycle_ns": cycle.naive,
+                "kernels": column(r, |k| k.naive),
+            }),
+        ),
+        ("codegen_s", json!(r.codegen_s)),
+        ("workspace_slice_s", json!(r.workspace_slice_s)),
+        ("quick", json!(r.quick)),
+        (
+            "machine",
+            json!({ "cpu": r.machine.cpu, "cpus": r.machine.cpus, "date": r.machine.date }),
+        ),
+    ];
+    if r.compiled {
+        fields.push(("ratios", ratios(r)));
+    }
+    if let Some(c) = &r.control {
+        fields.push(("control", control(c)));
+    }
+    Value::Object(fields.into_iter().map(|(k, v)| (k.into(), v)).collect())
+}
+
+/// A column's figures by row key, for the rows above the kernel cycle that have one.
+fn column(r: &Report, figure: impl Fn(&KernelTimes) -> Option<f64>) -> Value {
+    Value::Object(
+        r.kernels
+            .parts
+            .iter()
+            .filter_map(|k| figure(k).map(|v| (k.row.key().into(), json!(v))))
+            .collect(),
+    )
+}
+
+/// The operations after CSE by row key, for every row with kernels.
+fn operation_counts(r: &Report) -> Value {
+    Value::Object(
+        r.kernels
+            .rows()
+            .filter_map(|k| k.operations.map(|o| (k.row.key().into(), json!(o))))
+            .collect(),
+    )
+}
+
+/// The baselines over the compiled kernels, per row and for the kernel cycle.
+fn ratios(r: &Report) -> Value {
+    let cycle = &r.kernels.cycle;
+    json!({
+        "interpreted_over_generated": column(r, KernelTimes::interpreted_over_generated),
+        "naive_over_generated": column(r, KernelTimes::naive_over_generated),
+        "kernel_cycle": {
+            "interpreted_over_generated": cycle.interpreted_over_generated(),
+            "naive_over_generated": cycle.naive_over_generated(),
+        },
+    })
+}
+
+/// The control table: per strategy, and the single figures.
+fn control(c: &Control) -> Value {
+    let per = |v: &[(Strategy, f64)]| -> Value {
+        Value::Object(
+            v.iter()
+                .map(|(s, ns)| (s.key().to_string(), json!(ns)))
+                .collect(),
+        )
+    };
+    json!({
+        "update_ns": per(&c.updates),
+        "control_cycle_ns": per(&c.cycles),
+        "plant_step_ns": c.plant_step,
+        "forward_kinematics_ns": c.forward_kinematics,
+        "experiment_run_s": c.experiment.map(|(_, s)| s),
+        "identification_s": c.identification,
+    })
+}
