@@ -7,7 +7,7 @@
 //! [`Tuning::of`].
 
 use super::compiled::Either;
-use super::{CliError, SpecArg};
+use super::shared::{CliError, SpecArg};
 use crate::jit::abi::Tuning;
 use parakin_kernel::{Mechanism, MechanismVisitor, Role};
 use parakin_runtime::AxisGains;
@@ -52,7 +52,7 @@ pub fn tuning<R: super::Registry>(
             "--period {period} is not a positive number of seconds"
         )));
     }
-    super::load(text, name)?;
+    super::shared::load(text, name)?;
     let hash = parakin_codegen::emit::spec_hash(text);
     let tuning = match Either::<R>::visit(hash, Tune { period, delay }) {
         Some(tuning) => tuning?,

@@ -2,12 +2,16 @@
 //! previous 1 ms period's q along the swing (the control-loop case, target ≤ 2 µs) and from
 //! home at seeded random states of the workspace.
 //!
-//! `cargo bench -p parakin --bench fk`
+//! It measures `parakin-runtime` from this crate because the control-loop case's inputs are
+//! samples of this crate's swing trajectory.
+//!
+//! `cargo bench -p parakin-sim --bench fk`
 
 mod common;
 
-use common::{criterion, states};
+use common::states;
 use criterion::Criterion;
+use parakin_bench_support::Run;
 use parakin_generated::Mechanism as _;
 use parakin_generated::three_platform::{ACTUATORS, DOF, PARAMETERS, ThreePlatform};
 use parakin_runtime::{FkOptions, ForwardKinematics};
@@ -57,7 +61,7 @@ fn forward_kinematics(c: &mut Criterion) {
 }
 
 fn main() {
-    let mut c = criterion();
+    let mut c = Run::start(env!("CARGO_TARGET_TMPDIR")).criterion();
     forward_kinematics(&mut c);
     c.final_summary();
 }

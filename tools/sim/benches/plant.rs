@@ -4,12 +4,10 @@
 //! stage; and one whole experiment run of one strategy (t = −1…16 s: 17 000 control cycles
 //! and plant steps).
 //!
-//! `cargo bench -p parakin --bench plant`
+//! `cargo bench -p parakin-sim --bench plant`
 
-mod common;
-
-use common::criterion;
 use criterion::{BatchSize, Criterion};
+use parakin_bench_support::Run;
 use parakin_generated::three_platform::{ACTUATORS, DOF, PARAMETERS, ThreePlatform};
 use parakin_runtime::{ControlConfig, Planner, Strategy};
 use parakin_sim::experiment::{RunOptions, Scenario, run_reference};
@@ -67,7 +65,7 @@ fn plant(c: &mut Criterion) {
 }
 
 fn main() {
-    let mut c = criterion();
+    let mut c = Run::start(env!("CARGO_TARGET_TMPDIR")).criterion();
     plant(&mut c);
     c.final_summary();
 }

@@ -1,0 +1,100 @@
+//! `parakin bench`: a quick timing of the kernels, the kernel cycle, the controllers and the
+//! plant, with the baselines beside them, as a Markdown table (the tables of
+//! docs/performance.md) or JSON.
+//!
+//! Each figure is the median over batches of the mean time per call within a batch, with
+//! the inputs cycling through seeded states and `std::hint::black_box` around inputs and
+//! outputs. Without `--spec` the compiled reference kernels are timed, with the same
+//! expression graph interpreted at run time (tapes with preallocated registers) and a
+//! straightforward nalgebra + finite-difference implementation ([`parakin_sim::cycle::naive`])
+//! as baselines. With `--spec` no compiled kernels exist for the spec in this binary, so the
+//! interpreted tapes are timed (and the naive baseline beside them).
+//!
+//! The steps, one module each: the jobs' [`inputs`]; the jobs of the kernel table's rows
+//! ([`rows`]) in its [`generated`], [`interpreted`] and [`naive`] columns and those of the
+//! [`control`] table, all measured together by the [`timer`] ([`measure`]); the
+//! [`workspace_slice`] and the [`machine`]; the [`report`] of it all, rendered as
+//! [`markdown`] or [`json`].
+
+mod control;
+mod generated;
+mod inputs;
+mod interpreted;
+mod json;
+mod machine;
+mod markdown;
+mod measure;
+mod naive;
+mod report;
+mod rows;
+mod timer;
+mod workspace_slice;
+
+use super::shared::{CliError, SpecArg};
+use parakin_codegen::derive::kernel_set;
+use parakin_generated::three_platform::{ACTUATORS, DOF};
+use std::time::Instant;
+
+/// Arguments of `parakin bench`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    #[command(flatten)]
+    spec: SpecArg,
+    /// Print one JSON object instead of the Markdown tables.
+    #[arg(long)]
+    json: bool,
+    /// A much shorter budget (noisier figures), and no experiment run: for tests.
+    #[arg(long)]
+    quick: bool,
+}
+
+const R: usize = ACTUATORS - DOF;
+/// Seed of the benchmark states.
+const SEED: u64 = 0x5eed;
+/// States the inputs cycle through (a power of two).
+const STATES: usize = 8;
+
+/// Runs the command: the spec's code generation and a workspace slice timed on their own,
+/// then every job measured together, then the experiment run and the identification (unless
+/// quick), and the report printed.
+pub fn run(args: &Args) -> Result<(), CliError> {
+    let timer = timer::Timer::new(args.quick);
+    let compiled = args.spec.spec.is_none();
+    let (text, name) = args.spec.source()?;
+    let codegen_start = Instant::now();
+    let mechanism = parakin_model::parse(&text, &name)?;
+    let set = kernel_set(&mechanism);
+    let module = parakin_codegen::emit::generate_from(&mechanism, &set, &text, &name)
+        .map_err(|e| CliError::Message(e.to_string()))?;
+    let codegen_s = codegen_start.elapsed().as_secs_f64();
+    let workspace_slice_s = workspace_slice::seconds(&mechanism, compiled, args.quick)?;
+
+    let inputs = inputs::Inputs::new(&mechanism, compiled)?;
+    let times = measure::measure(&timer, &mechanism, &set, &inputs, compiled)?;
+    let kernels = rows::KernelTable::new(
+        |column, row| times.get(measure::Tag::Kernel(column, row)),
+        &module.operation_counts,
+    );
+    let control = match &inputs.control {
+        None => None,
+        Some(_) => Some(control::Control::new(&times, args.quick)?),
+    };
+    let report = report::Report {
+        mechanism: mechanism.name,
+        spec: name,
+        compiled,
+        quick: args.quick,
+        timer,
+        kernels,
+        control,
+        codegen_s,
+        workspace_slice_s,
+        machine: machine::Machine::this(),
+    };
+    if args.json {
+        println!("{:#}", json::report(&report));
+    } else {
+        print!("{}", markdown::Markdown(&report));
+    }
+    Ok(())
+}
