@@ -11,7 +11,8 @@
 //! the errors, the limits on hostile input, and a tutorial that writes a new mechanism from
 //! an empty file. What a spec resolves into is [`mechanism`] ([`Mechanism`], [`Dyad`], …).
 //! Trajectories in a mechanism's coordinates have a TOML description of their own, parsed
-//! against a mechanism with the same diagnostics: see [`trajectory`].
+//! against a mechanism with the same diagnostics: see [`trajectory`]. The poses of a
+//! mechanism's bodies at a configuration are [`tree_kinematics`].
 //!
 //! ```
 //! let m = parakin_model::reference();
@@ -32,6 +33,7 @@ mod raw;
 mod resolve;
 mod suggest;
 pub mod trajectory;
+pub mod tree_kinematics;
 mod validate;
 
 pub use diagnostic::{Diagnostic, SpecError};

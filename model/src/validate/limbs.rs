@@ -3,9 +3,11 @@
 //! axis, and at home within reach of its far point and away from the fold.
 
 use super::Validator;
-use super::home::home_point;
-use crate::mechanism::{Attachment, Coordinate, CrankLink, Driven, Dyad, Joint, Limb, LimbLink};
+use crate::mechanism::{
+    Attachment, Body, Coordinate, CrankLink, Driven, Dyad, Joint, Limb, LimbLink,
+};
 use crate::resolve::{DDyad, DLimbKind, DLink, Draft};
+use crate::tree_kinematics::tree_poses;
 
 /// The spec's limbs, as the mechanism's length limbs and dyads.
 pub(super) struct Limbs {
@@ -95,16 +97,27 @@ pub(super) fn check_dyad_homes(
     v: &mut Validator,
     d: &Draft,
     coordinates: &[Coordinate],
+    bodies: &[Body],
     joints: &[Joint],
     dyads: &[Dyad],
 ) {
     let home: Vec<f64> = coordinates.iter().map(|c| c.home).collect();
+    let poses = match tree_poses(joints, bodies, &home) {
+        Ok(poses) => poses,
+        Err(e) => {
+            // The passes before report every fault of the tree, and this one runs only
+            // when they found none.
+            v.diags
+                .error(0..0, format!("internal error: the tree at home: {e}"));
+            return;
+        }
+    };
     let dyad_specs = d
         .limbs
         .iter()
         .filter(|l| matches!(l.kind, DLimbKind::Dyad(_)));
     for (dy, l) in dyads.iter().zip(dyad_specs) {
-        let p = home_point(joints, &home, dy.to);
+        let p = poses[dy.to.body].apply(dy.to.point);
         let margin = dy.margin(p);
         let dist = (0..3)
             .map(|i| (p[i] - dy.from.point[i]).powi(2))

@@ -6,9 +6,9 @@
 //!
 //! One pass per concern, in this order, each reporting into the one [`Diags`]: the
 //! mechanism's name and sizes ([`names`]), the [`coordinates`], the [`bodies`], the joint
-//! [`tree`], the [`limbs`] and dyads (the dyads' poses at [`home`] checked once all else
-//! is valid), the [`drives`] and the [`actuators`]; [`build`] assembles the [`Mechanism`]
-//! from what they return.
+//! [`tree`], the [`limbs`] and dyads (the dyads' poses at home checked once all else is
+//! valid, by the [`tree_kinematics`](crate::tree_kinematics)), the [`drives`] and the
+//! [`actuators`]; [`build`] assembles the [`Mechanism`] from what they return.
 //!
 //! The passes index the draft's lists with the indices resolution gave them: a reference's
 //! `index` is the position of the named item in its own list (bodies, joints, coordinates,
@@ -21,7 +21,6 @@ mod actuators;
 mod bodies;
 mod coordinates;
 mod drives;
-mod home;
 mod limbs;
 mod names;
 mod tree;
@@ -115,7 +114,7 @@ fn build(v: &mut Validator, d: Draft) -> Option<Mechanism> {
     let joints = tree::joints(v, &d, &order);
     let limbs = limbs::limbs(v, &d, &order.remap);
     if v.diags.is_empty() {
-        limbs::check_dyad_homes(v, &d, &coordinates, &joints, &limbs.dyads);
+        limbs::check_dyad_homes(v, &d, &coordinates, &bodies, &joints, &limbs.dyads);
     }
     let drives = drives::drives(v, &d);
     let actuators = actuators::actuators(v, &d, coordinates.len(), &limbs.index, &drives);

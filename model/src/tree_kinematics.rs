@@ -1,0 +1,458 @@
+//! Numeric forward kinematics of the joint tree: every body's pose in the base frame at a
+//! configuration q, through the tree joints alone (the limbs and dyads that close the loops
+//! do not enter). Each joint maps a point x of its child to
+//! `Trans(parent_point) · Motion(q) · Trans(−child_point) · x` in its parent, `Motion` the
+//! product of the joint's elementary motions ([`JointKind::motions`](crate::JointKind::motions))
+//! in order, each a rotation about or a translation along its axis, normalised here (a
+//! mechanism built by hand need not give unit axes).
+//!
+//! This is parakin's one numeric tree kinematics: validation's check of the dyads at home,
+//! the MJCF export, the picture of a mechanism, the reach checks along a swing and the naive
+//! model of the benchmarks use it (the code generator derives the same chain as symbols).
+//!
+//! The arithmetic is on plain arrays (a rotation by rows) in the order of nalgebra's own
+//! operations — Rodrigues' matrix as `Rotation3::from_axis_angle` builds it, sums of
+//! products in index order, a norm as √((x² + y²) + z²) — so that it agrees to the bit with
+//! the same chain composed of nalgebra's `Rotation3` and `Vector3`, which its users hold.
+//!
+//! ```
+//! use parakin_model::tree_kinematics::body_poses;
+//! let m = parakin_model::reference();
+//! let poses = body_poses(&m, &m.home()).expect("a valid mechanism is a tree");
+//! assert_eq!(poses.len(), m.bodies.len());
+//! assert_eq!(poses[0], parakin_model::tree_kinematics::Pose::IDENTITY);
+//! ```
+
+use crate::mechanism::{Body, Joint, Mechanism, Motion};
+use std::fmt;
+
+/// A 3×3 matrix by rows.
+type Matrix = [[f64; 3]; 3];
+
+/// A rigid transform: a point x of the child frame maps to `rotation·x + translation` in
+/// the parent frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Pose {
+    /// Orientation of the child frame in the parent frame, by rows.
+    pub rotation: [[f64; 3]; 3],
+    /// Origin of the child frame in the parent frame, m.
+    pub translation: [f64; 3],
+}
+
+impl Pose {
+    /// The identity.
+    pub const IDENTITY: Pose = Pose {
+        rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        translation: [0.0; 3],
+    };
+
+    /// The translation by `v`.
+    pub fn translation(v: [f64; 3]) -> Pose {
+        Pose {
+            translation: v,
+            ..Pose::IDENTITY
+        }
+    }
+
+    /// The rotation by `angle` (rad) about the unit `axis` (Rodrigues' matrix); the identity
+    /// for a zero angle.
+    pub fn rotation(axis: [f64; 3], angle: f64) -> Pose {
+        if angle == 0.0 {
+            return Pose::IDENTITY;
+        }
+        let [ux, uy, uz] = axis;
+        let (sqx, sqy, sqz) = (ux * ux, uy * uy, uz * uz);
+        let (sin, cos) = angle.sin_cos();
+        let one_m_cos = 1.0 - cos;
+        Pose {
+            rotation: [
+                [
+                    sqx + (1.0 - sqx) * cos,
+                    ux * uy * one_m_cos - uz * sin,
+                    ux * uz * one_m_cos + uy * sin,
+                ],
+                [
+                    ux * uy * one_m_cos + uz * sin,
+                    sqy + (1.0 - sqy) * cos,
+                    uy * uz * one_m_cos - ux * sin,
+                ],
+                [
+                    ux * uz * one_m_cos - uy * sin,
+                    uy * uz * one_m_cos + ux * sin,
+                    sqz + (1.0 - sqz) * cos,
+                ],
+            ],
+            translation: [0.0; 3],
+        }
+    }
+
+    /// `self · other`: the pose `other` relative to this one's child frame, in this one's
+    /// parent frame.
+    pub fn then(&self, other: &Pose) -> Pose {
+        let columns = transpose(&other.rotation);
+        Pose {
+            rotation: self
+                .rotation
+                .map(|row| columns.map(|column| dot(row, column))),
+            translation: add(self.translation, self.rotate(other.translation)),
+        }
+    }
+
+    /// R·v: a direction of the child frame in the parent frame.
+    pub fn rotate(&self, v: [f64; 3]) -> [f64; 3] {
+        self.rotation.map(|row| dot(row, v))
+    }
+
+    /// Rᵀ·v: a direction of the parent frame in the child frame.
+    pub fn unrotate(&self, v: [f64; 3]) -> [f64; 3] {
+        transpose(&self.rotation).map(|column| dot(column, v))
+    }
+
+    /// The image in the parent frame of a point of the child frame.
+    pub fn apply(&self, point: [f64; 3]) -> [f64; 3] {
+        add(self.rotate(point), self.translation)
+    }
+}
+
+/// a·b, summed in index order.
+fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let ([a0, a1, a2], [b0, b1, b2]) = (a, b);
+    a0 * b0 + a1 * b1 + a2 * b2
+}
+
+fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    let ([a0, a1, a2], [b0, b1, b2]) = (a, b);
+    [a0 + b0, a1 + b1, a2 + b2]
+}
+
+fn transpose(m: &Matrix) -> Matrix {
+    let [[a, b, c], [d, e, f], [g, h, i]] = *m;
+    [[a, d, g], [b, e, h], [c, f, i]]
+}
+
+/// `v / |v|`, `None` for a vector without a direction (zero, tiny or not finite).
+fn unit(v: [f64; 3]) -> Option<[f64; 3]> {
+    let norm = dot(v, v).sqrt();
+    (norm.is_finite() && norm > 1e-12).then(|| v.map(|x| x / norm))
+}
+
+impl Motion {
+    /// The motion by `value`: the rotation by `value` about the axis, or the translation by
+    /// `value` along it (the axis taken as a unit vector).
+    pub fn pose(&self, value: f64) -> Pose {
+        if self.rotation {
+            Pose::rotation(self.axis, value)
+        } else {
+            Pose::translation(self.axis.map(|a| a * value))
+        }
+    }
+}
+
+/// Why a mechanism's joints give no body poses at a configuration: a configuration of the
+/// wrong length, or joints that are not a tree (possible only in a mechanism built by hand;
+/// validation refuses such a spec).
+#[derive(Debug, Clone, PartialEq)]
+pub enum TreeError {
+    /// The configuration has `len` values, the mechanism `dof` coordinates.
+    Configuration {
+        /// Values given.
+        len: usize,
+        /// The mechanism's coordinates.
+        dof: usize,
+    },
+    /// The mechanism has no bodies, not even the fixed one.
+    NoBodies,
+    /// A joint's child is the fixed body or no body at all.
+    ChildNotMoving {
+        /// The joint.
+        joint: String,
+    },
+    /// A joint's child is the child of an earlier joint too.
+    SecondParent {
+        /// The joint.
+        joint: String,
+    },
+    /// A joint's parent is neither the fixed body nor the child of an earlier joint.
+    ParentNotPlaced {
+        /// The joint.
+        joint: String,
+    },
+    /// A joint's axis has no direction.
+    NoDirection {
+        /// The joint.
+        joint: String,
+        /// The axis.
+        axis: [f64; 3],
+    },
+    /// A joint moves by a coordinate the configuration does not have.
+    Coordinate {
+        /// The joint.
+        joint: String,
+        /// The coordinate's index.
+        coordinate: usize,
+        /// The configuration's length.
+        of: usize,
+    },
+    /// No joint places a moving body.
+    Unplaced {
+        /// The body.
+        body: String,
+    },
+}
+
+impl fmt::Display for TreeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            TreeError::Configuration { len, dof } => write!(
+                f,
+                "configuration has {len} values, the mechanism {dof} coordinates"
+            ),
+            TreeError::NoBodies => write!(f, "no bodies"),
+            TreeError::ChildNotMoving { joint } => {
+                write!(f, "joint `{joint}`: child is not a moving body")
+            }
+            TreeError::SecondParent { joint } => {
+                write!(f, "joint `{joint}`: child already has a parent joint")
+            }
+            TreeError::ParentNotPlaced { joint } => {
+                write!(
+                    f,
+                    "joint `{joint}`: parent is not placed by an earlier joint"
+                )
+            }
+            TreeError::NoDirection { joint, axis } => {
+                write!(f, "joint `{joint}`: axis {axis:?} has no direction")
+            }
+            TreeError::Coordinate {
+                joint,
+                coordinate,
+                of,
+            } => write!(f, "joint `{joint}` uses coordinate {coordinate} of {of}"),
+            TreeError::Unplaced { body } => write!(f, "body `{body}` is not in the tree"),
+        }
+    }
+}
+
+impl std::error::Error for TreeError {}
+
+/// `motion` of `joint` as the kinematics applies it: its axis normalised, its coordinate
+/// one of `dof`.
+fn checked(joint: &Joint, motion: Motion, dof: usize) -> Result<Motion, TreeError> {
+    let axis = unit(motion.axis).ok_or_else(|| TreeError::NoDirection {
+        joint: joint.name.clone(),
+        axis: motion.axis,
+    })?;
+    if motion.coordinate >= dof {
+        return Err(TreeError::Coordinate {
+            joint: joint.name.clone(),
+            coordinate: motion.coordinate,
+            of: dof,
+        });
+    }
+    Ok(Motion { axis, ..motion })
+}
+
+/// The elementary motions of `joint` in the order they compose, as the kinematics applies
+/// them: unit axes, each coordinate one of `dof`.
+pub fn joint_motions(joint: &Joint, dof: usize) -> Result<Vec<Motion>, TreeError> {
+    joint
+        .kind
+        .motions()
+        .into_iter()
+        .map(|m| checked(joint, m, dof))
+        .collect()
+}
+
+/// The pose of `joint`'s child frame in its parent's frame at the configuration `q`:
+/// `Trans(parent_point) · Motion(q) · Trans(−child_point)`.
+pub fn joint_pose(joint: &Joint, q: &[f64]) -> Result<Pose, TreeError> {
+    let mut pose = Pose::translation(joint.parent_point);
+    for motion in joint_motions(joint, q.len())? {
+        // joint_motions checked the coordinate against q.
+        let value = q.get(motion.coordinate).copied().unwrap_or(f64::NAN);
+        pose = pose.then(&motion.pose(value));
+    }
+    Ok(pose.then(&Pose::translation(joint.child_point.map(|x| -x))))
+}
+
+/// The base-frame pose of every body of `m` at the configuration `q` (body 0, the fixed
+/// base, is the identity).
+pub fn body_poses(m: &Mechanism, q: &[f64]) -> Result<Vec<Pose>, TreeError> {
+    if q.len() != m.dof() {
+        return Err(TreeError::Configuration {
+            len: q.len(),
+            dof: m.dof(),
+        });
+    }
+    tree_poses(&m.joints, &m.bodies, q)
+}
+
+/// [`body_poses`] of the tree of `joints` over `bodies`, the joints parent before child.
+pub(crate) fn tree_poses(
+    joints: &[Joint],
+    bodies: &[Body],
+    q: &[f64],
+) -> Result<Vec<Pose>, TreeError> {
+    let mut poses: Vec<Option<Pose>> = vec![None; bodies.len()];
+    *poses.first_mut().ok_or(TreeError::NoBodies)? = Some(Pose::IDENTITY);
+    for joint in joints {
+        let name = || joint.name.clone();
+        match poses.get(joint.child) {
+            _ if joint.child == 0 => return Err(TreeError::ChildNotMoving { joint: name() }),
+            None => return Err(TreeError::ChildNotMoving { joint: name() }),
+            Some(Some(_)) => return Err(TreeError::SecondParent { joint: name() }),
+            Some(None) => {}
+        }
+        let parent = poses
+            .get(joint.parent)
+            .copied()
+            .flatten()
+            .ok_or_else(|| TreeError::ParentNotPlaced { joint: name() })?;
+        let pose = parent.then(&joint_pose(joint, q)?);
+        if let Some(slot) = poses.get_mut(joint.child) {
+            *slot = Some(pose);
+        }
+    }
+    poses
+        .into_iter()
+        .zip(bodies)
+        .map(|(pose, body)| {
+            pose.ok_or_else(|| TreeError::Unplaced {
+                body: body.name.clone(),
+            })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mechanism::JointKind;
+    use std::f64::consts::FRAC_PI_2;
+
+    fn close(a: [f64; 3], b: [f64; 3]) -> bool {
+        a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12)
+    }
+
+    fn joint(parent: usize, child: usize, kind: JointKind) -> Joint {
+        Joint {
+            name: format!("j{child}"),
+            parent,
+            child,
+            parent_point: [1.0, 0.0, 0.0],
+            child_point: [0.5, 0.0, 0.0],
+            kind,
+        }
+    }
+
+    fn bodies(n: usize) -> Vec<Body> {
+        (0..n)
+            .map(|i| Body {
+                name: format!("b{i}"),
+                inertia: None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_quarter_turn_about_z_takes_x_to_y() {
+        let r = Pose::rotation([0.0, 0.0, 1.0], FRAC_PI_2);
+        assert!(close(r.rotate([1.0, 0.0, 0.0]), [0.0, 1.0, 0.0]));
+        assert!(close(r.unrotate([0.0, 1.0, 0.0]), [1.0, 0.0, 0.0]));
+        let moved = Pose::translation([1.0, 2.0, 3.0]).then(&r);
+        assert!(close(moved.apply([1.0, 0.0, 0.0]), [1.0, 3.0, 3.0]));
+        assert_eq!(Pose::rotation([0.0, 0.0, 1.0], 0.0), Pose::IDENTITY);
+    }
+
+    #[test]
+    fn a_joint_turns_its_child_about_the_joint_centre() {
+        let hinge = joint(
+            0,
+            1,
+            JointKind::Revolute {
+                // Not a unit axis: normalised.
+                axis: [0.0, 0.0, 2.0],
+                coordinate: 0,
+            },
+        );
+        let pose = joint_pose(&hinge, &[FRAC_PI_2]).expect("pose");
+        // The child's joint centre sits on the parent's; its origin half a unit away.
+        assert!(close(pose.apply(hinge.child_point), hinge.parent_point));
+        assert!(close(pose.translation, [1.0, -0.5, 0.0]));
+        assert_eq!(
+            joint_pose(&hinge, &[]),
+            Err(TreeError::Coordinate {
+                joint: "j1".into(),
+                coordinate: 0,
+                of: 0
+            })
+        );
+    }
+
+    /// A chain composes parent before child; a universal joint turns about its first axis,
+    /// then about its second in the turned frame; a free joint translates along the parent
+    /// axes, then turns about x, y, z in turn.
+    #[test]
+    fn the_poses_compose_down_the_tree() {
+        let universal = joint(
+            0,
+            1,
+            JointKind::Universal {
+                axes: [[0.0, 0.0, 1.0], [1.0, 0.0, 0.0]],
+                coordinates: [0, 1],
+            },
+        );
+        let free = joint(
+            1,
+            2,
+            JointKind::Free {
+                coordinates: [2, 3, 4, 5, 6, 7],
+            },
+        );
+        let q = [FRAC_PI_2, FRAC_PI_2, 0.1, 0.2, 0.3, FRAC_PI_2, 0.0, 0.0];
+        let poses = tree_poses(&[universal, free], &bodies(3), &q).expect("poses");
+        assert_eq!(poses[0], Pose::IDENTITY);
+        // Rot(z, π/2)·Rot(x, π/2): x → y, y → z, z → x.
+        let first = poses[1];
+        assert!(close(first.rotate([1.0, 0.0, 0.0]), [0.0, 1.0, 0.0]));
+        assert!(close(first.rotate([0.0, 1.0, 0.0]), [0.0, 0.0, 1.0]));
+        assert!(close(first.translation, [1.0, -0.5, 0.0]));
+        // The free joint's centre, (1, 0, 0) + (0.1, 0.2, 0.3) in body 1's frame, carries
+        // body 2's point (0.5, 0, 0); body 2 turned a quarter about x more.
+        let centre = first.apply([1.1, 0.2, 0.3]);
+        assert!(close(poses[2].apply([0.5, 0.0, 0.0]), centre));
+        assert!(close(
+            poses[2].rotate([0.0, 1.0, 0.0]),
+            first.rotate([0.0, 0.0, 1.0])
+        ));
+    }
+
+    #[test]
+    fn what_is_not_a_tree_is_an_error() {
+        let m = crate::reference();
+        assert_eq!(
+            body_poses(&m, &[0.0]),
+            Err(TreeError::Configuration { len: 1, dof: 5 })
+        );
+        let poses = |joints: &[Joint]| tree_poses(joints, &m.bodies, &m.home());
+        assert!(poses(&m.joints).is_ok());
+        let err = poses(&m.joints[1..]).expect_err("an orphan");
+        assert!(matches!(err, TreeError::ParentNotPlaced { .. }), "{err}");
+        let err = poses(&[m.joints.clone(), m.joints[..1].to_vec()].concat()).expect_err("twice");
+        assert!(matches!(err, TreeError::SecondParent { .. }), "{err}");
+        let err = poses(&m.joints[..m.joints.len() - 1]).expect_err("a body left out");
+        assert!(matches!(err, TreeError::Unplaced { .. }), "{err}");
+        let mut flat = m.joints.clone();
+        flat[1].kind = JointKind::Prismatic {
+            axis: [0.0; 3],
+            coordinate: 2,
+        };
+        let err = poses(&flat).expect_err("no axis");
+        assert!(err.to_string().contains("has no direction"), "{err}");
+        let mut rooted = m.joints.clone();
+        rooted[0].child = 0;
+        let err = poses(&rooted).expect_err("the base as a child");
+        assert!(matches!(err, TreeError::ChildNotMoving { .. }), "{err}");
+        assert_eq!(tree_poses(&[], &[], &[]), Err(TreeError::NoBodies));
+    }
+}
