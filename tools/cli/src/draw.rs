@@ -11,9 +11,9 @@
 //! perpendicular to a world axis) gets one view of that plane; a spatial one three
 //! orthographic views (front x–z, side y–z, top x–y) and an isometric one.
 
-use crate::export::mjcf::{Pose, body_poses};
 use crate::plot::{Drawing, Ink, Point3, Primitive, Scene, View};
 use nalgebra::Vector3;
+use parakin_model::tree_kinematics::{Pose, body_poses};
 use parakin_model::{Driven, Dyad, Mechanism, Role};
 
 /// Position actuators' limbs.
@@ -85,8 +85,8 @@ fn actuator_of(m: &Mechanism, driven: Driven) -> (Option<String>, Ink) {
 /// The scene of `m` at `q`: the primitives drawn `ghost` (faint, unlabelled) or in full.
 fn pose_scene(m: &Mechanism, q: &[f64], ghost: bool, size: f64) -> Result<Scene, String> {
     let poses = body_poses(m, q).map_err(|e| e.to_string())?;
-    let pose = |b: usize| poses.get(b).copied().unwrap_or_else(Pose::identity);
-    let world = |b: usize, p: [f64; 3]| pose(b).apply(&Vector3::from(p));
+    let pose = |b: usize| poses.get(b).copied().unwrap_or(Pose::IDENTITY);
+    let world = |b: usize, p: [f64; 3]| Vector3::from(pose(b).apply(p));
     let fade = |ink: Ink| {
         if ghost {
             ink.faded(ink.alpha * 0.2)
@@ -121,7 +121,7 @@ fn pose_scene(m: &Mechanism, q: &[f64], ghost: bool, size: f64) -> Result<Scene,
     }
     for (b, points) in on_body.iter().enumerate().skip(1) {
         let mut outline = points.clone();
-        outline.push(point(&pose(b).translation));
+        outline.push(pose(b).translation);
         let ink = if b == m.end_effector {
             END_EFFECTOR
         } else {
@@ -138,7 +138,7 @@ fn pose_scene(m: &Mechanism, q: &[f64], ghost: bool, size: f64) -> Result<Scene,
     for j in &m.joints {
         let centre = point(&world(j.parent, j.parent_point));
         items.push(Primitive::Line {
-            from: point(&pose(j.parent).translation),
+            from: pose(j.parent).translation,
             to: centre,
             ink: fade(BODY.faded(0.6)),
             width: 1,
@@ -255,12 +255,11 @@ fn pose_scene(m: &Mechanism, q: &[f64], ghost: bool, size: f64) -> Result<Scene,
     // Frames, then the bodies' names at their origins.
     for b in 0..m.bodies.len() {
         let pose = pose(b);
-        let origin = pose.translation;
         for (unit, ink) in [Vector3::x(), Vector3::y(), Vector3::z()].iter().zip(&AXES) {
             let unit = unit * (size * 0.07);
             items.push(Primitive::Line {
-                from: point(&origin),
-                to: point(&(origin + pose.rotation * unit)),
+                from: pose.translation,
+                to: pose.apply(unit.into()),
                 ink: fade(*ink),
                 width: 2,
             });
@@ -276,7 +275,7 @@ fn pose_scene(m: &Mechanism, q: &[f64], ghost: bool, size: f64) -> Result<Scene,
             });
         }
         for (b, body) in m.bodies.iter().enumerate() {
-            let origin = point(&pose(b).translation);
+            let origin = pose(b).translation;
             let text = if b == 0 {
                 format!("{} (fixed base)", body.name)
             } else if b == m.end_effector {
@@ -304,13 +303,8 @@ fn extent_points(m: &Mechanism, q: &[f64]) -> Vec<Vector3<f64>> {
     let Ok(poses) = body_poses(m, q) else {
         return Vec::new();
     };
-    let world = |b: usize, p: [f64; 3]| {
-        poses
-            .get(b)
-            .map(|pose| pose.apply(&Vector3::from(p)))
-            .unwrap_or_else(|| Vector3::from(p))
-    };
-    let mut out: Vec<Vector3<f64>> = poses.iter().map(|p| p.translation).collect();
+    let world = |b: usize, p: [f64; 3]| Vector3::from(poses.get(b).map_or(p, |pose| pose.apply(p)));
+    let mut out: Vec<Vector3<f64>> = poses.iter().map(|p| Vector3::from(p.translation)).collect();
     out.extend(m.points.iter().map(|p| world(p.at.body, p.at.point)));
     out.extend(m.joints.iter().map(|j| world(j.parent, j.parent_point)));
     for l in &m.limbs {
@@ -528,7 +522,7 @@ mod tests {
         let m = spec("five_bar_redundant.toml");
         let poses = body_poses(&m, &m.home()).expect("poses");
         for d in &m.dyads {
-            let p = poses[d.to.body].apply(&Vector3::from(d.to.point));
+            let p = Vector3::from(poses[d.to.body].apply(d.to.point));
             let tip = crank_tip(d, &p).expect("in reach at home");
             let b = Vector3::from(d.from.point);
             assert!(((tip - b).norm() - d.proximal).abs() < 1e-9);

@@ -255,15 +255,16 @@ pub fn check_dyads(mechanism: &Mechanism, q: &[f64]) -> Result<(), String> {
     if mechanism.dyads.is_empty() {
         return Ok(());
     }
-    let poses = crate::export::mjcf::body_poses(mechanism, q).map_err(|e| e.to_string())?;
+    let poses =
+        parakin_model::tree_kinematics::body_poses(mechanism, q).map_err(|e| e.to_string())?;
     for dyad in &mechanism.dyads {
         let far = poses
             .get(dyad.to.body)
             .ok_or_else(|| format!("dyad `{}`: its far point is on no body", dyad.name))?;
-        let p = far.apply(&nalgebra::Vector3::from(dyad.to.point));
-        let margin = dyad.margin([p.x, p.y, p.z]);
+        let p = far.apply(dyad.to.point);
+        let margin = dyad.margin(p);
         if margin < 0.0 {
-            let d = (p - nalgebra::Vector3::from(dyad.from.point)).norm();
+            let d = (nalgebra::Vector3::from(p) - nalgebra::Vector3::from(dyad.from.point)).norm();
             return Err(format!(
                 "leaves the reach of dyad `{}` (reach margin {}: |P − B| = {} m, crank {} m, \
                  distal link {} m)",

@@ -55,8 +55,9 @@
 //!   MuJoCo's and sample states without knowing the spec.
 
 use super::{ExportError, XmlWriter, number, numbers};
-use nalgebra::{Matrix3, Rotation3, SymmetricEigen, Unit, UnitQuaternion, Vector3};
-use parakin_model::{Driven, Joint, JointKind, Mechanism, RigidInertia};
+use nalgebra::{Matrix3, Rotation3, SymmetricEigen, UnitQuaternion, Vector3};
+use parakin_model::tree_kinematics::{Pose, body_poses, joint_motions, joint_pose};
+use parakin_model::{Driven, Joint, Mechanism, Motion, RigidInertia};
 use std::collections::HashSet;
 
 /// Settings of the exported model. The defaults make the loop closures as stiff and exact
@@ -118,194 +119,26 @@ impl Default for MjcfOptions {
     }
 }
 
-/// A rigid transform: a point x of the child maps to `rotation·x + translation`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pose {
-    /// Orientation of the child frame in the parent frame.
-    pub rotation: Rotation3<f64>,
-    /// Origin of the child frame in the parent frame, m.
-    pub translation: Vector3<f64>,
-}
-
-impl Pose {
-    /// The identity.
-    pub fn identity() -> Self {
-        Self {
-            rotation: Rotation3::identity(),
-            translation: Vector3::zeros(),
-        }
-    }
-
-    /// `self · other`.
-    pub fn then(&self, other: &Pose) -> Pose {
-        Pose {
-            rotation: self.rotation * other.rotation,
-            translation: self.translation + self.rotation * other.translation,
-        }
-    }
-
-    /// The image of a point of the child frame.
-    pub fn apply(&self, point: &Vector3<f64>) -> Vector3<f64> {
-        self.rotation * point + self.translation
-    }
-}
-
-/// One scalar MuJoCo joint of a tree joint, in the order MuJoCo applies them.
-#[derive(Debug, Clone, Copy)]
-struct Element {
-    hinge: bool,
-    /// Unit axis in the frame left by the previous elements.
-    axis: Vector3<f64>,
-    /// Index of its coordinate in q (checked against the mechanism's coordinates).
-    coordinate: usize,
-    /// That coordinate's home value.
-    home: f64,
-}
-
-impl Element {
-    fn motion(&self, value: f64) -> Pose {
-        if self.hinge {
-            Pose {
-                rotation: Rotation3::from_axis_angle(&Unit::new_unchecked(self.axis), value),
-                translation: Vector3::zeros(),
-            }
-        } else {
-            Pose {
-                rotation: Rotation3::identity(),
-                translation: self.axis * value,
-            }
-        }
-    }
-}
-
-fn unit(v: [f64; 3], what: &str) -> Result<Vector3<f64>, ExportError> {
-    let v = Vector3::from(v);
-    let norm = v.norm();
-    if !(norm.is_finite() && norm > 1e-12) {
-        return Err(ExportError::Invalid(format!(
-            "{what}: axis {v:?} has no direction"
-        )));
-    }
-    Ok(v / norm)
-}
-
-fn elements(m: &Mechanism, joint: &Joint) -> Result<Vec<Element>, ExportError> {
-    let what = format!("joint `{}`", joint.name);
-    let e = |hinge, axis: Vector3<f64>, coordinate| Element {
-        hinge,
-        axis,
-        coordinate,
-        // Checked below, before any element is used.
-        home: m.coordinates.get(coordinate).map_or(f64::NAN, |c| c.home),
-    };
-    let list = match &joint.kind {
-        JointKind::Revolute { axis, coordinate } => vec![e(true, unit(*axis, &what)?, *coordinate)],
-        JointKind::Prismatic { axis, coordinate } => {
-            vec![e(false, unit(*axis, &what)?, *coordinate)]
-        }
-        JointKind::Universal { axes, coordinates } => vec![
-            e(true, unit(axes[0], &what)?, coordinates[0]),
-            e(true, unit(axes[1], &what)?, coordinates[1]),
-        ],
-        JointKind::Free { coordinates } => {
-            let x = Vector3::x();
-            let y = Vector3::y();
-            let z = Vector3::z();
-            vec![
-                e(false, x, coordinates[0]),
-                e(false, y, coordinates[1]),
-                e(false, z, coordinates[2]),
-                e(true, x, coordinates[3]),
-                e(true, y, coordinates[4]),
-                e(true, z, coordinates[5]),
-            ]
-        }
-    };
-    for el in &list {
-        if el.coordinate >= m.coordinates.len() {
-            return Err(ExportError::Invalid(format!(
-                "{what} uses coordinate {} of {}",
-                el.coordinate,
-                m.coordinates.len()
-            )));
-        }
-    }
-    Ok(list)
-}
-
-/// `T_parent_child(q) = Trans(parent_point) · Motion(q) · Trans(−child_point)` of `joint`.
-fn joint_pose(m: &Mechanism, joint: &Joint, q: &[f64]) -> Result<Pose, ExportError> {
-    let mut pose = Pose {
-        rotation: Rotation3::identity(),
-        translation: Vector3::from(joint.parent_point),
-    };
-    for el in elements(m, joint)? {
-        let value = q.get(el.coordinate).ok_or_else(|| {
-            ExportError::Invalid(format!(
-                "joint `{}` uses coordinate {} of a configuration of {}",
-                joint.name,
-                el.coordinate,
-                q.len()
-            ))
-        })?;
-        pose = pose.then(&el.motion(*value));
-    }
-    Ok(pose.then(&Pose {
-        rotation: Rotation3::identity(),
-        translation: -Vector3::from(joint.child_point),
-    }))
-}
-
-/// World poses of all bodies at configuration `q` (body 0 is the identity), by the
-/// data model's own chain `T = Trans(parent_point)·Motion(q)·Trans(−child_point)`.
-pub fn body_poses(m: &Mechanism, q: &[f64]) -> Result<Vec<Pose>, ExportError> {
-    if q.len() != m.dof() {
-        return Err(ExportError::Invalid(format!(
-            "configuration has {} values, the mechanism {} coordinates",
-            q.len(),
-            m.dof()
-        )));
-    }
-    let mut poses: Vec<Option<Pose>> = vec![None; m.bodies.len()];
-    *poses
-        .first_mut()
-        .ok_or_else(|| ExportError::Invalid("no bodies".into()))? = Some(Pose::identity());
-    for joint in &m.joints {
-        let bad = |what: &str| ExportError::Invalid(format!("joint `{}`: {what}", joint.name));
-        match poses.get(joint.child) {
-            _ if joint.child == 0 => return Err(bad("child is not a moving body")),
-            None => return Err(bad("child is not a moving body")),
-            Some(Some(_)) => return Err(bad("child already has a parent joint")),
-            Some(None) => {}
-        }
-        let parent = poses
-            .get(joint.parent)
-            .copied()
-            .flatten()
-            .ok_or_else(|| bad("parent is not placed by an earlier joint"))?;
-        let pose = parent.then(&joint_pose(m, joint, q)?);
-        if let Some(slot) = poses.get_mut(joint.child) {
-            *slot = Some(pose);
-        }
-    }
-    poses
+/// The elementary motions of `joint`, in the order MuJoCo applies its scalar joints, each
+/// with its coordinate's home value.
+fn elements(m: &Mechanism, joint: &Joint) -> Result<Vec<(Motion, f64)>, ExportError> {
+    // joint_motions checked every coordinate against the mechanism's.
+    let home = |c: usize| m.coordinates.get(c).map_or(f64::NAN, |c| c.home);
+    Ok(joint_motions(joint, m.dof())?
         .into_iter()
-        .zip(&m.bodies)
-        .map(|(p, body)| {
-            p.ok_or_else(|| {
-                ExportError::Invalid(format!("body `{}` is not in the tree", body.name))
-            })
-        })
-        .collect()
+        .map(|e| (e, home(e.coordinate)))
+        .collect())
+}
+
+/// The rotation of a body pose as nalgebra's.
+fn rotation(pose: &Pose) -> Rotation3<f64> {
+    // nalgebra reads nested arrays as columns: the transpose of the rows.
+    Rotation3::from_matrix_unchecked(Matrix3::from(pose.rotation).transpose())
 }
 
 fn quaternion(r: &Rotation3<f64>) -> String {
     let q = UnitQuaternion::from_rotation_matrix(r);
     numbers(&[q.w, q.i, q.j, q.k])
-}
-
-fn vector(v: &Vector3<f64>) -> String {
-    numbers(&[v.x, v.y, v.z])
 }
 
 /// The crank angle θ of `dyad` with its far point at `p` (base frame), by the closed form
@@ -428,17 +261,17 @@ impl<'a> Plan<'a> {
         let home = m.home();
         let world = body_poses(m, &home)?;
         // body_poses checked every joint's child.
-        let mut local = vec![Pose::identity(); m.bodies.len()];
+        let mut local = vec![Pose::IDENTITY; m.bodies.len()];
         for joint in &m.joints {
-            let pose = joint_pose(m, joint, &home)?;
+            let pose = joint_pose(joint, &home)?;
             if let Some(slot) = local.get_mut(joint.child) {
                 *slot = pose;
             }
         }
-        // elements() checked every coordinate index.
+        // joint_motions checked every coordinate index.
         let mut uses = vec![0usize; m.coordinates.len()];
         for joint in &m.joints {
-            for el in elements(m, joint)? {
+            for el in joint_motions(joint, m.dof())? {
                 if let Some(n) = uses.get_mut(el.coordinate) {
                     *n += 1;
                 }
@@ -462,14 +295,14 @@ impl<'a> Plan<'a> {
             if limb.from.body == limb.to.body {
                 return Err(bad("both ends on the same body".into()));
             }
-            let from = from_pose.apply(&Vector3::from(limb.from.point));
-            let to = to_pose.apply(&Vector3::from(limb.to.point));
+            let from = Vector3::from(from_pose.apply(limb.from.point));
+            let to = Vector3::from(to_pose.apply(limb.to.point));
             let length = (to - from).norm();
             if !(length.is_finite() && length > 1e-9) {
                 return Err(bad(format!("length {length} m at home")));
             }
-            let n_local = from_pose.rotation.inverse() * ((to - from) / length);
-            limb_axis.push((n_local, length));
+            let n_local = from_pose.unrotate(((to - from) / length).into());
+            limb_axis.push((Vector3::from(n_local), length));
         }
         let mut dyad_home = Vec::with_capacity(m.dyads.len());
         for dyad in &m.dyads {
@@ -480,7 +313,7 @@ impl<'a> Plan<'a> {
                     "its pivot is not on the base or its far point on no body".into(),
                 ));
             };
-            let p = far.apply(&Vector3::from(dyad.to.point));
+            let p = Vector3::from(far.apply(dyad.to.point));
             let theta = dyad_angle(dyad, &p)
                 .ok_or_else(|| bad("its far point is out of reach at home".into()))?;
             let (n, z) = (Vector3::from(dyad.axis), Vector3::from(dyad.zero));
@@ -713,8 +546,8 @@ impl<'a> Plan<'a> {
             "body",
             &[
                 ("name", body.name.clone()),
-                ("pos", vector(&pose.translation)),
-                ("quat", quaternion(&pose.rotation)),
+                ("pos", numbers(&pose.translation)),
+                ("quat", quaternion(&rotation(pose))),
             ],
         );
         let ri = body.inertia.as_ref().ok_or_else(|| {
@@ -729,13 +562,12 @@ impl<'a> Plan<'a> {
             )?,
         );
         let els = elements(m, joint)?;
-        for (k, el) in els.iter().enumerate() {
-            let home = el.home;
+        for (k, (el, home)) in els.iter().enumerate() {
             let after = els
                 .iter()
                 .skip(k + 1)
-                .fold(Rotation3::identity(), |r, e| r * e.motion(e.home).rotation);
-            let axis = after.inverse() * el.axis;
+                .fold(Pose::IDENTITY, |r, (e, h)| r.then(&e.pose(*h)));
+            let axis = after.unrotate(el.axis);
             let coordinate = m.coordinates.get(el.coordinate).ok_or_else(|| {
                 ExportError::Invalid(format!(
                     "joint `{}` uses coordinate {} of {}",
@@ -748,10 +580,13 @@ impl<'a> Plan<'a> {
                 "joint",
                 &[
                     ("name", coordinate.name.clone()),
-                    ("type", if el.hinge { "hinge" } else { "slide" }.to_string()),
+                    (
+                        "type",
+                        if el.rotation { "hinge" } else { "slide" }.to_string(),
+                    ),
                     ("pos", numbers(&joint.child_point)),
-                    ("axis", vector(&axis)),
-                    ("ref", number(home)),
+                    ("axis", numbers(&axis)),
+                    ("ref", number(*home)),
                 ],
             );
         }
@@ -1047,7 +882,7 @@ pub fn mjcf(mechanism: &Mechanism, options: &MjcfOptions) -> Result<String, Expo
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::Quaternion;
+    use nalgebra::{Isometry3, Point3, Quaternion, Translation3, Unit};
     use parakin_sim::evaluator::{Evaluator, Reference};
 
     /// An element of a parsed document.
@@ -1217,8 +1052,13 @@ mod tests {
     /// `pos` and `axis` in the current local frame by qpos − ref, a slide translates along
     /// its local axis by qpos − ref; balls at identity), with `qpos` for the named joints
     /// (the others at their ref).
-    fn mujoco_poses(root: &Node, qpos: &[(String, f64)]) -> Vec<(String, Pose)> {
-        fn walk(node: &Node, parent: Pose, qpos: &[(String, f64)], out: &mut Vec<(String, Pose)>) {
+    fn mujoco_poses(root: &Node, qpos: &[(String, f64)]) -> Vec<(String, Isometry3<f64>)> {
+        fn walk(
+            node: &Node,
+            parent: Isometry3<f64>,
+            qpos: &[(String, f64)],
+            out: &mut Vec<(String, Isometry3<f64>)>,
+        ) {
             for c in &node.children {
                 match c.name.as_str() {
                     "body" => {
@@ -1230,10 +1070,11 @@ mod tests {
                         let rot = UnitQuaternion::from_quaternion(Quaternion::new(
                             q[0], q[1], q[2], q[3],
                         ));
-                        let mut pose = parent.then(&Pose {
-                            rotation: rot.to_rotation_matrix(),
-                            translation: vec3(&c.numbers("pos")),
-                        });
+                        let mut pose = parent
+                            * Isometry3::from_parts(
+                                Translation3::from(vec3(&c.numbers("pos"))),
+                                rot,
+                            );
                         for j in c.children.iter().filter(|j| j.name == "joint") {
                             let name = j.attr("name").expect("named joint");
                             let kind = j.attr("type").expect("joint type");
@@ -1249,23 +1090,24 @@ mod tests {
                             let axis = vec3(&j.numbers("axis"));
                             let anchor_local = vec3(&j.numbers("pos"));
                             if kind == "hinge" {
-                                let anchor = pose.apply(&anchor_local);
-                                pose.rotation *=
-                                    Rotation3::from_axis_angle(&Unit::new_normalize(axis), delta);
-                                pose.translation = anchor - pose.rotation * anchor_local;
+                                let anchor = pose * Point3::from(anchor_local);
+                                pose.rotation *= UnitQuaternion::from_axis_angle(
+                                    &Unit::new_normalize(axis),
+                                    delta,
+                                );
+                                pose.translation.vector =
+                                    anchor.coords - pose.rotation * anchor_local;
                             } else {
                                 assert_eq!(kind, "slide");
-                                pose.translation += pose.rotation * axis * delta;
+                                pose.translation.vector += pose.rotation * axis * delta;
                             }
                         }
                         out.push((c.attr("name").expect("named body").to_string(), pose));
                         walk(c, pose, qpos, out);
                     }
                     "site" => {
-                        let p = Pose {
-                            rotation: Rotation3::identity(),
-                            translation: parent.apply(&vec3(&c.numbers("pos"))),
-                        };
+                        let at = parent * Point3::from(vec3(&c.numbers("pos")));
+                        let p = Isometry3::translation(at.x, at.y, at.z);
                         out.push((format!("site:{}", c.attr("name").expect("named site")), p));
                     }
                     _ => {}
@@ -1276,11 +1118,11 @@ mod tests {
         let mut wb = Vec::new();
         root.all("worldbody", &mut wb);
         assert_eq!(wb.len(), 1, "one worldbody");
-        walk(wb[0], Pose::identity(), qpos, &mut out);
+        walk(wb[0], Isometry3::identity(), qpos, &mut out);
         out
     }
 
-    fn pose_of<'a>(poses: &'a [(String, Pose)], name: &str) -> &'a Pose {
+    fn pose_of<'a>(poses: &'a [(String, Isometry3<f64>)], name: &str) -> &'a Isometry3<f64> {
         &poses
             .iter()
             .find(|(n, _)| n == name)
@@ -1373,8 +1215,12 @@ mod tests {
         for (i, a) in m.actuators.iter().enumerate() {
             let Driven::Limb(l) = a.driven else { continue };
             let name = &m.limbs[l].name;
-            let end = pose_of(&poses, &format!("site:{name}.end")).translation;
-            let to = pose_of(&poses, &format!("site:{name}.to")).translation;
+            let end = pose_of(&poses, &format!("site:{name}.end"))
+                .translation
+                .vector;
+            let to = pose_of(&poses, &format!("site:{name}.to"))
+                .translation
+                .vector;
             assert!((end - to).norm() < 1e-12, "{name}: {}", (end - to).norm());
             let slide = root.find("joint", "name", &format!("{name}.slide"));
             assert!(
@@ -1386,8 +1232,12 @@ mod tests {
             let root = export(&m);
             let poses = mujoco_poses(&root, &[]);
             for l in &m.limbs {
-                let end = pose_of(&poses, &format!("site:{}.end", l.name)).translation;
-                let to = pose_of(&poses, &format!("site:{}.to", l.name)).translation;
+                let end = pose_of(&poses, &format!("site:{}.end", l.name))
+                    .translation
+                    .vector;
+                let to = pose_of(&poses, &format!("site:{}.to", l.name))
+                    .translation
+                    .vector;
                 assert!((end - to).norm() < 1e-12, "{}", l.name);
             }
         }
@@ -1428,10 +1278,11 @@ mod tests {
                 let model = body_poses(&m, &q).expect("poses");
                 for (b, body) in m.bodies.iter().enumerate().skip(1) {
                     let p = pose_of(&mj, &body.name);
-                    let dr = (p.rotation.matrix() - model[b].rotation.matrix())
-                        .abs()
-                        .max();
-                    let dp = (p.translation - model[b].translation).norm();
+                    let dr = (p.rotation.to_rotation_matrix().matrix()
+                        - rotation(&model[b]).matrix())
+                    .abs()
+                    .max();
+                    let dp = (p.translation.vector - Vector3::from(model[b].translation)).norm();
                     assert!(
                         dr < 1e-12 && dp < 1e-12,
                         "{} body {}: {dr} {dp}",
@@ -1461,8 +1312,8 @@ mod tests {
             for (i, a) in m.actuators.iter().enumerate() {
                 let Driven::Limb(l) = a.driven else { continue };
                 let limb = &m.limbs[l];
-                let from = poses[limb.from.body].apply(&Vector3::from(limb.from.point));
-                let to = poses[limb.to.body].apply(&Vector3::from(limb.to.point));
+                let from = Vector3::from(poses[limb.from.body].apply(limb.from.point));
+                let to = Vector3::from(poses[limb.to.body].apply(limb.to.point));
                 assert!(
                     ((to - from).norm() - lengths[i]).abs() < 1e-13,
                     "{}",
@@ -1529,9 +1380,10 @@ mod tests {
         // l1 ends where it starts at home: A1 moved onto C1.
         let home = body_poses(&degenerate, &degenerate.home()).expect("poses");
         let limb = &degenerate.limbs[4];
-        let c1 = home[limb.from.body].apply(&Vector3::from(limb.from.point));
-        let on_a = home[limb.to.body].rotation.inverse() * (c1 - home[limb.to.body].translation);
-        degenerate.limbs[4].to.point = [on_a.x, on_a.y, on_a.z];
+        let c1 = Vector3::from(home[limb.from.body].apply(limb.from.point));
+        let to = home[limb.to.body];
+        let on_a = to.unrotate((c1 - Vector3::from(to.translation)).into());
+        degenerate.limbs[4].to.point = on_a;
         let err = mjcf(&degenerate, &MjcfOptions::default()).expect_err("degenerate");
         assert!(err.to_string().contains("l1"), "{err}");
 

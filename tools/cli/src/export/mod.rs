@@ -32,6 +32,12 @@ impl fmt::Display for ExportError {
 
 impl std::error::Error for ExportError {}
 
+impl From<parakin_model::tree_kinematics::TreeError> for ExportError {
+    fn from(e: parakin_model::tree_kinematics::TreeError) -> Self {
+        ExportError::Invalid(e.to_string())
+    }
+}
+
 /// Escapes a string for use inside a double-quoted XML attribute value or as text:
 /// `&`, `<`, `>`, `"` and `'` become entities; control characters other than tab, newline
 /// and carriage return (not allowed in XML 1.0) become U+FFFD.
