@@ -3,9 +3,10 @@
 //!
 //! What it does, for a state (q, q̇, q̈):
 //!
-//! * **Poses** by forward kinematics of the tree, each joint
-//!   `Trans(parent_point)·Motion(q)·Trans(−child_point)` with nalgebra rotations; the limb
-//!   ends are the attachment points mapped by their bodies' poses.
+//! * **Poses** by the model's forward kinematics of the tree
+//!   ([`parakin_model::tree_kinematics`]), each joint
+//!   `Trans(parent_point)·Motion(q)·Trans(−child_point)`; the limb ends are the attachment
+//!   points mapped by their bodies' poses.
 //! * **L(q)**: the limb lengths ‖to − from‖ (or the coordinate of a joint actuator).
 //! * **J_r** by central differences of L, step h = 1e-6 (2N evaluations of the kinematics).
 //! * **J̇_r·q̇** by the second difference of L along q̇, (L(q + h₂q̇) − 2L(q) + L(q − h₂q̇))/h₂²,
@@ -28,11 +29,13 @@
 //! It does not panic on its inputs: like the interpreter's tape, it reads a coordinate
 //! (or velocity, acceleration) past the end of a short slice as NaN, and so does an index
 //! of the mechanism that does not fit its lists (a `Mechanism` built by hand, not by the
-//! model's validation); the outputs are then NaN. [`NaiveModel::kernel_cycle`] refuses
+//! model's validation; joints that are not a tree leave every body without a pose); the
+//! outputs are then NaN. [`NaiveModel::kernel_cycle`] refuses
 //! short slices with an error.
 
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix3xX, Rotation3, Unit, Vector3};
-use parakin_model::{Driven, JointKind, Mechanism, Role};
+use parakin_model::tree_kinematics::body_poses;
+use parakin_model::{Driven, Mechanism, Role};
 
 /// Step of the central first differences.
 pub const STEP: f64 = 1e-6;
@@ -270,46 +273,22 @@ impl NaiveModel {
     /// Body poses and limb ends at `q`.
     pub fn kinematics(&self, q: &[f64]) -> Kinematics {
         let m = &self.mechanism;
-        let mut bodies = vec![(Matrix3::identity(), Vector3::zeros()); m.bodies.len()];
-        for joint in &m.joints {
-            let motion: (Matrix3<f64>, Vector3<f64>) = match &joint.kind {
-                JointKind::Revolute { axis, coordinate } => (
-                    Rotation3::from_axis_angle(&unit_axis(*axis), at(q, *coordinate)).into_inner(),
-                    Vector3::zeros(),
-                ),
-                JointKind::Prismatic { axis, coordinate } => (
-                    Matrix3::identity(),
-                    unit_axis(*axis).into_inner() * at(q, *coordinate),
-                ),
-                JointKind::Universal {
-                    axes: [a0, a1],
-                    coordinates: [c0, c1],
-                } => (
-                    (Rotation3::from_axis_angle(&unit_axis(*a0), at(q, *c0))
-                        * Rotation3::from_axis_angle(&unit_axis(*a1), at(q, *c1)))
-                    .into_inner(),
-                    Vector3::zeros(),
-                ),
-                JointKind::Free {
-                    coordinates: [x, y, z, rx, ry, rz],
-                } => (
-                    (Rotation3::from_axis_angle(&Vector3::x_axis(), at(q, *rx))
-                        * Rotation3::from_axis_angle(&Vector3::y_axis(), at(q, *ry))
-                        * Rotation3::from_axis_angle(&Vector3::z_axis(), at(q, *rz)))
-                    .into_inner(),
-                    Vector3::new(at(q, *x), at(q, *y), at(q, *z)),
-                ),
-            };
-            let (rp, op) = pose_of(&bodies, joint.parent);
-            // T = T_parent · Trans(parent_point) · Motion · Trans(−child_point)
-            let rotation = rp * motion.0;
-            let origin = op
-                + rp * (Vector3::from(joint.parent_point) + motion.1
-                    - motion.0 * Vector3::from(joint.child_point));
-            if let Some(child) = bodies.get_mut(joint.child) {
-                *child = (rotation, origin);
-            }
-        }
+        // q as [`at`] reads it: NaN past its end.
+        let q: Vec<f64> = (0..self.dof()).map(|k| at(q, k)).collect();
+        let bodies = match body_poses(m, &q) {
+            // nalgebra reads nested arrays as columns: the transpose of the rows.
+            Ok(poses) => poses
+                .iter()
+                .map(|p| {
+                    (
+                        Matrix3::from(p.rotation).transpose(),
+                        Vector3::from(p.translation),
+                    )
+                })
+                .collect(),
+            // A mechanism built by hand whose joints are not a tree: no body has a pose.
+            Err(_) => vec![pose_of(&[], 0); m.bodies.len()],
+        };
         let place = |b: usize, p: [f64; 3]| {
             let (r, o) = pose_of(&bodies, b);
             r * Vector3::from(p) + o
