@@ -12,7 +12,8 @@
 //! an empty file. What a spec resolves into is [`mechanism`] ([`Mechanism`], [`Dyad`], …).
 //! Trajectories in a mechanism's coordinates have a TOML description of their own, parsed
 //! against a mechanism with the same diagnostics: see [`trajectory`]. The poses of a
-//! mechanism's bodies at a configuration are [`tree_kinematics`].
+//! mechanism's bodies at a configuration are [`tree_kinematics`]; what the outputs call its
+//! coordinates and actuators, with their units, [`names`].
 //!
 //! ```
 //! let m = parakin_model::reference();
@@ -29,6 +30,7 @@
 mod diagnostic;
 mod expr;
 pub mod mechanism;
+pub mod names;
 mod raw;
 mod resolve;
 mod suggest;

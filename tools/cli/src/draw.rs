@@ -69,7 +69,7 @@ pub fn crank_tip(dyad: &Dyad, p: &Vector3<f64>) -> Option<Vector3<f64>> {
 /// A limb's, dyad's or coordinate's actuator: its label (`#4 leg4`, `#3 load_leg (leg3)`)
 /// and colour.
 fn actuator_of(m: &Mechanism, driven: Driven) -> (Option<String>, Ink) {
-    let names = crate::names::Names::of(m);
+    let names = parakin_model::names::Names::of(m);
     match m.actuators.iter().position(|a| a.driven == driven) {
         None => (None, PASSIVE),
         Some(i) => (

@@ -17,7 +17,10 @@ pub mod draw;
 pub mod export;
 pub mod jit;
 pub mod limits;
-pub mod names;
 pub mod plot;
 pub mod report;
 pub mod workspace;
+
+/// The names a mechanism's outputs speak of, [`parakin_model::names`] (the path the Python
+/// bindings use).
+pub use parakin_model::names;

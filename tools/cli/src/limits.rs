@@ -3,7 +3,7 @@
 //! actuator, how many samples break a limit, the first and the worst, and says it as
 //! warnings with numbers: which actuator, the value against the limit, at which t and q.
 
-use crate::names::{Names, short};
+use parakin_model::names::{Names, short};
 
 /// Where a sample was taken: at time `t` (a run) or at one configuration (`eval`).
 #[derive(Debug, Clone, PartialEq)]

@@ -25,8 +25,8 @@
 //!   all within 3 % of its size): warning.
 
 use super::{CliError, SpecArg};
-use crate::names::{Names, short};
 use nalgebra::DMatrix;
+use parakin_model::names::{Names, short};
 use parakin_model::{Driven, Mechanism, SpecItem, Transmission};
 use parakin_runtime::distribution::{Dims, DistributionSettings, minimum_norm_forces};
 use parakin_sim::evaluator::{Evaluator, Interpreted};

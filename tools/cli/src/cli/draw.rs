@@ -42,7 +42,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let (q, what) = match (&args.q, &desired) {
         (Some(text), _) => {
             let q = parse_vector("q", text, n)?;
-            let names = crate::names::Names::of(&mechanism);
+            let names = parakin_model::names::Names::of(&mechanism);
             let what = format!("at q = {}", names.state(&q));
             (q, what)
         }

@@ -2,8 +2,8 @@
 
 use super::{CliError, SpecArg, parse_vector};
 use crate::limits::{At, LimitScan};
-use crate::names::Names;
 use nalgebra::{DMatrix, DVector};
+use parakin_model::names::Names;
 use parakin_runtime::distribution::{
     Dims, DistributionError, DistributionSettings, coordination_matrix, minimum_norm_forces,
     non_redundant_forces, synchronous_gain,

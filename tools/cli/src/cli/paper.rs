@@ -46,7 +46,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         |scenario, strategy| run_reference(strategy, scenario, ControlConfig::default(), &options),
         Progress::Always,
     )?;
-    let names = crate::names::Names::of(&parakin_model::reference());
+    let names = parakin_model::names::Names::of(&parakin_model::reference());
     for result in &results {
         let path = args.out.join(format!(
             "{}_{}.csv",

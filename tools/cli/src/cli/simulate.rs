@@ -229,7 +229,7 @@ pub struct Simulated {
     /// The mechanism simulated.
     pub mechanism: parakin_model::Mechanism,
     /// Its coordinates and drives by number and name.
-    pub names: crate::names::Names,
+    pub names: parakin_model::names::Names,
     /// What the trajectory is called (`the swing`, `trajectory FILE`, …).
     pub trajectory: String,
     /// The trajectory's duration, s.
@@ -297,7 +297,7 @@ pub fn simulate<R: super::Registry>(
     }
     let mechanism = super::load(text, name)?;
     let scenario = scenario(&request.scenario, &mechanism, request.payload)?;
-    let names = crate::names::Names::of(&mechanism);
+    let names = parakin_model::names::Names::of(&mechanism);
     let desired = Desired::choose(&mechanism, request.trajectory.as_deref())?;
     dyads_along(&mechanism, &desired)?;
     let (limits, over_at_start) = check_plan(&mechanism, &desired)?;
@@ -395,7 +395,7 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
             .map_or("?", |b| b.name.as_str());
         println!(
             "payload: {} kg on `{body}`, unknown to the controllers",
-            crate::names::short(scenario.payload)
+            parakin_model::names::short(scenario.payload)
         );
     }
     println!(
@@ -520,7 +520,7 @@ fn guards_table(results: &[RunResult], faults: bool) -> String {
 
 /// The drives by number and name: all, the redundant ones (the internal force error's),
 /// and the coordinates, with units.
-fn names_json(names: &crate::names::Names) -> Value {
+fn names_json(names: &parakin_model::names::Names) -> Value {
     json!({
         "q": names.coordinates,
         "actuators": names.all().iter().map(|&i| names.actuator(i)).collect::<Vec<_>>(),

@@ -4,9 +4,9 @@
 use super::{CliError, SpecArg};
 use crate::plot::write_heat_png;
 use crate::workspace::output::{Axes, slice_figure, write_csv};
-use crate::workspace::slice::{actuator_units, coordinate_units};
 use crate::workspace::{Payload, Probe, SliceMap, default_pairs, parse_pair};
 use parakin_model::Mechanism;
+use parakin_model::names::{actuator_units, coordinate_units};
 use parakin_sim::evaluator::{Evaluator, Interpreted};
 use rayon::prelude::*;
 use std::io::{IsTerminal, Write};
@@ -272,7 +272,7 @@ fn warnings_at_home(probe: &Probe<'_>, mechanism: &Mechanism) -> Vec<String> {
     let mut warnings = Vec::new();
     let home = mechanism.home();
     let report = probe.evaluate(&home);
-    let names = crate::names::Names::of(mechanism);
+    let names = parakin_model::names::Names::of(mechanism);
     let limits: Vec<f64> = mechanism.actuators.iter().map(|a| a.limit).collect();
     for blocker in &report.blockers {
         if let crate::workspace::Blocker::Force(i) = blocker {
@@ -285,9 +285,9 @@ fn warnings_at_home(probe: &Probe<'_>, mechanism: &Mechanism) -> Vec<String> {
                 "holding still at home needs more than a limit: actuator {} needs {} {unit} \
                  against its limit {} {unit} ({}×) at q = {}",
                 names.actuator(*i),
-                crate::names::short(f),
-                crate::names::short(*limit),
-                crate::names::short(f.abs() / limit),
+                parakin_model::names::short(f),
+                parakin_model::names::short(*limit),
+                parakin_model::names::short(f.abs() / limit),
                 names.state(&home)
             ));
         }
@@ -408,7 +408,7 @@ fn empty_slices(
     mechanism: &Mechanism,
     names: &[String],
 ) -> Result<Option<String>, CliError> {
-    let labels = crate::names::Names::of(mechanism);
+    let labels = parakin_model::names::Names::of(mechanism);
     let limits: Vec<f64> = mechanism.actuators.iter().map(|a| a.limit).collect();
     let mut empty = Vec::new();
     for m in maps
@@ -433,7 +433,7 @@ fn empty_slices(
                 .get(h.critical)
                 .map_or("N", |a| a.force_unit);
             let limit = limits.get(h.critical).copied().unwrap_or(f64::NAN);
-            let short = crate::names::short;
+            let short = parakin_model::names::short;
             text.push_str(&format!(
                 "; its point closest to every limit, {a} = {}, {b} = {}, needs {} {unit} of \
                  actuator {} against its limit {} {unit} ({}×)",

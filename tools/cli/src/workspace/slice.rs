@@ -1,8 +1,6 @@
 //! Which slices a run maps, and their grids: two coordinates over their ranges, the
 //! others at home.
 
-use parakin_model::{JointKind, Mechanism};
-
 /// Up to this many coordinates every pair is a slice; above it, only the pairs of
 /// neighbouring coordinates (q1, q2), (q2, q3), … (see [`default_pairs`]).
 pub const ALL_PAIRS_UP_TO: usize = 6;
@@ -99,47 +97,6 @@ pub fn grid([lo, hi]: [f64; 2], n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// The unit of each coordinate, from the joint that uses it: `rad` for a rotation, `m`
-/// for a translation.
-pub fn coordinate_units(mechanism: &Mechanism) -> Vec<&'static str> {
-    let mut units = vec!["rad"; mechanism.dof()];
-    for joint in &mechanism.joints {
-        match &joint.kind {
-            // A validated mechanism's coordinates are all below its dof; one that is not
-            // keeps its default label.
-            JointKind::Prismatic { coordinate, .. } => {
-                if let Some(u) = units.get_mut(*coordinate) {
-                    *u = "m";
-                }
-            }
-            JointKind::Free { coordinates } => {
-                for &c in coordinates.iter().take(3) {
-                    if let Some(u) = units.get_mut(c) {
-                        *u = "m";
-                    }
-                }
-            }
-            JointKind::Revolute { .. } | JointKind::Universal { .. } => {}
-        }
-    }
-    units
-}
-
-/// The unit of each actuator's coordinate L and of its force: (`m`, `N`) for a limb or a
-/// translation, (`rad`, `N·m`) for a rotation or a dyad's crank.
-pub fn actuator_units(mechanism: &Mechanism) -> Vec<(&'static str, &'static str)> {
-    let units = coordinate_units(mechanism);
-    mechanism
-        .actuators
-        .iter()
-        .map(|a| match a.driven {
-            parakin_model::Driven::Coordinate(c) if units.get(c) == Some(&"rad") => ("rad", "N·m"),
-            parakin_model::Driven::Dyad(_) => ("rad", "N·m"),
-            _ => ("m", "N"),
-        })
-        .collect()
-}
-
 /// A grid point's configuration: home with the pair's coordinates set; `None` where the
 /// pair is not two coordinates of `home`.
 pub fn configuration(home: &[f64], pair: Pair, first: f64, second: f64) -> Option<Vec<f64>> {
@@ -199,14 +156,5 @@ mod tests {
         assert_eq!((g[0], g[4]), (0.26, 0.34));
         assert!((g[2] - 0.30).abs() < 1e-15);
         assert!(g.windows(2).all(|w| w[0] < w[1]));
-    }
-
-    #[test]
-    fn units_follow_the_joints() {
-        let m = parakin_model::reference();
-        assert_eq!(coordinate_units(&m), vec!["rad", "rad", "m", "rad", "rad"]);
-        let a = actuator_units(&m);
-        assert_eq!(a[0], ("m", "N"));
-        assert_eq!(a[4], ("rad", "N·m"));
     }
 }

@@ -1,10 +1,10 @@
-//! The names the outputs speak of: the spec's coordinates by name, its actuators by number
-//! and name (`#4 leg4`), the redundant drives as what they are (force-controlled), with
-//! the unit of every quantity — so that tables, CSV headers, JSON and figures describe the
-//! user's mechanism, not the reference robot.
+//! The names a mechanism's outputs speak of: the spec's coordinates by name, its actuators
+//! by number and name (`#4 leg4`), the redundant drives as what they are
+//! (force-controlled), with the unit of every quantity as the joints and drives imply it —
+//! so that the tools' tables, CSV headers, JSON, figures and drawings describe the user's
+//! mechanism, not the reference robot.
 
-use crate::workspace::slice::{actuator_units, coordinate_units};
-use parakin_model::{Driven, Mechanism, Role};
+use crate::mechanism::{Driven, JointKind, Mechanism, Role};
 
 /// One actuator as the outputs name it.
 #[derive(Debug, Clone, PartialEq)]
@@ -198,6 +198,47 @@ impl Names {
     }
 }
 
+/// The unit of each coordinate, from the joint that uses it: `rad` for a rotation, `m`
+/// for a translation.
+pub fn coordinate_units(mechanism: &Mechanism) -> Vec<&'static str> {
+    let mut units = vec!["rad"; mechanism.dof()];
+    for joint in &mechanism.joints {
+        match &joint.kind {
+            // A validated mechanism's coordinates are all below its dof; one that is not
+            // keeps its default label.
+            JointKind::Prismatic { coordinate, .. } => {
+                if let Some(u) = units.get_mut(*coordinate) {
+                    *u = "m";
+                }
+            }
+            JointKind::Free { coordinates } => {
+                for &c in coordinates.iter().take(3) {
+                    if let Some(u) = units.get_mut(c) {
+                        *u = "m";
+                    }
+                }
+            }
+            JointKind::Revolute { .. } | JointKind::Universal { .. } => {}
+        }
+    }
+    units
+}
+
+/// The unit of each actuator's coordinate L and of its force: (`m`, `N`) for a limb or a
+/// translation, (`rad`, `N·m`) for a rotation or a dyad's crank.
+pub fn actuator_units(mechanism: &Mechanism) -> Vec<(&'static str, &'static str)> {
+    let units = coordinate_units(mechanism);
+    mechanism
+        .actuators
+        .iter()
+        .map(|a| match a.driven {
+            Driven::Coordinate(c) if units.get(c) == Some(&"rad") => ("rad", "N·m"),
+            Driven::Dyad(_) => ("rad", "N·m"),
+            _ => ("m", "N"),
+        })
+        .collect()
+}
+
 /// A number for a message: 4 significant digits, −0 as 0.
 pub fn short(v: f64) -> String {
     let v = v + 0.0;
@@ -223,7 +264,7 @@ mod tests {
 
     #[test]
     fn the_reference_robot_by_its_names() {
-        let names = Names::of(&parakin_model::reference());
+        let names = Names::of(&crate::reference());
         assert_eq!(names.coordinates, ["beta", "phi", "s", "psi", "theta"]);
         assert_eq!(names.actuator(0), "#1 l3");
         assert_eq!(names.actuator(4), "#5 theta");
@@ -243,5 +284,14 @@ mod tests {
         assert_eq!(short(600.0), "600");
         assert_eq!(short(0.123456), "0.1235");
         assert_eq!(short(1.5e7), "1.500e7");
+    }
+
+    #[test]
+    fn units_follow_the_joints() {
+        let m = crate::reference();
+        assert_eq!(coordinate_units(&m), vec!["rad", "rad", "m", "rad", "rad"]);
+        let a = actuator_units(&m);
+        assert_eq!(a[0], ("m", "N"));
+        assert_eq!(a[4], ("rad", "N·m"));
     }
 }
