@@ -11,7 +11,6 @@
 // `!(x >= threshold)` is deliberate: it is true for NaN, which must fail the check.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod atomic;
 pub mod cli;
 pub mod draw;
 pub mod export;
@@ -21,6 +20,9 @@ pub mod plot;
 pub mod report;
 pub mod workspace;
 
+/// Output files written atomically, [`parakin_atomic`] (the path the run-time
+/// specialisation's cache writes through).
+pub use parakin_atomic as atomic;
 /// The names a mechanism's outputs speak of, [`parakin_model::names`] (the path the Python
 /// bindings use).
 pub use parakin_model::names;

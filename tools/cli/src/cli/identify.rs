@@ -308,7 +308,7 @@ pub fn run<R: Registry>(args: &Args) -> Result<(), CliError> {
     let path = args.out.join("identification.json");
     let json =
         serde_json::to_string_pretty(&to_json(&r)).map_err(|e| CliError::Message(e.to_string()))?;
-    crate::atomic::write(&path, json + "\n").map_err(CliError::Message)?;
+    parakin_atomic::write(&path, json + "\n").map_err(CliError::Message)?;
     let plot = args.out.join("identification_validation.png");
     let height = 300 * (r.validation_forces.drives.len() as u32 + 1) + 100;
     write_png(

@@ -40,7 +40,7 @@ fn write_if_changed(path: &Path, text: &str) -> Result<(), CliError> {
     if std::fs::read_to_string(path).is_ok_and(|old| old == text) {
         return Ok(());
     }
-    crate::atomic::write(path, text).map_err(CliError::Message)
+    parakin_atomic::write(path, text).map_err(CliError::Message)
 }
 
 /// The binary of the parakin for spec `text` named `name`: a name of its own, since all

@@ -53,7 +53,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             result.scenario.name,
             result.strategy.key()
         ));
-        crate::atomic::write(&path, report::csv(result, &names)).map_err(CliError::Message)?;
+        parakin_atomic::write(&path, report::csv(result, &names)).map_err(CliError::Message)?;
     }
     let force: Vec<usize> = ThreePlatform::ROLES
         .iter()
@@ -72,7 +72,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let json = serde_json::to_string_pretty(&report::json(&results))
         .map_err(|e| CliError::Message(e.to_string()))?;
     let path = args.out.join("paper.json");
-    crate::atomic::write(&path, json + "\n").map_err(CliError::Message)?;
+    parakin_atomic::write(&path, json + "\n").map_err(CliError::Message)?;
     println!(
         "errors: true plant force − desired force of the distribution, over t ∈ [0, 16] s; \
          wrote {}",

@@ -411,7 +411,7 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
             result.scenario.name,
             result.strategy.key()
         ));
-        crate::atomic::write(&path, report::csv(result, names)).map_err(CliError::Message)?;
+        parakin_atomic::write(&path, report::csv(result, names)).map_err(CliError::Message)?;
     }
     report::strategy_plots(
         &args.out,
@@ -424,7 +424,7 @@ pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
     let json = serde_json::to_string_pretty(&simulated.to_json())
         .map_err(|e| CliError::Message(e.to_string()))?;
     let path = args.out.join("simulate.json");
-    crate::atomic::write(&path, json + "\n").map_err(CliError::Message)?;
+    parakin_atomic::write(&path, json + "\n").map_err(CliError::Message)?;
     println!(
         "errors: true plant force − desired force of the distribution, over t ∈ [0, {}] s; \
          wrote {}",

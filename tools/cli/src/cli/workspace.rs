@@ -471,7 +471,7 @@ fn write_file(
     path: &Path,
     write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), CliError> {
-    crate::atomic::write_with(path, write).map_err(CliError::Message)
+    parakin_atomic::write_with(path, write).map_err(CliError::Message)
 }
 
 /// Runs `work` with a progress bar on stderr, when stderr is a terminal and the work takes

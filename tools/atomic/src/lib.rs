@@ -1,6 +1,14 @@
-//! Output files written atomically: each is written to a temporary file in the same folder
-//! and renamed over its path once complete, so that a run killed at any moment leaves every
-//! output either as it was before or complete (a rename within one file system is atomic).
+//! parakin's output files written atomically: each is written to a temporary file in the
+//! same folder and renamed over its path once complete, so that a run killed at any moment
+//! leaves every output either as it was before or complete (a rename within one file system
+//! is atomic). The command line's reports, the plots and pictures, and the cache of
+//! specialised libraries write through it.
+#![deny(missing_docs)]
+// No panics on user input: no unwrap, expect or unchecked index outside tests.
+#![cfg_attr(
+    not(test),
+    warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
+)]
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
