@@ -1,7 +1,7 @@
 //! The `parakin` command line and the tools it alone needs: plots ([`plot`]), the
-//! experiment's tables and files ([`report`]), the MuJoCo export ([`export`]), the
-//! workspace maps ([`workspace`]), the benchmarks (`parakin bench`), and the run-time
-//! specialisation of a spec that is not built in ([`jit`]).
+//! experiment's tables and files ([`report`]), the workspace maps ([`workspace`]), the
+//! benchmarks (`parakin bench`), and the run-time specialisation of a spec that is not
+//! built in ([`jit`]). The MuJoCo export is a library of its own, `parakin-export`.
 #![deny(missing_docs)]
 // No panics on user input: no unwrap, expect or unchecked index outside tests.
 #![cfg_attr(
@@ -13,7 +13,6 @@
 
 pub mod cli;
 pub mod draw;
-pub mod export;
 pub mod jit;
 pub mod limits;
 pub mod plot;
@@ -23,6 +22,9 @@ pub mod workspace;
 /// Output files written atomically, [`parakin_atomic`] (the path the run-time
 /// specialisation's cache writes through).
 pub use parakin_atomic as atomic;
+/// The exports to other tools' formats, [`parakin_export`] (the path the Python bindings
+/// use).
+pub use parakin_export as export;
 /// The names a mechanism's outputs speak of, [`parakin_model::names`] (the path the Python
 /// bindings use).
 pub use parakin_model::names;

@@ -2,7 +2,7 @@
 //! independent simulator.
 
 use super::{CliError, SpecArg};
-use crate::export::mjcf::{MjcfOptions, mjcf};
+use parakin_export::mjcf::{MjcfOptions, mjcf};
 
 /// Arguments of `parakin export`.
 #[derive(Debug, clap::Args)]

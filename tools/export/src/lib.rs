@@ -1,11 +1,17 @@
-//! Exports of a resolved [`parakin_model::Mechanism`] to the formats of other tools, for
-//! verification against independent simulators.
+//! parakin's exports of a resolved [`parakin_model::Mechanism`] to the formats of other
+//! tools, for verification against independent simulators.
 //!
 //! - [`mjcf`]: a MuJoCo MJCF model (tree joints, limbs as ball + slide chains closed by
 //!   `connect` equalities, motors on the actuated joints).
 //!
 //! [`XmlWriter`] is the small XML writer the exports share: every attribute value and every
 //! text goes through [`escape`], so names taken from a spec can never break the document.
+#![deny(missing_docs)]
+// No panics on user input: no unwrap, expect or unchecked index outside tests.
+#![cfg_attr(
+    not(test),
+    warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
+)]
 
 pub mod mjcf;
 
