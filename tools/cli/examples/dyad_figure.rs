@@ -7,7 +7,7 @@
 //! the far point P = (0.6, 1.8). Both assemblies are drawn from the closed form of
 //! `codegen/src/derive/dyads.rs`; θ of the positive one is marked by an arc.
 
-use parakin::plot::{Figure, Panel, Series, write_png};
+use parakin_plot::{Figure, Panel, Series, write_png};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = std::env::args()

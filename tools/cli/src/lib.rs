@@ -1,7 +1,12 @@
-//! The `parakin` command line and the tools it alone needs: plots ([`plot`]), the
-//! experiment's tables and files ([`report`]), the workspace maps ([`workspace`]), the
-//! benchmarks (`parakin bench`), and the run-time specialisation of a spec that is not
-//! built in ([`jit`]). The MuJoCo export is a library of its own, `parakin-export`.
+//! The `parakin` command line: the argument parsing and the commands ([`cli`]), calls
+//! into the libraries — the spec model, the code generator, the simulation tools
+//! (`parakin-sim`), the plots and pictures (`parakin-plot`), the MuJoCo export
+//! (`parakin-export`) — and what only the command line needs: the experiment's tables and
+//! files ([`report`]), the warnings on the actuators' limits ([`limits`]), the workspace
+//! maps ([`workspace`]), the benchmarks (`parakin bench`) and the run-time specialisation
+//! of a spec that is not built in ([`jit`]). [`atomic`], [`export`] and [`names`] are
+//! libraries re-exported under the paths the specialisation's cache and the Python
+//! bindings use.
 #![deny(missing_docs)]
 // No panics on user input: no unwrap, expect or unchecked index outside tests.
 #![cfg_attr(
@@ -12,10 +17,8 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod cli;
-pub mod draw;
 pub mod jit;
 pub mod limits;
-pub mod plot;
 pub mod report;
 pub mod workspace;
 

@@ -1,8 +1,8 @@
 //! The experiment's outputs: the per-scenario tables next to the paper's figures,
 //! `paper.json`, CSV time series and PNG plots of the analogues of Figs. 13 and 14.
 
-use crate::plot::{Figure, Panel, Series, write_png};
 use parakin_model::names::Names;
+use parakin_plot::{Figure, Panel, Series, write_png};
 use parakin_runtime::Strategy;
 use parakin_sim::experiment::{Metrics, RunResult};
 use serde_json::{Map, Value, json};

@@ -1,9 +1,9 @@
-//! `parakin draw`: a picture of the mechanism a spec describes ([`crate::draw`]), at home,
-//! at `--q`, or along a trajectory with a few faint poses of it.
+//! `parakin draw`: a picture of the mechanism a spec describes ([`parakin_plot::draw`]), at
+//! home, at `--q`, or along a trajectory with a few faint poses of it.
 
 use super::desired::Desired;
 use super::{CliError, SpecArg, parse_vector};
-use crate::plot::write_drawing;
+use parakin_plot::write_drawing;
 use std::path::PathBuf;
 
 /// Arguments of `parakin draw`.
@@ -77,7 +77,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             CliError::Message(format!("{pose} {why}"))
         })?;
     }
-    let drawing = crate::draw::drawing(&mechanism, &q, &ghosts, &what)?;
+    let drawing = parakin_plot::draw::drawing(&mechanism, &q, &ghosts, &what)?;
     let height = if drawing.columns == 1 {
         args.width * 5 / 6
     } else {

@@ -3,8 +3,8 @@
 
 use super::compiled::Either;
 use super::{CliError, Registry, SpecArg};
-use crate::plot::{Figure, Panel, Series, write_png};
 use parakin_kernel::{Mechanism, MechanismVisitor};
+use parakin_plot::{Figure, Panel, Series, write_png};
 use parakin_sim::experiment::Scenario;
 use parakin_sim::identification::report::{self, Estimate, ForceComparison, Report};
 use parakin_sim::identification::{Options, PredictionError};

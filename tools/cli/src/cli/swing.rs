@@ -6,9 +6,9 @@
 use super::desired::Desired;
 use super::{CliError, SpecArg};
 use crate::limits::{At, LimitScan};
-use crate::plot::{Figure, Panel, Series, write_png};
 use parakin_model::Mechanism;
 use parakin_model::names::Names;
+use parakin_plot::{Figure, Panel, Series, write_png};
 use parakin_runtime::distribution::{
     Dims, DistributionError, DistributionSettings, minimum_norm_forces, non_redundant_forces,
 };

@@ -2,11 +2,11 @@
 //! its coordinate ranges (see [`crate::workspace`]), with a summary table on stdout.
 
 use super::{CliError, SpecArg};
-use crate::plot::write_heat_png;
 use crate::workspace::output::{Axes, slice_figure, write_csv};
 use crate::workspace::{Payload, Probe, SliceMap, default_pairs, parse_pair};
 use parakin_model::Mechanism;
 use parakin_model::names::{actuator_units, coordinate_units};
+use parakin_plot::write_heat_png;
 use parakin_sim::evaluator::{Evaluator, Interpreted};
 use rayon::prelude::*;
 use std::io::{IsTerminal, Write};

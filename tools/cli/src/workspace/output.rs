@@ -2,7 +2,7 @@
 
 use super::map::SliceMap;
 use crate::cli::format_float;
-use crate::plot::{HeatFigure, HeatMap, Scale};
+use parakin_plot::{HeatFigure, HeatMap, Scale};
 use std::io::Write;
 
 /// The CSV header.

@@ -1,4 +1,4 @@
-//! A picture of a mechanism at a configuration ([`crate::plot::Drawing`]): every body's
+//! A picture of a mechanism at a configuration ([`crate::Drawing`]): every body's
 //! frame (x red, y green, z blue) and its points, each moving body as the filled outline
 //! of its points (the end effector's highlighted), the fixed base's points as black
 //! squares, each length limb as a line from its base end to its far end, each dyad as its
@@ -11,7 +11,7 @@
 //! perpendicular to a world axis) gets one view of that plane; a spatial one three
 //! orthographic views (front x–z, side y–z, top x–y) and an isometric one.
 
-use crate::plot::{Drawing, Ink, Point3, Primitive, Scene, View};
+use crate::{Drawing, Ink, Point3, Primitive, Scene, View};
 use nalgebra::Vector3;
 use parakin_model::tree_kinematics::{Pose, body_poses};
 use parakin_model::{Driven, Dyad, Mechanism, Role};
@@ -499,11 +499,11 @@ mod tests {
                 );
             }
             let png = out.join(format!("{}.png", m.name));
-            crate::plot::write_drawing(&png, &d, 1000, 900).expect("png");
+            crate::write_drawing(&png, &d, 1000, 900).expect("png");
             let bytes = std::fs::read(&png).expect("read");
             assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n");
             let svg = out.join(format!("{}.svg", m.name));
-            crate::plot::write_drawing(&svg, &d, 1000, 900).expect("svg");
+            crate::write_drawing(&svg, &d, 1000, 900).expect("svg");
             let text = std::fs::read_to_string(&svg).expect("read");
             assert!(
                 text.starts_with("<svg") && text.contains(&m.bodies[0].name),

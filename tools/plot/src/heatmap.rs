@@ -5,7 +5,7 @@
 //! small one.
 //!
 //! ```no_run
-//! use parakin::plot::{HeatFigure, HeatMap, Scale, write_heat_png};
+//! use parakin_plot::{HeatFigure, HeatMap, Scale, write_heat_png};
 //! let xs: Vec<f64> = (0..=20).map(|k| f64::from(k) * 0.05).collect();
 //! let ys = xs.clone();
 //! let values = ys.iter().flat_map(|y| xs.iter().map(move |x| x * y)).collect();
@@ -20,7 +20,7 @@
 //!     scale: Scale::Linear,
 //! };
 //! write_heat_png("xy.png".as_ref(), &HeatFigure::new("Products", 1).with_map(map), 900, 700)?;
-//! # Ok::<(), parakin::plot::PlotError>(())
+//! # Ok::<(), parakin_plot::PlotError>(())
 //! ```
 
 use super::crisp::Crisp;

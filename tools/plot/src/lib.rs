@@ -1,6 +1,7 @@
-//! Line plots of time series as PNG or SVG: a [`Figure`] of vertically stacked [`Panel`]s,
-//! each with its own axes, axis labels and a legend beside it; and heat maps of a quantity
-//! over a grid as PNG: a [`HeatFigure`] of [`HeatMap`] panels, each with a colour bar.
+//! parakin's plots and pictures. Line plots of time series as PNG or SVG: a [`Figure`] of
+//! vertically stacked [`Panel`]s, each with its own axes, axis labels and a legend beside
+//! it; and heat maps of a quantity over a grid as PNG: a [`HeatFigure`] of [`HeatMap`]
+//! panels, each with a colour bar.
 //!
 //! Rendering needs no system library: the text is drawn with DejaVu Sans, embedded in the
 //! binary (the `dejavu` crate) and rasterised by `ab_glyph`, so no fontconfig and no
@@ -8,19 +9,35 @@
 //! each glyph at its own bearing (plotters 0.3.7's `ab_glyph` text drops the left side
 //! bearing, which spaces letters unevenly) and draws lines wider than a pixel with a square
 //! brush of anti-aliased one-pixel lines (plotters' polygon outline of a dense polyline is
-//! ragged). Points with a non-finite coordinate are left out and break the line there. Series are coloured in order from a ten-colour palette (Tableau 10), the same
-//! index the same colour in every panel, so a strategy keeps its colour across panels.
+//! ragged). Points with a non-finite coordinate are left out and break the line there.
+//! Series are coloured in order from a ten-colour palette (Tableau 10), the same index the
+//! same colour in every panel, so a strategy keeps its colour across panels. Every file is
+//! written atomically (`parakin-atomic`).
+//!
+//! Pictures of a mechanism at a configuration ([`draw`], what `parakin draw` writes) are
+//! [`Drawing`]s: a [`Scene`] of 3-D primitives projected orthographically onto [`View`]s,
+//! as PNG or SVG.
 //!
 //! ```no_run
-//! use parakin::plot::{Figure, Panel, Series, write_png};
+//! use parakin_plot::{Figure, Panel, Series, write_png};
 //! let t: Vec<f64> = (0..=160).map(|k| k as f64 * 0.1).collect();
 //! let f: Vec<f64> = t.iter().map(|t| t.sin()).collect();
 //! let figure = Figure::new("Drive forces")
 //!     .with_panel(Panel::new("Drive #1", "t (s)", "f (N)").with_series(Series::new("f1", t, f)));
 //! write_png("forces.png".as_ref(), &figure, 1200, 400)?;
-//! # Ok::<(), parakin::plot::PlotError>(())
+//! # Ok::<(), parakin_plot::PlotError>(())
 //! ```
+#![deny(missing_docs)]
+// No panics on user input: no unwrap, expect or unchecked index outside tests.
+#![cfg_attr(
+    not(test),
+    warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
+)]
+// `!(x >= threshold)` is deliberate: it is true for NaN, which must fail the check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+mod crisp;
+pub mod draw;
 mod drawing;
 mod heatmap;
 
@@ -333,7 +350,7 @@ fn write_with(
     }
     // The backends choose the format by extension: the temporary name ends in it. The
     // backend is dropped inside `draw`, so the temporary file is closed when it returns.
-    crate::atomic::write_by(
+    parakin_atomic::write_by(
         path,
         ext,
         |tmp| draw(tmp, (width, height)),
@@ -584,222 +601,6 @@ fn draw_legend<DB: DrawingBackend>(
         .map_err(draw_error)?;
     }
     Ok(())
-}
-
-/// The PNG backend's wrapper: text and wide lines drawn properly.
-mod crisp {
-    use super::Faces;
-    use ab_glyph::{Font, FontRef, PxScale, ScaleFont, point};
-    use plotters::prelude::DrawingBackend;
-    use plotters::style::text_anchor::{HPos, VPos};
-    use plotters::style::{FontStyle, FontTransform};
-    use plotters_backend::{
-        BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingErrorKind,
-    };
-
-    /// A one-pixel line of one colour, the brush stroke of [`Crisp::draw_path`].
-    struct Thin(BackendColor);
-
-    impl BackendStyle for Thin {
-        fn color(&self) -> BackendColor {
-            self.0
-        }
-    }
-
-    /// A drawing backend that delegates to `inner` but draws text with the embedded faces at
-    /// their proper glyph positions, and wide lines with a square brush.
-    pub(super) struct Crisp<B> {
-        pub(super) inner: B,
-        pub(super) faces: &'static Faces,
-    }
-
-    impl<B: DrawingBackend> Crisp<B> {
-        fn face(&self, style: FontStyle) -> &'static FontRef<'static> {
-            match style {
-                FontStyle::Bold => &self.faces.bold,
-                _ => &self.faces.regular,
-            }
-        }
-    }
-
-    /// Glyphs of `text` laid out on a baseline at the font's ascent (so the box's top is y = 0),
-    /// and the box's width and height in pixels.
-    fn layout(font: &FontRef<'static>, size: f64, text: &str) -> (Vec<ab_glyph::Glyph>, i32, i32) {
-        let scale = PxScale::from(size as f32);
-        let scaled = font.as_scaled(scale);
-        let mut caret = 0.0f32;
-        let mut previous = None;
-        let mut glyphs = Vec::with_capacity(text.len());
-        for c in text.chars() {
-            let id = scaled.glyph_id(c);
-            if let Some(p) = previous {
-                caret += scaled.kern(p, id);
-            }
-            glyphs.push(id.with_scale_and_position(scale, point(caret, scaled.ascent())));
-            caret += scaled.h_advance(id);
-            previous = Some(id);
-        }
-        let height = scaled.ascent() - scaled.descent();
-        (glyphs, caret.ceil() as i32, height.ceil() as i32)
-    }
-
-    impl<B: DrawingBackend> DrawingBackend for Crisp<B> {
-        type ErrorType = B::ErrorType;
-
-        fn get_size(&self) -> (u32, u32) {
-            self.inner.get_size()
-        }
-
-        fn ensure_prepared(&mut self) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            self.inner.ensure_prepared()
-        }
-
-        fn present(&mut self) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            self.inner.present()
-        }
-
-        fn draw_pixel(
-            &mut self,
-            point: BackendCoord,
-            color: BackendColor,
-        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            self.inner.draw_pixel(point, color)
-        }
-
-        fn draw_line<S: BackendStyle>(
-            &mut self,
-            from: BackendCoord,
-            to: BackendCoord,
-            style: &S,
-        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            if style.stroke_width() <= 1 {
-                self.inner.draw_line(from, to, style)
-            } else {
-                self.draw_path([from, to], style)
-            }
-        }
-
-        fn draw_rect<S: BackendStyle>(
-            &mut self,
-            upper_left: BackendCoord,
-            bottom_right: BackendCoord,
-            style: &S,
-            fill: bool,
-        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            self.inner.draw_rect(upper_left, bottom_right, style, fill)
-        }
-
-        fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
-            &mut self,
-            path: I,
-            style: &S,
-        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            let mut points: Vec<BackendCoord> = path.into_iter().collect();
-            points.dedup();
-            let width = i32::try_from(style.stroke_width()).unwrap_or(1);
-            if width <= 1 {
-                return self.inner.draw_path(points, style);
-            }
-            let brush = Thin(style.color());
-            let low = -(width - 1) / 2;
-            for dx in low..low + width {
-                for dy in low..low + width {
-                    self.inner
-                        .draw_path(points.iter().map(|(x, y)| (x + dx, y + dy)), &brush)?;
-                }
-            }
-            Ok(())
-        }
-
-        fn draw_circle<S: BackendStyle>(
-            &mut self,
-            center: BackendCoord,
-            radius: u32,
-            style: &S,
-            fill: bool,
-        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            self.inner.draw_circle(center, radius, style, fill)
-        }
-
-        fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
-            &mut self,
-            vert: I,
-            style: &S,
-        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            self.inner.fill_polygon(vert, style)
-        }
-
-        fn draw_text<S: BackendTextStyle>(
-            &mut self,
-            text: &str,
-            style: &S,
-            pos: BackendCoord,
-        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            let colour = style.color();
-            if colour.alpha == 0.0 {
-                return Ok(());
-            }
-            let font = self.face(style.style());
-            let (glyphs, width, height) = layout(font, style.size(), text);
-            let dx = match style.anchor().h_pos {
-                HPos::Left => 0,
-                HPos::Right => -width,
-                HPos::Center => -width / 2,
-            };
-            let dy = match style.anchor().v_pos {
-                VPos::Top => 0,
-                VPos::Center => -height / 2,
-                VPos::Bottom => -height,
-            };
-            let transform = style.transform();
-            for glyph in glyphs {
-                let Some(outline) = font.outline_glyph(glyph) else {
-                    continue;
-                };
-                let bounds = outline.px_bounds();
-                let (x0, y0) = (bounds.min.x as i32 + dx, bounds.min.y as i32 + dy);
-                let mut coverage = Vec::new();
-                outline.draw(|x, y, c| coverage.push((x as i32, y as i32, c)));
-                for (x, y, c) in coverage {
-                    let (tx, ty) = rotate(&transform, x0 + x, y0 + y);
-                    let ink = BackendColor {
-                        alpha: colour.alpha * f64::from(c.clamp(0.0, 1.0)),
-                        rgb: colour.rgb,
-                    };
-                    self.inner.draw_pixel((pos.0 + tx, pos.1 + ty), ink)?;
-                }
-            }
-            Ok(())
-        }
-
-        fn estimate_text_size<S: BackendTextStyle>(
-            &self,
-            text: &str,
-            style: &S,
-        ) -> Result<(u32, u32), DrawingErrorKind<B::ErrorType>> {
-            let (_, width, height) = layout(self.face(style.style()), style.size(), text);
-            Ok((width.max(0) as u32, height.max(0) as u32))
-        }
-
-        fn blit_bitmap(
-            &mut self,
-            pos: BackendCoord,
-            size: (u32, u32),
-            src: &[u8],
-        ) -> Result<(), DrawingErrorKind<B::ErrorType>> {
-            self.inner.blit_bitmap(pos, size, src)
-        }
-    }
-
-    /// A text transform applied to a pixel offset from the text's anchor.
-    fn rotate(transform: &FontTransform, x: i32, y: i32) -> (i32, i32) {
-        match transform {
-            FontTransform::None => (x, y),
-            FontTransform::Rotate90 => (-y, x),
-            FontTransform::Rotate180 => (-x, -y),
-            FontTransform::Rotate270 => (y, -x),
-        }
-    }
 }
 
 #[cfg(test)]

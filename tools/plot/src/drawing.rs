@@ -4,7 +4,7 @@
 //! is the caller's ([`crate::draw`]); this module only draws them.
 
 use super::{FAMILY, PlotError, Sizes, draw_error, faces, validate_size, write_with};
-use crate::plot::crisp::Crisp;
+use crate::crisp::Crisp;
 use plotters::coord::Shift;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
