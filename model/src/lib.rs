@@ -11,7 +11,9 @@
 //! the errors, the limits on hostile input, and a tutorial that writes a new mechanism from
 //! an empty file. What a spec resolves into is [`mechanism`] ([`Mechanism`], [`Dyad`], …).
 //! Trajectories in a mechanism's coordinates have a TOML description of their own, parsed
-//! against a mechanism with the same diagnostics: see [`trajectory`].
+//! against a mechanism with the same diagnostics: see [`trajectory`]. The poses of a
+//! mechanism's bodies at a configuration are [`tree_kinematics`]; what the outputs call its
+//! coordinates and actuators, with their units, [`names`].
 //!
 //! ```
 //! let m = parakin_model::reference();
@@ -29,11 +31,13 @@ mod diagnostic;
 mod expr;
 mod limits;
 pub mod mechanism;
+pub mod names;
 mod raw;
 mod resolve;
 mod suggest;
 mod text;
 pub mod trajectory;
+pub mod tree_kinematics;
 mod validate;
 
 pub use diagnostic::{Diagnostic, SpecError};

@@ -4,8 +4,8 @@
 use super::Registry;
 use super::compiled::Either;
 use super::shared::{CliError, SpecArg};
-use crate::plot::{Figure, Panel, Series, write_png};
 use parakin_kernel::{Mechanism, MechanismVisitor};
+use parakin_plot::{Figure, Panel, Series, write_png};
 use parakin_sim::experiment::Scenario;
 use parakin_sim::identification::report::{self, Estimate, ForceComparison, Report};
 use parakin_sim::identification::{Options, PredictionError};
@@ -309,7 +309,7 @@ pub fn run<R: Registry>(args: &Args) -> Result<(), CliError> {
     let path = args.out.join("identification.json");
     let json =
         serde_json::to_string_pretty(&to_json(&r)).map_err(|e| CliError::Message(e.to_string()))?;
-    crate::atomic::write(&path, json + "\n").map_err(CliError::Message)?;
+    parakin_atomic::write(&path, json + "\n").map_err(CliError::Message)?;
     let plot = args.out.join("identification_validation.png");
     let height = 300 * (r.validation_forces.drives.len() as u32 + 1) + 100;
     write_png(

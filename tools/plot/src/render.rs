@@ -174,7 +174,7 @@ pub(super) fn write_with(
     }
     // The backends choose the format by extension: the temporary name ends in it. The
     // backend is dropped inside `draw`, so the temporary file is closed when it returns.
-    crate::atomic::write_by(
+    parakin_atomic::write_by(
         path,
         ext,
         |tmp| draw(tmp, (width, height)),

@@ -1,6 +1,7 @@
-//! Line plots of time series as PNG or SVG: a [`Figure`] of vertically stacked [`Panel`]s,
-//! each with its own axes, axis labels and a legend beside it; and heat maps of a quantity
-//! over a grid as PNG: a [`HeatFigure`] of [`HeatMap`] panels, each with a colour bar.
+//! parakin's plots and pictures. Line plots of time series as PNG or SVG: a [`Figure`] of
+//! vertically stacked [`Panel`]s, each with its own axes, axis labels and a legend beside
+//! it; and heat maps of a quantity over a grid as PNG: a [`HeatFigure`] of [`HeatMap`]
+//! panels, each with a colour bar.
 //!
 //! Rendering needs no system library: the text is drawn with DejaVu Sans, embedded in the
 //! binary (the `dejavu` crate) and rasterised by `ab_glyph`, so no fontconfig and no
@@ -8,8 +9,14 @@
 //! each glyph at its own bearing (plotters 0.3.7's `ab_glyph` text drops the left side
 //! bearing, which spaces letters unevenly) and draws lines wider than a pixel with a square
 //! brush of anti-aliased one-pixel lines (plotters' polygon outline of a dense polyline is
-//! ragged). Points with a non-finite coordinate are left out and break the line there. Series are coloured in order from a ten-colour palette (Tableau 10), the same
-//! index the same colour in every panel, so a strategy keeps its colour across panels.
+//! ragged). Points with a non-finite coordinate are left out and break the line there.
+//! Series are coloured in order from a ten-colour palette (Tableau 10), the same index the
+//! same colour in every panel, so a strategy keeps its colour across panels. Every file is
+//! written atomically (`parakin-atomic`).
+//!
+//! Pictures of a mechanism at a configuration ([`draw`], what `parakin draw` writes) are
+//! [`Drawing`]s: a [`Scene`] of 3-D primitives projected orthographically onto [`View`]s,
+//! as PNG or SVG.
 //!
 //! The line plots are defined here, the heat maps and the drawings of a mechanism
 //! ([`Scene`]) in submodules beside them; all three build on what they share — the error,
@@ -17,16 +24,25 @@
 //! (`crisp`) — which knows none of them.
 //!
 //! ```no_run
-//! use parakin::plot::{Figure, Panel, Series, write_png};
+//! use parakin_plot::{Figure, Panel, Series, write_png};
 //! let t: Vec<f64> = (0..=160).map(|k| k as f64 * 0.1).collect();
 //! let f: Vec<f64> = t.iter().map(|t| t.sin()).collect();
 //! let figure = Figure::new("Drive forces")
 //!     .with_panel(Panel::new("Drive #1", "t (s)", "f (N)").with_series(Series::new("f1", t, f)));
 //! write_png("forces.png".as_ref(), &figure, 1200, 400)?;
-//! # Ok::<(), parakin::plot::PlotError>(())
+//! # Ok::<(), parakin_plot::PlotError>(())
 //! ```
+#![deny(missing_docs)]
+// No panics on user input: no unwrap, expect or unchecked index outside tests.
+#![cfg_attr(
+    not(test),
+    warn(clippy::unwrap_used, clippy::expect_used, clippy::indexing_slicing)
+)]
+// `!(x >= threshold)` is deliberate: it is true for NaN, which must fail the check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 mod crisp;
+pub mod draw;
 mod drawing;
 mod heatmap;
 mod render;

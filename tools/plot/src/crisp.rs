@@ -1,7 +1,7 @@
 //! The PNG backend's wrapper ([`Crisp`]): text drawn with the embedded faces at their own
 //! glyph positions, and lines wider than a pixel with a square brush.
 
-use super::render::Faces;
+use crate::render::Faces;
 use ab_glyph::{Font, FontRef, PxScale, ScaleFont, point};
 use plotters::prelude::DrawingBackend;
 use plotters::style::text_anchor::{HPos, VPos};
