@@ -40,11 +40,10 @@ extern crate std;
 
 pub mod linalg;
 
-use crate::linalg::{
-    LinalgError, MAX_DIM, cholesky_in_place, cholesky_solve_in_place, lu_in_place,
-    lu_solve_transpose_in_place, singular_value_lower_bound_lu, smallest_eigenvalue_spd,
-    smallest_singular_value_lu, triangular_singular_value_lower_bound,
-};
+use crate::linalg::{Cholesky, LinalgError, Lu, MAX_DIM, RowMajor};
+
+/// A factorisation's storage here: the first n·n values of a `MAX_DIM²` scratch array.
+type Scratch<'a> = RowMajor<&'a mut [f64]>;
 
 /// Inverse-iteration steps of the singularity estimates.
 const SINGULARITY_ITERATIONS: usize = 6;
@@ -266,18 +265,17 @@ fn check_finite(jr: &[f64], dims: &Dims<'_>, tau: &[f64]) -> Result<(), Distribu
     Ok(())
 }
 
-/// LU factors of J_nr (the position rows of `jr`), checked for singularity.
+/// LU factors of J_nr (the position rows of `jr`) in `scratch`, checked for singularity.
 #[inline(always)]
 // Its callers ran `check_shapes`: N ≤ MAX_DIM, J_r holds A·N values and every position
 // index is < A, so each row slice is in bounds of `jr` and of the MAX_DIM² scratch.
 #[allow(clippy::indexing_slicing)]
-fn factor_non_redundant(
+fn factor_non_redundant<'a>(
     jr: &[f64],
     dims: &Dims<'_>,
     settings: &DistributionSettings,
-    lu: &mut [f64; MAX_DIM * MAX_DIM],
-    pivots: &mut [usize; MAX_DIM],
-) -> Result<(), DistributionError> {
+    scratch: &'a mut [f64; MAX_DIM * MAX_DIM],
+) -> Result<Lu<Scratch<'a>>, DistributionError> {
     check(dims)?;
     let n = dims.dof;
     if dims.position.len() != n {
@@ -287,56 +285,54 @@ fn factor_non_redundant(
         });
     }
     for (r, &i) in dims.position.iter().enumerate() {
-        lu[r * n..(r + 1) * n].copy_from_slice(&jr[i * n..(i + 1) * n]);
+        scratch[r * n..(r + 1) * n].copy_from_slice(&jr[i * n..(i + 1) * n]);
     }
-    lu_in_place(&mut lu[..n * n], n, pivots)
+    let lu = Lu::factor(RowMajor::new(&mut scratch[..n * n], n)?)
         .map_err(|_| DistributionError::SingularNonRedundant { sigma_min: 0.0 })?;
     // A cheap lower bound of σ_min settles the regular case; only below the threshold does
     // the inverse iteration estimate σ_min (which is ≥ σ_min ≥ the bound, so the decision
     // is the estimate's either way).
-    if !(singular_value_lower_bound_lu(&lu[..n * n], n) >= settings.singular_threshold) {
-        let sigma = smallest_singular_value_lu(&lu[..n * n], n, SINGULARITY_ITERATIONS);
+    if !(lu.singular_value_lower_bound() >= settings.singular_threshold) {
+        let sigma = lu.smallest_singular_value(SINGULARITY_ITERATIONS);
         if !(sigma >= settings.singular_threshold) {
             return Err(DistributionError::SingularNonRedundant { sigma_min: sigma });
         }
     }
-    Ok(())
+    Ok(lu)
 }
 
-/// Cholesky factor of J_rᵀ·J_r, checked for rank loss of J_r.
+/// Cholesky factor of J_rᵀ·J_r in `scratch`, checked for rank loss of J_r.
 #[inline(always)]
 // `check` (run first) gives N ≤ MAX_DIM: every index is < N·N ≤ MAX_DIM², and the rows of
 // `chunks_exact(n)` hold N values.
 #[allow(clippy::indexing_slicing)]
-fn factor_gram(
+fn factor_gram<'a>(
     jr: &[f64],
     dims: &Dims<'_>,
     settings: &DistributionSettings,
-    l: &mut [f64; MAX_DIM * MAX_DIM],
-) -> Result<(), DistributionError> {
+    scratch: &'a mut [f64; MAX_DIM * MAX_DIM],
+) -> Result<Cholesky<Scratch<'a>>, DistributionError> {
     check(dims)?;
     let n = dims.dof;
-    l[..n * n].fill(0.0);
+    scratch[..n * n].fill(0.0);
     for row in jr.chunks_exact(n).take(dims.actuators) {
         for i in 0..n {
             for j in 0..=i {
-                l[i * n + j] += row[i] * row[j];
+                scratch[i * n + j] += row[i] * row[j];
             }
         }
     }
-    cholesky_in_place(&mut l[..n * n], n)
+    let l = Cholesky::factor(RowMajor::new(&mut scratch[..n * n], n)?)
         .map_err(|_| DistributionError::SingularRedundant { sigma_min: 0.0 })?;
     // σ_min(J_r) = σ_min(L) for J_rᵀ·J_r = L·Lᵀ: the cheap bound first, as for J_nr.
-    if !(triangular_singular_value_lower_bound(&l[..n * n], n, true, false)
-        >= settings.singular_threshold)
-    {
-        let lambda = smallest_eigenvalue_spd(&l[..n * n], n, SINGULARITY_ITERATIONS);
+    if !(l.singular_value_lower_bound() >= settings.singular_threshold) {
+        let lambda = l.smallest_eigenvalue(SINGULARITY_ITERATIONS);
         let sigma = libm::sqrt(lambda.max(0.0));
         if !(sigma >= settings.singular_threshold) {
             return Err(DistributionError::SingularRedundant { sigma_min: sigma });
         }
     }
-    Ok(())
+    Ok(l)
 }
 
 /// f_nr = J_nr⁻ᵀ·τ_req (N): the unique forces of the position actuators alone.
@@ -353,12 +349,11 @@ pub fn non_redundant_forces(
     check_shapes(jr, dims, Some(tau))?;
     check_len("f_nr", f_nr.len(), dims.dof)?;
     check_finite(jr, dims, tau)?;
-    let mut lu = [0.0; MAX_DIM * MAX_DIM];
-    let mut pivots = [0; MAX_DIM];
-    factor_non_redundant(jr, dims, settings, &mut lu, &mut pivots)?;
+    let mut scratch = [0.0; MAX_DIM * MAX_DIM];
+    let lu = factor_non_redundant(jr, dims, settings, &mut scratch)?;
     let n = dims.dof;
     f_nr[..n].copy_from_slice(&tau[..n]);
-    lu_solve_transpose_in_place(&lu[..n * n], n, &pivots, &mut f_nr[..n]);
+    lu.solve_transpose_in_place(&mut f_nr[..n]);
     Ok(())
 }
 
@@ -375,12 +370,12 @@ pub fn minimum_norm_forces(
 ) -> Result<(), DistributionError> {
     check_shapes(jr, dims, Some(tau))?;
     check_finite(jr, dims, tau)?;
-    let mut l = [0.0; MAX_DIM * MAX_DIM];
-    factor_gram(jr, dims, settings, &mut l)?;
+    let mut scratch = [0.0; MAX_DIM * MAX_DIM];
+    let l = factor_gram(jr, dims, settings, &mut scratch)?;
     let n = dims.dof;
     let mut y = [0.0; MAX_DIM];
     y[..n].copy_from_slice(&tau[..n]);
-    cholesky_solve_in_place(&l[..n * n], n, &mut y[..n]);
+    l.solve_in_place(&mut y[..n]);
     for (fi, row) in f_r.iter_mut().zip(jr.chunks_exact(n)).take(dims.actuators) {
         *fi = row.iter().zip(&y[..n]).map(|(a, b)| a * b).sum();
     }
@@ -416,10 +411,9 @@ pub fn coordination_matrix(
     check_shapes(jr, dims, None)?;
     check_len("K_c", kc.len(), dims.dof * dims.force.len())?;
     check_finite(jr, dims, &[])?;
-    let mut lu = [0.0; MAX_DIM * MAX_DIM];
-    let mut pivots = [0; MAX_DIM];
-    factor_non_redundant(jr, dims, settings, &mut lu, &mut pivots)?;
-    coordination_from_factors(jr, dims, &lu, &pivots, kc);
+    let mut scratch = [0.0; MAX_DIM * MAX_DIM];
+    let lu = factor_non_redundant(jr, dims, settings, &mut scratch)?;
+    coordination_from_factors(jr, dims, &lu, kc);
     Ok(())
 }
 
@@ -428,18 +422,12 @@ pub fn coordination_matrix(
 // Its callers ran `check_shapes` and checked K_c's N·R values: N ≤ MAX_DIM, every force
 // index j < A so row j of J_r is in bounds, and i·R + c < N·R.
 #[allow(clippy::indexing_slicing)]
-fn coordination_from_factors(
-    jr: &[f64],
-    dims: &Dims<'_>,
-    lu: &[f64; MAX_DIM * MAX_DIM],
-    pivots: &[usize; MAX_DIM],
-    kc: &mut [f64],
-) {
+fn coordination_from_factors(jr: &[f64], dims: &Dims<'_>, lu: &Lu<Scratch<'_>>, kc: &mut [f64]) {
     let (n, r) = (dims.dof, dims.force.len());
     for (c, &j) in dims.force.iter().enumerate() {
         let mut column = [0.0; MAX_DIM];
         column[..n].copy_from_slice(&jr[j * n..(j + 1) * n]);
-        lu_solve_transpose_in_place(&lu[..n * n], n, pivots, &mut column[..n]);
+        lu.solve_transpose_in_place(&mut column[..n]);
         for i in 0..n {
             kc[i * r + c] = column[i];
         }
@@ -464,13 +452,12 @@ pub fn non_redundant_and_coordination(
     check_len("f_nr", f_nr.len(), dims.dof)?;
     check_len("K_c", kc.len(), dims.dof * dims.force.len())?;
     check_finite(jr, dims, tau)?;
-    let mut lu = [0.0; MAX_DIM * MAX_DIM];
-    let mut pivots = [0; MAX_DIM];
-    factor_non_redundant(jr, dims, settings, &mut lu, &mut pivots)?;
+    let mut scratch = [0.0; MAX_DIM * MAX_DIM];
+    let lu = factor_non_redundant(jr, dims, settings, &mut scratch)?;
     let n = dims.dof;
     f_nr[..n].copy_from_slice(&tau[..n]);
-    lu_solve_transpose_in_place(&lu[..n * n], n, &pivots, &mut f_nr[..n]);
-    coordination_from_factors(jr, dims, &lu, &pivots, kc);
+    lu.solve_transpose_in_place(&mut f_nr[..n]);
+    coordination_from_factors(jr, dims, &lu, kc);
     Ok(())
 }
 
@@ -506,13 +493,13 @@ pub fn synchronous_gain(
         }
         h[a * r + a] += wu[a];
     }
-    cholesky_in_place(&mut h[..r * r], r)?;
+    let h = Cholesky::factor(RowMajor::new(&mut h[..r * r], r)?).map_err(LinalgError::from)?;
     for i in 0..n {
         let mut column = [0.0; MAX_DIM];
         for a in 0..r {
             column[a] = kc[i * r + a] * we[i];
         }
-        cholesky_solve_in_place(&h[..r * r], r, &mut column[..r]);
+        h.solve_in_place(&mut column[..r]);
         for a in 0..r {
             ksync[a * n + i] = column[a];
         }
@@ -659,11 +646,11 @@ fn least_norm_on_active(
     }
     // Dependent normals make the Gram matrix singular: reject rather than regularise.
     let scale = (0..m).fold(0.0f64, |s, a| s.max(gram[a * m + a]));
-    cholesky_in_place(&mut gram[..m * m], m).ok()?;
-    if (0..m).any(|a| gram[a * m + a] * gram[a * m + a] < 1e-12 * scale) {
+    let gram = Cholesky::factor(RowMajor::new(&mut gram[..m * m], m).ok()?).ok()?;
+    if (0..m).any(|a| gram.diagonal(a) * gram.diagonal(a) < 1e-12 * scale) {
         return None;
     }
-    cholesky_solve_in_place(&gram[..m * m], m, &mut rhs[..m]);
+    gram.solve_in_place(&mut rhs[..m]);
     let mut lambda = [0.0; MAX_REDUNDANCY];
     for a in 0..m {
         for (l, c) in lambda.iter_mut().zip(&normals[a]) {
@@ -687,13 +674,13 @@ fn null_space_basis(
     z: &mut [[f64; MAX_REDUNDANCY]; MAX_DIM],
 ) -> Result<(), DistributionError> {
     let (a_count, n) = (dims.actuators, dims.dof);
-    let mut l = [0.0; MAX_DIM * MAX_DIM];
-    factor_gram(jr, dims, settings, &mut l)?;
+    let mut scratch = [0.0; MAX_DIM * MAX_DIM];
+    let l = factor_gram(jr, dims, settings, &mut scratch)?;
     let mut columns = [[0.0; MAX_DIM]; MAX_DIM];
     for (k, column) in columns.iter_mut().enumerate().take(a_count) {
         let mut y = [0.0; MAX_DIM];
         y[..n].copy_from_slice(&jr[k * n..(k + 1) * n]);
-        cholesky_solve_in_place(&l[..n * n], n, &mut y[..n]);
+        l.solve_in_place(&mut y[..n]);
         for (i, c) in column.iter_mut().enumerate().take(a_count) {
             let delta = if i == k { 1.0 } else { 0.0 };
             let row = &jr[i * n..(i + 1) * n];

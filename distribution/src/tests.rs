@@ -378,20 +378,4 @@ fn slices_too_short_for_the_dimensions_are_length_errors_not_panics() {
     short("position")(non_redundant_forces(flat, &dims, &tau, s, &mut f));
     let mut k = [0.0; 2];
     short("K_c")(synchronous_gain(&[1.0], &[1.0; N], &[1.0; R], &mut k));
-    // The solves and estimates of `linalg` answer NaN where the slices do not fit n.
-    let mut b = [1.0; 3];
-    linalg::cholesky_solve_in_place(&[1.0; 4], 3, &mut b);
-    assert!(b.iter().all(|v| v.is_nan()));
-    let mut b = [1.0; 2];
-    linalg::lu_solve_in_place(&[1.0, 0.0, 0.0, 1.0], 2, &[0, 7], &mut b);
-    assert!(b.iter().all(|v| v.is_nan()));
-    assert!(linalg::smallest_singular_value_lu(&[1.0; 3], 2, 4).is_nan());
-    assert_eq!(
-        linalg::lu_in_place(&mut [1.0; 3], 2, &mut [0; 2]),
-        Err(LinalgError::Length {
-            what: "matrix",
-            needed: 4,
-            len: 3
-        })
-    );
 }

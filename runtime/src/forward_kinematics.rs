@@ -57,10 +57,7 @@
 //! [`ForwardKinematics`] is the fixed-size wrapper for a generated
 //! [`Mechanism`]: its workspace is a stack value of `solve`, and nothing allocates.
 
-use parakin_distribution::linalg::{
-    MAX_DIM, cholesky_in_place, cholesky_solve_in_place, smallest_eigenvalue_spd,
-    triangular_singular_value_lower_bound,
-};
+use parakin_distribution::linalg::{Cholesky, MAX_DIM, RowMajor};
 use parakin_kernel::{Mechanism, math};
 
 /// Inverse-iteration steps of the singular-value estimate (when the cheap bound fails).
@@ -595,13 +592,13 @@ fn damped_step(ws: &mut Workspace<'_>, n: usize, mu: f64) -> bool {
     for d in ws.factor.iter_mut().step_by(n + 1) {
         *d += mu;
     }
-    if cholesky_in_place(ws.factor, n).is_err() {
+    let Some(factor) = cholesky(ws.factor, n) else {
         return false;
-    }
+    };
     for (h, g) in ws.step.iter_mut().zip(ws.gradient.iter()) {
         *h = -g;
     }
-    cholesky_solve_in_place(ws.factor, n, ws.step);
+    factor.solve_in_place(ws.step);
     ws.step.iter().all(|h| h.is_finite())
 }
 
@@ -610,15 +607,21 @@ fn damped_step(ws: &mut Workspace<'_>, n: usize, mu: f64) -> bool {
 /// not numerically positive definite.
 fn smallest_singular_value(normal: &[f64], factor: &mut [f64], n: usize, threshold: f64) -> f64 {
     factor.copy_from_slice(normal);
-    if cholesky_in_place(factor, n).is_err() {
+    let Some(factor) = cholesky(factor, n) else {
         return 0.0;
-    }
+    };
     // σ_min(J) = σ_min(L) for JᵀJ = L·Lᵀ.
-    let bound = triangular_singular_value_lower_bound(factor, n, true, false);
+    let bound = factor.singular_value_lower_bound();
     if bound >= threshold {
         return bound;
     }
-    math::sqrt(smallest_eigenvalue_spd(factor, n, SINGULARITY_ITERATIONS).max(0.0))
+    math::sqrt(factor.smallest_eigenvalue(SINGULARITY_ITERATIONS).max(0.0))
+}
+
+/// The Cholesky factorisation of the n×n matrix in `entries`, in place; `None` when it is
+/// not numerically positive definite (or `entries` does not hold n×n values).
+fn cholesky(entries: &mut [f64], n: usize) -> Option<Cholesky<RowMajor<&mut [f64]>>> {
+    Cholesky::factor(RowMajor::new(entries, n).ok()?).ok()
 }
 
 /// The generated kernels of `M` behind [`Kinematics`].

@@ -83,7 +83,7 @@ pub mod response;
 use crate::control::{AxisGains, ControlConfig, CoordinationUpdate, Gains};
 use crate::drive::DriveSet;
 use margins::{Margins, margins};
-use parakin_distribution::linalg;
+use parakin_distribution::linalg::Cholesky;
 use parakin_kernel::{Mechanism, Role};
 use plant::{DrivePlant, Load};
 use response::{CascadeGains, Sampling};
@@ -214,12 +214,12 @@ where
     M::mass_matrix(q, parameters, &mut mass);
     let mut jacobian = [[0.0; N]; A];
     M::actuator_jacobian(q, &mut jacobian);
-    if linalg::cholesky_in_place(mass.as_flattened_mut(), N).is_err() {
+    let Ok(mass) = Cholesky::factor(mass) else {
         return [0.0; A];
-    }
+    };
     jacobian.map(|row| {
         let mut x = row;
-        linalg::cholesky_solve_in_place(mass.as_flattened(), N, &mut x);
+        mass.solve_in_place(&mut x);
         let mobility: f64 = row.iter().zip(&x).map(|(a, b)| a * b).sum();
         if mobility > 0.0 && mobility.is_finite() {
             1.0 / mobility
