@@ -55,6 +55,7 @@ pub use parakin_runtime::{DriveError, DriveModel, DriveSet, Measurement, SplitMi
 pub use params::{ParameterError, add_point_mass, scale_masses};
 
 use core::marker::PhantomData;
+use parakin_distribution::linalg::{Ldlt, NotPositiveDefinite};
 use parakin_kernel::{Drive, Mechanism, Role, Transmission};
 
 /// A failure of the plant. `Copy` and allocation-free, so the step can return it.
@@ -581,22 +582,22 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
             }
             None => {
                 // One call for L, J_r, M and c + G: they share most of their work.
-                let mut terms = RigidTerms {
-                    factor: [[0.0; N]; N],
-                    bias: [0.0; N],
-                };
+                let mut mass = [[0.0; N]; N];
+                let mut bias = [0.0; N];
                 M::forward_dynamics_terms(
                     &s.q,
                     &s.qd,
                     &self.params,
                     &mut l,
                     &mut jac,
-                    &mut terms.factor,
-                    &mut terms.bias,
+                    &mut mass,
+                    &mut bias,
                 );
-                ldl_factor(&mut terms.factor)
-                    .map_err(|failure| rigid_failure(s, t, substep, failure))?;
-                fresh = terms;
+                fresh = RigidTerms {
+                    factor: Ldlt::factor(mass)
+                        .map_err(|failure| rigid_failure(s, t, substep, failure))?,
+                    bias,
+                };
                 &fresh
             }
         };
@@ -611,7 +612,7 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
                 rhs[j] += row[j] * fi;
             }
         }
-        ldl_substitute(&rigid.factor, &mut rhs);
+        rigid.factor.solve_in_place(&mut rhs);
 
         Ok(PlantState {
             q: s.qd,
@@ -875,8 +876,8 @@ fn check_finite<const K: usize>(what: &'static str, v: &[f64; K]) -> Result<(), 
 /// M(q)'s LDLᵀ factor and the bias c + G, at one state.
 #[derive(Debug, Clone, Copy)]
 struct RigidTerms<const N: usize> {
-    /// The LDLᵀ factor of M ([`ldl_factor`]).
-    factor: [[f64; N]; N],
+    /// The LDLᵀ factorisation of M.
+    factor: Ldlt<[[f64; N]; N]>,
     /// c(q, q̇) + G(q).
     bias: [f64; N],
 }
@@ -1010,60 +1011,6 @@ fn smooth_sign(x: f64) -> f64 {
     }
 }
 
-/// Overwrites m with its LDLᵀ factorisation (m = L·D·Lᵀ, L unit lower triangular): L's
-/// strict lower triangle in m's, 1/D on the diagonal (the strict upper triangle is
-/// scratch). Errors with the failing pivot (index, value) when m is not positive definite
-/// (a NaN pivot included).
-#[inline]
-// i, j, k < N: m is [[f64; N]; N]. The index loops are the factorisation's equations.
-#[allow(clippy::indexing_slicing, clippy::needless_range_loop)]
-fn ldl_factor<const N: usize>(m: &mut [[f64; N]; N]) -> Result<(), (usize, f64)> {
-    for j in 0..N {
-        // m[k][j] (k < j) holds L_jk·D_k.
-        let mut d = m[j][j];
-        for k in 0..j {
-            d -= m[j][k] * m[k][j];
-        }
-        if !(d > 0.0) {
-            return Err((j, d));
-        }
-        let inverse = 1.0 / d;
-        m[j][j] = inverse;
-        for i in j + 1..N {
-            let mut u = m[i][j];
-            for k in 0..j {
-                u -= m[i][k] * m[k][j];
-            }
-            m[j][i] = u;
-            m[i][j] = u * inverse;
-        }
-    }
-    Ok(())
-}
-
-/// Solves L·D·Lᵀ·x = b in place (b ← x) with the factor of [`ldl_factor`].
-#[inline]
-// i, k < N: m is [[f64; N]; N] and b is [f64; N].
-#[allow(clippy::indexing_slicing)]
-fn ldl_substitute<const N: usize>(m: &[[f64; N]; N], b: &mut [f64; N]) {
-    // Forward: L·y = b.
-    for i in 1..N {
-        let mut v = b[i];
-        for k in 0..i {
-            v -= m[i][k] * b[k];
-        }
-        b[i] = v;
-    }
-    // D⁻¹, then back: Lᵀ·x = D⁻¹·y.
-    for i in (0..N).rev() {
-        let mut v = b[i] * m[i][i];
-        for k in i + 1..N {
-            v -= m[k][i] * b[k];
-        }
-        b[i] = v;
-    }
-}
-
 /// A failed factorisation of M at the stage state `s` of `substep` (plant time `t` at its
 /// start): [`PlantError::Diverged`] if `s` is not finite (M is then NaN), else
 /// [`PlantError::MassMatrix`] with the failing pivot.
@@ -1072,7 +1019,7 @@ fn rigid_failure<const N: usize, const A: usize>(
     s: &PlantState<N, A>,
     t: f64,
     substep: usize,
-    (index, pivot): (usize, f64),
+    NotPositiveDefinite { index, pivot }: NotPositiveDefinite,
 ) -> PlantError {
     if s.is_finite() {
         PlantError::MassMatrix { t, index, pivot }
@@ -1085,10 +1032,12 @@ fn rigid_failure<const N: usize, const A: usize>(
 /// at time `t`).
 #[inline]
 fn rigid_terms_from<const N: usize>(
-    mut mass: [[f64; N]; N],
+    mass: [[f64; N]; N],
     bias: [f64; N],
     t: f64,
 ) -> Result<RigidTerms<N>, PlantError> {
-    ldl_factor(&mut mass).map_err(|(index, pivot)| PlantError::MassMatrix { t, index, pivot })?;
-    Ok(RigidTerms { factor: mass, bias })
+    let factor = Ldlt::factor(mass).map_err(|NotPositiveDefinite { index, pivot }| {
+        PlantError::MassMatrix { t, index, pivot }
+    })?;
+    Ok(RigidTerms { factor, bias })
 }

@@ -616,7 +616,7 @@ fn plant_ldl_solve_matches_a_dense_solve() {
     let b = [1.0, -2.0, 0.5, 3.0, -0.25];
     let terms = rigid_terms_from(mass, bias, 0.0).unwrap();
     let mut x = b;
-    ldl_substitute(&terms.factor, &mut x);
+    terms.factor.solve_in_place(&mut x);
     let reference = m.cholesky().unwrap().solve(&SVector::<f64, 5>::from(b));
     for i in 0..5 {
         assert!(
