@@ -20,6 +20,7 @@
 //! sample started from the previous one's solution.
 
 use super::IdentificationError;
+use parakin_distribution::linalg::Cholesky;
 use parakin_kernel::Mechanism;
 
 /// The truncated Fourier series of one or more channels over a window.
@@ -154,47 +155,6 @@ impl LowPass {
     }
 }
 
-/// Solves the N×N symmetric positive definite system `a`·x = `b` by Cholesky; `None` if
-/// `a` is not positive definite.
-// i, j, k < N: a is [[f64; N]; N] and b is [f64; N]. The index loops are the
-// factorisation's equations.
-#[allow(clippy::indexing_slicing, clippy::needless_range_loop)]
-fn cholesky_solve<const N: usize>(mut a: [[f64; N]; N], mut b: [f64; N]) -> Option<[f64; N]> {
-    for j in 0..N {
-        let mut d = a[j][j];
-        for k in 0..j {
-            d -= a[j][k] * a[j][k];
-        }
-        if !(d > 0.0) {
-            return None;
-        }
-        let d = d.sqrt();
-        a[j][j] = d;
-        for i in j + 1..N {
-            let mut v = a[i][j];
-            for k in 0..j {
-                v -= a[i][k] * a[j][k];
-            }
-            a[i][j] = v / d;
-        }
-    }
-    for i in 0..N {
-        let mut v = b[i];
-        for k in 0..i {
-            v -= a[i][k] * b[k];
-        }
-        b[i] = v / a[i][i];
-    }
-    for i in (0..N).rev() {
-        let mut v = b[i];
-        for k in i + 1..N {
-            v -= a[k][i] * b[k];
-        }
-        b[i] = v / a[i][i];
-    }
-    Some(b)
-}
-
 /// Gauss–Newton iterations for L(q) = `lengths` from `guess` (at most 20, until the step
 /// is below 1e-14 in every coordinate).
 pub fn configuration<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
@@ -218,9 +178,11 @@ pub fn configuration<M: Mechanism<N, A, P>, const N: usize, const A: usize, cons
                 }
             }
         }
-        let step = cholesky_solve(normal, rhs).ok_or(IdentificationError::Signal {
+        let normal = Cholesky::factor(normal).map_err(|_| IdentificationError::Signal {
             reason: "the actuator Jacobian lost rank in the Gauss–Newton solve",
         })?;
+        let mut step = rhs;
+        normal.solve_in_place(&mut step);
         for (q, step) in q.iter_mut().zip(&step) {
             *q += step;
         }
