@@ -2,8 +2,8 @@
 
 use super::storage::{Entries, EntriesMut};
 use super::{
-    MAX_DIM, NotPositiveDefinite, Square, iteration_start, norm, reciprocal_diagonal, solution,
-    triangular_singular_value_lower_bound,
+    MAX_DIM, NotPositiveDefinite, Square, iteration_start, norm, positive_finite,
+    reciprocal_diagonal, solution, triangular_singular_value_lower_bound,
 };
 
 /// The Cholesky factorisation A = L·Lᵀ of a symmetric positive definite n×n matrix A, L
@@ -100,7 +100,7 @@ fn factor<S: EntriesMut>(a: &mut S) -> Result<(), NotPositiveDefinite> {
         for k in 0..j {
             d -= a.at(j, k) * a.at(j, k);
         }
-        if d <= 0.0 || !d.is_finite() {
+        if !positive_finite(d) {
             return Err(NotPositiveDefinite { index: j, pivot: d });
         }
         let d = libm::sqrt(d);

@@ -1,7 +1,7 @@
 //! A = L·D·Lᵀ.
 
 use super::storage::{Entries, EntriesMut};
-use super::{NotPositiveDefinite, Square, solution};
+use super::{NotPositiveDefinite, Square, positive_finite, solution};
 
 /// The LDLᵀ factorisation A = L·D·Lᵀ of a symmetric positive definite n×n matrix A, L unit
 /// lower triangular and D diagonal and positive: the Cholesky factorisation without its
@@ -45,7 +45,7 @@ fn factor<S: EntriesMut>(m: &mut S) -> Result<(), NotPositiveDefinite> {
         for k in 0..j {
             d -= m.at(j, k) * m.at(k, j);
         }
-        if d <= 0.0 || !d.is_finite() {
+        if !positive_finite(d) {
             return Err(NotPositiveDefinite { index: j, pivot: d });
         }
         let inverse = 1.0 / d;

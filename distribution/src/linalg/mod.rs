@@ -231,6 +231,15 @@ impl<T: AsRef<[f64]> + AsMut<[f64]>> EntriesMut for RowMajor<T> {
 
 impl<T: AsRef<[f64]> + AsMut<[f64]>> Square for RowMajor<T> {}
 
+/// Whether a pivot of a factorisation of a symmetric positive definite matrix is usable:
+/// positive and finite (a NaN is not). Written as two comparisons: with `is_finite` the
+/// compiler merges the tests into a classification of the bits that costs about four
+/// times the instructions, in the plant's innermost loop.
+#[inline(always)]
+fn positive_finite(pivot: f64) -> bool {
+    pivot > 0.0 && pivot <= f64::MAX
+}
+
 /// The first n values of `b` for a solve with an n×n factor, or `None` (then `b` is filled
 /// with NaN) when `b` is shorter: the solves return no `Result`, and a NaN never passes
 /// for a solution.
