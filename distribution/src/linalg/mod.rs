@@ -319,24 +319,3 @@ fn triangular_singular_value_lower_bound<S: Entries>(a: &S, lower: bool, unit: b
     }
     1.0 / libm::sqrt(sum)
 }
-
-/// The Cholesky factorisation A = L·Lᵀ of the n×n matrix in the first n·n values of `a`
-/// (row-major), in place: [`Cholesky::factor`] of a [`RowMajor`] view, for a caller that
-/// keeps the factor in a plain slice between the factorisation and the solves
-/// ([`cholesky_solve_in_place`]).
-#[inline(always)]
-pub fn cholesky_in_place(a: &mut [f64], n: usize) -> Result<(), LinalgError> {
-    Cholesky::factor(RowMajor::new(a, n)?)?;
-    Ok(())
-}
-
-/// Solves L·Lᵀ·x = b in place (`b` becomes x), with the factor L that
-/// [`cholesky_in_place`] left in `l`: [`Cholesky::solve_in_place`]. Lengths that do not
-/// fit n fill `b` with NaN.
-#[inline(always)]
-pub fn cholesky_solve_in_place(l: &[f64], n: usize, b: &mut [f64]) {
-    match RowMajor::new(l, n) {
-        Ok(l) => cholesky::substitute(&l, b),
-        Err(_) => b.fill(f64::NAN),
-    }
-}

@@ -200,12 +200,6 @@ fn check_size<const N: usize>(seed: u64) {
         sliced.singular_value_lower_bound().to_bits(),
         lu.singular_value_lower_bound().to_bits()
     );
-    // The slice functions of the Cholesky factorisation, too.
-    flat[..n * n].copy_from_slice(a.as_flattened());
-    cholesky_in_place(&mut flat, n).unwrap();
-    let mut z = b;
-    cholesky_solve_in_place(&flat, n, &mut z);
-    assert_eq!(bits(&x_of(&cholesky, b)), bits(&z));
 }
 
 fn x_of<const N: usize>(c: &Cholesky<[[f64; N]; N]>, b: [f64; N]) -> [f64; N] {
@@ -394,27 +388,27 @@ fn a_short_right_hand_side_becomes_nan() {
     let mut b = [1.0; 2];
     lu.solve_transpose_in_place(&mut b);
     assert!(b.iter().all(|v| v.is_nan()));
-    // The slice solve: a factor too short for n, or a b too short.
-    let mut b = [1.0; 3];
-    cholesky_solve_in_place(&[1.0; 4], 3, &mut b);
-    assert!(b.iter().all(|v| v.is_nan()));
+    // A b too short for the factor: NaN.
+    let mut flat = [4.0, 0.0, 0.0, 0.0, 4.0, 0.0, 0.0, 0.0, 4.0];
+    let cholesky = Cholesky::factor(RowMajor::new(&mut flat[..], 3).unwrap()).unwrap();
     let mut b = [1.0; 2];
-    cholesky_solve_in_place(&[1.0; 9], 3, &mut b);
+    cholesky.solve_in_place(&mut b);
     assert!(b.iter().all(|v| v.is_nan()));
+    // A slice too short for n, and a matrix that is not positive definite.
     assert_eq!(
-        cholesky_in_place(&mut [1.0; 3], 2),
-        Err(LinalgError::Length {
+        RowMajor::new(&mut [1.0; 3][..], 2).err(),
+        Some(LinalgError::Length {
             what: "matrix",
             needed: 4,
             len: 3
         })
     );
     assert_eq!(
-        cholesky_in_place(&mut [1.0, 2.0, 2.0, 1.0], 2),
-        Err(LinalgError::NotPositiveDefinite(NotPositiveDefinite {
+        Cholesky::factor(RowMajor::new(&mut [1.0, 2.0, 2.0, 1.0][..], 2).unwrap()).err(),
+        Some(NotPositiveDefinite {
             index: 1,
             pivot: -3.0
-        }))
+        })
     );
 }
 

@@ -26,7 +26,7 @@ use crate::identification;
 use crate::plant::Plant;
 use crate::trajectory::Trajectory;
 use parakin_kernel::{Mechanism, Role};
-use parakin_runtime::distribution::linalg;
+use parakin_runtime::distribution::linalg::Cholesky;
 use parakin_runtime::tuning::reflected_inertia;
 use parakin_runtime::{
     ControlConfig, Controller, GuardConfig, GuardCounts, HybridController, PlanGuard, Planner,
@@ -118,16 +118,15 @@ where
         }
     }
     let dot = |a: &[f64; A], b: &[f64; A]| a.iter().zip(b).map(|(x, y)| x * y).sum::<f64>();
-    let mut normal = [0.0; linalg::MAX_DIM * linalg::MAX_DIM];
-    let mut rhs = [0.0; linalg::MAX_DIM];
-    for (i, ci) in columns.iter().enumerate() {
-        *rhs.get_mut(i)? = dot(ci, error);
-        for (j, cj) in columns.iter().enumerate() {
-            *normal.get_mut(i * N + j)? = dot(ci, cj);
+    let mut normal = [[0.0; N]; N];
+    let mut rhs = [0.0; N];
+    for ((ci, b), row) in columns.iter().zip(&mut rhs).zip(&mut normal) {
+        *b = dot(ci, error);
+        for (cj, entry) in columns.iter().zip(row) {
+            *entry = dot(ci, cj);
         }
     }
-    linalg::cholesky_in_place(&mut normal, N).ok()?;
-    linalg::cholesky_solve_in_place(&normal, N, &mut rhs);
+    Cholesky::factor(normal).ok()?.solve_in_place(&mut rhs);
     let mut floor = [0.0; A];
     for (f, row) in floor.iter_mut().zip(&jacobian) {
         *f = row.iter().zip(&rhs).map(|(j, x)| j * x).sum();
