@@ -312,7 +312,7 @@ impl<K: Kernels<N, A, P>, const N: usize, const A: usize, const P: usize>
     }
 
     /// T(q, q̇) = Σ ½·m·v·v + ½·ωᵀ·I·ω over the elements, from their velocities along q̇
-    /// ([`Self::velocity`]: one directional difference of each pose, not through M_num).
+    /// (`velocity`: one directional difference of each pose, not through M_num).
     pub fn kinetic(&self, q: &SVector<f64, N>, qd: &SVector<f64, N>) -> f64 {
         self.elements
             .iter()

@@ -2,7 +2,7 @@
 //! reference mechanisms', found by the hash of the spec's text (any other spec is
 //! specialised at run time: [`crate::jit`]).
 
-use super::Registry;
+use super::registry::Registry;
 use parakin_kernel::{Mechanism, MechanismVisitor};
 
 /// A registry holding the compiled kernels of `R` or of the reference mechanisms.

@@ -1,8 +1,8 @@
 //! `parakin identify`: identification of the plant's inertial parameters and drive friction
 //! from its sensors along an optimised excitation (`parakin_sim::identification`).
 
-use super::Registry;
 use super::compiled::Either;
+use super::registry::Registry;
 use super::shared::{CliError, SpecArg};
 use parakin_kernel::{Mechanism, MechanismVisitor};
 use parakin_plot::{Figure, Panel, Series, write_png};

@@ -14,6 +14,7 @@ pub mod export;
 pub mod fk;
 pub mod identify;
 mod paper;
+mod registry;
 mod runs;
 mod shared;
 pub mod simulate;
@@ -22,6 +23,7 @@ pub mod tune;
 pub mod workspace;
 
 pub use crate::floats::format_float;
+pub use registry::{Builtin, Registry};
 pub use shared::{CliError, SpecArg, load, parse_vector};
 
 use clap::{Parser, Subcommand};
@@ -74,24 +76,6 @@ enum Command {
     /// at home): reachability (strokes, force limits holding `--payload`), σ_min and
     /// condition of J_nr and J_r, the largest drive force; heat-map PNGs and a CSV.
     Workspace(workspace::Args),
-}
-
-/// The compiled mechanisms a command can run on: the reference mechanisms of
-/// `parakin-generated`, and in a parakin of a crate of one's own ([`run_with`]) its specs
-/// too. Any other spec is specialised at run time ([`crate::jit`]).
-pub trait Registry {
-    /// Calls `visitor` with the compiled mechanism generated from the spec text whose
-    /// FNV-1a 64 hash is `hash`; `None` if there is none.
-    fn visit_spec<V: parakin_kernel::MechanismVisitor>(hash: u64, visitor: V) -> Option<V::Output>;
-}
-
-/// The reference mechanisms of `parakin-generated`.
-pub struct Builtin;
-
-impl Registry for Builtin {
-    fn visit_spec<V: parakin_kernel::MechanismVisitor>(hash: u64, visitor: V) -> Option<V::Output> {
-        parakin_generated::visit_spec(hash, visitor)
-    }
 }
 
 /// Runs the command line on the reference mechanisms and returns the process exit code.

@@ -279,7 +279,7 @@ impl Simulated {
 /// kernels of `R` or of the reference mechanisms, else on the spec's kernels specialised
 /// at run time ([`crate::jit`]). A diverged run is a result (its `diverged` says where),
 /// not an error.
-pub fn simulate<R: super::Registry>(
+pub fn simulate<R: super::registry::Registry>(
     text: &str,
     name: &str,
     request: &Request,
@@ -353,7 +353,7 @@ pub fn simulate<R: super::Registry>(
 }
 
 /// Runs the command.
-pub fn run_command<R: super::Registry>(args: &Args) -> Result<(), CliError> {
+pub fn run_command<R: super::registry::Registry>(args: &Args) -> Result<(), CliError> {
     let (text, name) = args.spec.source()?;
     let request = Request {
         trajectory: args.trajectory.clone(),

@@ -35,7 +35,7 @@ pub struct Args {
 /// `period` (s) and a computation delay of `delay` periods, on the compiled kernels of `R`
 /// or of the reference mechanisms, else on the spec's kernels specialised at run time
 /// (`progress`: how a build shows).
-pub fn tuning<R: super::Registry>(
+pub fn tuning<R: super::registry::Registry>(
     text: &str,
     name: &str,
     period: f64,
@@ -64,7 +64,7 @@ pub fn tuning<R: super::Registry>(
 }
 
 /// Runs the command.
-pub fn run<R: super::Registry>(args: &Args) -> Result<(), CliError> {
+pub fn run<R: super::registry::Registry>(args: &Args) -> Result<(), CliError> {
     let (text, name) = args.spec.source()?;
     let report = tuning::<R>(
         &text,

@@ -1,7 +1,8 @@
 //! Writing the library's crate into the cache and building it with cargo.
 
 use super::cache::{Cache, Entry};
-use super::{JitError, Progress, sources};
+use super::error::{JitError, Progress};
+use super::sources;
 use std::io::{BufRead, IsTerminal, Write as _};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};

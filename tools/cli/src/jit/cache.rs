@@ -1,6 +1,6 @@
 //! Where the specialised libraries live, what an entry is for, and the build lock.
 
-use super::JitError;
+use super::error::JitError;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
@@ -58,7 +58,7 @@ impl Cache {
         Ok(Self::under(
             &dir,
             env!("CARGO_PKG_VERSION"),
-            super::build_id(),
+            super::sources::build_id(),
         ))
     }
 
