@@ -189,6 +189,7 @@ def test_tune_is_the_commands(cli_json):
     assert _plain(m.tune(period=2e-3, delay=1.0)) == cli_json("tune", "--period", "0.002", "--delay", "1")
     with pytest.raises(ValueError, match="--period"):
         m.tune(period=0)
+    # A copy that is not built in: the same report, from its kernels specialised at run time.
     edited = parakin.Mechanism.from_text(m.text + "\n#\n")
-    with pytest.raises(parakin.NotCompiledError):
-        edited.tune()
+    assert not edited.compiled
+    assert _plain(edited.tune()) == _plain(m.tune())
