@@ -49,6 +49,34 @@ fn relative(root: &Path, path: &Path) -> Result<String, String> {
     Ok(parts.join("/"))
 }
 
+/// Writes to `out` the constant `constant` (documented `doc`): the (path relative to
+/// `base`, text) of each of `paths`, included at compile time; hashes each path and text
+/// into `hash`.
+fn embed_list(
+    out: &mut String,
+    hash: &mut u64,
+    constant: &str,
+    doc: &str,
+    base: &Path,
+    paths: &[PathBuf],
+) -> Result<(), String> {
+    let _ = writeln!(out, "/// {doc}\npub const {constant}: &[(&str, &str)] = &[");
+    for path in paths {
+        let name = relative(base, path)?;
+        let text =
+            std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        fnv(hash, name.as_bytes());
+        fnv(hash, &text);
+        let _ = writeln!(
+            out,
+            "    ({name:?}, include_str!({:?})),",
+            path.display().to_string()
+        );
+    }
+    out.push_str("];\n");
+    Ok(())
+}
+
 fn main() -> Result<(), String> {
     let manifest = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").map_err(|e| e.to_string())?);
     let root = manifest
@@ -78,23 +106,16 @@ fn main() -> Result<(), String> {
     }
     let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
     fnv(&mut hash, env!("CARGO_PKG_VERSION").as_bytes());
-    let mut out = String::from(
-        "/// The files of the crates the specialised library is built from: (path in the \
-         workspace, text).\npub const FILES: &[(&str, &str)] = &[\n",
-    );
-    for path in &embedded {
-        let name = relative(&root, path)?;
-        let text =
-            std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        fnv(&mut hash, name.as_bytes());
-        fnv(&mut hash, &text);
-        let _ = writeln!(
-            out,
-            "    ({name:?}, include_str!({:?})),",
-            path.display().to_string()
-        );
-    }
-    out.push_str("];\n");
+    let mut out = String::new();
+    embed_list(
+        &mut out,
+        &mut hash,
+        "FILES",
+        "The files of the crates the specialised library is built from: (path in the \
+         workspace, text).",
+        &root,
+        &embedded,
+    )?;
     let singles = [
         (
             "ROOT_MANIFEST",
@@ -134,23 +155,14 @@ fn main() -> Result<(), String> {
     let mut modules = Vec::new();
     files_under(&abi_dir, &mut modules)?;
     modules.sort();
-    out.push_str(
-        "/// The interface's submodules: (path under `abi/`, text).\npub const ABI_MODULES: \
-         &[(&str, &str)] = &[\n",
-    );
-    for path in &modules {
-        let name = relative(&abi_dir, path)?;
-        let text =
-            std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        fnv(&mut hash, name.as_bytes());
-        fnv(&mut hash, &text);
-        let _ = writeln!(
-            out,
-            "    ({name:?}, include_str!({:?})),",
-            path.display().to_string()
-        );
-    }
-    out.push_str("];\n");
+    embed_list(
+        &mut out,
+        &mut hash,
+        "ABI_MODULES",
+        "The interface's submodules: (path under `abi/`, text).",
+        &abi_dir,
+        &modules,
+    )?;
     println!("cargo:rerun-if-changed={}", abi_dir.display());
     for dir in GENERATORS {
         let dir = root.join(dir);
