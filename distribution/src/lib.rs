@@ -38,6 +38,7 @@
 #[cfg(feature = "std")]
 extern crate std;
 
+pub mod fixed;
 pub mod linalg;
 
 use crate::linalg::{Cholesky, LinalgError, Lu, MAX_DIM, RowMajor};
@@ -822,6 +823,35 @@ impl<const N: usize, const A: usize, const R: usize> Distributor<N, A, R> {
             kc.as_flattened_mut(),
         )?;
         Ok((f, kc))
+    }
+
+    /// f_nr, K_c, f_r and K_sync in one call on fixed-size arrays
+    /// ([`fixed::cycle_forces`]): the kernel cycle's distribution, equal to
+    /// [`Distributor::non_redundant_and_coordination`], [`Distributor::minimum_norm`] and
+    /// [`Distributor::synchronous`] to rounding.
+    #[allow(clippy::type_complexity)]
+    pub fn cycle_forces(
+        &self,
+        jr: &[[f64; N]; A],
+        tau: &[f64; N],
+        we: &[f64; N],
+        wu: &[f64; R],
+    ) -> Result<([f64; N], [[f64; R]; N], [f64; A], [[f64; N]; R]), DistributionError> {
+        let (mut f_nr, mut kc, mut f_r, mut ksync) =
+            ([0.0; N], [[0.0; R]; N], [0.0; A], [[0.0; N]; R]);
+        fixed::cycle_forces(
+            jr,
+            tau,
+            &self.partition,
+            &self.settings,
+            we,
+            wu,
+            &mut f_nr,
+            &mut kc,
+            &mut f_r,
+            &mut ksync,
+        )?;
+        Ok((f_nr, kc, f_r, ksync))
     }
 
     /// K_sync = (K_cᵀ·We·K_c + Wu)⁻¹·K_cᵀ·We (R×N).

@@ -379,3 +379,139 @@ fn slices_too_short_for_the_dimensions_are_length_errors_not_panics() {
     let mut k = [0.0; 2];
     short("K_c")(synchronous_gain(&[1.0], &[1.0; N], &[1.0; R], &mut k));
 }
+
+/// J_r and τ_req at `COUNT` seeded states drawn uniformly in the coordinate ranges, with
+/// rates and accelerations of a brisk motion (a splitmix64 stream: deterministic).
+fn seeded_inputs<const COUNT: usize>() -> [([[f64; N]; A], [f64; N]); COUNT] {
+    let mut seed = 0x0d15_7a1bu64;
+    let mut uniform = move || {
+        seed = seed.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = seed;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        (z ^ (z >> 31)) as f64 / u64::MAX as f64
+    };
+    core::array::from_fn(|_| {
+        let q: [f64; N] = ThreePlatform::RANGES.map(|[lo, hi]| lo + (hi - lo) * uniform());
+        let qd: [f64; N] = core::array::from_fn(|_| 2.0 * uniform() - 1.0);
+        let qdd: [f64; N] = core::array::from_fn(|_| 4.0 * uniform() - 2.0);
+        let mut jr = [[0.0; N]; A];
+        ThreePlatform::actuator_jacobian(&q, &mut jr);
+        let mut tau = [0.0; N];
+        let p = ThreePlatform::NOMINAL_PARAMETERS;
+        ThreePlatform::inverse_dynamics(&q, &qd, &qdd, &p, &mut tau);
+        (jr, tau)
+    })
+}
+
+/// |a − b| ≤ 1e-13·max(1, max|b|) entrywise: equal to rounding.
+fn assert_equal_to_rounding(what: &str, a: &[f64], b: &[f64]) {
+    let scale = b.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    let diff = max_abs_diff(a, b);
+    assert!(diff <= 1e-13 * scale, "{what}: {diff:e} (scale {scale:e})");
+}
+
+#[test]
+fn the_specialised_distribution_equals_the_general_one() {
+    let d = distributor();
+    let we = [1.0, 2.0, 0.5, 1.5, 1.0];
+    let wu = [1e-3, 3e-3];
+    for (jr, tau) in seeded_inputs::<500>() {
+        let (f_nr, kc) = d.non_redundant_and_coordination(&jr, &tau).unwrap();
+        let f_r = d.minimum_norm(&jr, &tau).unwrap();
+        let ksync = Distributor::<N, A, R>::synchronous(&kc, &we, &wu).unwrap();
+        let fixed = d.cycle_forces(&jr, &tau, &we, &wu).unwrap();
+        assert_equal_to_rounding("f_nr", &fixed.0, &f_nr);
+        assert_equal_to_rounding("K_c", fixed.1.as_flattened(), kc.as_flattened());
+        assert_equal_to_rounding("f_r", &fixed.2, &f_r);
+        assert_equal_to_rounding("K_sync", fixed.3.as_flattened(), ksync.as_flattened());
+    }
+}
+
+#[test]
+fn the_specialised_distribution_fails_where_the_general_one_does() {
+    let d = distributor();
+    let (jr, tau) = state();
+    let (we, wu) = ([1.0; N], [1e-3; R]);
+    let both = |jr: &[[f64; N]; A], tau: &[f64; N], we: &[f64; N]| {
+        let general = d
+            .non_redundant_and_coordination(jr, tau)
+            .and_then(|(_, kc)| {
+                d.minimum_norm(jr, tau)?;
+                Distributor::<N, A, R>::synchronous(&kc, we, &wu)
+            });
+        (general.err(), d.cycle_forces(jr, tau, we, &wu).err())
+    };
+    // Two equal position rows: J_nr singular, σ_min estimated alike.
+    let mut singular = jr;
+    singular[1] = singular[0];
+    let (general, fixed) = both(&singular, &tau, &we);
+    assert!(matches!(
+        general,
+        Some(DistributionError::SingularNonRedundant { .. })
+    ));
+    assert_eq!(general.is_some(), fixed.is_some());
+    assert!(matches!(
+        fixed,
+        Some(DistributionError::SingularNonRedundant { .. })
+    ));
+    // A nearly dependent pair: the cheap bound fails, the inverse iteration decides.
+    let mut near = jr;
+    for j in 0..N {
+        near[1][j] = near[0][j] + 1e-8 * (j as f64 + 1.0);
+    }
+    match both(&near, &tau, &we) {
+        (
+            Some(DistributionError::SingularNonRedundant { sigma_min: a }),
+            Some(DistributionError::SingularNonRedundant { sigma_min: b }),
+        ) => assert!((a - b).abs() <= 1e-6 * a, "{a} vs {b}"),
+        other => panic!("expected two singularities, got {other:?}"),
+    }
+    // A zero column: J_r (and J_nr) lose rank.
+    let mut rankless = jr;
+    for row in rankless.iter_mut() {
+        row[2] = 0.0;
+    }
+    assert!(matches!(
+        d.cycle_forces(&rankless, &tau, &we, &wu),
+        Err(DistributionError::SingularNonRedundant { .. })
+    ));
+    // Non-finite inputs name the same value.
+    let mut nan = jr;
+    nan[3][4] = f64::NAN;
+    assert_eq!(both(&nan, &tau, &we).0, both(&nan, &tau, &we).1);
+    assert_eq!(
+        d.cycle_forces(&nan, &tau, &we, &wu),
+        Err(DistributionError::NonFinite {
+            what: "J_r",
+            index: 3 * N + 4
+        })
+    );
+    let mut inf = tau;
+    inf[2] = f64::INFINITY;
+    assert_eq!(both(&jr, &inf, &we).0, both(&jr, &inf, &we).1);
+    // A bad weight.
+    let bad = [1.0, 1.0, 0.0, 1.0, 1.0];
+    assert_eq!(
+        both(&jr, &tau, &bad),
+        (
+            Some(DistributionError::BadWeight),
+            Some(DistributionError::BadWeight)
+        )
+    );
+}
+
+#[test]
+fn the_specialised_distribution_refuses_a_partition_outside_the_actuators() {
+    let mut d = distributor();
+    d.partition.force[1] = A;
+    let (jr, tau) = state();
+    assert_eq!(
+        d.cycle_forces(&jr, &tau, &[1.0; N], &[1e-3; R]),
+        Err(DistributionError::Length {
+            what: "force",
+            needed: A,
+            len: A
+        })
+    );
+}

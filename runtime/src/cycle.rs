@@ -10,9 +10,8 @@
 
 use crate::planner::Planner;
 use crate::state::State;
-use parakin_distribution::{
-    Dims, DistributionError, minimum_norm_forces, non_redundant_and_coordination, synchronous_gain,
-};
+use parakin_distribution::DistributionError;
+use parakin_distribution::fixed::cycle_forces;
 use parakin_kernel::Mechanism;
 
 /// The outputs of one kernel cycle of a mechanism with N coordinates, A actuators and
@@ -67,8 +66,10 @@ impl<const N: usize, const A: usize, const R: usize> Default for KernelCycle<N, 
 
 /// The kernel cycle of mechanism `M` at `state` with `planner`'s roles, singularity
 /// threshold, inertial parameters and weights, into `out`: the kernels by
-/// [`Mechanism::dynamics_cycle`], then f_nr and K_c from one factorisation of J_nr, f_r and
-/// K_sync. Allocates nothing.
+/// [`Mechanism::dynamics_cycle`], then f_nr, K_c, f_r and K_sync by the distribution
+/// specialised to the mechanism's sizes
+/// ([`cycle_forces`](parakin_distribution::fixed::cycle_forces): one factorisation of J_nr,
+/// one of J_rᵀ·J_r, explicit inverses of the factors). Allocates nothing.
 ///
 /// Errors are the distribution's (a singular J_nr or J_r, a bad weight); `out` is then
 /// partly written.
@@ -95,28 +96,17 @@ where
         &mut out.g,
         &mut out.tau_req,
     );
-    let partition = &planner.distributor.partition;
-    let dims = Dims {
-        actuators: A,
-        dof: N,
-        position: &partition.position,
-        force: &partition.force,
-    };
-    let settings = &planner.distributor.settings;
-    let jr = out.jr.as_flattened();
-    non_redundant_and_coordination(
-        jr,
-        &dims,
+    // f_nr, K_c, f_r and K_sync on the mechanism's fixed sizes.
+    cycle_forces(
+        &out.jr,
         &out.tau_req,
-        settings,
-        &mut out.f_nr,
-        out.kc.as_flattened_mut(),
-    )?;
-    minimum_norm_forces(jr, &dims, &out.tau_req, settings, &mut out.f_r)?;
-    synchronous_gain(
-        out.kc.as_flattened(),
+        &planner.distributor.partition,
+        &planner.distributor.settings,
         &planner.we,
         &planner.wu,
-        out.ksync.as_flattened_mut(),
+        &mut out.f_nr,
+        &mut out.kc,
+        &mut out.f_r,
+        &mut out.ksync,
     )
 }
