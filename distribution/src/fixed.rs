@@ -95,8 +95,17 @@ fn check_finite<const N: usize, const A: usize>(
     jr: &[[f64; N]; A],
     tau: &[f64; N],
 ) -> Result<(), DistributionError> {
-    // One test of the sum decides the common case; the index is searched only on failure.
-    let sum: f64 = jr.iter().flatten().chain(tau).map(|x| x * 0.0).sum();
+    // One test of a sum decides the common case (x·0 is 0 for finite x, NaN otherwise);
+    // the index is searched only on failure.
+    let mut sum = 0.0;
+    for row in jr {
+        for x in row {
+            sum += x * 0.0;
+        }
+    }
+    for x in tau {
+        sum += x * 0.0;
+    }
     if sum == 0.0 {
         return Ok(());
     }
@@ -137,11 +146,10 @@ fn non_redundant_inverse<const N: usize, const A: usize>(
         }
         lu.swap(k, p);
         order.swap(k, p);
-        // Division, not the reciprocal, for L's entries: as the general code, to rounding.
-        let d = lu[k][k];
-        reciprocal[k] = 1.0 / d;
+        let d = 1.0 / lu[k][k];
+        reciprocal[k] = d;
         for i in (k + 1)..N {
-            let f = lu[i][k] / d;
+            let f = lu[i][k] * d;
             lu[i][k] = f;
             for j in (k + 1)..N {
                 lu[i][j] -= f * lu[k][j];
@@ -150,10 +158,13 @@ fn non_redundant_inverse<const N: usize, const A: usize>(
     }
     let lower = unit_lower_inverse(&lu);
     let upper = upper_inverse(&lu, &reciprocal);
-    // σ_min(J_nr) ≥ σ_min(L)·σ_min(U) ≥ 1/(‖L⁻¹‖_F·‖U⁻¹‖_F): the cheap certificate first.
-    let bound = 1.0 / libm::sqrt(frobenius_squared(&lower) * frobenius_squared(&upper));
     // (U⁻¹·L⁻¹)·P = J_nr⁻¹: column r of U⁻¹·L⁻¹ is column order[r] of J_nr⁻¹.
-    let product = multiply(&upper, &lower);
+    let product = upper_times_lower(&upper, &lower);
+    // σ_min(J_nr) = 1/‖J_nr⁻¹‖₂ ≥ 1/‖J_nr⁻¹‖_F (the permutation leaves the norm): the cheap
+    // certificate first. (The general code bounds by 1/(‖L⁻¹‖_F·‖U⁻¹‖_F), which is lower
+    // still; both are lower bounds and the estimate below is ≥ σ_min, so every decision is
+    // the same.)
+    let bound = 1.0 / libm::sqrt(frobenius_squared(&product));
     let mut inverse = [[0.0; N]; N];
     for (r, &column) in order.iter().enumerate() {
         for i in 0..N {
@@ -264,14 +275,15 @@ fn cholesky<const N: usize>(
             return Err(LinalgError::NotPositiveDefinite { index: j, pivot: d });
         }
         let d = libm::sqrt(d);
+        let inverse = 1.0 / d;
         a[j][j] = d;
-        reciprocal[j] = 1.0 / d;
+        reciprocal[j] = inverse;
         for i in (j + 1)..N {
             let mut s = a[i][j];
             for k in 0..j {
                 s -= a[i][k] * a[j][k];
             }
-            a[i][j] = s / d;
+            a[i][j] = s * inverse;
         }
     }
     Ok((a, reciprocal))
@@ -322,13 +334,21 @@ fn upper_inverse<const N: usize>(lu: &[[f64; N]; N], reciprocal: &[f64; N]) -> [
 /// ‖a‖_F².
 #[inline(always)]
 fn frobenius_squared<const N: usize>(a: &[[f64; N]; N]) -> f64 {
-    a.iter().flatten().map(|v| v * v).sum()
+    let mut sum = 0.0;
+    for row in a {
+        for v in row {
+            sum += v * v;
+        }
+    }
+    sum
 }
 
-/// a·b.
+/// u·l for u upper and l lower triangular: (u·l)_ij = Σ_{k ≥ max(i, j)} u_ik·l_kj.
 #[inline(always)]
-fn multiply<const N: usize>(a: &[[f64; N]; N], b: &[[f64; N]; N]) -> [[f64; N]; N] {
-    core::array::from_fn(|i| core::array::from_fn(|j| (0..N).map(|k| a[i][k] * b[k][j]).sum()))
+fn upper_times_lower<const N: usize>(u: &[[f64; N]; N], l: &[[f64; N]; N]) -> [[f64; N]; N] {
+    core::array::from_fn(|i| {
+        core::array::from_fn(|j| (i.max(j)..N).map(|k| u[i][k] * l[k][j]).sum())
+    })
 }
 
 /// a·x.
