@@ -6,7 +6,7 @@
 //! The mathematics and the singularity decisions are those of the general slice code
 //! ([`crate::non_redundant_and_coordination`], [`crate::minimum_norm_forces`],
 //! [`crate::synchronous_gain`]); the values agree with it to rounding (the tests hold them
-//! to 1e-13 relative). The difference is the evaluation: instead of triangular solves —
+//! to 1e-13 relative). The difference is the evaluation ([`crate::linalg::inverse`]): instead of triangular solves —
 //! chains of dependent divisions — the factors are inverted explicitly, which the general
 //! code's singularity bounds already need (σ_min(T) ≥ 1/‖T⁻¹‖_F), and the solutions become
 //! matrix–vector products that run in parallel:
@@ -24,7 +24,7 @@
 // size, or a partition index checked against A on entry.
 #![allow(clippy::indexing_slicing)]
 
-use crate::linalg::LinalgError;
+use crate::linalg::inverse;
 use crate::{DistributionError, DistributionSettings, Partition};
 
 /// Inverse-iteration steps of the singularity estimates (as the general code).
@@ -128,54 +128,18 @@ fn non_redundant_inverse<const N: usize, const A: usize>(
     settings: &DistributionSettings,
 ) -> Result<[[f64; N]; N], DistributionError> {
     let singular = |sigma_min| DistributionError::SingularNonRedundant { sigma_min };
-    let mut lu: [[f64; N]; N] = core::array::from_fn(|r| jr[position[r]]);
-    // Row r of P·J_nr is row order[r] of J_nr.
-    let mut order: [usize; N] = core::array::from_fn(|r| r);
-    let scale = lu.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
-    let tiny = scale * f64::EPSILON * N as f64;
-    let mut reciprocal = [0.0; N];
-    for k in 0..N {
-        let mut p = k;
-        for i in (k + 1)..N {
-            if lu[i][k].abs() > lu[p][k].abs() {
-                p = i;
-            }
-        }
-        if lu[p][k].abs() <= tiny || !lu[p][k].is_finite() {
-            return Err(singular(0.0));
-        }
-        lu.swap(k, p);
-        order.swap(k, p);
-        let d = 1.0 / lu[k][k];
-        reciprocal[k] = d;
-        for i in (k + 1)..N {
-            let f = lu[i][k] * d;
-            lu[i][k] = f;
-            for j in (k + 1)..N {
-                lu[i][j] -= f * lu[k][j];
-            }
-        }
-    }
-    let lower = unit_lower_inverse(&lu);
-    let upper = upper_inverse(&lu, &reciprocal);
-    // (U⁻¹·L⁻¹)·P = J_nr⁻¹: column r of U⁻¹·L⁻¹ is column order[r] of J_nr⁻¹.
-    let product = upper_times_lower(&upper, &lower);
-    // σ_min(J_nr) = 1/‖J_nr⁻¹‖₂ ≥ 1/‖J_nr⁻¹‖_F (the permutation leaves the norm): the cheap
-    // certificate first. (The general code bounds by 1/(‖L⁻¹‖_F·‖U⁻¹‖_F), which is lower
-    // still; both are lower bounds and the estimate below is ≥ σ_min, so every decision is
-    // the same.)
-    let bound = 1.0 / libm::sqrt(frobenius_squared(&product));
-    let mut inverse = [[0.0; N]; N];
-    for (r, &column) in order.iter().enumerate() {
-        for i in 0..N {
-            inverse[i][column] = product[i][r];
-        }
-    }
+    let j_nr: [[f64; N]; N] = core::array::from_fn(|r| jr[position[r]]);
+    let inverse = inverse::lu_inverse(j_nr).map_err(|_| singular(0.0))?;
+    // σ_min(J_nr) = 1/‖J_nr⁻¹‖₂ ≥ 1/‖J_nr⁻¹‖_F: the cheap certificate first. (The general
+    // code bounds by 1/(‖L⁻¹‖_F·‖U⁻¹‖_F), which is lower still; both are lower bounds and
+    // the estimate below is ≥ σ_min, so every decision is the same.)
+    let bound = 1.0 / libm::sqrt(inverse::frobenius_squared(&inverse));
     if !(bound >= settings.singular_threshold) {
         // σ_min² = 1/λ_max((Aᵀ·A)⁻¹), (Aᵀ·A)⁻¹ = A⁻¹·A⁻ᵀ: inverse iteration.
-        let sigma = libm::sqrt(smallest_eigenvalue_from_inverse(
+        let sigma = libm::sqrt(inverse::smallest_eigenvalue_from_inverse(
             &inverse,
             &transpose(&inverse),
+            ITERATIONS,
         ));
         if !(sigma >= settings.singular_threshold) {
             return Err(singular(sigma));
@@ -200,13 +164,16 @@ fn minimum_norm<const N: usize, const A: usize>(
             }
         }
     }
-    let (c, reciprocal) =
-        cholesky(gram).map_err(|_| DistributionError::SingularRedundant { sigma_min: 0.0 })?;
-    let c_inverse = lower_inverse(&c, &reciprocal);
+    let c_inverse = inverse::cholesky_factor_inverse(gram)
+        .map_err(|_| DistributionError::SingularRedundant { sigma_min: 0.0 })?;
     // σ_min(J_r) = σ_min(C) ≥ 1/‖C⁻¹‖_F.
-    let bound = 1.0 / libm::sqrt(frobenius_squared(&c_inverse));
+    let bound = 1.0 / libm::sqrt(inverse::frobenius_squared(&c_inverse));
     if !(bound >= settings.singular_threshold) {
-        let lambda = smallest_eigenvalue_from_inverse(&transpose(&c_inverse), &c_inverse);
+        let lambda = inverse::smallest_eigenvalue_from_inverse(
+            &transpose(&c_inverse),
+            &c_inverse,
+            ITERATIONS,
+        );
         let sigma = libm::sqrt(lambda.max(0.0));
         if !(sigma >= settings.singular_threshold) {
             return Err(DistributionError::SingularRedundant { sigma_min: sigma });
@@ -241,8 +208,8 @@ fn synchronous<const N: usize, const R: usize>(
         }
         h[a][a] += wu[a];
     }
-    let (d, reciprocal) = cholesky(h).map_err(DistributionError::Numerical)?;
-    let d_inverse = lower_inverse(&d, &reciprocal);
+    let d_inverse =
+        inverse::cholesky_factor_inverse(h).map_err(|e| DistributionError::Numerical(e.into()))?;
     // H⁻¹ = D⁻ᵀ·D⁻¹ (symmetric), then K_sync = H⁻¹·(K_cᵀ·We).
     let h_inverse: [[f64; R]; R] = core::array::from_fn(|a| {
         core::array::from_fn(|b| {
@@ -257,98 +224,6 @@ fn synchronous<const N: usize, const R: usize>(
         }
     }
     Ok(())
-}
-
-/// The Cholesky factor C (lower, A = C·Cᵀ) of the symmetric matrix whose lower triangle is
-/// `a`, and the reciprocals of its diagonal. Errors as [`crate::linalg::cholesky_in_place`].
-#[inline(always)]
-fn cholesky<const N: usize>(
-    mut a: [[f64; N]; N],
-) -> Result<([[f64; N]; N], [f64; N]), LinalgError> {
-    let mut reciprocal = [0.0; N];
-    for j in 0..N {
-        let mut d = a[j][j];
-        for k in 0..j {
-            d -= a[j][k] * a[j][k];
-        }
-        if d <= 0.0 || !d.is_finite() {
-            return Err(LinalgError::NotPositiveDefinite { index: j, pivot: d });
-        }
-        let d = libm::sqrt(d);
-        let inverse = 1.0 / d;
-        a[j][j] = d;
-        reciprocal[j] = inverse;
-        for i in (j + 1)..N {
-            let mut s = a[i][j];
-            for k in 0..j {
-                s -= a[i][k] * a[j][k];
-            }
-            a[i][j] = s * inverse;
-        }
-    }
-    Ok((a, reciprocal))
-}
-
-/// The inverse of the unit lower triangle of `lu` (its diagonal taken as 1).
-#[inline(always)]
-fn unit_lower_inverse<const N: usize>(lu: &[[f64; N]; N]) -> [[f64; N]; N] {
-    let mut inverse = [[0.0; N]; N];
-    for j in 0..N {
-        inverse[j][j] = 1.0;
-        for i in (j + 1)..N {
-            inverse[i][j] = -(j..i).map(|k| lu[i][k] * inverse[k][j]).sum::<f64>();
-        }
-    }
-    inverse
-}
-
-/// The inverse of the lower triangle of `l`, whose diagonal has the reciprocals
-/// `reciprocal`.
-#[inline(always)]
-fn lower_inverse<const N: usize>(l: &[[f64; N]; N], reciprocal: &[f64; N]) -> [[f64; N]; N] {
-    let mut inverse = [[0.0; N]; N];
-    for j in 0..N {
-        inverse[j][j] = reciprocal[j];
-        for i in (j + 1)..N {
-            inverse[i][j] = -(j..i).map(|k| l[i][k] * inverse[k][j]).sum::<f64>() * reciprocal[i];
-        }
-    }
-    inverse
-}
-
-/// The inverse of the upper triangle of `lu`, whose diagonal has the reciprocals
-/// `reciprocal`.
-#[inline(always)]
-fn upper_inverse<const N: usize>(lu: &[[f64; N]; N], reciprocal: &[f64; N]) -> [[f64; N]; N] {
-    let mut inverse = [[0.0; N]; N];
-    for j in 0..N {
-        inverse[j][j] = reciprocal[j];
-        for i in (0..j).rev() {
-            inverse[i][j] =
-                -((i + 1)..=j).map(|k| lu[i][k] * inverse[k][j]).sum::<f64>() * reciprocal[i];
-        }
-    }
-    inverse
-}
-
-/// ‖a‖_F².
-#[inline(always)]
-fn frobenius_squared<const N: usize>(a: &[[f64; N]; N]) -> f64 {
-    let mut sum = 0.0;
-    for row in a {
-        for v in row {
-            sum += v * v;
-        }
-    }
-    sum
-}
-
-/// u·l for u upper and l lower triangular: (u·l)_ij = Σ_{k ≥ max(i, j)} u_ik·l_kj.
-#[inline(always)]
-fn upper_times_lower<const N: usize>(u: &[[f64; N]; N], l: &[[f64; N]; N]) -> [[f64; N]; N] {
-    core::array::from_fn(|i| {
-        core::array::from_fn(|j| (i.max(j)..N).map(|k| u[i][k] * l[k][j]).sum())
-    })
 }
 
 /// a·x.
@@ -366,21 +241,4 @@ fn transpose<const N: usize>(a: &[[f64; N]; N]) -> [[f64; N]; N] {
 #[inline(always)]
 fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
-}
-
-/// The smallest eigenvalue of the SPD matrix (a·b)⁻¹ — given a·b = (Xᵀ·X)⁻¹ for X = b⁻¹ —
-/// by inverse iteration from the general code's fixed start: xₖ₊₁ = a·b·xₖ/‖·‖,
-/// λ_min ≈ 1/‖a·b·xₖ‖ for unit xₖ. Only the singular case reaches it (cold).
-#[cold]
-fn smallest_eigenvalue_from_inverse<const N: usize>(a: &[[f64; N]; N], b: &[[f64; N]; N]) -> f64 {
-    let mut x: [f64; N] = core::array::from_fn(|i| 1.0 + 0.1 * i as f64);
-    let mut scale = 1.0 / libm::sqrt(dot(&x, &x));
-    let mut lambda = f64::INFINITY;
-    for _ in 0..ITERATIONS {
-        let unit = x.map(|v| v * scale);
-        x = multiply_vector(a, &multiply_vector(b, &unit));
-        scale = 1.0 / libm::sqrt(dot(&x, &x));
-        lambda = scale;
-    }
-    lambda
 }

@@ -10,7 +10,9 @@
 //! * [`Ldlt`]: A = L·D·Lᵀ, L unit lower triangular and D diagonal, for the same matrices
 //!   without square roots (the plant's mass matrix);
 //! * [`Lu`]: P·A = L·U with partial pivoting for a general square A (the distribution's
-//!   J_nr).
+//!   J_nr);
+//! * [`inverse`]: the explicit inverses A⁻¹ by LU and C⁻¹ of a Cholesky factor on
+//!   fixed-size arrays, for the kernel cycle's distribution.
 //!
 //! The storage ([`Square`]) is either a fixed-size `[[f64; N]; N]`, the generated kernels'
 //! arrays, or a [`RowMajor`] view of a caller's slice with n known only at run time, which
@@ -21,6 +23,7 @@
 //! fails only numerically, with where: [`NotPositiveDefinite`] or [`Singular`].
 
 mod cholesky;
+pub mod inverse;
 mod ldlt;
 mod lu;
 #[cfg(test)]

@@ -453,3 +453,73 @@ fn lower_bounds_are_below_the_singular_values() {
     let zero = [[1.0, 0.0], [0.0, 0.0]];
     assert!(triangular_singular_value_lower_bound(&zero, true, false).is_nan());
 }
+
+/// ‖A·X − I‖_max for X claimed to be A⁻¹.
+fn inverse_residual<const N: usize>(a: &[[f64; N]; N], x: &[[f64; N]; N]) -> f64 {
+    let mut worst = 0.0f64;
+    for i in 0..N {
+        for j in 0..N {
+            let e = (0..N).map(|k| a[i][k] * x[k][j]).sum::<f64>() - f64::from(i == j);
+            worst = worst.max(e.abs());
+        }
+    }
+    worst
+}
+
+#[test]
+fn explicit_inverses_invert_their_matrices() {
+    for seed in 0..50 {
+        // Diagonal shift 0: pivoting is exercised; the condition numbers stay moderate.
+        let a = general::<5>(seed, 0.0);
+        let x = inverse::lu_inverse(a).unwrap();
+        let condition = max_abs(&a) * max_abs(&x) * 25.0;
+        assert!(
+            inverse_residual(&a, &x) <= 50.0 * EPS * condition,
+            "seed {seed}"
+        );
+        // C⁻¹ of A = C·Cᵀ: (C⁻¹)ᵀ·C⁻¹ = A⁻¹, and C⁻¹ is lower triangular.
+        let s = spd::<5>(seed);
+        let c_inverse = inverse::cholesky_factor_inverse(s).unwrap();
+        for i in 0..5 {
+            for j in (i + 1)..5 {
+                assert_eq!(c_inverse[i][j], 0.0);
+            }
+        }
+        let s_inverse: [[f64; 5]; 5] = core::array::from_fn(|i| {
+            core::array::from_fn(|j| (0..5).map(|k| c_inverse[k][i] * c_inverse[k][j]).sum())
+        });
+        assert!(inverse_residual(&s, &s_inverse) <= 1e3 * EPS, "seed {seed}");
+        // ‖A⁻¹‖_F² from the helper against the sum written out.
+        let f: f64 = x.as_flattened().iter().map(|v| v * v).sum();
+        assert_eq!(inverse::frobenius_squared(&x), f);
+    }
+}
+
+#[test]
+fn explicit_inverses_fail_where_the_factorisations_do() {
+    let mut singular = general::<4>(3, 0.0);
+    singular[2] = singular[1];
+    assert_eq!(
+        inverse::lu_inverse(singular).unwrap_err(),
+        Lu::factor(singular).unwrap_err()
+    );
+    let mut indefinite = spd::<4>(5);
+    indefinite[2][2] = -1.0;
+    assert_eq!(
+        inverse::cholesky_factor_inverse(indefinite).unwrap_err(),
+        Cholesky::factor(indefinite).unwrap_err()
+    );
+    let mut nan = spd::<4>(7);
+    nan[0][0] = f64::NAN;
+    assert!(inverse::cholesky_factor_inverse(nan).is_err());
+}
+
+#[test]
+fn the_inverse_iteration_finds_a_diagonal_eigenvalue() {
+    // a·b = diag(1/d²): its inverse diag(d²) has λ_min = d_min² = 0.25.
+    let d = [2.0, 0.5, 3.0];
+    let a: [[f64; 3]; 3] =
+        core::array::from_fn(|i| core::array::from_fn(|j| if i == j { 1.0 / d[i] } else { 0.0 }));
+    let lambda = inverse::smallest_eigenvalue_from_inverse(&a, &a, 40);
+    assert!((lambda - 0.25).abs() < 1e-9, "{lambda}");
+}
