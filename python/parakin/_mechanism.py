@@ -279,7 +279,8 @@ class Mechanism:
         trajectory: Optional[PathLike] = None,
         *,
         payload: Optional[float] = None,
-        substeps: int = 10,
+        integrator: str = "multirate",
+        substeps: Optional[int] = None,
         noise: bool = True,
         gains: str = "synthesised",
     ) -> dict[str, Any]:
@@ -292,7 +293,10 @@ class Mechanism:
         :data:`parakin.STRATEGIES`, a list of them, or None for all; ``payload``: the
         mismatch scenario's payload on the end effector, kg (default a quarter of its
         mass: 1.5 kg on the reference robot); ``gains``: ``synthesised`` from the spec
-        (``parakin tune``'s) or ``paper`` (the rule tuned once on the reference robot).
+        (``parakin tune``'s) or ``paper`` (the rule tuned once on the reference robot);
+        ``integrator``: the plant's, ``multirate`` (the default) or ``rk4`` (the reference
+        at 10 substeps); ``substeps``: RK4 steps per 1 ms period, None for the
+        integrator's default (4 for ``multirate``, 10 for ``rk4``).
 
         Returns simulate.json's structure — ``mechanism``, ``scenario``, ``payload_kg``,
         ``names`` (coordinates and drives by number and name), ``warnings`` (the plan
@@ -320,7 +324,9 @@ class Mechanism:
             names = [str(s) for s in strategies]
             if not names:
                 raise ValueError("strategies is empty: give None for all of them")
-        if isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1:
+        if substeps is not None and (
+            isinstance(substeps, bool) or int(substeps) != substeps or substeps < 1
+        ):
             raise ValueError(f"substeps must be a positive integer, got {substeps}")
         path = None if trajectory is None else os.fspath(trajectory)
         out = self._core.simulate(
@@ -328,7 +334,8 @@ class Mechanism:
             names,
             path,
             None if payload is None else float(payload),
-            int(substeps),
+            str(integrator),
+            None if substeps is None else int(substeps),
             bool(noise),
             gains,
         )

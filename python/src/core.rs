@@ -322,7 +322,7 @@ impl Core {
 
     /// `parakin simulate`'s simulate.json, with every run's time series under `series`;
     /// on kernels specialised at run time where the spec is not built in.
-    #[pyo3(signature = (scenario, strategies, trajectory, payload, substeps, noise, gains))]
+    #[pyo3(signature = (scenario, strategies, trajectory, payload, integrator, substeps, noise, gains))]
     // The arguments of `parakin simulate`, one by one as Python passes them.
     #[allow(clippy::too_many_arguments)]
     fn simulate<'py>(
@@ -332,7 +332,8 @@ impl Core {
         strategies: Vec<String>,
         trajectory: Option<PathBuf>,
         payload: Option<f64>,
-        substeps: usize,
+        integrator: String,
+        substeps: Option<usize>,
         noise: bool,
         gains: String,
     ) -> PyResult<Bound<'py, PyAny>> {
@@ -345,6 +346,7 @@ impl Core {
             scenario,
             payload,
             gains,
+            integrator,
             substeps,
             noise,
             progress: false,

@@ -8,7 +8,7 @@
 
 use crate::dense::{self, Matrix};
 use crate::error::ExperimentError;
-use crate::plant::{ParameterError, Plant, PlantError, add_point_mass, scale_masses};
+use crate::plant::{Integrator, ParameterError, Plant, PlantError, add_point_mass, scale_masses};
 use parakin_kernel::Mechanism;
 use parakin_runtime::{DriveSet, Plan};
 
@@ -90,8 +90,12 @@ pub struct RunOptions {
     pub gains: GainRule,
     /// Control period, s (1 ms).
     pub dt: f64,
-    /// RK4 substeps per period (10 → 0.1 ms).
+    /// RK4 substeps per period (4 → 0.25 ms with the multirate default; the reference is
+    /// RK4 at 10 → 0.1 ms).
     pub substeps: usize,
+    /// The plant's integrator ([`Integrator::Multirate`]; [`Integrator::Rk4`] at 10
+    /// substeps is the reference it is held to).
+    pub integrator: Integrator,
     /// Start time, s (−1).
     pub start: f64,
     /// End of the measured cycle, s (16).
@@ -109,7 +113,8 @@ impl Default for RunOptions {
         Self {
             gains: GainRule::Synthesised,
             dt: 1e-3,
-            substeps: 10,
+            substeps: 4,
+            integrator: Integrator::Multirate,
             start: -1.0,
             end: 16.0,
             noise: true,
@@ -149,6 +154,7 @@ where
     let mut config = Plant::<M, N, A, P>::default_config();
     config.parameters = plant_parameters::<M, N, A, P>(scenario)?;
     config.substeps = options.substeps;
+    config.integrator = options.integrator;
     config.start_time = options.start;
     config.sensors.seed = options.seed;
     if !options.noise {

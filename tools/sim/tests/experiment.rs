@@ -4,6 +4,7 @@
 
 use parakin_runtime::{ControlConfig, Strategy};
 use parakin_sim::experiment::{RunOptions, Scenario, run_reference};
+use parakin_sim::plant::Integrator;
 
 fn options(end: f64, noise: bool) -> RunOptions {
     RunOptions {
@@ -166,6 +167,7 @@ fn assert_halving_the_step_moves_every_figure_below_one_percent(
     for &strategy in strategies {
         let coarse = RunOptions {
             substeps: 10,
+            integrator: Integrator::Rk4,
             noise,
             ..RunOptions::default()
         };
@@ -209,6 +211,52 @@ fn halving_the_integration_step_moves_every_figure_by_less_than_one_percent() {
             false,
         );
     }
+}
+
+#[test]
+fn the_multirate_default_gives_every_figure_within_half_a_percent_of_rk4() {
+    // Issue 22's accuracy contract, noise off (with it on, see above, any change of the
+    // step moves the noise-level figures by more): every reported figure of every strategy
+    // in both scenarios from the default plant (multirate, 4 substeps) against RK4 at
+    // 0.1 ms.
+    let reference = RunOptions {
+        substeps: 10,
+        integrator: Integrator::Rk4,
+        noise: false,
+        ..RunOptions::default()
+    };
+    let default = RunOptions {
+        noise: false,
+        ..RunOptions::default()
+    };
+    assert_eq!(default.integrator, Integrator::Multirate);
+    let mut worst = 0.0f64;
+    for scenario in [Scenario::NOMINAL, Scenario::MISMATCH] {
+        for strategy in Strategy::ALL {
+            let run = |o: &RunOptions| {
+                run_reference(strategy, scenario, ControlConfig::default(), o)
+                    .unwrap()
+                    .metrics
+            };
+            let (a, b) = (run(&default), run(&reference));
+            for (x, y) in [
+                (a.internal_force_error_peak, b.internal_force_error_peak),
+                (a.internal_force_error_rms, b.internal_force_error_rms),
+                (a.drive_error_peak, b.drive_error_peak),
+                (a.drive_error_rms, b.drive_error_rms),
+            ] {
+                let deviation = (x - y).abs() / y.abs();
+                worst = worst.max(deviation);
+                assert!(
+                    deviation < 0.005,
+                    "{} / {}: {x} vs {y}",
+                    scenario.name,
+                    strategy.key()
+                );
+            }
+        }
+    }
+    eprintln!("largest relative deviation {worst:.2e}");
 }
 
 #[test]

@@ -10,7 +10,7 @@ use parakin_runtime::{
     ControlConfig, Controller, FkOptions, ForwardKinematics, HybridController, Planner, Strategy,
 };
 use parakin_sim::cycle::{InterpretedCycle, KernelCycle, kernel_cycle};
-use parakin_sim::plant::Plant;
+use parakin_sim::plant::{Integrator, Plant};
 use parakin_sim::trajectory::{SwingTrajectory, Trajectory};
 
 const R: usize = ACTUATORS - DOF;
@@ -127,14 +127,19 @@ fn the_plant_step_and_a_closed_loop_allocate_nothing() {
     let planner = TestPlanner::new().unwrap();
     let trajectory = SwingTrajectory::default();
     let mut plan = planner.plan(&trajectory.sample(0.0)).unwrap();
-    let mut plant = TestPlant::new_at(&plan.state.q, &plan.state.qd, &plan.forces).unwrap();
-    let hold = *plant.applied_torques();
-    let (n, ()) = count(|| {
-        for _ in 0..5 {
-            std::hint::black_box(plant.step(&hold, DT).unwrap());
-        }
-    });
-    assert_eq!(n, 0, "the plant step allocated");
+    for integrator in Integrator::ALL {
+        let mut config = TestPlant::default_config();
+        config.integrator = integrator;
+        let mut plant =
+            TestPlant::with_config(config, &plan.state.q, &plan.state.qd, &plan.forces).unwrap();
+        let hold = *plant.applied_torques();
+        let (n, ()) = count(|| {
+            for _ in 0..5 {
+                std::hint::black_box(plant.step(&hold, DT).unwrap());
+            }
+        });
+        assert_eq!(n, 0, "the {} plant step allocated", integrator.key());
+    }
 
     for strategy in Strategy::ALL {
         let mut plant = TestPlant::new_at(&plan.state.q, &plan.state.qd, &plan.forces).unwrap();

@@ -15,9 +15,15 @@ pub struct Args {
     /// Directory for paper.json, the CSV time series and the PNG plots.
     #[arg(long, default_value = "out")]
     out: PathBuf,
-    /// RK4 substeps per 1 ms control period (10 → 0.1 ms).
-    #[arg(long, default_value_t = 10)]
-    substeps: usize,
+    /// The plant's integrator: `multirate` (the rigid terms once per period, extrapolated;
+    /// the drivetrains and L(q) at every RK4 stage) or `rk4` (every term at every stage;
+    /// with 10 substeps the reference the default is held to).
+    #[arg(long, default_value = "multirate")]
+    integrator: String,
+    /// RK4 substeps per 1 ms control period; default 4 (0.25 ms) for `multirate`, 10
+    /// (0.1 ms) for `rk4`.
+    #[arg(long)]
+    substeps: Option<usize>,
     /// Turn sensor noise and encoder quantisation off.
     #[arg(long)]
     no_noise: bool,
@@ -25,14 +31,13 @@ pub struct Args {
 
 /// Runs the command.
 pub fn run(args: &Args) -> Result<(), CliError> {
-    if args.substeps == 0 {
-        return Err(CliError::Message("--substeps must be at least 1".into()));
-    }
+    let (integrator, substeps) = super::shared::plant_integrator(&args.integrator, args.substeps)?;
     std::fs::create_dir_all(&args.out)
         .map_err(|e| CliError::Message(format!("cannot create {}: {e}", args.out.display())))?;
     let options = RunOptions {
         gains: GainRule::Paper,
-        substeps: args.substeps,
+        substeps,
+        integrator,
         noise: !args.no_noise,
         ..RunOptions::default()
     };

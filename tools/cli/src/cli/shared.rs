@@ -1,8 +1,10 @@
 //! What the subcommands share: the error a command fails with ([`CliError`]), the spec
 //! argument ([`SpecArg`]) and the loading of a spec ([`load`]), and vector options
-//! ([`parse_vector`]). Below every subcommand and the dispatch of `super`, which
+//! ([`parse_vector`]) and the plant's integrator ([`plant_integrator`]). Below every subcommand and the dispatch of `super`, which
 //! re-exports it; it knows none of them.
 
+use parakin_sim::experiment::RunOptions;
+use parakin_sim::plant::Integrator;
 use std::path::PathBuf;
 
 /// A failure of a command, reported on stderr with a non-zero exit.
@@ -97,4 +99,26 @@ pub fn parse_vector(name: &str, text: &str, len: usize) -> Result<Vec<f64>, CliE
             ))),
         })
         .collect()
+}
+
+/// The integrator named `name` and its substeps: `substeps`, or the integrator's default
+/// (RunOptions' for `multirate`, 10 for `rk4`).
+pub fn plant_integrator(
+    name: &str,
+    substeps: Option<usize>,
+) -> Result<(Integrator, usize), CliError> {
+    let integrator = Integrator::from_key(name).ok_or_else(|| {
+        CliError::Message(format!(
+            "unknown integrator `{name}` (known: {})",
+            Integrator::ALL.map(Integrator::key).join(", ")
+        ))
+    })?;
+    let substeps = substeps.unwrap_or(match integrator {
+        Integrator::Rk4 => 10,
+        Integrator::Multirate => RunOptions::default().substeps,
+    });
+    if substeps == 0 {
+        return Err(CliError::Message("--substeps must be at least 1".into()));
+    }
+    Ok((integrator, substeps))
 }

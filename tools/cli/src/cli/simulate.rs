@@ -51,9 +51,15 @@ pub struct Args {
     /// Directory for simulate.json, the CSV time series and the PNG plots.
     #[arg(long, default_value = "out")]
     out: PathBuf,
-    /// RK4 substeps per 1 ms control period (10 → 0.1 ms).
-    #[arg(long, default_value_t = 10)]
-    substeps: usize,
+    /// The plant's integrator: `multirate` (the rigid terms once per period, extrapolated;
+    /// the drivetrains and L(q) at every RK4 stage) or `rk4` (every term at every stage;
+    /// with 10 substeps the reference the default is held to).
+    #[arg(long, default_value = "multirate")]
+    integrator: String,
+    /// RK4 substeps per 1 ms control period; default 4 (0.25 ms) for `multirate`, 10
+    /// (0.1 ms) for `rk4`.
+    #[arg(long)]
+    substeps: Option<usize>,
     /// Turn sensor noise and encoder quantisation off.
     #[arg(long)]
     no_noise: bool,
@@ -191,8 +197,10 @@ pub struct Request {
     pub payload: Option<f64>,
     /// The controllers' gains: `synthesised` or `paper` (`--gains`).
     pub gains: String,
-    /// RK4 substeps per 1 ms control period.
-    pub substeps: usize,
+    /// The plant's integrator: `multirate` or `rk4` (`--integrator`).
+    pub integrator: String,
+    /// RK4 substeps per 1 ms control period; `None` for the integrator's default.
+    pub substeps: Option<usize>,
     /// Sensor noise and encoder quantisation on.
     pub noise: bool,
     /// Progress on stderr (the command line: the runs' on a terminal, a run-time
@@ -202,7 +210,7 @@ pub struct Request {
 
 impl Request {
     /// `parakin simulate`'s defaults: every strategy along the default trajectory in the
-    /// nominal scenario, synthesised gains, 10 substeps, noise on, no progress.
+    /// nominal scenario, synthesised gains, the multirate plant at its default substeps, noise on, no progress.
     pub fn new() -> Self {
         Self {
             trajectory: None,
@@ -210,7 +218,8 @@ impl Request {
             scenario: "nominal".into(),
             payload: None,
             gains: "synthesised".into(),
-            substeps: 10,
+            integrator: "multirate".into(),
+            substeps: None,
             noise: true,
             progress: false,
         }
@@ -284,9 +293,8 @@ pub fn simulate<R: super::registry::Registry>(
     name: &str,
     request: &Request,
 ) -> Result<Simulated, CliError> {
-    if request.substeps == 0 {
-        return Err(CliError::Message("--substeps must be at least 1".into()));
-    }
+    let (integrator, substeps) =
+        super::shared::plant_integrator(&request.integrator, request.substeps)?;
     let mut chosen: Vec<Strategy> = Vec::new();
     for key in &request.strategies {
         for s in strategies(key)? {
@@ -309,7 +317,8 @@ pub fn simulate<R: super::registry::Registry>(
     }
     let options = RunOptions {
         gains: gain_rule(&request.gains)?,
-        substeps: request.substeps,
+        substeps,
+        integrator,
         noise: request.noise,
         end: desired.duration(),
         ..RunOptions::default()
@@ -361,6 +370,7 @@ pub fn run_command<R: super::registry::Registry>(args: &Args) -> Result<(), CliE
         scenario: args.scenario.clone(),
         payload: args.payload,
         gains: args.gains.clone(),
+        integrator: args.integrator.clone(),
         substeps: args.substeps,
         noise: !args.no_noise,
         progress: true,

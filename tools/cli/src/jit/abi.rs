@@ -35,9 +35,10 @@ use parakin_sim::faults::Injected;
 use parakin_sim::identification::consistency::Consistency;
 use parakin_sim::identification::report::{Estimate, ForceComparison, Report};
 use parakin_sim::identification::{ExcitationOptions, Options, PredictionError};
+use parakin_sim::plant::Integrator;
 
 /// Version of this interface; a library of another is rebuilt.
-pub const ABI: u32 = 2;
+pub const ABI: u32 = 3;
 
 /// `parakin_jit_call` succeeded.
 pub const OK: i32 = 0;
@@ -507,6 +508,7 @@ fn run_options(e: &mut Encoder, o: &RunOptions) {
         gains,
         dt,
         substeps,
+        integrator,
         start,
         end,
         noise,
@@ -519,6 +521,10 @@ fn run_options(e: &mut Encoder, o: &RunOptions) {
     });
     e.f64(dt)
         .usize(substeps)
+        .u64(match integrator {
+            Integrator::Rk4 => 0,
+            Integrator::Multirate => 1,
+        })
         .f64(start)
         .f64(end)
         .bool(noise)
@@ -535,6 +541,11 @@ fn get_run_options(d: &mut Decoder<'_>) -> Result<RunOptions, String> {
         },
         dt: d.f64()?,
         substeps: d.usize()?,
+        integrator: match d.u64()? {
+            0 => Integrator::Rk4,
+            1 => Integrator::Multirate,
+            v => return Err(format!("unknown integrator {v}")),
+        },
         start: d.f64()?,
         end: d.f64()?,
         noise: d.bool()?,

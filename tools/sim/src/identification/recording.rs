@@ -71,6 +71,8 @@ where
     let run = RunOptions {
         dt: options.dt,
         substeps: options.substeps,
+        // The excitation run keeps the reference integrator at its own substeps.
+        integrator: crate::plant::Integrator::Rk4,
         start: options.start,
         end: options.duration,
         noise: options.noise,

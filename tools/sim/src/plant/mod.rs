@@ -31,7 +31,30 @@
 //! saturated at τm,max = |K_f|·limit, the motor torque that holds the actuator's force limit
 //! (`M::LIMITS`). The limits on commanded forces belong to the controller; the plant only
 //! saturates its motors. The period is integrated in `substeps` classical RK4 steps of the
-//! full state (q, q̇, θm, θ̇m); a non-finite state is [`PlantError::Diverged`].
+//! full state (q, q̇, θm, θ̇m), by one of two [`Integrator`]s; a non-finite state is
+//! [`PlantError::Diverged`].
+//!
+//! # Integrators
+//!
+//! [`Integrator::Rk4`] evaluates every term at every stage; at 10 substeps (0.1 ms) it is the
+//! reference. [`Integrator::Multirate`] separates the time scales: the drivetrains are stiff
+//! (their forces k·(x − L(q)) swing at a few hundred hertz and amplify any error of L by
+//! k, 2·10⁶ N/m on the reference robot's screws), while the rigid terms — J_r(q), M(q) and
+//! c + G — vary with the slow motion of the mechanism. So the expensive kernel
+//! `forward_dynamics_terms` runs once per control period, at its start t_n, and over the
+//! period the rigid terms are extrapolated linearly from it and the previous period's
+//! evaluation at t_{n−1}:
+//!
+//! ```text
+//!     X(t) = X_n + (t − t_n)·(X_n − X_{n−1})/(t_n − t_{n−1}),   X ∈ {J_r, M, c + G}
+//! ```
+//!
+//! (second order in the period; the first period, which has no slope yet, is integrated by
+//! full RK4 at the same substeps). Each substep takes X at its midpoint for its four stages
+//! and factorises that M once (the stages' errors ∓h/2·Ẋ cancel in RK4's weights, so this
+//! is second order too). The fast part — L(q), exact at every stage by
+//! `actuator_coordinates`, the drivetrain forces and the motors — is integrated by RK4 at
+//! `substeps` steps as with the reference.
 //!
 //! # Sensors
 //!
@@ -47,6 +70,7 @@
 //!   control period ([`VelocityEstimate::FiniteDifference`]: quantised, the mean velocity of
 //!   the period, half a period late), or the true drive rate.
 
+mod multirate;
 mod params;
 #[cfg(test)]
 mod tests;
@@ -55,6 +79,7 @@ pub use parakin_runtime::{DriveError, DriveModel, DriveSet, Measurement, SplitMi
 pub use params::{ParameterError, add_point_mass, scale_masses};
 
 use core::marker::PhantomData;
+use multirate::RigidNode;
 use parakin_distribution::linalg::{Ldlt, NotPositiveDefinite};
 use parakin_kernel::{Drive, Mechanism, Role, Transmission};
 
@@ -162,6 +187,36 @@ pub enum RigidUpdate {
     EverySubstep,
 }
 
+/// How a control period is integrated (see the module documentation).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Integrator {
+    /// Classical RK4 of the whole state at every substep, the rigid terms as
+    /// [`RigidUpdate`] says: the reference at 10 substeps.
+    Rk4,
+    /// RK4 of the whole state with L(q) and the drives exact at every stage and the rigid
+    /// terms (J_r, M, c + G) evaluated once per period and extrapolated linearly from the
+    /// previous period's.
+    Multirate,
+}
+
+impl Integrator {
+    /// Every integrator, in a fixed order.
+    pub const ALL: [Integrator; 2] = [Integrator::Rk4, Integrator::Multirate];
+
+    /// The command-line name: `rk4` or `multirate`.
+    pub fn key(self) -> &'static str {
+        match self {
+            Integrator::Rk4 => "rk4",
+            Integrator::Multirate => "multirate",
+        }
+    }
+
+    /// The integrator of a command-line name.
+    pub fn from_key(key: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|i| i.key() == key)
+    }
+}
+
 /// Sensor configuration.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SensorConfig<const A: usize> {
@@ -227,11 +282,13 @@ pub struct PlantConfig<const A: usize, const P: usize> {
     pub limits: [f64; A],
     /// RK4 steps per control period (≥ 1).
     pub substeps: usize,
+    /// How a period is integrated.
+    pub integrator: Integrator,
     /// Smoothing velocity v_c of the Coulomb friction tanh, rad/s (> 0).
     pub coulomb_velocity: f64,
     /// Plant time at the initial state, s.
     pub start_time: f64,
-    /// How often M, c and G are evaluated.
+    /// How often M, c and G are evaluated ([`Integrator::Rk4`] only).
     pub rigid_update: RigidUpdate,
     /// Sensors.
     pub sensors: SensorConfig<A>,
@@ -351,7 +408,11 @@ pub struct Plant<M, const N: usize, const A: usize, const P: usize> {
     drives: DriveSet<A>,
     stage: StageConstants<A>,
     substeps: usize,
+    integrator: Integrator,
     rigid_update: RigidUpdate,
+    /// The multirate integrator's rigid terms at the start of the last period (`None`
+    /// until evaluated).
+    last_rigid_node: Option<RigidNode<N, A>>,
     sensors: SensorConfig<A>,
     rng: SplitMix64,
     state: PlantState<N, A>,
@@ -377,14 +438,15 @@ impl<M, const N: usize, const A: usize, const P: usize> Clone for Plant<M, N, A,
 
 impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plant<M, N, A, P> {
     /// The default configuration: π_plant = `M::NOMINAL_PARAMETERS`, `M::DRIVES`,
-    /// `M::LIMITS`, 10 substeps, v_c = 0.1 rad/s, start time 0, M, c, G at every RK4
-    /// stage, reference sensors with seed 0.
+    /// `M::LIMITS`, RK4 at 10 substeps with M, c, G at every stage (the reference),
+    /// v_c = 0.1 rad/s, start time 0, reference sensors with seed 0.
     pub fn default_config() -> PlantConfig<A, P> {
         PlantConfig {
             parameters: M::NOMINAL_PARAMETERS,
             drives: M::DRIVES,
             limits: M::LIMITS,
             substeps: 10,
+            integrator: Integrator::Rk4,
             coulomb_velocity: 0.1,
             start_time: 0.0,
             rigid_update: RigidUpdate::EveryStage,
@@ -479,7 +541,9 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
             drives,
             stage: StageConstants::new(&drives, config.coulomb_velocity),
             substeps: config.substeps,
+            integrator: config.integrator,
             rigid_update: config.rigid_update,
+            last_rigid_node: None,
             sensors: config.sensors,
             rng: SplitMix64::new(config.sensors.seed),
             state,
@@ -521,6 +585,23 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
         check_finite("motor torque", motor_torques)?;
         let tau = self.drives.saturate(motor_torques);
         self.applied = tau;
+        let t0 = self.time;
+        match self.integrator {
+            Integrator::Rk4 => self.integrate_rk4(&tau, dt_control)?,
+            Integrator::Multirate => self.integrate_multirate(&tau, dt_control)?,
+        }
+        self.time = t0 + dt_control;
+        let (l, ld) = coordinates_and_rates::<M, N, A, P>(&self.state.q, &self.state.qd);
+        self.coordinates = l;
+        self.coordinate_rates = ld;
+        self.limb_forces = self.drivetrain_forces(&self.state, &tau, &l, &ld);
+        self.sample(Some(dt_control));
+        Ok(self.measurement)
+    }
+
+    /// One period of classical RK4 at `substeps` steps ([`Integrator::Rk4`]).
+    fn integrate_rk4(&mut self, tau: &[f64; A], dt_control: f64) -> Result<(), PlantError> {
+        let tau = *tau;
         let h = dt_control / self.substeps as f64;
         let t0 = self.time;
         for k in 0..self.substeps {
@@ -546,13 +627,66 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
             self.state = next;
             self.time = t + h;
         }
-        self.time = t0 + dt_control;
-        let (l, ld) = coordinates_and_rates::<M, N, A, P>(&self.state.q, &self.state.qd);
-        self.coordinates = l;
-        self.coordinate_rates = ld;
-        self.limb_forces = self.drivetrain_forces(&self.state, &tau, &l, &ld);
-        self.sample(Some(dt_control));
-        Ok(self.measurement)
+        Ok(())
+    }
+
+    /// One period of the multirate integrator ([`Integrator::Multirate`]): the rigid terms
+    /// at the period's start and their slope from the previous period's, then RK4 at
+    /// `substeps` steps with the terms extrapolated to each substep's midpoint (M factorised
+    /// there once) and L(q) at every stage. The first period (no slope yet) is full RK4.
+    fn integrate_multirate(&mut self, tau: &[f64; A], dt_control: f64) -> Result<(), PlantError> {
+        let h = dt_control / self.substeps as f64;
+        let t0 = self.time;
+        let node = self.rigid_node(&self.state, t0);
+        let previous = self.last_rigid_node.replace(node);
+        let Some(slope) = previous.and_then(|previous| node.slope_from(&previous)) else {
+            return self.integrate_rk4(tau, dt_control);
+        };
+        for k in 0..self.substeps {
+            let t = t0 + k as f64 * h;
+            let s = self.state;
+            // With X linear in t the stages' errors (−h/2, 0, 0, +h/2)·Ẋ cancel in RK4's
+            // weights: the midpoint's terms for all four stages stay second order.
+            let midpoint = node.extrapolated(&slope, t + 0.5 * h - t0);
+            let rigid = RigidTerms {
+                factor: Ldlt::factor(midpoint.mass)
+                    .map_err(|failure| rigid_failure(&s, t, k, failure))?,
+                bias: midpoint.bias,
+            };
+            let jac = &midpoint.jacobian;
+            let stage = |s: &PlantState<N, A>| {
+                let mut l = [0.0; A];
+                M::actuator_coordinates(&s.q, &mut l);
+                self.derivative_from(s, tau, &l, jac, &rigid)
+            };
+            let k1 = stage(&s);
+            let k2 = stage(&s.add_scaled(0.5 * h, &k1));
+            let k3 = stage(&s.add_scaled(0.5 * h, &k2));
+            let k4 = stage(&s.add_scaled(h, &k3));
+            let next = s.rk4_step(h / 6.0, [&k1, &k2, &k3, &k4]);
+            if !next.is_finite() {
+                return Err(PlantError::Diverged { t, substep: k });
+            }
+            self.state = next;
+            self.time = t + h;
+        }
+        Ok(())
+    }
+
+    /// J_r, M and c + G at `s` (time `t`): one `forward_dynamics_terms`.
+    fn rigid_node(&self, s: &PlantState<N, A>, t: f64) -> RigidNode<N, A> {
+        let mut l = [0.0; A];
+        let mut node = RigidNode::zero(t);
+        M::forward_dynamics_terms(
+            &s.q,
+            &s.qd,
+            &self.params,
+            &mut l,
+            &mut node.jacobian,
+            &mut node.mass,
+            &mut node.bias,
+        );
+        node
     }
 
     /// The state derivative (q̇, q̈, θ̇m, θ̈m) at `s` under commands `tau`.
@@ -601,11 +735,26 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
                 &fresh
             }
         };
-        let ld = rates(&jac, &s.qd);
-        let f = self.stage.forces(s, tau, &l, &ld);
-        let motor_acc = self.stage.motor_accelerations(s, tau, &f);
+        Ok(self.derivative_from(s, tau, &l, &jac, rigid))
+    }
 
-        // Rigid body: M·q̈ = J_rᵀ·F + τ_ext − (c + G).
+    /// The state derivative at `s` given L(q), J_r and the rigid terms there: the drivetrain
+    /// forces F and the motor accelerations from L and L̇ = J_r·q̇, and q̈ from
+    /// M·q̈ = J_rᵀ·F + τ_ext − (c + G).
+    #[inline(always)]
+    // j < N: `rhs` and the Jacobian's rows are [f64; N], so are `bias` and `external`.
+    #[allow(clippy::indexing_slicing)]
+    fn derivative_from(
+        &self,
+        s: &PlantState<N, A>,
+        tau: &[f64; A],
+        l: &[f64; A],
+        jac: &[[f64; N]; A],
+        rigid: &RigidTerms<N>,
+    ) -> PlantState<N, A> {
+        let ld = rates(jac, &s.qd);
+        let f = self.stage.forces(s, tau, l, &ld);
+        let motor_acc = self.stage.motor_accelerations(s, tau, &f);
         let mut rhs: [f64; N] = core::array::from_fn(|j| self.external[j] - rigid.bias[j]);
         for (row, fi) in jac.iter().zip(&f) {
             for j in 0..N {
@@ -613,13 +762,12 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
             }
         }
         rigid.factor.solve_in_place(&mut rhs);
-
-        Ok(PlantState {
+        PlantState {
             q: s.qd,
             qd: rhs,
             motor_angle: s.motor_velocity,
             motor_velocity: motor_acc,
-        })
+        }
     }
 
     /// The LDLᵀ factor of M(q) and c(q, q̇) + G(q) at `s`.
@@ -777,6 +925,11 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
     /// RK4 steps per control period.
     pub fn substeps(&self) -> usize {
         self.substeps
+    }
+
+    /// How a period is integrated.
+    pub fn integrator(&self) -> Integrator {
+        self.integrator
     }
 
     /// Sets the external generalised forces τ_ext (N), held until changed.

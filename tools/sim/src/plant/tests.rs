@@ -156,9 +156,18 @@ fn plant_lossy_drives_dissipate() {
 /// q and the limb forces after 0.2 s from the pre-loaded equilibrium with a velocity
 /// disturbance and a torque step on drives #1 and #6 (which rings the drivetrains).
 fn disturbed_run(substeps: usize, rigid_update: RigidUpdate) -> ([f64; 5], [f64; 7]) {
+    disturbed_run_with(Integrator::Rk4, substeps, rigid_update)
+}
+
+fn disturbed_run_with(
+    integrator: Integrator,
+    substeps: usize,
+    rigid_update: RigidUpdate,
+) -> ([f64; 5], [f64; 7]) {
     let qd = [0.01, -0.005, 0.002, 0.008, -0.02];
     let mut config = TestPlant::default_config().ideal_sensors();
     config.substeps = substeps;
+    config.integrator = integrator;
     config.rigid_update = rigid_update;
     let (mut plant, mut tau) = equilibrium(config, qd);
     tau[0] += 0.005; // ≈ 5.7 N
@@ -198,6 +207,60 @@ fn plant_integrator_converges() {
     assert!(displacement > 1e-5, "the disturbance must move the plant");
     assert!(change < 0.01 * displacement);
     assert!(force_change < 1e-3);
+}
+
+#[test]
+fn plant_multirate_integrator_converges_to_the_reference() {
+    // The multirate integrator against RK4 at 20 substeps after the disturbed 0.2 s: q
+    // within 1e-3 of the displacement and the limb forces within 0.01 N at 4 substeps, and
+    // no worse than at 2 (where RK4's error in the drivetrains still dominates the
+    // extrapolation's of the rigid terms).
+    let (q20, f20) = disturbed_run(20, RigidUpdate::EveryStage);
+    let displacement = max_abs_diff(&q20, &Robot::HOME);
+    let error = |substeps| {
+        let (q, f) = disturbed_run_with(Integrator::Multirate, substeps, RigidUpdate::EveryStage);
+        (
+            max_abs_diff(&q, &q20) / displacement,
+            max_abs_diff(&f, &f20),
+        )
+    };
+    let (q2, f2) = error(2);
+    let (q4, f4) = error(4);
+    eprintln!(
+        "multirate vs RK4 at 20: 2 substeps q {q2:.2e}, F {f2:.2e} N; 4 substeps q {q4:.2e}, F {f4:.2e} N"
+    );
+    assert!(q4 < 1e-3 && f4 < 1e-2, "4 substeps: q {q4:e}, F {f4:e} N");
+    assert!(
+        f4 < f2,
+        "more substeps must not be worse: {f4:e} against {f2:e} N"
+    );
+}
+
+#[test]
+fn plant_multirate_first_period_is_full_rk4() {
+    // Without a previous evaluation there is no slope: the first period is RK4 at the same
+    // substeps, bit for bit.
+    let (rk4, _) = equilibrium(TestPlant::default_config(), [0.01; 5]);
+    let mut config = TestPlant::default_config();
+    config.integrator = Integrator::Multirate;
+    let (multirate, tau) = equilibrium(config, [0.01; 5]);
+    let (mut a, mut b) = (rk4, multirate);
+    assert_eq!(a.step(&tau, DT).unwrap(), b.step(&tau, DT).unwrap());
+    assert_eq!(a.state(), b.state());
+    // From the second period on they differ (by the extrapolation), slightly.
+    a.step(&tau, DT).unwrap();
+    b.step(&tau, DT).unwrap();
+    assert_ne!(a.state(), b.state());
+    assert!(max_abs_diff(a.limb_forces(), b.limb_forces()) < 1e-3);
+    assert_eq!(b.integrator(), Integrator::Multirate);
+}
+
+#[test]
+fn integrator_keys_round_trip() {
+    for i in Integrator::ALL {
+        assert_eq!(Integrator::from_key(i.key()), Some(i));
+    }
+    assert_eq!(Integrator::from_key("euler"), None);
 }
 
 #[test]
@@ -456,14 +519,18 @@ mod counting {
 
 #[test]
 fn plant_step_does_not_allocate() {
-    let (mut plant, tau) = equilibrium(TestPlant::default_config(), [0.001; 5]);
-    plant.step(&tau, DT).unwrap();
-    let before = counting::ALLOCATIONS.with(|c| c.get());
-    for _ in 0..20 {
+    for integrator in Integrator::ALL {
+        let mut config = TestPlant::default_config();
+        config.integrator = integrator;
+        let (mut plant, tau) = equilibrium(config, [0.001; 5]);
         plant.step(&tau, DT).unwrap();
+        let before = counting::ALLOCATIONS.with(|c| c.get());
+        for _ in 0..20 {
+            plant.step(&tau, DT).unwrap();
+        }
+        let after = counting::ALLOCATIONS.with(|c| c.get());
+        assert_eq!(after - before, 0, "the {} step allocated", integrator.key());
     }
-    let after = counting::ALLOCATIONS.with(|c| c.get());
-    assert_eq!(after - before, 0, "the step allocated");
 }
 
 #[test]
