@@ -63,7 +63,8 @@ class Core:
         strategies: list[str],
         trajectory: Optional[str],
         payload: Optional[float],
-        substeps: int,
+        integrator: str,
+        substeps: Optional[int],
         noise: bool,
         gains: str,
     ) -> dict[str, Any]: ...

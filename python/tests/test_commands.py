@@ -48,6 +48,23 @@ def test_simulate_several_strategies_and_all():
         m.simulate(strategies="bogus")
     with pytest.raises(ValueError, match="unknown scenario"):
         m.simulate("stormy")
+    with pytest.raises(ValueError, match="unknown integrator `euler`"):
+        m.simulate(integrator="euler")
+    with pytest.raises(ValueError, match="substeps"):
+        m.simulate(integrator="rk4", substeps=0)
+
+
+def test_simulate_with_the_reference_integrator():
+    m = parakin.Mechanism.reference()
+    run = lambda **plant: m.simulate("nominal", "force_position_hybrid", noise=False, **plant)
+    default, reference = run(), run(integrator="rk4", substeps=10)
+    a = default["strategies"]["force_position_hybrid"]
+    b = reference["strategies"]["force_position_hybrid"]
+    # The multirate default within the accuracy contract of the reference (0.5 %), and
+    # not the same run.
+    for figure in ["internal_force_error_peak", "drive_error_peak", "drive_error_rms"]:
+        assert abs(a[figure] - b[figure]) <= 0.005 * abs(b[figure]), figure
+    assert a != b
 
 
 def test_simulate_along_a_trajectory_file():

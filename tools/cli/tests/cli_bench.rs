@@ -56,7 +56,24 @@ fn json_reports_the_kernel_cycle_and_every_kernel() {
     );
     positive(&v["codegen_s"], "codegen_s");
     positive(&v["workspace_slice_s"], "workspace_slice_s");
+    positive(&v["kernels"]["distribution"], "distribution (fixed sizes)");
+    positive(
+        &v["kernels"]["distribution_general"],
+        "distribution (general)",
+    );
     positive(&v["control"]["plant_step_ns"], "plant step");
+    positive(
+        &v["control"]["reference_plant_step_ns"],
+        "reference plant step",
+    );
+    assert_eq!(
+        v["clock"],
+        if cfg!(unix) {
+            "thread CPU time"
+        } else {
+            "wall clock"
+        }
+    );
     positive(&v["control"]["forward_kinematics_ns"], "forward kinematics");
     for s in [
         "force_position_hybrid",
@@ -68,8 +85,11 @@ fn json_reports_the_kernel_cycle_and_every_kernel() {
         positive(&v["control"]["update_ns"][s], s);
         positive(&v["control"]["control_cycle_ns"][s], s);
     }
-    // --quick skips the 16 s experiment run.
+    // --quick skips the 16 s experiment run and the plants over the experiment.
     assert!(v["control"]["experiment_run_s"].is_null());
+    assert!(v.get("plant").is_none());
+    // No --casadi, no baselines.
+    assert!(v.get("casadi").is_none());
 }
 
 #[test]
@@ -101,4 +121,55 @@ fn the_table_says_what_it_timed() {
     assert!(text.contains("| **kernel cycle**"), "{text}");
     assert!(text.contains("kernel cycle ≤ 0.9 µs"), "{text}");
     assert!(text.contains("| forward kinematics ≤ 2 µs |"), "{text}");
+    assert!(
+        text.contains("| plant step ≥ 5× faster than rk4 at 0.1 ms |"),
+        "{text}"
+    );
+}
+
+#[test]
+fn the_casadi_graph_is_written_and_a_missing_library_refused() {
+    let dir = std::env::temp_dir().join(format!("parakin-casadi-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let graph = dir.join("graph.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_parakin"))
+        .args(["bench", "--casadi-graph"])
+        .arg(&graph)
+        .output()
+        .expect("run parakin");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: Value = serde_json::from_slice(&std::fs::read(&graph).unwrap()).unwrap();
+    assert_eq!(v["dof"], 5);
+    assert_eq!(v["actuators"], 7);
+    assert!(v["nodes"].as_array().is_some_and(|n| n.len() > 1000));
+    assert_eq!(
+        v["states"].as_array().map(Vec::len),
+        v["expected"].as_array().map(Vec::len)
+    );
+    for name in [
+        "coordinates",
+        "jacobian",
+        "mass_matrix",
+        "rate",
+        "kinetic_energy",
+        "potential_energy",
+    ] {
+        assert!(v["outputs"][name].is_array(), "{name}");
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_parakin"))
+        .args(["bench", "--quick", "--casadi"])
+        .arg(dir.join("missing.so"))
+        .output()
+        .expect("run parakin");
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("missing.so") && stderr.contains("cycle.py"),
+        "{stderr}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -1,30 +1,43 @@
 //! The control table of `parakin bench` (compiled reference robot only): what its jobs work
 //! on ([`ControlData`]), what they time ([`ControlJob`]: every strategy's update and control
-//! cycle, forward kinematics, the plant step), and the figures ([`Control`]) with the whole
-//! experiment run and identification, timed on their own.
+//! cycle, forward kinematics, the plant step of both integrators), and the figures
+//! ([`Control`]) with the whole experiment run, the plants over the experiment
+//! ([`super::plant`]) and the identification, timed on their own.
 
-use super::measure::{Tag, Times};
-use super::timer::{Job, cycling, median};
-use super::{CliError, R, STATES};
+use super::states::{R, STATES};
+use super::timer::{Job, cycling, median, thread_time};
+use crate::cli::CliError;
 use parakin_generated::Mechanism as _;
 use parakin_generated::three_platform::{ACTUATORS, DOF, PARAMETERS, ThreePlatform};
 use parakin_runtime::{
     ControlConfig, Controller, FkOptions, ForwardKinematics, HybridController, Plan, Planner,
     RolesError, Strategy,
 };
-use parakin_sim::experiment::{RunOptions, Scenario, run_reference};
-use parakin_sim::plant::Plant;
+use parakin_sim::experiment::{GainRule, RunOptions, Scenario, run_reference};
+use parakin_sim::plant::{Integrator, Plant, PlantError};
 use parakin_sim::trajectory::{State, SwingTrajectory, Trajectory};
 use std::hint::black_box;
-use std::time::Instant;
 
-/// What the controller jobs work on: desired states along the swing, their plans, and a
-/// plant started on the first.
+/// The plants whose step is timed, (integrator, substeps): the experiment's default, then
+/// the reference it is held to, RK4 at 10 substeps (0.1 ms).
+pub(super) fn timed_plants() -> [(Integrator, usize); 2] {
+    let default = RunOptions::default();
+    [
+        (default.integrator, default.substeps),
+        (Integrator::Rk4, 10),
+    ]
+}
+
+type ReferencePlant = Plant<ThreePlatform, DOF, ACTUATORS, PARAMETERS>;
+
+/// What the controller jobs work on: desired states along the swing, their plans, and the
+/// [`timed_plants`] started on the first and stepped once (the multirate integrator's
+/// second period onwards is its steady state).
 pub(super) struct ControlData {
     planner: Planner<ThreePlatform, DOF, ACTUATORS, PARAMETERS, R>,
     samples: Vec<State<DOF>>,
     plans: Vec<Plan<DOF, ACTUATORS, R>>,
-    plant: Plant<ThreePlatform, DOF, ACTUATORS, PARAMETERS>,
+    plants: Vec<(Integrator, ReferencePlant)>,
     /// (L at a sample, the desired q 1 ms earlier): forward kinematics' inputs.
     fk_inputs: Vec<([f64; ACTUATORS], [f64; DOF])>,
     /// The forward kinematics solver, with the default options.
@@ -46,7 +59,20 @@ impl ControlData {
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| failed(&e))?;
         let first = plans.first().ok_or_else(|| failed(&"no plans"))?;
-        let plant = Plant::new_at(&first.state.q, &first.state.qd, &first.forces)
+        let plant_with = |(integrator, substeps)| {
+            let mut config = ReferencePlant::default_config();
+            config.integrator = integrator;
+            config.substeps = substeps;
+            let mut plant =
+                Plant::with_config(config, &first.state.q, &first.state.qd, &first.forces)?;
+            let torques = *plant.applied_torques();
+            plant.step(&torques, 1e-3)?;
+            Ok::<_, PlantError>((integrator, plant))
+        };
+        let plants = timed_plants()
+            .into_iter()
+            .map(plant_with)
+            .collect::<Result<Vec<_>, _>>()
             .map_err(|e| failed(&e))?;
         let fk_inputs = (0..STATES)
             .map(|k| {
@@ -69,7 +95,7 @@ impl ControlData {
             planner,
             samples,
             plans,
-            plant,
+            plants,
             fk_inputs,
             fk,
         })
@@ -83,24 +109,27 @@ pub(super) enum ControlJob {
     Update(Strategy),
     /// `Planner::plan` and a strategy's update.
     Cycle(Strategy),
-    /// One plant step.
-    PlantStep,
+    /// One plant step with an integrator.
+    PlantStep(Integrator),
     /// Forward kinematics from the previous period's q.
     ForwardKinematics,
 }
 
 /// The controller updates, the control cycles (Planner::plan + update), forward kinematics
-/// and the plant step.
+/// and the plant steps.
 pub(super) fn jobs(data: &ControlData) -> Result<Vec<(ControlJob, Job<'_>)>, RolesError> {
     const DT: f64 = 1e-3;
-    let measurement = *data.plant.measurement();
+    let Some((_, plant)) = data.plants.first() else {
+        return Ok(Vec::new());
+    };
+    let measurement = *plant.measurement();
     let mut jobs: Vec<(ControlJob, Job<'_>)> = Vec::new();
     for strategy in Strategy::ALL {
         let fresh = || {
             HybridController::<DOF, ACTUATORS, R>::new(
                 strategy,
                 ControlConfig::default(),
-                data.plant.drives(),
+                plant.drives(),
                 &ThreePlatform::ROLES,
             )
         };
@@ -130,16 +159,18 @@ pub(super) fn jobs(data: &ControlData) -> Result<Vec<(ControlJob, Job<'_>)>, Rol
             let _ = black_box(fk.solve(measured, previous));
         }),
     ));
-    let torques = *data.plant.applied_torques();
-    jobs.push((
-        ControlJob::PlantStep,
-        Box::new(move || {
-            // Each step from the same state: a fresh copy (a memcpy) per step.
-            let mut p = data.plant.clone();
-            let _ = black_box(p.step(black_box(&torques), DT));
-            black_box(&p);
-        }),
-    ));
+    for (integrator, plant) in &data.plants {
+        let torques = *plant.applied_torques();
+        jobs.push((
+            ControlJob::PlantStep(*integrator),
+            Box::new(move || {
+                // Each step from the same state: a fresh copy (a memcpy) per step.
+                let mut p = plant.clone();
+                let _ = black_box(p.step(black_box(&torques), DT));
+                black_box(&p);
+            }),
+        ));
+    }
     Ok(jobs)
 }
 
@@ -151,21 +182,28 @@ pub(super) struct Control {
     pub(super) updates: Vec<(Strategy, f64)>,
     /// Each strategy's control cycle, ns.
     pub(super) cycles: Vec<(Strategy, f64)>,
-    /// One plant step, ns.
-    pub(super) plant_step: f64,
+    /// One plant step of each of [`timed_plants`], ns: (integrator, substeps, time).
+    pub(super) plant_steps: Vec<(Integrator, usize, f64)>,
+    /// The plants over the experiment (unless quick).
+    pub(super) plant: Option<super::plant::PlantFigures>,
     /// Forward kinematics, ns.
     pub(super) forward_kinematics: f64,
     /// The strategy of the experiment run and its median time, s.
     pub(super) experiment: Option<(Strategy, f64)>,
     /// The identification's median time, s.
     pub(super) identification: Option<f64>,
+    /// The gain synthesis's median time, s.
+    pub(super) synthesis: Option<f64>,
 }
 
 impl Control {
-    /// The control jobs' figures among `times`, and unless `quick` the experiment run and
-    /// the identification, timed now.
-    pub(super) fn new(times: &Times, quick: bool) -> Result<Self, CliError> {
-        let time = |job| times.get(Tag::Control(job));
+    /// The control jobs' figures that `time` gives (ns, where timed), and unless `quick`
+    /// the experiment run, the plants over the experiment and the identification, timed
+    /// now.
+    pub(super) fn new(
+        time: impl Fn(ControlJob) -> Option<f64>,
+        quick: bool,
+    ) -> Result<Self, CliError> {
         let per = |f: fn(Strategy) -> ControlJob| -> Vec<(Strategy, f64)> {
             Strategy::ALL
                 .iter()
@@ -175,7 +213,15 @@ impl Control {
         Ok(Self {
             updates: per(ControlJob::Update),
             cycles: per(ControlJob::Cycle),
-            plant_step: time(ControlJob::PlantStep).unwrap_or(f64::NAN),
+            plant_steps: timed_plants()
+                .into_iter()
+                .map(|(i, n)| (i, n, time(ControlJob::PlantStep(i)).unwrap_or(f64::NAN)))
+                .collect(),
+            plant: if quick {
+                None
+            } else {
+                Some(super::plant::figures()?)
+            },
             forward_kinematics: time(ControlJob::ForwardKinematics).unwrap_or(f64::NAN),
             experiment: if quick { None } else { Some(experiment_run()?) },
             identification: if quick {
@@ -183,6 +229,7 @@ impl Control {
             } else {
                 Some(identification_run()?)
             },
+            synthesis: if quick { None } else { Some(synthesis_run()?) },
         })
     }
 }
@@ -190,21 +237,25 @@ impl Control {
 /// Runs timed of the experiment; the figure is their median.
 pub(super) const EXPERIMENT_RUNS: usize = 5;
 
-/// One experiment run of one strategy (t = −1…16 s): the median of [`EXPERIMENT_RUNS`]
-/// timed runs, in s.
+/// One run of the paper's experiment (its gains, one strategy, t = −1…16 s, the default
+/// plant): the median of [`EXPERIMENT_RUNS`]
+/// timed runs, in s of the thread's CPU time ([`super::timer::CLOCK`]).
 fn experiment_run() -> Result<(Strategy, f64), CliError> {
     let strategy = Strategy::ForcePositionHybrid;
     let mut seconds = [0.0; EXPERIMENT_RUNS];
     for s in &mut seconds {
-        let start = Instant::now();
+        let start = thread_time();
         run_reference(
             strategy,
             Scenario::NOMINAL,
             ControlConfig::default(),
-            &RunOptions::default(),
+            &RunOptions {
+                gains: GainRule::Paper,
+                ..RunOptions::default()
+            },
         )
         .map_err(|e| CliError::Message(e.to_string()))?;
-        *s = start.elapsed().as_secs_f64();
+        *s = thread_time().saturating_sub(start).as_secs_f64();
     }
     Ok((strategy, median(&mut seconds)))
 }
@@ -227,6 +278,40 @@ fn identification_run() -> Result<f64, CliError> {
         )
         .map_err(|e| CliError::Message(format!("identification: {e}")))?;
         *s = identified.identification_seconds;
+    }
+    Ok(median(&mut seconds))
+}
+
+/// Timed gain syntheses; the figure is their median.
+pub(super) const SYNTHESIS_RUNS: usize = 3;
+
+/// The reference robot's gains synthesised from its spec
+/// ([`ControlConfig::synthesise`](parakin_runtime::ControlConfig::synthesise): every loop
+/// of every drive placed on its sampled loop's margins, as `parakin tune`, `simulate` and
+/// every synthesised run do once): the median of [`SYNTHESIS_RUNS`], in s of the thread's
+/// CPU time.
+fn synthesis_run() -> Result<f64, CliError> {
+    use parakin_runtime::tuning::reflected_inertia;
+    let drives = parakin_runtime::DriveSet::new(
+        &ThreePlatform::DRIVES,
+        &ThreePlatform::LIMITS,
+        &[0.0; ACTUATORS],
+    )
+    .map_err(|e| CliError::Message(format!("drives: {e}")))?;
+    let reflected = reflected_inertia::<ThreePlatform, DOF, ACTUATORS, PARAMETERS>(
+        &ThreePlatform::HOME,
+        &ThreePlatform::NOMINAL_PARAMETERS,
+    );
+    let mut seconds = [0.0; SYNTHESIS_RUNS];
+    for s in &mut seconds {
+        let start = thread_time();
+        black_box(ControlConfig::default().synthesise(
+            &drives,
+            &ThreePlatform::ROLES,
+            &reflected,
+            1e-3,
+        ));
+        *s = thread_time().saturating_sub(start).as_secs_f64();
     }
     Ok(median(&mut seconds))
 }

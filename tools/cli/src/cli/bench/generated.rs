@@ -1,11 +1,12 @@
 //! The generated column of the kernel table: the compiled reference kernels, the
 //! distribution and the kernel cycle, one job per row.
 
-use super::R;
 use super::rows::KernelRow;
+use super::states::R;
 use super::timer::{Job, cycling};
 use parakin_generated::Mechanism as _;
 use parakin_generated::three_platform::{ACTUATORS, DOF, ThreePlatform as K};
+use parakin_runtime::distribution::fixed::cycle_forces;
 use parakin_runtime::distribution::{
     Dims, DistributionSettings, minimum_norm_forces, non_redundant_and_coordination,
     synchronous_gain,
@@ -113,6 +114,7 @@ fn job<'a>(
             black_box(o);
         }),
         KernelRow::Distribution => distribution(cycles, planner),
+        KernelRow::DistributionGeneral => general_distribution(cycles, planner),
         KernelRow::KernelCycle => {
             let mut c = ReferenceCycle::zeros();
             cycling(states, move |s| {
@@ -120,12 +122,52 @@ fn job<'a>(
                 black_box(&c);
             })
         }
+        KernelRow::KernelCycleWithJdot => {
+            let mut c = ReferenceCycle::zeros();
+            cycling(states, move |s| {
+                let _ = black_box(kernel_cycle(planner, s, &mut c));
+                let mut jdot = [0.0; ACTUATORS];
+                K::actuator_jacobian_rate_times_qd(&s.q, &s.qd, &mut jdot);
+                black_box((&c, jdot));
+            })
+        }
     }
 }
 
 /// The distribution row: f_nr + K_c, f_r and K_sync from the J_r and τ_req of `cycles`, by
-/// the slice functions the kernel cycle calls.
+/// the fixed-size function the kernel cycle calls.
 fn distribution<'a>(cycles: &'a [ReferenceCycle], planner: &'a ReferencePlanner) -> Job<'a> {
+    let partition = planner.distributor.partition;
+    let settings = DistributionSettings::default();
+    cycling(cycles, move |c| {
+        let (mut f_nr, mut kc, mut f_r, mut ks) = (
+            [0.0; DOF],
+            [[0.0; R]; DOF],
+            [0.0; ACTUATORS],
+            [[0.0; DOF]; R],
+        );
+        let _ = cycle_forces(
+            &c.jr,
+            &c.tau_req,
+            &partition,
+            &settings,
+            &planner.we,
+            &planner.wu,
+            &mut f_nr,
+            &mut kc,
+            &mut f_r,
+            &mut ks,
+        );
+        black_box((f_nr, kc, f_r, ks));
+    })
+}
+
+/// The general distribution row: the same by the slice functions, whose sizes are known at
+/// run time only.
+fn general_distribution<'a>(
+    cycles: &'a [ReferenceCycle],
+    planner: &'a ReferencePlanner,
+) -> Job<'a> {
     let partition = planner.distributor.partition;
     let settings = DistributionSettings::default();
     cycling(cycles, move |c| {

@@ -3,7 +3,8 @@
 //! the planner, the kernel cycles at those states, the naive model and the controllers' data.
 
 use super::control::ControlData;
-use super::{CliError, SEED, STATES};
+use super::states::{SEED, STATES};
+use crate::cli::CliError;
 use parakin_generated::Mechanism as _;
 use parakin_generated::three_platform::{DOF, ThreePlatform};
 use parakin_sim::cycle::naive::NaiveModel;

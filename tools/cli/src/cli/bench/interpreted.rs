@@ -2,10 +2,10 @@
 //! (registers preallocated) and its interpreted kernel cycle, one job per row the spec's
 //! kernel set has.
 
-use super::CliError;
 use super::inputs::DynamicState;
 use super::rows::KernelRow;
 use super::timer::{Job, cycling};
+use crate::cli::CliError;
 use parakin_codegen::derive::KernelSet;
 use parakin_codegen::symbolic::Inputs;
 use parakin_sim::cycle::{InterpretedCycle, TapeKernel};
@@ -23,7 +23,9 @@ pub(super) fn jobs<'a>(
     let mut jobs: Vec<(KernelRow, Job<'a>)> = Vec::new();
     for row in KernelRow::all() {
         match row {
-            KernelRow::Distribution => {}
+            KernelRow::Distribution
+            | KernelRow::DistributionGeneral
+            | KernelRow::KernelCycleWithJdot => {}
             KernelRow::KernelCycle => jobs.push((row, cycle(mechanism, set, states)?)),
             kernels => {
                 let mut tapes: Vec<TapeKernel> = kernels

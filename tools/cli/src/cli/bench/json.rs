@@ -2,6 +2,7 @@
 //! primary figures, each column's, the operation counts, the ratios and the control table.
 
 use super::control::Control;
+use super::plant::PlantFigures;
 use super::report::Report;
 use super::rows::KernelTimes;
 use parakin_runtime::Strategy;
@@ -34,6 +35,7 @@ pub(super) fn report(r: &Report) -> Value {
         ("codegen_s", json!(r.codegen_s)),
         ("workspace_slice_s", json!(r.workspace_slice_s)),
         ("quick", json!(r.quick)),
+        ("clock", json!(super::timer::CLOCK)),
         (
             "machine",
             json!({ "cpu": r.machine.cpu, "cpus": r.machine.cpus, "date": r.machine.date }),
@@ -42,8 +44,14 @@ pub(super) fn report(r: &Report) -> Value {
     if r.compiled {
         fields.push(("ratios", ratios(r)));
     }
+    if !r.casadi.is_empty() {
+        fields.push(("casadi", casadi(r)));
+    }
     if let Some(c) = &r.control {
         fields.push(("control", control(c)));
+        if let Some(p) = &c.plant {
+            fields.push(("plant", plant(c, p)));
+        }
     }
     Value::Object(fields.into_iter().map(|(k, v)| (k.into(), v)).collect())
 }
@@ -94,9 +102,56 @@ fn control(c: &Control) -> Value {
     json!({
         "update_ns": per(&c.updates),
         "control_cycle_ns": per(&c.cycles),
-        "plant_step_ns": c.plant_step,
+        "plant_step_ns": c.plant_steps.first().map(|(_, _, ns)| ns),
+        "reference_plant_step_ns": c.plant_steps.get(1).map(|(_, _, ns)| ns),
         "forward_kinematics_ns": c.forward_kinematics,
         "experiment_run_s": c.experiment.map(|(_, s)| s),
         "identification_s": c.identification,
+        "synthesis_s": c.synthesis,
+    })
+}
+
+/// The plants over the experiment: the real-time factors of the default integrator and of
+/// the reference (RK4 at 0.1 ms) in the same run, and the default's accuracy.
+fn plant(c: &Control, p: &PlantFigures) -> Value {
+    let (integrator, substeps) = p.integrator;
+    json!({
+        "integrator": integrator.key(),
+        "substeps": substeps,
+        "real_time_factor": p.real_time_factor,
+        "reference_real_time_factor": p.reference_real_time_factor,
+        "accuracy": p.accuracy,
+        "accuracy_worst_figure": p.worst,
+        "accuracy_with_noise": p.accuracy_with_noise,
+        "accuracy_contract": "the largest relative deviation of every figure of the experiment (both scenarios, every strategy, noise and quantisation off) from RK4 at 0.1 ms; ≤ 0.005",
+        "step_speedup": match c.plant_steps[..] {
+            [(_, _, default), (_, _, reference)] => Some(reference / default),
+            _ => None,
+        },
+    })
+}
+
+/// The CasADi baselines against the kernel cycle + J̇_r·q̇, timed in the same run.
+fn casadi(r: &Report) -> Value {
+    let ours = r.kernels.cycle_with_jdot.generated;
+    let baselines: serde_json::Map<String, Value> = r
+        .casadi
+        .iter()
+        .map(|b| {
+            (
+                b.name.clone(),
+                json!({
+                    "library": b.path.display().to_string(),
+                    "kernel_cycle_ns": b.ns,
+                    "generated_over_casadi": ours.map(|ns| ns / b.ns),
+                    "largest_relative_deviation": b.deviation,
+                }),
+            )
+        })
+        .collect();
+    json!({
+        "set": "L, J_r, J̇_r·q̇, M, c, G, τ_req, f_nr, f_r, K_c, K_sync",
+        "generated_kernel_cycle_ns": ours,
+        "baselines": baselines,
     })
 }

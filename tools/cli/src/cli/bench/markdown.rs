@@ -2,9 +2,10 @@
 //! docs/performance.md): the header saying what was timed, the kernel table, the control
 //! table and the targets.
 
-use super::STATES;
-use super::control::{Control, EXPERIMENT_RUNS, IDENTIFICATION_RUNS};
+use super::control::{Control, EXPERIMENT_RUNS, IDENTIFICATION_RUNS, SYNTHESIS_RUNS};
 use super::report::Report;
+use super::states::STATES;
+use super::timer::CLOCK;
 use super::workspace_slice::WORKSPACE_GRID;
 use std::fmt::{self, Formatter};
 
@@ -37,7 +38,7 @@ fn header(r: &Report, f: &mut Formatter<'_>) -> fmt::Result {
     )?;
     writeln!(
         f,
-        "Measured on {} on this machine ({} CPUs, {}){}; median of {} batches of ≈{} ms, inputs cycling through {STATES} seeded states.",
+        "Measured on {} on this machine ({} CPUs, {}){}; median of {} batches of ≈{} ms ({CLOCK}), inputs cycling through {STATES} seeded states.",
         r.machine.date,
         r.machine.cpus,
         r.machine.cpu,
@@ -91,11 +92,15 @@ fn control_table(c: &Control, f: &mut Formatter<'_>) -> fmt::Result {
             ns_text(Some(*ns))
         )?;
     }
-    writeln!(
-        f,
-        "| plant step (1 ms = 10 RK4 substeps) | {} |",
-        ns_text(Some(c.plant_step))
-    )?;
+    for (i, (integrator, substeps, ns)) in c.plant_steps.iter().enumerate() {
+        writeln!(
+            f,
+            "| plant step{} (1 ms = {substeps} {} substeps) | {} |",
+            if i == 0 { "" } else { ", reference" },
+            integrator.key(),
+            ns_text(Some(*ns))
+        )?;
+    }
     writeln!(
         f,
         "| forward kinematics (all 7 L → q, from the previous 1 ms period's q) | {} |",
@@ -104,7 +109,7 @@ fn control_table(c: &Control, f: &mut Formatter<'_>) -> fmt::Result {
     match c.experiment {
         Some((s, secs)) => writeln!(
             f,
-            "| experiment run ({}, nominal, t = −1…16 s; median of {EXPERIMENT_RUNS} runs) | {secs:.3} s |",
+            "| experiment run ({}, the paper's gains, nominal, t = −1…16 s; median of {EXPERIMENT_RUNS} runs) | {secs:.3} s |",
             s.key()
         )?,
         None => writeln!(f, "| experiment run | skipped (--quick) |")?,
@@ -115,6 +120,13 @@ fn control_table(c: &Control, f: &mut Formatter<'_>) -> fmt::Result {
             "| identification from 16 s of 1 kHz data (mismatch plant; motion estimation + solves; median of {IDENTIFICATION_RUNS}) | {secs:.3} s |"
         )?,
         None => writeln!(f, "| identification | skipped (--quick) |")?,
+    }
+    match c.synthesis {
+        Some(secs) => writeln!(
+            f,
+            "| gain synthesis from the spec (every drive's loops on their margins, as `parakin tune`; median of {SYNTHESIS_RUNS}) | {secs:.3} s |"
+        )?,
+        None => writeln!(f, "| gain synthesis | skipped (--quick) |")?,
     }
     writeln!(f)
 }
@@ -147,6 +159,20 @@ fn targets(r: &Report, f: &mut Formatter<'_>) -> fmt::Result {
             )?;
         }
     }
+    if let Some(ours) = r.kernels.cycle_with_jdot.generated {
+        for b in &r.casadi {
+            writeln!(
+                f,
+                "| kernel cycle + J̇_r·q̇ ≤ 0.25× CasADi's C (`{}`: {} there, outputs within {:.0e}) | {} = {:.2}× | {} |",
+                b.name,
+                ns_text(Some(b.ns)),
+                b.deviation,
+                ns_text(Some(ours)),
+                ours / b.ns,
+                met(ours <= 0.25 * b.ns)
+            )?;
+        }
+    }
     if let Some(c) = &r.control {
         writeln!(
             f,
@@ -176,11 +202,46 @@ fn targets(r: &Report, f: &mut Formatter<'_>) -> fmt::Result {
             met(secs <= 0.2)
         )?;
     }
+    if let Some(c) = &r.control {
+        plant_targets(c, f)?;
+    }
     if let Some(secs) = r.control.as_ref().and_then(|c| c.identification) {
         writeln!(
             f,
             "| identification from 16 s of 1 kHz data ≤ 1 s | {secs:.3} s | {} |",
             met(secs <= 1.0)
+        )?;
+    }
+    Ok(())
+}
+
+/// The plant's targets: its step against the reference's, and (unless quick) the accuracy
+/// over the experiment.
+fn plant_targets(c: &Control, f: &mut Formatter<'_>) -> fmt::Result {
+    if let [(_, _, default), (_, _, reference)] = c.plant_steps[..] {
+        let speedup = reference / default;
+        writeln!(
+            f,
+            "| plant step ≥ 5× faster than rk4 at 0.1 ms | {speedup:.1}× | {} |",
+            met(speedup >= 5.0)
+        )?;
+    }
+    if let Some(p) = &c.plant {
+        writeln!(
+            f,
+            "| experiment figures within {:.1} % of rk4 at 0.1 ms (noise off; real time ×{:.0} against ×{:.0}) | {:.3} % ({}) | {} |",
+            100.0 * super::plant::CONTRACT,
+            p.real_time_factor,
+            p.reference_real_time_factor,
+            100.0 * p.accuracy,
+            p.worst,
+            met(p.accuracy <= super::plant::CONTRACT)
+        )?;
+        writeln!(
+            f,
+            "| the same with noise and quantisation on (see docs/performance.md) | {:.1} % | {} |",
+            100.0 * p.accuracy_with_noise,
+            met(p.accuracy_with_noise <= super::plant::CONTRACT)
         )?;
     }
     Ok(())

@@ -2,12 +2,14 @@
 //! kernel table's columns and of the control table, what each one times ([`Tag`]) and its
 //! figure ([`Times`]).
 
-use super::CliError;
+use super::casadi::Baseline;
 use super::inputs::Inputs;
 use super::rows::{Column, KernelRow};
-use super::timer::{Job, Timer};
+use super::timer::{Job, Timer, cycling};
 use super::{control, generated, interpreted, naive};
+use crate::cli::CliError;
 use parakin_codegen::derive::KernelSet;
+use std::hint::black_box;
 
 /// What a job times.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -16,6 +18,8 @@ pub(super) enum Tag {
     Kernel(Column, KernelRow),
     /// A row of the control table.
     Control(control::ControlJob),
+    /// The CasADi baseline of that index.
+    Casadi(usize),
 }
 
 /// The figure (ns per call) of each job measured.
@@ -43,6 +47,7 @@ pub(super) fn measure(
     set: &KernelSet,
     inputs: &Inputs,
     compiled: bool,
+    casadi: &mut [Baseline],
 ) -> Result<Times, CliError> {
     let mut tagged: Vec<(Tag, Job<'_>)> = Vec::new();
     if compiled {
@@ -56,6 +61,13 @@ pub(super) fn measure(
     if let Some(data) = &inputs.control {
         let jobs = control::jobs(data).map_err(|e| format!("controller: {e}"))?;
         tagged.extend(jobs.into_iter().map(|(k, j)| (Tag::Control(k), j)));
+    }
+    for (i, baseline) in casadi.iter_mut().enumerate() {
+        let function = &mut baseline.function;
+        let job = cycling(&inputs.states, move |s| {
+            black_box(function.run(s));
+        });
+        tagged.push((Tag::Casadi(i), job));
     }
     let (tags, mut jobs): (Vec<Tag>, Vec<Job<'_>>) = tagged.into_iter().unzip();
     let times = timer.measure(&mut jobs);

@@ -1,10 +1,10 @@
 //! The naive column of the kernel table: nalgebra and finite differences
 //! ([`parakin_sim::cycle::naive`]), one job per row it has a counterpart for.
 
-use super::CliError;
 use super::inputs::DynamicState;
 use super::rows::KernelRow;
 use super::timer::{Job, cycling};
+use crate::cli::CliError;
 use parakin_sim::cycle::naive::NaiveModel;
 use std::hint::black_box;
 
@@ -29,7 +29,10 @@ pub(super) fn jobs<'a>(
 /// generated or interpreted kernels).
 fn job<'a>(row: KernelRow, model: &'a NaiveModel, states: &'a [DynamicState]) -> Option<Job<'a>> {
     Some(match row {
-        KernelRow::Distribution | KernelRow::ForwardDynamicsTerms => return None,
+        KernelRow::Distribution
+        | KernelRow::DistributionGeneral
+        | KernelRow::KernelCycleWithJdot
+        | KernelRow::ForwardDynamicsTerms => return None,
         KernelRow::Poses => on(model, states, |m, q, _, _| {
             let k = m.kinematics(q);
             let axes: Vec<_> = k.limbs.iter().map(|(f, t)| (t - f).normalize()).collect();

@@ -25,12 +25,27 @@ pub(super) struct Report {
     pub(super) kernels: KernelTable,
     /// The control table (compiled only).
     pub(super) control: Option<Control>,
+    /// The CasADi baselines timed (`--casadi`).
+    pub(super) casadi: Vec<CasadiFigure>,
     /// Spec → formatted source, s.
     pub(super) codegen_s: f64,
     /// One workspace slice, s.
     pub(super) workspace_slice_s: f64,
     /// Where and when.
     pub(super) machine: Machine,
+}
+
+/// One CasADi baseline's figure.
+#[derive(Debug, Clone)]
+pub(super) struct CasadiFigure {
+    /// The library's file stem (`lagrange`, `graph`).
+    pub(super) name: String,
+    /// The library.
+    pub(super) path: std::path::PathBuf,
+    /// Its kernel cycle + J̇_r·q̇, ns.
+    pub(super) ns: f64,
+    /// Its outputs' largest relative deviation from the kernel cycle's.
+    pub(super) deviation: f64,
 }
 
 impl Report {

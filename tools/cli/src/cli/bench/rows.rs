@@ -28,15 +28,21 @@ pub(super) enum KernelRow {
     DynamicsCycle,
     /// L, J_r, M and c + G, the plant's RK4 stage.
     ForwardDynamicsTerms,
-    /// f_nr + K_c, f_r and K_sync from J_r and τ_req (no kernel of the set).
+    /// f_nr + K_c, f_r and K_sync from J_r and τ_req on the mechanism's fixed sizes, as
+    /// the kernel cycle computes them (no kernel of the set).
     Distribution,
+    /// The same by the general slice functions (any size known at run time), the
+    /// baseline of the fixed-size one.
+    DistributionGeneral,
     /// The kernel cycle: L, J_r, M, c, G, τ_req, f_nr, f_r, K_c, K_sync.
     KernelCycle,
+    /// The kernel cycle and J̇_r·q̇: the set of the CasADi comparison.
+    KernelCycleWithJdot,
 }
 
 impl KernelRow {
     /// The rows above the kernel cycle, in the table's order.
-    pub(super) const PARTS: [Self; 11] = [
+    pub(super) const PARTS: [Self; 12] = [
         Self::Poses,
         Self::ActuatorCoordinates,
         Self::ActuatorJacobian,
@@ -48,11 +54,15 @@ impl KernelRow {
         Self::DynamicsCycle,
         Self::ForwardDynamicsTerms,
         Self::Distribution,
+        Self::DistributionGeneral,
     ];
 
-    /// Every row in the table's order: the parts, then the kernel cycle.
+    /// Every row in the table's order: the parts, then the kernel cycle and the CasADi
+    /// comparison's set.
     pub(super) fn all() -> impl Iterator<Item = Self> {
-        Self::PARTS.into_iter().chain([Self::KernelCycle])
+        Self::PARTS
+            .into_iter()
+            .chain([Self::KernelCycle, Self::KernelCycleWithJdot])
     }
 
     /// The row's key in the JSON report.
@@ -69,7 +79,9 @@ impl KernelRow {
             Self::DynamicsCycle => "dynamics_cycle",
             Self::ForwardDynamicsTerms => "forward_dynamics_terms",
             Self::Distribution => "distribution",
+            Self::DistributionGeneral => "distribution_general",
             Self::KernelCycle => "kernel_cycle",
+            Self::KernelCycleWithJdot => "kernel_cycle_jdot",
         }
     }
 
@@ -88,8 +100,12 @@ impl KernelRow {
             Self::ForwardDynamicsTerms => {
                 "L, J_r, M, c + G for the plant's RK4 stages — forward_dynamics_terms"
             }
-            Self::Distribution => "distribution: f_nr + K_c, f_r, K_sync from J_r, τ_req",
+            Self::Distribution => {
+                "distribution, fixed sizes (the kernel cycle's): f_nr + K_c, f_r, K_sync from J_r, τ_req"
+            }
+            Self::DistributionGeneral => "distribution, general slice code: the same",
             Self::KernelCycle => "**kernel cycle**: L, J_r, M, c, G, τ_req, f_nr, f_r, K_c, K_sync",
+            Self::KernelCycleWithJdot => "kernel cycle + J̇_r·q̇ (the CasADi comparison's set)",
         }
     }
 
@@ -105,7 +121,11 @@ impl KernelRow {
             Self::InverseDynamics => Some("inverse_dynamics"),
             Self::DynamicsCycle => Some("dynamics_cycle"),
             Self::ForwardDynamicsTerms => Some("forward_dynamics_terms"),
-            Self::Poses | Self::Distribution | Self::KernelCycle => None,
+            Self::Poses
+            | Self::Distribution
+            | Self::DistributionGeneral
+            | Self::KernelCycle
+            | Self::KernelCycleWithJdot => None,
         }
     }
 
@@ -121,6 +141,11 @@ impl KernelRow {
             // The combined kernel where the set has one, else the five separate ones.
             Self::KernelCycle if names.iter().any(|n| n == "dynamics_cycle") => {
                 vec!["dynamics_cycle".into()]
+            }
+            Self::KernelCycleWithJdot => {
+                let mut kernels = Self::KernelCycle.kernels(names);
+                kernels.push("actuator_jacobian_rate_times_qd".into());
+                kernels
             }
             Self::KernelCycle => [
                 "actuator_coordinates",
@@ -200,8 +225,10 @@ fn ratio(a: Option<f64>, b: Option<f64>) -> Option<f64> {
 pub(super) struct KernelTable {
     /// The rows above the kernel cycle, in the table's order.
     pub(super) parts: [KernelTimes; KernelRow::PARTS.len()],
-    /// The kernel cycle's row, the table's last.
+    /// The kernel cycle's row.
     pub(super) cycle: KernelTimes,
+    /// The kernel cycle + J̇_r·q̇ (the CasADi comparison's set), the table's last.
+    pub(super) cycle_with_jdot: KernelTimes,
 }
 
 impl KernelTable {
@@ -221,12 +248,15 @@ impl KernelTable {
         Self {
             parts: KernelRow::PARTS.map(&times),
             cycle: times(KernelRow::KernelCycle),
+            cycle_with_jdot: times(KernelRow::KernelCycleWithJdot),
         }
     }
 
     /// Every row in the table's order.
     pub(super) fn rows(&self) -> impl Iterator<Item = &KernelTimes> {
-        self.parts.iter().chain([&self.cycle])
+        self.parts
+            .iter()
+            .chain([&self.cycle, &self.cycle_with_jdot])
     }
 }
 
@@ -237,8 +267,8 @@ mod tests {
     #[test]
     fn every_row_has_its_own_key_and_label() {
         let rows: Vec<KernelRow> = KernelRow::all().collect();
-        assert_eq!(rows.len(), 12);
-        assert_eq!(rows.last(), Some(&KernelRow::KernelCycle));
+        assert_eq!(rows.len(), 15);
+        assert_eq!(rows.last(), Some(&KernelRow::KernelCycleWithJdot));
         for (i, a) in rows.iter().enumerate() {
             for b in &rows[i + 1..] {
                 assert_ne!(a.key(), b.key());
@@ -265,5 +295,10 @@ mod tests {
         assert_eq!(KernelRow::KernelCycle.kernels(&names), ["dynamics_cycle"]);
         assert_eq!(KernelRow::KernelCycle.kernels(&names[..3]).len(), 5);
         assert!(KernelRow::Distribution.kernels(&names).is_empty());
+        assert!(KernelRow::DistributionGeneral.kernels(&names).is_empty());
+        assert_eq!(
+            KernelRow::KernelCycleWithJdot.kernels(&names),
+            ["dynamics_cycle", "actuator_jacobian_rate_times_qd"]
+        );
     }
 }

@@ -1,5 +1,8 @@
 //! The timer of `parakin bench`: each job's iterations calibrated to about one batch, then
-//! batches round-robin over all the jobs, and the median of each job's batches.
+//! batches round-robin over all the jobs, and the median of each job's batches. A batch
+//! is timed in the thread's CPU time on unix ([`CLOCK`]: the time another process holds
+//! the core is not counted, as a wall clock would count it on a shared machine), else by
+//! the wall clock.
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -76,11 +79,46 @@ impl Timer {
 }
 
 fn run_batch(f: &mut Job<'_>, iterations: u64) -> Duration {
-    let start = Instant::now();
+    let start = thread_time();
     for _ in 0..iterations {
         f();
     }
-    start.elapsed()
+    thread_time().saturating_sub(start)
+}
+
+/// What a batch is timed by.
+pub(super) const CLOCK: &str = if cfg!(unix) {
+    "thread CPU time"
+} else {
+    "wall clock"
+};
+
+/// The CPU time this thread has used (`CLOCK_THREAD_CPUTIME_ID`), or the wall clock since
+/// the first call where that clock fails.
+#[cfg(unix)]
+pub(super) fn thread_time() -> Duration {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: `t` is a valid, writable timespec; the clock id is a constant of every Linux
+    // and BSD, and a failure is reported by the return value, which is checked.
+    let ok = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) } == 0;
+    match (ok, u64::try_from(t.tv_sec), u32::try_from(t.tv_nsec)) {
+        (true, Ok(s), Ok(ns)) => Duration::new(s, ns),
+        _ => process_start().elapsed(),
+    }
+}
+
+/// Without a thread CPU clock: the wall clock since the first call.
+#[cfg(not(unix))]
+pub(super) fn thread_time() -> Duration {
+    process_start().elapsed()
+}
+
+fn process_start() -> Instant {
+    static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+    *START.get_or_init(Instant::now)
 }
 
 /// The median of `v` (sorted here); NaN for none.

@@ -1,8 +1,8 @@
 //! The timed workspace slice of `parakin bench`: one map of the first two coordinates over
 //! the machine's cores, compiled or interpreted.
 
-use super::CliError;
 use super::timer::median;
+use crate::cli::CliError;
 use crate::workspace::{Pair, Probe, SliceMap};
 use std::hint::black_box;
 use std::time::Instant;
