@@ -292,33 +292,46 @@ impl JointKind {
     /// for a revolute or prismatic joint, two rotations for a universal joint, three
     /// translations then the rotations x, y, z for a free joint.
     pub fn motions(&self) -> Vec<Motion> {
-        const AXES: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        self.each_motion().collect()
+    }
+
+    /// [`JointKind::motions`] one by one, without allocating (the numeric tree kinematics
+    /// runs through them at every configuration).
+    pub fn each_motion(&self) -> impl Iterator<Item = Motion> {
+        const X: [f64; 3] = [1.0, 0.0, 0.0];
+        const Y: [f64; 3] = [0.0, 1.0, 0.0];
+        const Z: [f64; 3] = [0.0, 0.0, 1.0];
         let motion = |rotation, axis, coordinate| Motion {
             rotation,
             axis,
             coordinate,
         };
-        match *self {
-            JointKind::Revolute { axis, coordinate } => vec![motion(true, axis, coordinate)],
-            JointKind::Prismatic { axis, coordinate } => vec![motion(false, axis, coordinate)],
-            JointKind::Universal { axes, coordinates } => axes
-                .iter()
-                .zip(coordinates)
-                .map(|(&axis, c)| motion(true, axis, c))
-                .collect(),
-            JointKind::Free { coordinates } => {
-                let (translations, rotations) = coordinates.split_at(3);
-                let along = AXES
-                    .iter()
-                    .zip(translations)
-                    .map(|(&a, &c)| motion(false, a, c));
-                let about = AXES
-                    .iter()
-                    .zip(rotations)
-                    .map(|(&a, &c)| motion(true, a, c));
-                along.chain(about).collect()
+        // Up to six motions: the first `count` of the list.
+        let (list, count) = match *self {
+            JointKind::Revolute { axis, coordinate } => ([motion(true, axis, coordinate); 6], 1),
+            JointKind::Prismatic { axis, coordinate } => ([motion(false, axis, coordinate); 6], 1),
+            JointKind::Universal {
+                axes: [a, b],
+                coordinates: [p, q],
+            } => {
+                let (first, second) = (motion(true, a, p), motion(true, b, q));
+                ([first, second, second, second, second, second], 2)
             }
-        }
+            JointKind::Free {
+                coordinates: [x, y, z, rx, ry, rz],
+            } => (
+                [
+                    motion(false, X, x),
+                    motion(false, Y, y),
+                    motion(false, Z, z),
+                    motion(true, X, rx),
+                    motion(true, Y, ry),
+                    motion(true, Z, rz),
+                ],
+                6,
+            ),
+        };
+        list.into_iter().take(count)
     }
 }
 

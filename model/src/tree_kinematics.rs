@@ -47,6 +47,7 @@ impl Pose {
     };
 
     /// The translation by `v`.
+    #[inline]
     pub fn translation(v: [f64; 3]) -> Pose {
         Pose {
             translation: v,
@@ -56,6 +57,7 @@ impl Pose {
 
     /// The rotation by `angle` (rad) about the unit `axis` (Rodrigues' matrix); the identity
     /// for a zero angle.
+    #[inline]
     pub fn rotation(axis: [f64; 3], angle: f64) -> Pose {
         if angle == 0.0 {
             return Pose::IDENTITY;
@@ -88,62 +90,81 @@ impl Pose {
 
     /// `self · other`: the pose `other` relative to this one's child frame, in this one's
     /// parent frame.
+    #[inline]
     pub fn then(&self, other: &Pose) -> Pose {
-        let columns = transpose(&other.rotation);
+        let [[b00, b01, b02], [b10, b11, b12], [b20, b21, b22]] = other.rotation;
+        let row = |[x, y, z]: [f64; 3]| {
+            [
+                x * b00 + y * b10 + z * b20,
+                x * b01 + y * b11 + z * b21,
+                x * b02 + y * b12 + z * b22,
+            ]
+        };
+        let [r0, r1, r2] = self.rotation;
         Pose {
-            rotation: self
-                .rotation
-                .map(|row| columns.map(|column| dot(row, column))),
+            rotation: [row(r0), row(r1), row(r2)],
             translation: add(self.translation, self.rotate(other.translation)),
         }
     }
 
     /// R·v: a direction of the child frame in the parent frame.
+    #[inline]
     pub fn rotate(&self, v: [f64; 3]) -> [f64; 3] {
-        self.rotation.map(|row| dot(row, v))
+        let [r0, r1, r2] = self.rotation;
+        [dot(r0, v), dot(r1, v), dot(r2, v)]
     }
 
     /// Rᵀ·v: a direction of the parent frame in the child frame.
+    #[inline]
     pub fn unrotate(&self, v: [f64; 3]) -> [f64; 3] {
-        transpose(&self.rotation).map(|column| dot(column, v))
+        let [c0, c1, c2] = transpose(&self.rotation);
+        [dot(c0, v), dot(c1, v), dot(c2, v)]
     }
 
     /// The image in the parent frame of a point of the child frame.
+    #[inline]
     pub fn apply(&self, point: [f64; 3]) -> [f64; 3] {
         add(self.rotate(point), self.translation)
     }
 }
 
 /// a·b, summed in index order.
+#[inline]
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     let ([a0, a1, a2], [b0, b1, b2]) = (a, b);
     a0 * b0 + a1 * b1 + a2 * b2
 }
 
+#[inline]
 fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     let ([a0, a1, a2], [b0, b1, b2]) = (a, b);
     [a0 + b0, a1 + b1, a2 + b2]
 }
 
+#[inline]
 fn transpose(m: &Matrix) -> Matrix {
     let [[a, b, c], [d, e, f], [g, h, i]] = *m;
     [[a, d, g], [b, e, h], [c, f, i]]
 }
 
 /// `v / |v|`, `None` for a vector without a direction (zero, tiny or not finite).
+#[inline]
 fn unit(v: [f64; 3]) -> Option<[f64; 3]> {
     let norm = dot(v, v).sqrt();
-    (norm.is_finite() && norm > 1e-12).then(|| v.map(|x| x / norm))
+    let [x, y, z] = v;
+    (norm.is_finite() && norm > 1e-12).then(|| [x / norm, y / norm, z / norm])
 }
 
 impl Motion {
     /// The motion by `value`: the rotation by `value` about the axis, or the translation by
     /// `value` along it (the axis taken as a unit vector).
+    #[inline]
     pub fn pose(&self, value: f64) -> Pose {
         if self.rotation {
             Pose::rotation(self.axis, value)
         } else {
-            Pose::translation(self.axis.map(|a| a * value))
+            let [x, y, z] = self.axis;
+            Pose::translation([x * value, y * value, z * value])
         }
     }
 }
@@ -257,8 +278,7 @@ fn checked(joint: &Joint, motion: Motion, dof: usize) -> Result<Motion, TreeErro
 pub fn joint_motions(joint: &Joint, dof: usize) -> Result<Vec<Motion>, TreeError> {
     joint
         .kind
-        .motions()
-        .into_iter()
+        .each_motion()
         .map(|m| checked(joint, m, dof))
         .collect()
 }
@@ -267,8 +287,9 @@ pub fn joint_motions(joint: &Joint, dof: usize) -> Result<Vec<Motion>, TreeError
 /// `Trans(parent_point) · Motion(q) · Trans(−child_point)`.
 pub fn joint_pose(joint: &Joint, q: &[f64]) -> Result<Pose, TreeError> {
     let mut pose = Pose::translation(joint.parent_point);
-    for motion in joint_motions(joint, q.len())? {
-        // joint_motions checked the coordinate against q.
+    for motion in joint.kind.each_motion() {
+        let motion = checked(joint, motion, q.len())?;
+        // Checked against q.
         let value = q.get(motion.coordinate).copied().unwrap_or(f64::NAN);
         pose = pose.then(&motion.pose(value));
     }
@@ -293,35 +314,33 @@ pub(crate) fn tree_poses(
     bodies: &[Body],
     q: &[f64],
 ) -> Result<Vec<Pose>, TreeError> {
-    let mut poses: Vec<Option<Pose>> = vec![None; bodies.len()];
-    *poses.first_mut().ok_or(TreeError::NoBodies)? = Some(Pose::IDENTITY);
+    let mut poses = vec![Pose::IDENTITY; bodies.len()];
+    let mut placed = vec![false; bodies.len()];
+    *placed.first_mut().ok_or(TreeError::NoBodies)? = true;
     for joint in joints {
         let name = || joint.name.clone();
-        match poses.get(joint.child) {
+        match placed.get(joint.child) {
             _ if joint.child == 0 => return Err(TreeError::ChildNotMoving { joint: name() }),
             None => return Err(TreeError::ChildNotMoving { joint: name() }),
-            Some(Some(_)) => return Err(TreeError::SecondParent { joint: name() }),
-            Some(None) => {}
+            Some(true) => return Err(TreeError::SecondParent { joint: name() }),
+            Some(false) => {}
         }
-        let parent = poses
-            .get(joint.parent)
-            .copied()
-            .flatten()
-            .ok_or_else(|| TreeError::ParentNotPlaced { joint: name() })?;
+        let parent = match (placed.get(joint.parent), poses.get(joint.parent)) {
+            (Some(true), Some(pose)) => *pose,
+            _ => return Err(TreeError::ParentNotPlaced { joint: name() }),
+        };
         let pose = parent.then(&joint_pose(joint, q)?);
-        if let Some(slot) = poses.get_mut(joint.child) {
-            *slot = Some(pose);
+        if let (Some(slot), Some(flag)) = (poses.get_mut(joint.child), placed.get_mut(joint.child))
+        {
+            (*slot, *flag) = (pose, true);
         }
     }
-    poses
-        .into_iter()
-        .zip(bodies)
-        .map(|(pose, body)| {
-            pose.ok_or_else(|| TreeError::Unplaced {
-                body: body.name.clone(),
-            })
-        })
-        .collect()
+    match bodies.iter().zip(&placed).find(|&(_, &placed)| !placed) {
+        Some((body, _)) => Err(TreeError::Unplaced {
+            body: body.name.clone(),
+        }),
+        None => Ok(poses),
+    }
 }
 
 #[cfg(test)]

@@ -274,8 +274,14 @@ impl NaiveModel {
     pub fn kinematics(&self, q: &[f64]) -> Kinematics {
         let m = &self.mechanism;
         // q as [`at`] reads it: NaN past its end.
-        let q: Vec<f64> = (0..self.dof()).map(|k| at(q, k)).collect();
-        let bodies = match body_poses(m, &q) {
+        let padded: Vec<f64>;
+        let q = if q.len() == self.dof() {
+            q
+        } else {
+            padded = (0..self.dof()).map(|k| at(q, k)).collect();
+            &padded
+        };
+        let bodies = match body_poses(m, q) {
             // nalgebra reads nested arrays as columns: the transpose of the rows.
             Ok(poses) => poses
                 .iter()
