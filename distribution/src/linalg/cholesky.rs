@@ -1,10 +1,11 @@
 //! A = L·Lᵀ.
 
-use super::storage::{Entries, EntriesMut};
-use super::{
-    MAX_DIM, NotPositiveDefinite, Square, iteration_start, norm, positive_finite,
-    reciprocal_diagonal, solution, triangular_singular_value_lower_bound,
+use super::error::{MAX_DIM, NotPositiveDefinite};
+use super::shared::{
+    iteration_start, norm, positive_finite, reciprocal_diagonal, solution,
+    triangular_singular_value_lower_bound,
 };
+use super::storage::{Entries, EntriesMut, Square};
 
 /// The Cholesky factorisation A = L·Lᵀ of a symmetric positive definite n×n matrix A, L
 /// lower triangular with a positive diagonal, held in the storage A was given in: L in its

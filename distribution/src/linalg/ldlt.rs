@@ -1,7 +1,8 @@
 //! A = L·D·Lᵀ.
 
-use super::storage::{Entries, EntriesMut};
-use super::{NotPositiveDefinite, Square, positive_finite, solution};
+use super::error::NotPositiveDefinite;
+use super::shared::{positive_finite, solution};
+use super::storage::{Entries, EntriesMut, Square};
 
 /// The LDLᵀ factorisation A = L·D·Lᵀ of a symmetric positive definite n×n matrix A, L unit
 /// lower triangular and D diagonal and positive: the Cholesky factorisation without its

@@ -1,10 +1,10 @@
 //! P·A = L·U.
 
-use super::storage::EntriesMut;
-use super::{
-    MAX_DIM, Singular, Square, iteration_start, norm, reciprocal_diagonal, solution,
-    triangular_singular_value_lower_bound,
+use super::error::{MAX_DIM, Singular};
+use super::shared::{
+    iteration_start, norm, reciprocal_diagonal, solution, triangular_singular_value_lower_bound,
 };
+use super::storage::{EntriesMut, Square};
 
 /// The LU factorisation with partial pivoting P·A = L·U of a square n×n matrix A, L unit
 /// lower triangular, U upper triangular, P the row permutation: held in the storage A was

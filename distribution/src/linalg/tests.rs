@@ -1,6 +1,7 @@
 //! The factorisations against the dense products they stand for (L·Lᵀ, L·D·Lᵀ, L·U and
 //! A·x recomputed entry by entry), on both storages, with their failures.
 
+use super::shared::triangular_singular_value_lower_bound;
 use super::*;
 extern crate std;
 use std::string::ToString;
