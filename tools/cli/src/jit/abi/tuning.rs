@@ -2,7 +2,7 @@
 //! function on built-in kernels (in `parakin`) and on a spec's specialised ones (in its
 //! library), and its encoding.
 
-use super::{Decoder, Encoder, control, get_control, get_role, role};
+use super::codec::{Decoder, Encoder, control, get_control, get_role, role};
 use parakin_kernel::Mechanism;
 use parakin_runtime::tuning::margins::Margins;
 use parakin_runtime::tuning::plant::DrivePlant;
