@@ -3,7 +3,7 @@
 //! frames — computed and checked before the first byte is written, and the MuJoCo names
 //! checked for clashes.
 
-use super::MjcfOptions;
+use super::options::MjcfOptions;
 use crate::ExportError;
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use parakin_model::tree_kinematics::{Pose, body_poses, joint_motions, joint_pose};
