@@ -13,7 +13,7 @@ mod oracle;
 use parakin_codegen::derive::dyads::DyadFrame;
 use parakin_codegen::derive::dynamics::{all_parameters, parameters};
 use parakin_codegen::derive::frames::Frames;
-use parakin_codegen::derive::{KernelSet, Kinematics, kernel_set};
+use parakin_codegen::derive::{KernelSet, SymbolicKinematics, kernel_set};
 use parakin_codegen::symbolic::{
     Differentiator, Graph, Id, Input, Inputs, Tape, Var, time_derivative,
 };
@@ -49,7 +49,7 @@ struct Reference {
 impl Reference {
     fn new(m: &Mechanism) -> Self {
         let mut g = Graph::new();
-        let k = Kinematics::new(&mut g, m);
+        let k = SymbolicKinematics::new(&mut g, m);
         let d = oracle::natural::Dynamics::new(&mut g, m, &k);
         let n = m.dof();
         let mut diffs: Vec<Differentiator> = (0..n)

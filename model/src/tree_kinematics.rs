@@ -20,7 +20,7 @@
 //! let m = parakin_model::reference();
 //! let poses = body_poses(&m, &m.home()).expect("a valid mechanism is a tree");
 //! assert_eq!(poses.len(), m.bodies.len());
-//! assert_eq!(poses[0], parakin_model::tree_kinematics::Pose::IDENTITY);
+//! assert_eq!(poses[0], parakin_model::tree_kinematics::RigidTransform::IDENTITY);
 //! ```
 
 use crate::mechanism::{Body, Joint, Mechanism, Motion};
@@ -29,44 +29,44 @@ use std::fmt;
 /// A 3×3 matrix by rows.
 type Matrix = [[f64; 3]; 3];
 
-/// A rigid transform: a point x of the child frame maps to `rotation·x + translation` in
-/// the parent frame.
+/// A rigid transform (a body's pose, a joint's, a motion's): a point x of the child frame
+/// maps to `rotation·x + translation` in the parent frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pose {
+pub struct RigidTransform {
     /// Orientation of the child frame in the parent frame, by rows.
     pub rotation: [[f64; 3]; 3],
     /// Origin of the child frame in the parent frame, m.
     pub translation: [f64; 3],
 }
 
-impl Pose {
+impl RigidTransform {
     /// The identity.
-    pub const IDENTITY: Pose = Pose {
+    pub const IDENTITY: RigidTransform = RigidTransform {
         rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
         translation: [0.0; 3],
     };
 
     /// The translation by `v`.
     #[inline]
-    pub fn translation(v: [f64; 3]) -> Pose {
-        Pose {
+    pub fn translation(v: [f64; 3]) -> RigidTransform {
+        RigidTransform {
             translation: v,
-            ..Pose::IDENTITY
+            ..RigidTransform::IDENTITY
         }
     }
 
     /// The rotation by `angle` (rad) about the unit `axis` (Rodrigues' matrix); the identity
     /// for a zero angle.
     #[inline]
-    pub fn rotation(axis: [f64; 3], angle: f64) -> Pose {
+    pub fn rotation(axis: [f64; 3], angle: f64) -> RigidTransform {
         if angle == 0.0 {
-            return Pose::IDENTITY;
+            return RigidTransform::IDENTITY;
         }
         let [ux, uy, uz] = axis;
         let (sqx, sqy, sqz) = (ux * ux, uy * uy, uz * uz);
         let (sin, cos) = angle.sin_cos();
         let one_m_cos = 1.0 - cos;
-        Pose {
+        RigidTransform {
             rotation: [
                 [
                     sqx + (1.0 - sqx) * cos,
@@ -91,7 +91,7 @@ impl Pose {
     /// `self · other`: the pose `other` relative to this one's child frame, in this one's
     /// parent frame.
     #[inline]
-    pub fn then(&self, other: &Pose) -> Pose {
+    pub fn then(&self, other: &RigidTransform) -> RigidTransform {
         let [[b00, b01, b02], [b10, b11, b12], [b20, b21, b22]] = other.rotation;
         let row = |[x, y, z]: [f64; 3]| {
             [
@@ -101,7 +101,7 @@ impl Pose {
             ]
         };
         let [r0, r1, r2] = self.rotation;
-        Pose {
+        RigidTransform {
             rotation: [row(r0), row(r1), row(r2)],
             translation: add(self.translation, self.rotate(other.translation)),
         }
@@ -159,12 +159,12 @@ impl Motion {
     /// The motion by `value`: the rotation by `value` about the axis, or the translation by
     /// `value` along it (the axis taken as a unit vector).
     #[inline]
-    pub fn pose(&self, value: f64) -> Pose {
+    pub fn pose(&self, value: f64) -> RigidTransform {
         if self.rotation {
-            Pose::rotation(self.axis, value)
+            RigidTransform::rotation(self.axis, value)
         } else {
             let [x, y, z] = self.axis;
-            Pose::translation([x * value, y * value, z * value])
+            RigidTransform::translation([x * value, y * value, z * value])
         }
     }
 }
@@ -285,20 +285,20 @@ pub fn joint_motions(joint: &Joint, dof: usize) -> Result<Vec<Motion>, TreeError
 
 /// The pose of `joint`'s child frame in its parent's frame at the configuration `q`:
 /// `Trans(parent_point) · Motion(q) · Trans(−child_point)`.
-pub fn joint_pose(joint: &Joint, q: &[f64]) -> Result<Pose, TreeError> {
-    let mut pose = Pose::translation(joint.parent_point);
+pub fn joint_pose(joint: &Joint, q: &[f64]) -> Result<RigidTransform, TreeError> {
+    let mut pose = RigidTransform::translation(joint.parent_point);
     for motion in joint.kind.each_motion() {
         let motion = checked(joint, motion, q.len())?;
         // Checked against q.
         let value = q.get(motion.coordinate).copied().unwrap_or(f64::NAN);
         pose = pose.then(&motion.pose(value));
     }
-    Ok(pose.then(&Pose::translation(joint.child_point.map(|x| -x))))
+    Ok(pose.then(&RigidTransform::translation(joint.child_point.map(|x| -x))))
 }
 
 /// The base-frame pose of every body of `m` at the configuration `q` (body 0, the fixed
 /// base, is the identity).
-pub fn body_poses(m: &Mechanism, q: &[f64]) -> Result<Vec<Pose>, TreeError> {
+pub fn body_poses(m: &Mechanism, q: &[f64]) -> Result<Vec<RigidTransform>, TreeError> {
     if q.len() != m.dof() {
         return Err(TreeError::Configuration {
             len: q.len(),
@@ -313,8 +313,8 @@ pub(crate) fn tree_poses(
     joints: &[Joint],
     bodies: &[Body],
     q: &[f64],
-) -> Result<Vec<Pose>, TreeError> {
-    let mut poses = vec![Pose::IDENTITY; bodies.len()];
+) -> Result<Vec<RigidTransform>, TreeError> {
+    let mut poses = vec![RigidTransform::IDENTITY; bodies.len()];
     let mut placed = vec![false; bodies.len()];
     *placed.first_mut().ok_or(TreeError::NoBodies)? = true;
     for joint in joints {
@@ -375,12 +375,15 @@ mod tests {
 
     #[test]
     fn a_quarter_turn_about_z_takes_x_to_y() {
-        let r = Pose::rotation([0.0, 0.0, 1.0], FRAC_PI_2);
+        let r = RigidTransform::rotation([0.0, 0.0, 1.0], FRAC_PI_2);
         assert!(close(r.rotate([1.0, 0.0, 0.0]), [0.0, 1.0, 0.0]));
         assert!(close(r.unrotate([0.0, 1.0, 0.0]), [1.0, 0.0, 0.0]));
-        let moved = Pose::translation([1.0, 2.0, 3.0]).then(&r);
+        let moved = RigidTransform::translation([1.0, 2.0, 3.0]).then(&r);
         assert!(close(moved.apply([1.0, 0.0, 0.0]), [1.0, 3.0, 3.0]));
-        assert_eq!(Pose::rotation([0.0, 0.0, 1.0], 0.0), Pose::IDENTITY);
+        assert_eq!(
+            RigidTransform::rotation([0.0, 0.0, 1.0], 0.0),
+            RigidTransform::IDENTITY
+        );
     }
 
     #[test]
@@ -430,7 +433,7 @@ mod tests {
         );
         let q = [FRAC_PI_2, FRAC_PI_2, 0.1, 0.2, 0.3, FRAC_PI_2, 0.0, 0.0];
         let poses = tree_poses(&[universal, free], &bodies(3), &q).expect("poses");
-        assert_eq!(poses[0], Pose::IDENTITY);
+        assert_eq!(poses[0], RigidTransform::IDENTITY);
         // Rot(z, π/2)·Rot(x, π/2): x → y, y → z, z → x.
         let first = poses[1];
         assert!(close(first.rotate([1.0, 0.0, 0.0]), [0.0, 1.0, 0.0]));

@@ -37,7 +37,7 @@
 //! the force v at P, j_n = j_{nₑ}, j_t = j_{P⊥·t}, c_θθ = μ₂ᶜ + μ₀a² + κ_a·(a² − (nₑ·t)²).
 
 use super::frames::{FrameMotion, Frames, Wrench};
-use super::kinematics::Kinematics;
+use super::kinematics::SymbolicKinematics;
 use crate::symbolic::linalg::{
     Vec3, mat3_vec, vec3_add, vec3_const, vec3_cross, vec3_scale, vec3_sub,
 };
@@ -101,14 +101,14 @@ pub struct DyadMotion {
 
 impl DyadFrame {
     /// The dyads of `m`.
-    pub fn all(g: &mut Graph, m: &Mechanism, k: &Kinematics, frames: &Frames) -> Vec<Self> {
+    pub fn all(g: &mut Graph, m: &Mechanism, k: &SymbolicKinematics, frames: &Frames) -> Vec<Self> {
         m.dyads
             .iter()
             .map(|dy| Self::new(g, dy, k, frames))
             .collect()
     }
 
-    fn new(g: &mut Graph, dy: &Dyad, k: &Kinematics, frames: &Frames) -> Self {
+    fn new(g: &mut Graph, dy: &Dyad, k: &SymbolicKinematics, frames: &Frames) -> Self {
         let y = dy.to.body;
         let to_frame = frames.body_frame[y];
         let anchor = frames.anchor(g, to_frame, dy.to.point);
@@ -227,7 +227,7 @@ impl DyadFrame {
     pub fn motion(
         &self,
         g: &mut Graph,
-        k: &Kinematics,
+        k: &SymbolicKinematics,
         motion: &[FrameMotion],
         at_rest: bool,
     ) -> DyadMotion {
@@ -276,7 +276,12 @@ impl DyadFrame {
     }
 
     /// J̇_θ·q̇ from the motion at q̈ = 0 without gravity: the θ̈ of that motion.
-    pub fn rate_bias(&self, g: &mut Graph, k: &Kinematics, bias_motion: &[FrameMotion]) -> Id {
+    pub fn rate_bias(
+        &self,
+        g: &mut Graph,
+        k: &SymbolicKinematics,
+        bias_motion: &[FrameMotion],
+    ) -> Id {
         self.motion(g, k, bias_motion, false).acceleration
     }
 }

@@ -57,7 +57,7 @@
 
 use super::dyads::{DyadFrame, DyadMotion};
 use super::frames::{FrameMotion, Frames, Inertia, Wrench};
-use super::kinematics::Kinematics;
+use super::kinematics::SymbolicKinematics;
 use super::limbs::{EndMotion, LimbFrame};
 pub use super::parameters::{
     Parameter, all_parameters, body_parameters, crank_parameters, is_free, link_parameters,
@@ -133,7 +133,7 @@ impl Dynamics {
     pub fn new(
         g: &mut Graph,
         m: &Mechanism,
-        k: &Kinematics,
+        k: &SymbolicKinematics,
         frames: &Frames,
         limb_frames: &[LimbFrame],
         dyad_frames: &[DyadFrame],
@@ -186,7 +186,7 @@ impl Dynamics {
 /// [`all_parameters`]: what the generalised forces, M and V are formed from.
 struct InertialModel<'a> {
     m: &'a Mechanism,
-    k: &'a Kinematics,
+    k: &'a SymbolicKinematics,
     frames: &'a Frames,
     limb_frames: &'a [LimbFrame],
     dyad_frames: &'a [DyadFrame],
@@ -200,7 +200,7 @@ impl<'a> InertialModel<'a> {
     fn new(
         g: &mut Graph,
         m: &'a Mechanism,
-        k: &'a Kinematics,
+        k: &'a SymbolicKinematics,
         frames: &'a Frames,
         limb_frames: &'a [LimbFrame],
         dyad_frames: &'a [DyadFrame],
@@ -502,7 +502,7 @@ fn limb_gravity_forces(
 fn mass_matrix(
     g: &mut Graph,
     m: &Mechanism,
-    k: &Kinematics,
+    k: &SymbolicKinematics,
     frames: &Frames,
     bodies: &[Body],
     limb_frames: &[LimbFrame],

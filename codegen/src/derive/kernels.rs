@@ -4,7 +4,7 @@
 use super::dyads::DyadFrame;
 use super::dynamics::{self, Dynamics, Parameter};
 use super::frames::Frames;
-use super::kinematics::Kinematics;
+use super::kinematics::SymbolicKinematics;
 use super::limbs::LimbFrame;
 use crate::naming::identifier;
 use crate::symbolic::linalg::{Mat3, vec3_const};
@@ -155,7 +155,7 @@ pub fn kernel_set(m: &Mechanism) -> KernelSet {
 struct Derivation<'m> {
     m: &'m Mechanism,
     g: Graph,
-    k: Kinematics,
+    k: SymbolicKinematics,
     frames: Frames,
     limbs: Vec<LimbFrame>,
     dyads: Vec<DyadFrame>,
@@ -176,7 +176,7 @@ struct ActuatorKinematics {
 impl<'m> Derivation<'m> {
     fn new(m: &'m Mechanism) -> Self {
         let mut g = Graph::new();
-        let k = Kinematics::new(&mut g, m);
+        let k = SymbolicKinematics::new(&mut g, m);
         let diffs = (0..m.dof())
             .map(|i| {
                 Differentiator::new(Var {
@@ -331,7 +331,7 @@ impl<'m> Derivation<'m> {
 }
 
 /// `body_pose_NAME` of every moving body: its rotation and origin.
-fn body_pose_kernels(m: &Mechanism, k: &Kinematics) -> Vec<Kernel> {
+fn body_pose_kernels(m: &Mechanism, k: &SymbolicKinematics) -> Vec<Kernel> {
     m.bodies
         .iter()
         .enumerate()
@@ -357,7 +357,7 @@ fn body_pose_kernels(m: &Mechanism, k: &Kinematics) -> Vec<Kernel> {
 }
 
 /// `limb_pose_NAME` of every length limb: its two ends and its axis.
-fn limb_pose_kernels(m: &Mechanism, k: &Kinematics) -> Vec<Kernel> {
+fn limb_pose_kernels(m: &Mechanism, k: &SymbolicKinematics) -> Vec<Kernel> {
     m.limbs
         .iter()
         .enumerate()

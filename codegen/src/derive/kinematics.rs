@@ -51,7 +51,7 @@ fn motions(kind: &JointKind) -> Vec<Motion> {
 
 /// The symbolic kinematics of a mechanism.
 #[derive(Debug, Clone)]
-pub struct Kinematics {
+pub struct SymbolicKinematics {
     /// q as graph variables.
     pub q: Vec<Id>,
     /// q̇ as graph variables.
@@ -77,7 +77,7 @@ pub struct Kinematics {
     pub supporting: Vec<Vec<usize>>,
 }
 
-impl Kinematics {
+impl SymbolicKinematics {
     /// Builds the kinematics of `m` in `g`.
     pub fn new(g: &mut Graph, m: &Mechanism) -> Self {
         let n = m.dof();
@@ -182,7 +182,7 @@ impl Kinematics {
     }
 }
 
-impl Kinematics {
+impl SymbolicKinematics {
     /// The Jacobian columns ∂x/∂qₖ = wₖ + aₖ × x of the point x fixed on `body`, sₖ = (aₖ, wₖ)
     /// (zero for the coordinates that do not move it).
     pub fn point_jacobian(&self, g: &mut Graph, body: usize, x: Vec3) -> Vec<Vec3> {

@@ -25,7 +25,7 @@
 //! along n at x — the wrench (b × n, n) on Y and (a_X × n_X, n_X), n_X = R_XYᵀ·n, on X.
 
 use super::frames::{FrameMotion, Frames, Wrench};
-use super::kinematics::Kinematics;
+use super::kinematics::SymbolicKinematics;
 use crate::symbolic::linalg::{
     Mat3, Vec3, mat3_mul, mat3_transpose_vec, mat3_vec, vec3_add, vec3_const, vec3_cross,
     vec3_scale, vec3_sub,
@@ -94,7 +94,7 @@ fn point_motion(g: &mut Graph, m: &FrameMotion, x: [f64; 3]) -> (Vec3, Vec3) {
 
 impl LimbFrame {
     /// The limbs of `m`.
-    pub fn all(g: &mut Graph, m: &Mechanism, k: &Kinematics, frames: &Frames) -> Vec<Self> {
+    pub fn all(g: &mut Graph, m: &Mechanism, k: &SymbolicKinematics, frames: &Frames) -> Vec<Self> {
         m.limbs
             .iter()
             .enumerate()

@@ -11,4 +11,4 @@ pub mod spatial;
 
 pub use dynamics::{Dynamics, Parameter};
 pub use kernels::{Kernel, KernelSet, Output, Shape, kernel_set};
-pub use kinematics::Kinematics;
+pub use kinematics::SymbolicKinematics;

@@ -2,7 +2,7 @@
 //!
 //! A motion (ω, u) is a rigid velocity field: the velocity of the body-fixed point at x is
 //! u + ω × x, so u is the velocity of the point passing through O. A joint coordinate's
-//! motion axis is one ([`super::Kinematics::motion_axis`]).
+//! motion axis is one ([`super::SymbolicKinematics::motion_axis`]).
 
 use crate::symbolic::Graph;
 use crate::symbolic::linalg::{Vec3, vec3_add, vec3_cross};

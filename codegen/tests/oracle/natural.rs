@@ -28,7 +28,7 @@
 // Index loops mirror the matrix equations they implement (as in the crate itself).
 #![allow(clippy::needless_range_loop)]
 
-use parakin_codegen::derive::Kinematics;
+use parakin_codegen::derive::SymbolicKinematics;
 use parakin_codegen::derive::dyads::DyadFrame;
 use parakin_codegen::derive::frames::Frames;
 use parakin_codegen::symbolic::linalg::{Vec3, vec3_const};
@@ -104,7 +104,7 @@ fn jacobian_and_bias(
 
 impl Dynamics {
     /// Derives the dynamics of `m` from its kinematics `k`.
-    pub fn new(g: &mut Graph, m: &Mechanism, k: &Kinematics) -> Self {
+    pub fn new(g: &mut Graph, m: &Mechanism, k: &SymbolicKinematics) -> Self {
         let n = m.dof();
         let mut diffs: Vec<Differentiator> = (0..n)
             .map(|i| {

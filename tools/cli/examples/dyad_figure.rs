@@ -7,7 +7,7 @@
 //! the far point P = (0.6, 1.8). Both assemblies are drawn from the closed form of
 //! `codegen/src/derive/dyads.rs`; θ of the positive one is marked by an arc.
 
-use parakin_plot::{Figure, Panel, Series, write_png};
+use parakin_plot::{Figure, Panel, PlotSeries, write_png};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = std::env::args()
@@ -33,7 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     assert!(cross(positive) > 0.0 && cross(negative) < 0.0);
     let theta = positive[1].atan2(positive[0]);
     let line = |name: &str, from: [f64; 2], to: [f64; 2]| {
-        Series::new(name, vec![from[0], to[0]], vec![from[1], to[1]])
+        PlotSeries::new(name, vec![from[0], to[0]], vec![from[1], to[1]])
     };
     let circle: Vec<f64> = (0..=120)
         .map(|i| i as f64 * std::f64::consts::TAU / 120.0)
@@ -54,17 +54,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     .with_series(line("crank, branch = \"negative\"", origin, negative))
     .with_series(line("its distal link C → P", negative, p))
     .with_series(line("θ = 0: the crank along z", origin, [1.25, 0.0]))
-    .with_series(Series::new(
+    .with_series(PlotSeries::new(
         format!("θ = {theta:.2} rad (positive branch), from z towards w"),
         arc.iter().map(|t| 0.45 * t.cos()).collect(),
         arc.iter().map(|t| 0.45 * t.sin()).collect(),
     ))
-    .with_series(Series::new(
+    .with_series(PlotSeries::new(
         "circle of the crank tip, radius a",
         circle.iter().map(|t| a * t.cos()).collect(),
         circle.iter().map(|t| a * t.sin()).collect(),
     ))
-    .with_series(Series::new(
+    .with_series(PlotSeries::new(
         "circle of radius b about P",
         circle.iter().map(|t| p[0] + b * t.cos()).collect(),
         circle.iter().map(|t| p[1] + b * t.sin()).collect(),

@@ -2,7 +2,7 @@
 //! `paper.json`, CSV time series and PNG plots of the analogues of Figs. 13 and 14.
 
 use parakin_model::names::Names;
-use parakin_plot::{Figure, Panel, Series, write_png};
+use parakin_plot::{Figure, Panel, PlotSeries, write_png};
 use parakin_runtime::Strategy;
 use parakin_sim::experiment::{Metrics, RunResult};
 use serde_json::{Map, Value, json};
@@ -237,7 +237,7 @@ pub fn plots(
         "force (N)",
     );
     for &i in force {
-        desired = desired.with_series(Series::new(
+        desired = desired.with_series(PlotSeries::new(
             format!("#{}", i + 1),
             t.clone(),
             column(base, i, true)?,
@@ -254,7 +254,7 @@ pub fn plots(
         if let Some(r) = results.iter().find(|r| r.strategy == strategy) {
             let mut panel = Panel::new(strategy.key(), "t (s)", "true − desired (N)");
             for &i in force {
-                panel = panel.with_series(Series::new(
+                panel = panel.with_series(PlotSeries::new(
                     format!("#{}", i + 1),
                     t.clone(),
                     column(r, i, false)?,
@@ -278,7 +278,7 @@ pub fn plots(
         "force (N) / torque (N·m)",
     );
     for i in 0..a {
-        desired = desired.with_series(Series::new(
+        desired = desired.with_series(PlotSeries::new(
             format!("#{}", i + 1),
             t.clone(),
             column(base, i, true)?,
@@ -294,7 +294,7 @@ pub fn plots(
         if let Some(r) = results.iter().find(|r| r.strategy == strategy) {
             let mut panel = Panel::new(strategy.key(), "t (s)", "true − desired (N, N·m)");
             for i in 0..a {
-                panel = panel.with_series(Series::new(
+                panel = panel.with_series(PlotSeries::new(
                     format!("#{}", i + 1),
                     t.clone(),
                     column(r, i, false)?,
@@ -354,7 +354,7 @@ pub fn strategy_plots(
         format!("force ({})", names.force_unit(&all)),
     );
     for &i in &all {
-        desired = desired.with_series(Series::new(
+        desired = desired.with_series(PlotSeries::new(
             names.actuator(i),
             t.clone(),
             column(first, i, true)?,
@@ -375,7 +375,7 @@ pub fn strategy_plots(
                 format!("error ({unit})"),
             );
             for r in results {
-                panel = panel.with_series(Series::new(
+                panel = panel.with_series(PlotSeries::new(
                     r.strategy.key(),
                     r.series.time.clone(),
                     column(r, i, false)?,

@@ -13,7 +13,7 @@
 
 use crate::{Drawing, Ink, Point3, Primitive, Scene, View};
 use nalgebra::Vector3;
-use parakin_model::tree_kinematics::{Pose, body_poses};
+use parakin_model::tree_kinematics::{RigidTransform, body_poses};
 use parakin_model::{Driven, Dyad, Mechanism, Role};
 
 /// Position actuators' limbs.
@@ -85,7 +85,7 @@ fn actuator_of(m: &Mechanism, driven: Driven) -> (Option<String>, Ink) {
 /// The scene of `m` at `q`: the primitives drawn `ghost` (faint, unlabelled) or in full.
 fn pose_scene(m: &Mechanism, q: &[f64], ghost: bool, size: f64) -> Result<Scene, String> {
     let poses = body_poses(m, q).map_err(|e| e.to_string())?;
-    let pose = |b: usize| poses.get(b).copied().unwrap_or(Pose::IDENTITY);
+    let pose = |b: usize| poses.get(b).copied().unwrap_or(RigidTransform::IDENTITY);
     let world = |b: usize, p: [f64; 3]| Vector3::from(pose(b).apply(p));
     let fade = |ink: Ink| {
         if ghost {

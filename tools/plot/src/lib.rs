@@ -24,11 +24,11 @@
 //! (`crisp`) — which knows none of them.
 //!
 //! ```no_run
-//! use parakin_plot::{Figure, Panel, Series, write_png};
+//! use parakin_plot::{Figure, Panel, PlotSeries, write_png};
 //! let t: Vec<f64> = (0..=160).map(|k| k as f64 * 0.1).collect();
 //! let f: Vec<f64> = t.iter().map(|t| t.sin()).collect();
 //! let figure = Figure::new("Drive forces")
-//!     .with_panel(Panel::new("Drive #1", "t (s)", "f (N)").with_series(Series::new("f1", t, f)));
+//!     .with_panel(Panel::new("Drive #1", "t (s)", "f (N)").with_series(PlotSeries::new("f1", t, f)));
 //! write_png("forces.png".as_ref(), &figure, 1200, 400)?;
 //! # Ok::<(), parakin_plot::PlotError>(())
 //! ```
@@ -61,7 +61,7 @@ use std::path::Path;
 
 /// One line: points (`xs[i]`, `ys[i]`) in order, under `name` in the legend.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Series {
+pub struct PlotSeries {
     /// Name in the legend.
     pub name: String,
     /// Abscissae.
@@ -70,7 +70,7 @@ pub struct Series {
     pub ys: Vec<f64>,
 }
 
-impl Series {
+impl PlotSeries {
     /// A series named `name` through the points (`xs[i]`, `ys[i]`).
     pub fn new(name: impl Into<String>, xs: Vec<f64>, ys: Vec<f64>) -> Self {
         Self {
@@ -91,7 +91,7 @@ pub struct Panel {
     /// Label of the y axis, with its unit, e.g. `f (N)`.
     pub y_label: String,
     /// The lines, coloured in order.
-    pub series: Vec<Series>,
+    pub series: Vec<PlotSeries>,
     /// The y axis's range, where it is fixed (panels of one quantity on shared axes);
     /// `None`: the data's range, padded.
     pub y_range: Option<(f64, f64)>,
@@ -114,7 +114,7 @@ impl Panel {
     }
 
     /// The panel with `series` added.
-    pub fn with_series(mut self, series: Series) -> Self {
+    pub fn with_series(mut self, series: PlotSeries) -> Self {
         self.series.push(series);
         self
     }
@@ -217,7 +217,7 @@ fn validate(figure: &Figure, width: u32, height: u32) -> Result<(), PlotError> {
 }
 
 /// The finite points of a series.
-fn finite_points(s: &Series) -> impl Iterator<Item = (f64, f64)> + '_ {
+fn finite_points(s: &PlotSeries) -> impl Iterator<Item = (f64, f64)> + '_ {
     s.xs.iter()
         .zip(&s.ys)
         .map(|(x, y)| (*x, *y))
@@ -329,7 +329,7 @@ fn draw_panel<DB: DrawingBackend>(
 }
 
 /// The runs of consecutive finite points of a series.
-fn segments(s: &Series) -> Vec<Vec<(f64, f64)>> {
+fn segments(s: &PlotSeries) -> Vec<Vec<(f64, f64)>> {
     let mut out: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
     for (x, y) in s.xs.iter().zip(&s.ys) {
         if x.is_finite() && y.is_finite() {
@@ -398,14 +398,14 @@ mod tests {
                 .iter()
                 .map(|t| (t + f64::from(i)).sin() * f64::from(i + 1))
                 .collect();
-            forces = forces.with_series(Series::new(format!("#{}", i + 1), t.clone(), ys));
+            forces = forces.with_series(PlotSeries::new(format!("#{}", i + 1), t.clone(), ys));
         }
         let mut gaps: Vec<f64> = t.iter().map(|t| t.cos()).collect();
         gaps[40] = f64::NAN;
         Figure::new("Test figure").with_panel(forces).with_panel(
             Panel::new("A constant, with a gap", "t (s)", "L (m)")
-                .with_series(Series::new("constant", t.clone(), vec![0.3; t.len()]))
-                .with_series(Series::new("cos", t, gaps)),
+                .with_series(PlotSeries::new("constant", t.clone(), vec![0.3; t.len()]))
+                .with_series(PlotSeries::new("cos", t, gaps)),
         )
     }
 
@@ -457,11 +457,12 @@ mod tests {
                 ..
             })
         ));
-        let nan = Figure::new("").with_panel(Panel::new("nan", "x", "y").with_series(Series::new(
-            "s",
-            vec![0.0],
-            vec![f64::NAN],
-        )));
+        let nan =
+            Figure::new("").with_panel(Panel::new("nan", "x", "y").with_series(PlotSeries::new(
+                "s",
+                vec![0.0],
+                vec![f64::NAN],
+            )));
         assert!(matches!(
             write_png(&path, &nan, 800, 600),
             Err(PlotError::NoData { .. })
@@ -488,7 +489,11 @@ mod tests {
             (vec![1.7e308, 1.7e308], vec![0.0, 1.0]),
         ] {
             let figure = Figure::new("").with_panel(
-                Panel::new("huge", "x", "y").with_series(Series::new("s", xs.clone(), ys.clone())),
+                Panel::new("huge", "x", "y").with_series(PlotSeries::new(
+                    "s",
+                    xs.clone(),
+                    ys.clone(),
+                )),
             );
             assert!(
                 matches!(
@@ -512,7 +517,7 @@ mod tests {
 
     #[test]
     fn non_finite_points_split_a_line() {
-        let s = Series::new(
+        let s = PlotSeries::new(
             "s",
             vec![0.0, 1.0, 2.0, 3.0, 4.0],
             vec![1.0, f64::NAN, 2.0, 3.0, f64::INFINITY],

@@ -61,9 +61,10 @@ pub struct Metrics {
     pub max_abs_weight: f64,
 }
 
-/// The time series of one run (every `record_every` periods).
+/// The drives' desired forces and force errors over one run, against time (every
+/// `record_every` periods).
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Series {
+pub struct ForceSeries {
     /// Time, s.
     pub time: Vec<f64>,
     /// Desired forces of all drives.
@@ -149,7 +150,7 @@ pub struct RunResult {
     /// Metrics over the cycle.
     pub metrics: Metrics,
     /// Recorded time series.
-    pub series: Series,
+    pub series: ForceSeries,
     /// The events the controller's and the planner's guards handled.
     pub guards: GuardCounts,
     /// The largest accepted change of a force reading against the plan's, in σ of its
@@ -259,7 +260,7 @@ where
         rms: vec![0.0; N],
     };
     let mut tracked = 0usize;
-    let mut series = Series::default();
+    let mut series = ForceSeries::default();
     let mut diverged = None;
     for k in 0..steps {
         let mut request = plan;

@@ -5,7 +5,7 @@ use super::compiled::Either;
 use super::registry::Registry;
 use super::shared::{CliError, SpecArg};
 use parakin_kernel::{Mechanism, MechanismVisitor};
-use parakin_plot::{Figure, Panel, Series, write_png};
+use parakin_plot::{Figure, Panel, PlotSeries, write_png};
 use parakin_sim::experiment::Scenario;
 use parakin_sim::identification::report::{self, Estimate, ForceComparison, Report};
 use parakin_sim::identification::{Options, PredictionError};
@@ -113,7 +113,7 @@ fn validation_figure(forces: &ForceComparison) -> Figure {
     );
     for (c, &i) in forces.drives.iter().enumerate() {
         let series = |name: &str, values: &[Vec<f64>]| {
-            Series::new(
+            PlotSeries::new(
                 name,
                 forces.times.clone(),
                 values.get(c).cloned().unwrap_or_default(),
@@ -134,7 +134,7 @@ fn validation_figure(forces: &ForceComparison) -> Figure {
             .zip(forces.identified.get(c))
             .map(|(m, p)| m.iter().zip(p).map(|(m, p)| m - p).collect())
             .unwrap_or_default();
-        errors = errors.with_series(Series::new(
+        errors = errors.with_series(PlotSeries::new(
             format!("#{}", i + 1),
             forces.times.clone(),
             error,

@@ -9,7 +9,7 @@ use crate::floats::format_float;
 use crate::limits::{At, LimitScan};
 use parakin_model::Mechanism;
 use parakin_model::names::Names;
-use parakin_plot::{Figure, Panel, Series, write_png};
+use parakin_plot::{Figure, Panel, PlotSeries, write_png};
 use parakin_runtime::distribution::{
     Dims, DistributionError, DistributionSettings, minimum_norm_forces, non_redundant_forces,
 };
@@ -309,7 +309,7 @@ pub fn figure(table: &SwingTable, along: &str) -> Figure {
             .iter()
             .enumerate()
             .fold(Panel::new(title, "t (s)", y_label), |p, (k, &i)| {
-                p.with_series(Series::new(
+                p.with_series(PlotSeries::new(
                     names.actuator(i),
                     table.t.clone(),
                     table.column(offset, k),

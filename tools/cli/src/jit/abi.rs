@@ -32,7 +32,7 @@ use parakin_kernel::Role;
 use parakin_runtime::{ControlConfig, GuardCounts, Strategy};
 use parakin_sim::dense::{Matrix, PivotedQr, ThinSvd};
 use parakin_sim::experiment::{
-    Divergence, GainRule, Metrics, RunOptions, RunResult, Scenario, Series, Tracking,
+    Divergence, ForceSeries, GainRule, Metrics, RunOptions, RunResult, Scenario, Tracking,
 };
 use parakin_sim::faults::Injected;
 use parakin_sim::identification::consistency::Consistency;
@@ -558,7 +558,7 @@ pub fn encode_run(r: &RunResult) -> Vec<u8> {
         start_transient_drive_error_peak,
         max_abs_weight,
     } = *metrics;
-    let Series {
+    let ForceSeries {
         time,
         desired,
         error,
@@ -608,7 +608,7 @@ pub fn decode_run(bytes: &[u8]) -> Result<RunResult, String> {
             start_transient_drive_error_peak: d.f64()?,
             max_abs_weight: d.f64()?,
         },
-        series: Series {
+        series: ForceSeries {
             time: d.f64s()?,
             desired: d.f64s2()?,
             error: d.f64s2()?,

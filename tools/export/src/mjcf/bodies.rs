@@ -5,11 +5,11 @@
 use super::plan::{Plan, elements};
 use crate::{ExportError, XmlWriter, number, numbers};
 use nalgebra::{Matrix3, Rotation3, SymmetricEigen, UnitQuaternion, Vector3};
-use parakin_model::tree_kinematics::Pose;
+use parakin_model::tree_kinematics::RigidTransform;
 use parakin_model::{Joint, RigidInertia};
 
 /// The rotation of a body pose as nalgebra's.
-pub(super) fn rotation(pose: &Pose) -> Rotation3<f64> {
+pub(super) fn rotation(pose: &RigidTransform) -> Rotation3<f64> {
     // nalgebra reads nested arrays as columns: the transpose of the rows.
     Rotation3::from_matrix_unchecked(Matrix3::from(pose.rotation).transpose())
 }
@@ -269,7 +269,7 @@ impl Plan<'_> {
             let after = els
                 .iter()
                 .skip(k + 1)
-                .fold(Pose::IDENTITY, |r, (e, h)| r.then(&e.pose(*h)));
+                .fold(RigidTransform::IDENTITY, |r, (e, h)| r.then(&e.pose(*h)));
             let axis = after.unrotate(el.axis);
             let coordinate = m.coordinates.get(el.coordinate).ok_or_else(|| {
                 ExportError::Invalid(format!(

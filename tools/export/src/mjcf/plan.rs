@@ -6,7 +6,7 @@
 use super::options::MjcfOptions;
 use crate::ExportError;
 use nalgebra::{Matrix3, Rotation3, Vector3};
-use parakin_model::tree_kinematics::{Pose, body_poses, joint_motions, joint_pose};
+use parakin_model::tree_kinematics::{RigidTransform, body_poses, joint_motions, joint_pose};
 use parakin_model::{Driven, Joint, Mechanism, Motion};
 use std::collections::HashSet;
 
@@ -64,7 +64,7 @@ pub(super) struct Plan<'a> {
     pub(super) m: &'a Mechanism,
     pub(super) options: &'a MjcfOptions,
     /// Home pose of each body relative to its tree parent (index 0 unused).
-    pub(super) local: Vec<Pose>,
+    pub(super) local: Vec<RigidTransform>,
     /// Per limb: the home axis in the `from` body's frame and the home length.
     pub(super) limb_axis: Vec<(Vector3<f64>, f64)>,
     /// Per dyad: θ at home and the crank's home frame (x along the crank, z along the
@@ -78,7 +78,7 @@ impl<'a> Plan<'a> {
         let home = m.home();
         let world = body_poses(m, &home)?;
         // body_poses checked every joint's child.
-        let mut local = vec![Pose::IDENTITY; m.bodies.len()];
+        let mut local = vec![RigidTransform::IDENTITY; m.bodies.len()];
         for joint in &m.joints {
             let pose = joint_pose(joint, &home)?;
             if let Some(slot) = local.get_mut(joint.child) {

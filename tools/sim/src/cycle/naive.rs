@@ -44,7 +44,7 @@ pub const SECOND_STEP: f64 = 1e-4;
 
 /// Body poses (rotation, origin) and limb ends (`from`, `to`) in the base frame.
 #[derive(Debug, Clone)]
-pub struct Kinematics {
+pub struct NaiveKinematics {
     /// Pose of every body; body 0 is the identity.
     pub bodies: Vec<(Matrix3<f64>, Vector3<f64>)>,
     /// Ends of every limb.
@@ -271,7 +271,7 @@ impl NaiveModel {
     }
 
     /// Body poses and limb ends at `q`.
-    pub fn kinematics(&self, q: &[f64]) -> Kinematics {
+    pub fn kinematics(&self, q: &[f64]) -> NaiveKinematics {
         let m = &self.mechanism;
         // q as [`at`] reads it: NaN past its end.
         let padded: Vec<f64>;
@@ -327,7 +327,7 @@ impl NaiveModel {
                 (tip, p, theta)
             })
             .collect();
-        Kinematics {
+        NaiveKinematics {
             bodies,
             limbs,
             dyads,
@@ -335,7 +335,7 @@ impl NaiveModel {
     }
 
     /// L from kinematics at `q`.
-    fn coordinates_of(&self, k: &Kinematics, q: &[f64]) -> DVector<f64> {
+    fn coordinates_of(&self, k: &NaiveKinematics, q: &[f64]) -> DVector<f64> {
         DVector::from_iterator(
             self.mechanism.actuators.len(),
             self.mechanism.actuators.iter().map(|a| match a.driven {
@@ -349,7 +349,7 @@ impl NaiveModel {
         )
     }
 
-    fn placements(&self, k: &Kinematics) -> Vec<Placement> {
+    fn placements(&self, k: &NaiveKinematics) -> Vec<Placement> {
         self.elements
             .iter()
             .map(|e| match *e {

@@ -6,7 +6,7 @@
 use super::options::Options;
 use super::recording::Record;
 use super::regression;
-use super::signal::{self, LowPass, Series};
+use super::signal::{self, FourierSeries, LowPass};
 use crate::error::IdentificationError;
 use crate::trajectory::State;
 use parakin_kernel::{Mechanism, Role};
@@ -265,7 +265,7 @@ pub fn estimate_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, co
         }
         motion.motor_velocity.push(velocity);
         motion.motor_acceleration.push(acceleration);
-        let value = |series: &[Series]| evaluate::<A>(&low_pass, series, t).map(|x| x[0]);
+        let value = |series: &[FourierSeries]| evaluate::<A>(&low_pass, series, t).map(|x| x[0]);
         motion.force.push(value(&f_series));
         motion.torque.push(value(&u_series));
         motion.coulomb.push(value(&c_series));
@@ -293,7 +293,7 @@ fn channels<const C: usize>(samples: impl ExactSizeIterator<Item = [f64; C]>) ->
 }
 
 /// [`LowPass::evaluate`] of each of C channels' series at `t` (zero past the series).
-fn evaluate<const C: usize>(low_pass: &LowPass, series: &[Series], t: f64) -> [[f64; 3]; C] {
+fn evaluate<const C: usize>(low_pass: &LowPass, series: &[FourierSeries], t: f64) -> [[f64; 3]; C] {
     let mut out = [[0.0; 3]; C];
     for (out, series) in out.iter_mut().zip(series) {
         *out = low_pass.evaluate(series, t);

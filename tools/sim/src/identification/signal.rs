@@ -36,15 +36,16 @@ pub struct LowPass {
     pub samples: usize,
 }
 
-/// One channel's series: the mean, then (cos, sin) coefficients per harmonic.
+/// One channel's truncated Fourier series: the mean, then (cos, sin) coefficients per
+/// harmonic.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Series {
+pub struct FourierSeries {
     mean: f64,
     cosine: Vec<f64>,
     sine: Vec<f64>,
 }
 
-impl Series {
+impl FourierSeries {
     /// The variance of each harmonic, (a_m² + b_m²)/2, m = 1..M.
     pub fn harmonic_power(&self) -> impl Iterator<Item = f64> + '_ {
         self.cosine
@@ -86,7 +87,7 @@ impl LowPass {
         channels: &[Vec<f64>],
         offset: f64,
         what: &'static str,
-    ) -> Result<Vec<Series>, IdentificationError> {
+    ) -> Result<Vec<FourierSeries>, IdentificationError> {
         let n = self.samples;
         if let Some(c) = channels.iter().find(|c| c.len() != n) {
             return Err(IdentificationError::Length {
@@ -130,7 +131,7 @@ impl LowPass {
                 let harmonic = sums
                     .chunks_exact(channels.len())
                     .filter_map(|harmonic| harmonic.get(channel));
-                Series {
+                FourierSeries {
                     mean: samples.iter().sum::<f64>() / n.max(1) as f64,
                     cosine: harmonic.clone().map(|sum| sum[0] * scale).collect(),
                     sine: harmonic.map(|sum| sum[1] * scale).collect(),
@@ -140,7 +141,7 @@ impl LowPass {
     }
 
     /// The value, first and second derivative of `series` at time `t`.
-    pub fn evaluate(&self, series: &Series, t: f64) -> [f64; 3] {
+    pub fn evaluate(&self, series: &FourierSeries, t: f64) -> [f64; 3] {
         let omega = 2.0 * core::f64::consts::PI / self.window;
         let tau = t - self.start;
         let mut out = [series.mean, 0.0, 0.0];
