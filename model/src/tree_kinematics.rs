@@ -20,7 +20,7 @@
 //! let m = parakin_model::reference();
 //! let poses = body_poses(&m, &m.home()).expect("a valid mechanism is a tree");
 //! assert_eq!(poses.len(), m.bodies.len());
-//! assert_eq!(poses[0], parakin_model::tree_kinematics::Pose::IDENTITY);
+//! assert_eq!(poses[0], parakin_model::tree_kinematics::RigidTransform::IDENTITY);
 //! ```
 
 use crate::mechanism::{Body, Joint, Mechanism, Motion};
@@ -29,42 +29,44 @@ use std::fmt;
 /// A 3×3 matrix by rows.
 type Matrix = [[f64; 3]; 3];
 
-/// A rigid transform: a point x of the child frame maps to `rotation·x + translation` in
-/// the parent frame.
+/// A rigid transform (a body's pose, a joint's, a motion's): a point x of the child frame
+/// maps to `rotation·x + translation` in the parent frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Pose {
+pub struct RigidTransform {
     /// Orientation of the child frame in the parent frame, by rows.
     pub rotation: [[f64; 3]; 3],
     /// Origin of the child frame in the parent frame, m.
     pub translation: [f64; 3],
 }
 
-impl Pose {
+impl RigidTransform {
     /// The identity.
-    pub const IDENTITY: Pose = Pose {
+    pub const IDENTITY: RigidTransform = RigidTransform {
         rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
         translation: [0.0; 3],
     };
 
     /// The translation by `v`.
-    pub fn translation(v: [f64; 3]) -> Pose {
-        Pose {
+    #[inline]
+    pub fn translation(v: [f64; 3]) -> RigidTransform {
+        RigidTransform {
             translation: v,
-            ..Pose::IDENTITY
+            ..RigidTransform::IDENTITY
         }
     }
 
     /// The rotation by `angle` (rad) about the unit `axis` (Rodrigues' matrix); the identity
     /// for a zero angle.
-    pub fn rotation(axis: [f64; 3], angle: f64) -> Pose {
+    #[inline]
+    pub fn rotation(axis: [f64; 3], angle: f64) -> RigidTransform {
         if angle == 0.0 {
-            return Pose::IDENTITY;
+            return RigidTransform::IDENTITY;
         }
         let [ux, uy, uz] = axis;
         let (sqx, sqy, sqz) = (ux * ux, uy * uy, uz * uz);
         let (sin, cos) = angle.sin_cos();
         let one_m_cos = 1.0 - cos;
-        Pose {
+        RigidTransform {
             rotation: [
                 [
                     sqx + (1.0 - sqx) * cos,
@@ -88,62 +90,81 @@ impl Pose {
 
     /// `self · other`: the pose `other` relative to this one's child frame, in this one's
     /// parent frame.
-    pub fn then(&self, other: &Pose) -> Pose {
-        let columns = transpose(&other.rotation);
-        Pose {
-            rotation: self
-                .rotation
-                .map(|row| columns.map(|column| dot(row, column))),
+    #[inline]
+    pub fn then(&self, other: &RigidTransform) -> RigidTransform {
+        let [[b00, b01, b02], [b10, b11, b12], [b20, b21, b22]] = other.rotation;
+        let row = |[x, y, z]: [f64; 3]| {
+            [
+                x * b00 + y * b10 + z * b20,
+                x * b01 + y * b11 + z * b21,
+                x * b02 + y * b12 + z * b22,
+            ]
+        };
+        let [r0, r1, r2] = self.rotation;
+        RigidTransform {
+            rotation: [row(r0), row(r1), row(r2)],
             translation: add(self.translation, self.rotate(other.translation)),
         }
     }
 
     /// R·v: a direction of the child frame in the parent frame.
+    #[inline]
     pub fn rotate(&self, v: [f64; 3]) -> [f64; 3] {
-        self.rotation.map(|row| dot(row, v))
+        let [r0, r1, r2] = self.rotation;
+        [dot(r0, v), dot(r1, v), dot(r2, v)]
     }
 
     /// Rᵀ·v: a direction of the parent frame in the child frame.
+    #[inline]
     pub fn unrotate(&self, v: [f64; 3]) -> [f64; 3] {
-        transpose(&self.rotation).map(|column| dot(column, v))
+        let [c0, c1, c2] = transpose(&self.rotation);
+        [dot(c0, v), dot(c1, v), dot(c2, v)]
     }
 
     /// The image in the parent frame of a point of the child frame.
+    #[inline]
     pub fn apply(&self, point: [f64; 3]) -> [f64; 3] {
         add(self.rotate(point), self.translation)
     }
 }
 
 /// a·b, summed in index order.
+#[inline]
 fn dot(a: [f64; 3], b: [f64; 3]) -> f64 {
     let ([a0, a1, a2], [b0, b1, b2]) = (a, b);
     a0 * b0 + a1 * b1 + a2 * b2
 }
 
+#[inline]
 fn add(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
     let ([a0, a1, a2], [b0, b1, b2]) = (a, b);
     [a0 + b0, a1 + b1, a2 + b2]
 }
 
+#[inline]
 fn transpose(m: &Matrix) -> Matrix {
     let [[a, b, c], [d, e, f], [g, h, i]] = *m;
     [[a, d, g], [b, e, h], [c, f, i]]
 }
 
 /// `v / |v|`, `None` for a vector without a direction (zero, tiny or not finite).
+#[inline]
 fn unit(v: [f64; 3]) -> Option<[f64; 3]> {
     let norm = dot(v, v).sqrt();
-    (norm.is_finite() && norm > 1e-12).then(|| v.map(|x| x / norm))
+    let [x, y, z] = v;
+    (norm.is_finite() && norm > 1e-12).then(|| [x / norm, y / norm, z / norm])
 }
 
 impl Motion {
     /// The motion by `value`: the rotation by `value` about the axis, or the translation by
     /// `value` along it (the axis taken as a unit vector).
-    pub fn pose(&self, value: f64) -> Pose {
+    #[inline]
+    pub fn pose(&self, value: f64) -> RigidTransform {
         if self.rotation {
-            Pose::rotation(self.axis, value)
+            RigidTransform::rotation(self.axis, value)
         } else {
-            Pose::translation(self.axis.map(|a| a * value))
+            let [x, y, z] = self.axis;
+            RigidTransform::translation([x * value, y * value, z * value])
         }
     }
 }
@@ -257,27 +278,27 @@ fn checked(joint: &Joint, motion: Motion, dof: usize) -> Result<Motion, TreeErro
 pub fn joint_motions(joint: &Joint, dof: usize) -> Result<Vec<Motion>, TreeError> {
     joint
         .kind
-        .motions()
-        .into_iter()
+        .each_motion()
         .map(|m| checked(joint, m, dof))
         .collect()
 }
 
 /// The pose of `joint`'s child frame in its parent's frame at the configuration `q`:
 /// `Trans(parent_point) · Motion(q) · Trans(−child_point)`.
-pub fn joint_pose(joint: &Joint, q: &[f64]) -> Result<Pose, TreeError> {
-    let mut pose = Pose::translation(joint.parent_point);
-    for motion in joint_motions(joint, q.len())? {
-        // joint_motions checked the coordinate against q.
+pub fn joint_pose(joint: &Joint, q: &[f64]) -> Result<RigidTransform, TreeError> {
+    let mut pose = RigidTransform::translation(joint.parent_point);
+    for motion in joint.kind.each_motion() {
+        let motion = checked(joint, motion, q.len())?;
+        // Checked against q.
         let value = q.get(motion.coordinate).copied().unwrap_or(f64::NAN);
         pose = pose.then(&motion.pose(value));
     }
-    Ok(pose.then(&Pose::translation(joint.child_point.map(|x| -x))))
+    Ok(pose.then(&RigidTransform::translation(joint.child_point.map(|x| -x))))
 }
 
 /// The base-frame pose of every body of `m` at the configuration `q` (body 0, the fixed
 /// base, is the identity).
-pub fn body_poses(m: &Mechanism, q: &[f64]) -> Result<Vec<Pose>, TreeError> {
+pub fn body_poses(m: &Mechanism, q: &[f64]) -> Result<Vec<RigidTransform>, TreeError> {
     if q.len() != m.dof() {
         return Err(TreeError::Configuration {
             len: q.len(),
@@ -292,36 +313,34 @@ pub(crate) fn tree_poses(
     joints: &[Joint],
     bodies: &[Body],
     q: &[f64],
-) -> Result<Vec<Pose>, TreeError> {
-    let mut poses: Vec<Option<Pose>> = vec![None; bodies.len()];
-    *poses.first_mut().ok_or(TreeError::NoBodies)? = Some(Pose::IDENTITY);
+) -> Result<Vec<RigidTransform>, TreeError> {
+    let mut poses = vec![RigidTransform::IDENTITY; bodies.len()];
+    let mut placed = vec![false; bodies.len()];
+    *placed.first_mut().ok_or(TreeError::NoBodies)? = true;
     for joint in joints {
         let name = || joint.name.clone();
-        match poses.get(joint.child) {
+        match placed.get(joint.child) {
             _ if joint.child == 0 => return Err(TreeError::ChildNotMoving { joint: name() }),
             None => return Err(TreeError::ChildNotMoving { joint: name() }),
-            Some(Some(_)) => return Err(TreeError::SecondParent { joint: name() }),
-            Some(None) => {}
+            Some(true) => return Err(TreeError::SecondParent { joint: name() }),
+            Some(false) => {}
         }
-        let parent = poses
-            .get(joint.parent)
-            .copied()
-            .flatten()
-            .ok_or_else(|| TreeError::ParentNotPlaced { joint: name() })?;
+        let parent = match (placed.get(joint.parent), poses.get(joint.parent)) {
+            (Some(true), Some(pose)) => *pose,
+            _ => return Err(TreeError::ParentNotPlaced { joint: name() }),
+        };
         let pose = parent.then(&joint_pose(joint, q)?);
-        if let Some(slot) = poses.get_mut(joint.child) {
-            *slot = Some(pose);
+        if let (Some(slot), Some(flag)) = (poses.get_mut(joint.child), placed.get_mut(joint.child))
+        {
+            (*slot, *flag) = (pose, true);
         }
     }
-    poses
-        .into_iter()
-        .zip(bodies)
-        .map(|(pose, body)| {
-            pose.ok_or_else(|| TreeError::Unplaced {
-                body: body.name.clone(),
-            })
-        })
-        .collect()
+    match bodies.iter().zip(&placed).find(|&(_, &placed)| !placed) {
+        Some((body, _)) => Err(TreeError::Unplaced {
+            body: body.name.clone(),
+        }),
+        None => Ok(poses),
+    }
 }
 
 #[cfg(test)]
@@ -356,12 +375,15 @@ mod tests {
 
     #[test]
     fn a_quarter_turn_about_z_takes_x_to_y() {
-        let r = Pose::rotation([0.0, 0.0, 1.0], FRAC_PI_2);
+        let r = RigidTransform::rotation([0.0, 0.0, 1.0], FRAC_PI_2);
         assert!(close(r.rotate([1.0, 0.0, 0.0]), [0.0, 1.0, 0.0]));
         assert!(close(r.unrotate([0.0, 1.0, 0.0]), [1.0, 0.0, 0.0]));
-        let moved = Pose::translation([1.0, 2.0, 3.0]).then(&r);
+        let moved = RigidTransform::translation([1.0, 2.0, 3.0]).then(&r);
         assert!(close(moved.apply([1.0, 0.0, 0.0]), [1.0, 3.0, 3.0]));
-        assert_eq!(Pose::rotation([0.0, 0.0, 1.0], 0.0), Pose::IDENTITY);
+        assert_eq!(
+            RigidTransform::rotation([0.0, 0.0, 1.0], 0.0),
+            RigidTransform::IDENTITY
+        );
     }
 
     #[test]
@@ -411,7 +433,7 @@ mod tests {
         );
         let q = [FRAC_PI_2, FRAC_PI_2, 0.1, 0.2, 0.3, FRAC_PI_2, 0.0, 0.0];
         let poses = tree_poses(&[universal, free], &bodies(3), &q).expect("poses");
-        assert_eq!(poses[0], Pose::IDENTITY);
+        assert_eq!(poses[0], RigidTransform::IDENTITY);
         // Rot(z, π/2)·Rot(x, π/2): x → y, y → z, z → x.
         let first = poses[1];
         assert!(close(first.rotate([1.0, 0.0, 0.0]), [0.0, 1.0, 0.0]));

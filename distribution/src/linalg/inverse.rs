@@ -12,7 +12,8 @@
 // Every index below is a loop variable i, j, k < N into an array of that size.
 #![allow(clippy::indexing_slicing)]
 
-use super::{NotPositiveDefinite, Singular};
+use super::error::{MAX_DIM, NotPositiveDefinite, Singular};
+use super::shared::{iteration_start, positive_finite};
 
 /// A⁻¹ by P·A = L·U with partial pivoting: A⁻¹ = U⁻¹·L⁻¹·P, with
 /// (U⁻¹)_ij = −(Σ_{i<k≤j} U_ik·(U⁻¹)_kj)/U_ii and (L⁻¹)_ij = −Σ_{j≤k<i} L_ik·(L⁻¹)_kj,
@@ -75,7 +76,7 @@ pub fn cholesky_factor_inverse<const N: usize>(
         for k in 0..j {
             d -= a[j][k] * a[j][k];
         }
-        if !super::positive_finite(d) {
+        if !positive_finite(d) {
             return Err(NotPositiveDefinite { index: j, pivot: d });
         }
         let d = libm::sqrt(d);
@@ -122,13 +123,8 @@ pub fn smallest_eigenvalue_from_inverse<const N: usize>(
     b: &[[f64; N]; N],
     iterations: usize,
 ) -> f64 {
-    const {
-        assert!(
-            N <= super::MAX_DIM,
-            "the factorisations support N ≤ MAX_DIM"
-        )
-    };
-    let start = super::iteration_start(N);
+    const { assert!(N <= MAX_DIM, "the factorisations support N ≤ MAX_DIM") };
+    let start = iteration_start(N);
     let mut x: [f64; N] = core::array::from_fn(|i| start[i]);
     let mut scale = 1.0 / libm::sqrt(dot(&x, &x));
     let mut lambda = f64::INFINITY;
