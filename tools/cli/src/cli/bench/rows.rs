@@ -267,7 +267,7 @@ mod tests {
     #[test]
     fn every_row_has_its_own_key_and_label() {
         let rows: Vec<KernelRow> = KernelRow::all().collect();
-        assert_eq!(rows.len(), 15);
+        assert_eq!(rows.len(), 14);
         assert_eq!(rows.last(), Some(&KernelRow::KernelCycleWithJdot));
         for (i, a) in rows.iter().enumerate() {
             for b in &rows[i + 1..] {
