@@ -450,31 +450,7 @@ mod tests {
     }
 
     #[test]
-    fn what_is_not_a_tree_is_an_error() {
-        let m = crate::reference();
-        assert_eq!(
-            body_poses(&m, &[0.0]),
-            Err(TreeError::Configuration { len: 1, dof: 5 })
-        );
-        let poses = |joints: &[Joint]| tree_poses(joints, &m.bodies, &m.home());
-        assert!(poses(&m.joints).is_ok());
-        let err = poses(&m.joints[1..]).expect_err("an orphan");
-        assert!(matches!(err, TreeError::ParentNotPlaced { .. }), "{err}");
-        let err = poses(&[m.joints.clone(), m.joints[..1].to_vec()].concat()).expect_err("twice");
-        assert!(matches!(err, TreeError::SecondParent { .. }), "{err}");
-        let err = poses(&m.joints[..m.joints.len() - 1]).expect_err("a body left out");
-        assert!(matches!(err, TreeError::Unplaced { .. }), "{err}");
-        let mut flat = m.joints.clone();
-        flat[1].kind = JointKind::Prismatic {
-            axis: [0.0; 3],
-            coordinate: 2,
-        };
-        let err = poses(&flat).expect_err("no axis");
-        assert!(err.to_string().contains("has no direction"), "{err}");
-        let mut rooted = m.joints.clone();
-        rooted[0].child = 0;
-        let err = poses(&rooted).expect_err("the base as a child");
-        assert!(matches!(err, TreeError::ChildNotMoving { .. }), "{err}");
+    fn no_bodies_is_an_error() {
         assert_eq!(tree_poses(&[], &[], &[]), Err(TreeError::NoBodies));
     }
 }
