@@ -70,334 +70,28 @@
 //!   control period ([`VelocityEstimate::FiniteDifference`]: quantised, the mean velocity of
 //!   the period, half a period late), or the true drive rate.
 
+mod config;
+mod drivetrain;
+mod error;
 mod multirate;
 mod params;
+mod state;
 #[cfg(test)]
 mod tests;
 
+pub use config::{Integrator, PlantConfig, RigidUpdate, SensorConfig, VelocityEstimate};
+pub use error::PlantError;
 pub use parakin_runtime::{DriveError, DriveModel, DriveSet, Measurement, SplitMix64};
 pub use params::{ParameterError, add_point_mass, scale_masses};
+pub use state::{Energy, PlantState};
 
 use core::marker::PhantomData;
+use drivetrain::StageConstants;
+#[cfg(test)]
+use drivetrain::smooth_sign;
 use multirate::RigidNode;
 use parakin_distribution::linalg::{Ldlt, NotPositiveDefinite};
-use parakin_kernel::{Drive, Mechanism, Role, Transmission};
-
-/// A failure of the plant. `Copy` and allocation-free, so the step can return it.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum PlantError {
-    /// A drive of the configuration is unusable.
-    InvalidDrive {
-        /// The actuator.
-        actuator: usize,
-        /// What is wrong.
-        reason: &'static str,
-    },
-    /// Another configuration value is unusable.
-    InvalidConfig {
-        /// What is wrong.
-        reason: &'static str,
-    },
-    /// A non-finite input: an initial state, pre-load force or torque command.
-    NonFiniteInput {
-        /// Which input.
-        what: &'static str,
-        /// Its index.
-        index: usize,
-    },
-    /// The control period is not finite and > 0.
-    InvalidPeriod {
-        /// The period, s.
-        dt: f64,
-    },
-    /// The mass matrix is not positive definite (LDLᵀ pivot D_index = `pivot`, the value a
-    /// Cholesky factorisation would take the square root of).
-    MassMatrix {
-        /// Plant time at the start of the failing substep, s.
-        t: f64,
-        /// Row of the failing pivot.
-        index: usize,
-        /// Its value.
-        pivot: f64,
-    },
-    /// The state became non-finite; the plant is left at its last finite substep.
-    Diverged {
-        /// Plant time at the start of the failing substep, s.
-        t: f64,
-        /// The failing substep within the control period.
-        substep: usize,
-    },
-}
-
-impl std::fmt::Display for PlantError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            PlantError::InvalidDrive { actuator, reason } => {
-                write!(f, "drive of actuator #{}: {reason}", actuator + 1)
-            }
-            PlantError::InvalidConfig { reason } => write!(f, "plant configuration: {reason}"),
-            PlantError::NonFiniteInput { what, index } => {
-                write!(f, "non-finite {what} at index {index}")
-            }
-            PlantError::InvalidPeriod { dt } => write!(f, "control period {dt} s is not > 0"),
-            PlantError::MassMatrix { t, index, pivot } => write!(
-                f,
-                "mass matrix not positive definite at t = {t} s (pivot {index} = {pivot:e})"
-            ),
-            PlantError::Diverged { t, substep } => {
-                write!(f, "plant diverged at t = {t} s (substep {substep})")
-            }
-        }
-    }
-}
-
-impl std::error::Error for PlantError {}
-
-impl From<DriveError> for PlantError {
-    fn from(e: DriveError) -> Self {
-        match e {
-            DriveError::InvalidDrive { actuator, reason } => {
-                PlantError::InvalidDrive { actuator, reason }
-            }
-            DriveError::InvalidConfig { reason } => PlantError::InvalidConfig { reason },
-        }
-    }
-}
-
-/// How the encoder velocity is derived.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum VelocityEstimate {
-    /// (x_k − x_{k−1}) / dt_control of the (quantised) encoder positions: the mean velocity
-    /// over the last period, resolution (2π/counts)·r/dt. The sample taken at start-up
-    /// (no previous position) reports the true rate.
-    FiniteDifference,
-    /// The true drive rate r·θ̇m (L̇ for an ideal source) at the sampling instant, unquantised.
-    True,
-}
-
-/// How often the rigid-body terms M(q), c(q, q̇) and G(q) — the expensive kernels — are
-/// evaluated.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum RigidUpdate {
-    /// At every RK4 stage: classical RK4 of the whole state (the default).
-    EveryStage,
-    /// Once per substep at its start, M's LDLᵀ factor and c + G then held over the
-    /// four stages; L, J_r and the drives stay per stage. About 3× cheaper; first order in
-    /// the slowly varying rigid terms (they lag by about half a substep).
-    EverySubstep,
-}
-
-/// How a control period is integrated (see the module documentation).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Integrator {
-    /// Classical RK4 of the whole state at every substep, the rigid terms as
-    /// [`RigidUpdate`] says: the reference at 10 substeps.
-    Rk4,
-    /// RK4 of the whole state with L(q) and the drives exact at every stage and the rigid
-    /// terms (J_r, M, c + G) evaluated once per period and extrapolated linearly from the
-    /// previous period's.
-    Multirate,
-}
-
-impl Integrator {
-    /// Every integrator, in a fixed order.
-    pub const ALL: [Integrator; 2] = [Integrator::Rk4, Integrator::Multirate];
-
-    /// The command-line name: `rk4` or `multirate`.
-    pub fn key(self) -> &'static str {
-        match self {
-            Integrator::Rk4 => "rk4",
-            Integrator::Multirate => "multirate",
-        }
-    }
-
-    /// The integrator of a command-line name.
-    pub fn from_key(key: &str) -> Option<Self> {
-        Self::ALL.into_iter().find(|i| i.key() == key)
-    }
-}
-
-/// Sensor configuration.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SensorConfig<const A: usize> {
-    /// Seed of the noise generator.
-    pub seed: u64,
-    /// Gaussian noise on the force measurements; off: exact values.
-    pub noise: bool,
-    /// Encoder quantisation; off: exact drive positions.
-    pub quantisation: bool,
-    /// σ of the force sensor (N or N·m), used on `Role::Force` actuators.
-    pub force_sensor_sigma: [f64; A],
-    /// σ of the motor-current force estimate (N or N·m), used on `Role::Position` actuators.
-    pub current_estimate_sigma: [f64; A],
-    /// Encoder counts per motor turn.
-    pub encoder_counts_per_turn: f64,
-    /// How the velocity is derived.
-    pub velocity: VelocityEstimate,
-}
-
-impl<const A: usize> SensorConfig<A> {
-    /// The reference file's sensors: force sensors σ = 0.02 (N); current estimates
-    /// σ = 0.2 N on linear drives and 0.02 N·m on gears (0.2 on an ideal source); 17-bit
-    /// encoders; finite-difference velocity; noise and quantisation on.
-    pub fn reference(drives: &[Option<Drive>; A], seed: u64) -> Self {
-        Self {
-            seed,
-            noise: true,
-            quantisation: true,
-            force_sensor_sigma: [0.02; A],
-            current_estimate_sigma: drives.map(|drive| match drive {
-                Some(Drive {
-                    transmission: Transmission::Gear { .. },
-                    ..
-                }) => 0.02,
-                _ => 0.2,
-            }),
-            encoder_counts_per_turn: (1u64 << 17) as f64,
-            velocity: VelocityEstimate::FiniteDifference,
-        }
-    }
-
-    /// The same sensors without noise and quantisation, with the true velocity: the
-    /// measurements are then the exact values (the current estimate still errs by the
-    /// drive's friction and inertia — that is the model, not noise).
-    pub fn ideal(self) -> Self {
-        Self {
-            noise: false,
-            quantisation: false,
-            velocity: VelocityEstimate::True,
-            ..self
-        }
-    }
-}
-
-/// Everything that defines a plant besides its mechanism and initial state.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlantConfig<const A: usize, const P: usize> {
-    /// Inertial parameters π_plant (see [`scale_masses`], [`add_point_mass`]).
-    pub parameters: [f64; P],
-    /// Drives (`None`: ideal force source).
-    pub drives: [Option<Drive>; A],
-    /// Force limits (N or N·m) whose motor-torque equivalent saturates the input.
-    pub limits: [f64; A],
-    /// RK4 steps per control period (≥ 1).
-    pub substeps: usize,
-    /// How a period is integrated.
-    pub integrator: Integrator,
-    /// Smoothing velocity v_c of the Coulomb friction tanh, rad/s (> 0).
-    pub coulomb_velocity: f64,
-    /// Plant time at the initial state, s.
-    pub start_time: f64,
-    /// How often M, c and G are evaluated ([`Integrator::Rk4`] only).
-    pub rigid_update: RigidUpdate,
-    /// Sensors.
-    pub sensors: SensorConfig<A>,
-}
-
-impl<const A: usize, const P: usize> PlantConfig<A, P> {
-    /// The same configuration with lossless drives: Bm = 0, Coulomb 0, series damping 0,
-    /// η = 1 (for energy tests; stiffness and inertia kept).
-    pub fn lossless(mut self) -> Self {
-        for d in self.drives.iter_mut().flatten() {
-            d.viscous_damping = 0.0;
-            d.coulomb_friction = 0.0;
-            d.damping = 0.0;
-            d.efficiency = 1.0;
-        }
-        self
-    }
-
-    /// The same configuration with [`SensorConfig::ideal`] sensors.
-    pub fn ideal_sensors(mut self) -> Self {
-        self.sensors = self.sensors.ideal();
-        self
-    }
-}
-
-/// The full plant state.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PlantState<const N: usize, const A: usize> {
-    /// Generalised coordinates q.
-    pub q: [f64; N],
-    /// Generalised velocities q̇.
-    pub qd: [f64; N],
-    /// Motor angles θm, rad (0 for an ideal source).
-    pub motor_angle: [f64; A],
-    /// Motor velocities θ̇m, rad/s (0 for an ideal source).
-    pub motor_velocity: [f64; A],
-}
-
-impl<const N: usize, const A: usize> PlantState<N, A> {
-    /// self + h·d, componentwise.
-    #[inline]
-    fn add_scaled(&self, h: f64, d: &Self) -> Self {
-        Self {
-            q: add_scaled(&self.q, h, &d.q),
-            qd: add_scaled(&self.qd, h, &d.qd),
-            motor_angle: add_scaled(&self.motor_angle, h, &d.motor_angle),
-            motor_velocity: add_scaled(&self.motor_velocity, h, &d.motor_velocity),
-        }
-    }
-
-    /// The classical RK4 step from `self` with the stage derivatives k1…k4 and
-    /// `h_sixth` = h/6: self + h/6·(k1 + 2·(k2 + k3) + k4), componentwise.
-    #[inline]
-    fn rk4_step(&self, h_sixth: f64, k: [&Self; 4]) -> Self {
-        let [k1, k2, k3, k4] = k;
-        Self {
-            q: rk4_step(&self.q, h_sixth, [&k1.q, &k2.q, &k3.q, &k4.q]),
-            qd: rk4_step(&self.qd, h_sixth, [&k1.qd, &k2.qd, &k3.qd, &k4.qd]),
-            motor_angle: rk4_step(
-                &self.motor_angle,
-                h_sixth,
-                [
-                    &k1.motor_angle,
-                    &k2.motor_angle,
-                    &k3.motor_angle,
-                    &k4.motor_angle,
-                ],
-            ),
-            motor_velocity: rk4_step(
-                &self.motor_velocity,
-                h_sixth,
-                [
-                    &k1.motor_velocity,
-                    &k2.motor_velocity,
-                    &k3.motor_velocity,
-                    &k4.motor_velocity,
-                ],
-            ),
-        }
-    }
-
-    /// Whether every component is finite.
-    pub fn is_finite(&self) -> bool {
-        self.q.iter().all(|v| v.is_finite())
-            && self.qd.iter().all(|v| v.is_finite())
-            && self.motor_angle.iter().all(|v| v.is_finite())
-            && self.motor_velocity.iter().all(|v| v.is_finite())
-    }
-}
-
-/// The plant's energy, J.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Energy {
-    /// Kinetic energy of the rigid mechanism, ½·q̇ᵀM q̇.
-    pub rigid_kinetic: f64,
-    /// Gravitational potential energy V(q).
-    pub gravity_potential: f64,
-    /// Kinetic energy of the rotors, Σ ½·Jm·θ̇m².
-    pub motor_kinetic: f64,
-    /// Elastic energy of the drivetrains, Σ ½·k·(x − L)².
-    pub drivetrain_potential: f64,
-}
-
-impl Energy {
-    /// The sum of the four parts.
-    pub fn total(&self) -> f64 {
-        self.rigid_kinetic + self.gravity_potential + self.motor_kinetic + self.drivetrain_potential
-    }
-}
+use parakin_kernel::{Mechanism, Role};
 
 /// The plant of mechanism `M` (N coordinates, A actuators, P inertial parameters).
 ///
@@ -616,11 +310,7 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
                     Some(&held)
                 }
             };
-            let k1 = self.derivative(&s, &tau, t, k, frozen)?;
-            let k2 = self.derivative(&s.add_scaled(0.5 * h, &k1), &tau, t, k, frozen)?;
-            let k3 = self.derivative(&s.add_scaled(0.5 * h, &k2), &tau, t, k, frozen)?;
-            let k4 = self.derivative(&s.add_scaled(h, &k3), &tau, t, k, frozen)?;
-            let next = s.rk4_step(h / 6.0, [&k1, &k2, &k3, &k4]);
+            let next = s.rk4(h, |x| self.derivative(x, &tau, t, k, frozen))?;
             if !next.is_finite() {
                 return Err(PlantError::Diverged { t, substep: k });
             }
@@ -654,16 +344,11 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
                 bias: midpoint.bias,
             };
             let jac = &midpoint.jacobian;
-            let stage = |s: &PlantState<N, A>| {
+            let next = s.rk4(h, |x| {
                 let mut l = [0.0; A];
-                M::actuator_coordinates(&s.q, &mut l);
-                self.derivative_from(s, tau, &l, jac, &rigid)
-            };
-            let k1 = stage(&s);
-            let k2 = stage(&s.add_scaled(0.5 * h, &k1));
-            let k3 = stage(&s.add_scaled(0.5 * h, &k2));
-            let k4 = stage(&s.add_scaled(h, &k3));
-            let next = s.rk4_step(h / 6.0, [&k1, &k2, &k3, &k4]);
+                M::actuator_coordinates(&x.q, &mut l);
+                Ok::<_, PlantError>(self.derivative_from(x, tau, &l, jac, &rigid))
+            })?;
             if !next.is_finite() {
                 return Err(PlantError::Diverged { t, substep: k });
             }
@@ -998,27 +683,6 @@ fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// x + h·d, componentwise.
-#[inline]
-fn add_scaled<const K: usize>(x: &[f64; K], h: f64, d: &[f64; K]) -> [f64; K] {
-    let mut out = *x;
-    for (o, d) in out.iter_mut().zip(d) {
-        *o += h * d;
-    }
-    out
-}
-
-/// x + h/6·(k1 + 2·(k2 + k3) + k4), componentwise (`h_sixth` = h/6).
-#[inline]
-fn rk4_step<const K: usize>(x: &[f64; K], h_sixth: f64, k: [&[f64; K]; 4]) -> [f64; K] {
-    let [k1, k2, k3, k4] = k;
-    let mut out = *x;
-    for ((o, (a, b)), (c, d)) in out.iter_mut().zip(k1.iter().zip(k2)).zip(k3.iter().zip(k4)) {
-        *o += h_sixth * (a + 2.0 * (b + c) + d);
-    }
-    out
-}
-
 fn check_finite<const K: usize>(what: &'static str, v: &[f64; K]) -> Result<(), PlantError> {
     match v.iter().position(|x| !x.is_finite()) {
         Some(index) => Err(PlantError::NonFiniteInput { what, index }),
@@ -1033,135 +697,6 @@ struct RigidTerms<const N: usize> {
     factor: Ldlt<[[f64; N]; N]>,
     /// c(q, q̇) + G(q).
     bias: [f64; N],
-}
-
-/// The per-actuator constants of the stage equations, flattened from the [`DriveSet`] into
-/// arrays (an ideal source: `driven` false, the rest unused).
-#[derive(Debug, Clone, Copy)]
-struct StageConstants<const A: usize> {
-    driven: [bool; A],
-    /// r
-    output_per_motor_radian: [f64; A],
-    /// x₀
-    offset: [f64; A],
-    /// k
-    stiffness: [f64; A],
-    /// d
-    damping: [f64; A],
-    /// Bm
-    viscous: [f64; A],
-    /// Fc
-    coulomb: [f64; A],
-    /// K_f
-    torque_per_force: [f64; A],
-    /// 1/Jm
-    inverse_rotor_inertia: [f64; A],
-    /// 1/v_c
-    inverse_coulomb_velocity: f64,
-}
-
-impl<const A: usize> StageConstants<A> {
-    fn new(drives: &DriveSet<A>, coulomb_velocity: f64) -> Self {
-        let models = drives.models();
-        // A drive's constant, or `ideal` for an ideal source.
-        let each =
-            |ideal: f64, of: fn(&DriveModel) -> f64| models.map(|m| m.as_ref().map_or(ideal, of));
-        Self {
-            driven: models.map(|m| m.is_some()),
-            output_per_motor_radian: each(1.0, |m| m.output_per_motor_radian),
-            offset: *drives.offsets(),
-            stiffness: each(0.0, |m| m.drive.stiffness),
-            damping: each(0.0, |m| m.drive.damping),
-            viscous: each(0.0, |m| m.drive.viscous_damping),
-            coulomb: each(0.0, |m| m.drive.coulomb_friction),
-            torque_per_force: each(1.0, |m| m.torque_per_force),
-            inverse_rotor_inertia: each(0.0, |m| 1.0 / m.drive.rotor_inertia),
-            inverse_coulomb_velocity: 1.0 / coulomb_velocity,
-        }
-    }
-
-    /// Limb forces F at `s` given L and L̇: k·(x − L) + d·(ẋ − L̇) for a drive, the
-    /// command for an ideal source.
-    #[inline]
-    // i < A: every array here is [_; A].
-    #[allow(clippy::indexing_slicing)]
-    fn forces<const N: usize>(
-        &self,
-        s: &PlantState<N, A>,
-        tau: &[f64; A],
-        l: &[f64; A],
-        ld: &[f64; A],
-    ) -> [f64; A] {
-        core::array::from_fn(|i| {
-            if self.driven[i] {
-                let r = self.output_per_motor_radian[i];
-                let x = r * s.motor_angle[i] + self.offset[i];
-                let xd = r * s.motor_velocity[i];
-                self.stiffness[i] * (x - l[i]) + self.damping[i] * (xd - ld[i])
-            } else {
-                tau[i]
-            }
-        })
-    }
-
-    /// The motor accelerations at `s` under the commands `tau` and limb forces `f`, from
-    /// Jm·θ̈m = τm − Bm·θ̇m − τ_c(θ̇m) − K_f·F (0 for an ideal source).
-    #[inline]
-    // i < A: every array here is [_; A].
-    #[allow(clippy::indexing_slicing)]
-    fn motor_accelerations<const N: usize>(
-        &self,
-        s: &PlantState<N, A>,
-        tau: &[f64; A],
-        f: &[f64; A],
-    ) -> [f64; A] {
-        core::array::from_fn(|i| {
-            if self.driven[i] {
-                let w = s.motor_velocity[i];
-                (tau[i]
-                    - self.viscous[i] * w
-                    - self.coulomb[i] * smooth_sign(w * self.inverse_coulomb_velocity)
-                    - self.torque_per_force[i] * f[i])
-                    * self.inverse_rotor_inertia[i]
-            } else {
-                0.0
-            }
-        })
-    }
-}
-
-/// tanh x to within 2 ulp of `f64::tanh` (measured worst relative difference 4·10⁻¹⁶), and
-/// cheaper: Cephes' rational form x + x³·P(x²)/Q(x²) up to |x| = 0.625, beyond it
-/// (1 − e)/(1 + e) with e = exp(−2|x|) ≤ 0.29 (no cancellation), and exactly ±1 from
-/// |x| = 19.0625 on, where that quotient rounds to 1 (the drives' motor velocities sit far
-/// beyond the smoothing velocity, so this skips the exponential in most calls).
-#[inline]
-fn smooth_sign(x: f64) -> f64 {
-    /// 19.0625 ≥ 55·ln2/2 ≈ 19.0615: from here e = exp(−2|x|) ≤ 2⁻⁵⁵.
-    const SATURATED: f64 = 19.0625;
-    const P: [f64; 3] = [
-        -0.964_399_179_425_052_3,
-        -99.287_723_100_191_85,
-        -1_614.687_684_417_084_5,
-    ];
-    const Q: [f64; 3] = [
-        112.811_678_491_632_93,
-        2_235.488_390_601_004_5,
-        4_844.063_053_251_255,
-    ];
-    let a = x.abs();
-    if a >= SATURATED {
-        // e ≤ 2⁻⁵⁵: 1 − e and 1 + e both round to 1, so the quotient below is exactly 1.
-        1.0_f64.copysign(x)
-    } else if a > 0.625 {
-        let e = (-2.0 * a).exp();
-        ((1.0 - e) / (1.0 + e)).copysign(x)
-    } else {
-        let s = x * x;
-        let p = (P[0] * s + P[1]) * s + P[2];
-        let q = ((s + Q[0]) * s + Q[1]) * s + Q[2];
-        x + x * s * (p / q)
-    }
 }
 
 /// A failed factorisation of M at the stage state `s` of `substep` (plant time `t` at its
