@@ -24,11 +24,13 @@
 // size, or a partition index checked against A on entry.
 #![allow(clippy::indexing_slicing)]
 
+use crate::error::DistributionError;
 use crate::linalg::inverse;
-use crate::{DistributionError, DistributionSettings, Partition};
+use crate::partition::Partition;
+use crate::settings::{DistributionSettings, SINGULARITY_ITERATIONS};
 
 /// Inverse-iteration steps of the singularity estimates (as the general code).
-const ITERATIONS: usize = crate::SINGULARITY_ITERATIONS;
+const ITERATIONS: usize = SINGULARITY_ITERATIONS;
 
 /// f_nr, K_c, f_r and K_sync from J_r and τ_req, with the roles of `partition`, the
 /// threshold of `settings` and the weights We = diag(`we`), Wu = diag(`wu`): f_nr (N),

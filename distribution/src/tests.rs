@@ -1,4 +1,6 @@
 use super::*;
+use crate::bounded::null_space_basis;
+use crate::linalg::MAX_DIM;
 use parakin_generated::Mechanism;
 use parakin_generated::three_platform::{self as robot, ThreePlatform};
 
