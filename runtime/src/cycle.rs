@@ -67,9 +67,8 @@ impl<const N: usize, const A: usize, const R: usize> Default for KernelCycle<N, 
 /// The kernel cycle of mechanism `M` at `state` with `planner`'s roles, singularity
 /// threshold, inertial parameters and weights, into `out`: the kernels by
 /// [`Mechanism::dynamics_cycle`], then f_nr, K_c, f_r and K_sync by the distribution
-/// specialised to the mechanism's sizes
-/// ([`cycle_forces`](parakin_distribution::fixed::cycle_forces): one factorisation of J_nr,
-/// one of J_rᵀ·J_r, explicit inverses of the factors). Allocates nothing.
+/// specialised to the mechanism's sizes ([`cycle_forces`]: one factorisation of J_nr, one of
+/// J_rᵀ·J_r, explicit inverses of the factors). Allocates nothing.
 ///
 /// Errors are the distribution's (a singular J_nr or J_r, a bad weight); `out` is then
 /// partly written.
