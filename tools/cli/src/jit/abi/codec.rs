@@ -1,11 +1,12 @@
 //! The flat little-endian form values cross the interface in ([`super`]), every `f64` by
 //! its bits: written by an [`Encoder`] and read back in the same order by a [`Decoder`];
 //! and the encodings of the values that the interface and its submodules both send, an
-//! actuator's role and the controllers' settings.
+//! actuator's role, the controllers' settings, the strategy and the scenario.
 
 use parakin_kernel::Role;
-use parakin_runtime::{ControlConfig, CoordinationUpdate};
+use parakin_runtime::{ControlConfig, CoordinationUpdate, Strategy};
 use parakin_sim::dense::Matrix;
+use parakin_sim::experiment::Scenario;
 
 /// Writes values in the flat form.
 #[derive(Debug, Default)]
@@ -270,5 +271,63 @@ pub(super) fn get_control(d: &mut Decoder<'_>) -> Result<ControlConfig, String> 
         } else {
             CoordinationUpdate::Integrating
         },
+    })
+}
+
+/// A `&'static str` of `name`: the known one where there is one (a scenario's), else
+/// leaked once per distinct name.
+pub(super) fn static_name(name: String) -> &'static str {
+    use std::sync::Mutex;
+    static NAMES: Mutex<Vec<&'static str>> = Mutex::new(Vec::new());
+    for known in [Scenario::NOMINAL, Scenario::MISMATCH, Scenario::FAULTS] {
+        if known.name == name {
+            return known.name;
+        }
+    }
+    let Ok(mut names) = NAMES.lock() else {
+        return Box::leak(name.into_boxed_str());
+    };
+    if let Some(found) = names.iter().find(|n| **n == name) {
+        return found;
+    }
+    let leaked: &'static str = Box::leak(name.into_boxed_str());
+    names.push(leaked);
+    leaked
+}
+
+pub(super) fn strategy(e: &mut Encoder, s: Strategy) {
+    e.str(s.key());
+}
+
+pub(super) fn get_strategy(d: &mut Decoder<'_>) -> Result<Strategy, String> {
+    let key = d.string()?;
+    Strategy::ALL
+        .into_iter()
+        .find(|s| s.key() == key)
+        .ok_or_else(|| format!("unknown strategy `{key}`"))
+}
+
+pub(super) fn scenario(e: &mut Encoder, s: &Scenario) {
+    let Scenario {
+        name,
+        mass_scale,
+        payload,
+        known_friction,
+        faults,
+    } = *s;
+    e.str(name)
+        .f64(mass_scale)
+        .f64(payload)
+        .bool(known_friction)
+        .bool(faults);
+}
+
+pub(super) fn get_scenario(d: &mut Decoder<'_>) -> Result<Scenario, String> {
+    Ok(Scenario {
+        name: static_name(d.string()?),
+        mass_scale: d.f64()?,
+        payload: d.f64()?,
+        known_friction: d.bool()?,
+        faults: d.bool()?,
     })
 }
