@@ -114,7 +114,8 @@ impl<const A: usize> SensorConfig<A> {
 /// Everything that defines a plant besides its mechanism and initial state.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PlantConfig<const A: usize, const P: usize> {
-    /// Inertial parameters π_plant (see [`scale_masses`], [`add_point_mass`]).
+    /// Inertial parameters π_plant (see [`scale_masses`](super::scale_masses),
+    /// [`add_point_mass`](super::add_point_mass)).
     pub parameters: [f64; P],
     /// Drives (`None`: ideal force source).
     pub drives: [Option<Drive>; A],
