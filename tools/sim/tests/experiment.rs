@@ -3,7 +3,7 @@
 //! test command does.
 
 use parakin_runtime::{ControlConfig, Strategy};
-use parakin_sim::experiment::{RunOptions, Scenario, run_reference};
+use parakin_sim::experiment::{Metrics, RunOptions, Scenario, run_reference};
 use parakin_sim::plant::Integrator;
 
 fn options(end: f64, noise: bool) -> RunOptions {
@@ -157,6 +157,25 @@ fn network_weights_stay_bounded_over_ten_cycles() {
     }
 }
 
+/// The reported figures of one run of `strategy` in `scenario` with `options` (default
+/// control configuration).
+fn metrics(strategy: Strategy, scenario: Scenario, options: &RunOptions) -> Metrics {
+    run_reference(strategy, scenario, ControlConfig::default(), options)
+        .unwrap()
+        .metrics
+}
+
+/// The four reported figures of `a` beside those of `b`: internal force and drive error,
+/// peak and RMS.
+fn paired_figures(a: &Metrics, b: &Metrics) -> [(f64, f64); 4] {
+    [
+        (a.internal_force_error_peak, b.internal_force_error_peak),
+        (a.internal_force_error_rms, b.internal_force_error_rms),
+        (a.drive_error_peak, b.drive_error_peak),
+        (a.drive_error_rms, b.drive_error_rms),
+    ]
+}
+
 /// Runs `strategies` in `scenario` with 10 and 20 RK4 substeps per period and asserts
 /// that each reported figure moves by less than 1 %.
 fn assert_halving_the_step_moves_every_figure_below_one_percent(
@@ -175,18 +194,11 @@ fn assert_halving_the_step_moves_every_figure_below_one_percent(
             substeps: 20,
             ..coarse
         };
-        let run = |o: &RunOptions| {
-            run_reference(strategy, scenario, ControlConfig::default(), o)
-                .unwrap()
-                .metrics
-        };
-        let (a, b) = (run(&coarse), run(&fine));
-        for (x, y) in [
-            (a.internal_force_error_peak, b.internal_force_error_peak),
-            (a.internal_force_error_rms, b.internal_force_error_rms),
-            (a.drive_error_peak, b.drive_error_peak),
-            (a.drive_error_rms, b.drive_error_rms),
-        ] {
+        let (a, b) = (
+            metrics(strategy, scenario, &coarse),
+            metrics(strategy, scenario, &fine),
+        );
+        for (x, y) in paired_figures(&a, &b) {
             assert!(
                 (x - y).abs() < 0.01 * y.abs(),
                 "{} / {}: {x} vs {y}",
@@ -233,18 +245,11 @@ fn the_multirate_default_gives_every_figure_within_half_a_percent_of_rk4() {
     let mut worst = 0.0f64;
     for scenario in [Scenario::NOMINAL, Scenario::MISMATCH] {
         for strategy in Strategy::ALL {
-            let run = |o: &RunOptions| {
-                run_reference(strategy, scenario, ControlConfig::default(), o)
-                    .unwrap()
-                    .metrics
-            };
-            let (a, b) = (run(&default), run(&reference));
-            for (x, y) in [
-                (a.internal_force_error_peak, b.internal_force_error_peak),
-                (a.internal_force_error_rms, b.internal_force_error_rms),
-                (a.drive_error_peak, b.drive_error_peak),
-                (a.drive_error_rms, b.drive_error_rms),
-            ] {
+            let (a, b) = (
+                metrics(strategy, scenario, &default),
+                metrics(strategy, scenario, &reference),
+            );
+            for (x, y) in paired_figures(&a, &b) {
                 let deviation = (x - y).abs() / y.abs();
                 worst = worst.max(deviation);
                 assert!(
