@@ -50,7 +50,7 @@ impl Reference {
     fn new(m: &Mechanism) -> Self {
         let mut g = Graph::new();
         let k = SymbolicKinematics::new(&mut g, m);
-        let d = oracle::natural::Dynamics::new(&mut g, m, &k);
+        let d = oracle::natural::NaturalDynamics::new(&mut g, m, &k);
         let n = m.dof();
         let mut diffs: Vec<Differentiator> = (0..n)
             .map(|i| {

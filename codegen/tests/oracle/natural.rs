@@ -1,6 +1,7 @@
 //! The test oracle: parakin's first derivation of the dynamics (kept verbatim but for the
-//! imports), independent of the recursive one it checks — Lagrange's equations in natural
-//! coordinates, every term by symbolic differentiation.
+//! imports and its type's name, [`NaturalDynamics`]), independent of the recursive one it
+//! checks — Lagrange's equations in natural coordinates, every term by symbolic
+//! differentiation.
 //!
 //! The rigid-body dynamics in the tree coordinates, by Lagrange's equations in natural
 //! coordinates.
@@ -37,7 +38,7 @@ use parakin_model::Mechanism;
 
 /// The symbolic dynamics.
 #[derive(Debug, Clone)]
-pub struct Dynamics {
+pub struct NaturalDynamics {
     /// M(q, π), row-major n×n.
     pub mass_matrix: Vec<Vec<Id>>,
     /// c(q, q̇, π) = C·q̇.
@@ -102,7 +103,7 @@ fn jacobian_and_bias(
     (jac, bias)
 }
 
-impl Dynamics {
+impl NaturalDynamics {
     /// Derives the dynamics of `m` from its kinematics `k`.
     pub fn new(g: &mut Graph, m: &Mechanism, k: &SymbolicKinematics) -> Self {
         let n = m.dof();
