@@ -1,15 +1,15 @@
-//! The JSON rendering of a [`Report`] (`parakin bench --json`): one object with the
+//! The JSON rendering of a [`BenchReport`] (`parakin bench --json`): one object with the
 //! primary figures, each column's, the operation counts, the ratios and the control table.
 
 use super::control::Control;
 use super::plant::PlantFigures;
-use super::report::Report;
+use super::report::BenchReport;
 use super::rows::KernelTimes;
 use parakin_runtime::Strategy;
 use serde_json::{Value, json};
 
 /// The report as one JSON object.
-pub(super) fn report(r: &Report) -> Value {
+pub(super) fn report(r: &BenchReport) -> Value {
     let cycle = &r.kernels.cycle;
     let mut fields: Vec<(&str, Value)> = vec![
         ("mechanism", json!(r.mechanism)),
@@ -57,7 +57,7 @@ pub(super) fn report(r: &Report) -> Value {
 }
 
 /// A column's figures by row key, for the rows above the kernel cycle that have one.
-fn column(r: &Report, figure: impl Fn(&KernelTimes) -> Option<f64>) -> Value {
+fn column(r: &BenchReport, figure: impl Fn(&KernelTimes) -> Option<f64>) -> Value {
     Value::Object(
         r.kernels
             .parts
@@ -68,7 +68,7 @@ fn column(r: &Report, figure: impl Fn(&KernelTimes) -> Option<f64>) -> Value {
 }
 
 /// The operations after CSE by row key, for every row with kernels.
-fn operation_counts(r: &Report) -> Value {
+fn operation_counts(r: &BenchReport) -> Value {
     Value::Object(
         r.kernels
             .rows()
@@ -78,7 +78,7 @@ fn operation_counts(r: &Report) -> Value {
 }
 
 /// The baselines over the compiled kernels, per row and for the kernel cycle.
-fn ratios(r: &Report) -> Value {
+fn ratios(r: &BenchReport) -> Value {
     let cycle = &r.kernels.cycle;
     json!({
         "interpreted_over_generated": column(r, KernelTimes::interpreted_over_generated),
@@ -132,7 +132,7 @@ fn plant(c: &Control, p: &PlantFigures) -> Value {
 }
 
 /// The CasADi baselines against the kernel cycle + J̇_r·q̇, timed in the same run.
-fn casadi(r: &Report) -> Value {
+fn casadi(r: &BenchReport) -> Value {
     let ours = r.kernels.cycle_with_jdot.generated;
     let baselines: serde_json::Map<String, Value> = r
         .casadi

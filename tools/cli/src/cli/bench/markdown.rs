@@ -1,16 +1,16 @@
-//! The Markdown rendering of a [`Report`] (`parakin bench`, the tables of
+//! The Markdown rendering of a [`BenchReport`] (`parakin bench`, the tables of
 //! docs/performance.md): the header saying what was timed, the kernel table, the control
 //! table and the targets.
 
 use super::control::{Control, EXPERIMENT_RUNS, IDENTIFICATION_RUNS, SYNTHESIS_RUNS};
-use super::report::Report;
+use super::report::BenchReport;
 use super::states::STATES;
 use super::timer::CLOCK;
 use super::workspace_slice::WORKSPACE_GRID;
 use std::fmt::{self, Formatter};
 
 /// A report, displayed as Markdown.
-pub(super) struct Markdown<'a>(pub(super) &'a Report);
+pub(super) struct Markdown<'a>(pub(super) &'a BenchReport);
 
 impl fmt::Display for Markdown<'_> {
     fn fmt(&self, f: &mut Formatter<'_>) -> fmt::Result {
@@ -25,7 +25,7 @@ impl fmt::Display for Markdown<'_> {
 }
 
 /// What was timed, where, when and how.
-fn header(r: &Report, f: &mut Formatter<'_>) -> fmt::Result {
+fn header(r: &BenchReport, f: &mut Formatter<'_>) -> fmt::Result {
     let what = if r.compiled {
         "the compiled reference kernels, with the interpreted tapes and nalgebra + finite differences as baselines"
     } else {
@@ -50,7 +50,7 @@ fn header(r: &Report, f: &mut Formatter<'_>) -> fmt::Result {
 }
 
 /// Every row of the kernel table.
-fn kernel_table(r: &Report, f: &mut Formatter<'_>) -> fmt::Result {
+fn kernel_table(r: &BenchReport, f: &mut Formatter<'_>) -> fmt::Result {
     writeln!(
         f,
         "| kernel | ops after CSE | generated | interpreted | nalgebra + FD | interpreted / generated | nalgebra + FD / generated |"
@@ -132,7 +132,7 @@ fn control_table(c: &Control, f: &mut Formatter<'_>) -> fmt::Result {
 }
 
 /// The speed targets, each measured and met or missed.
-fn targets(r: &Report, f: &mut Formatter<'_>) -> fmt::Result {
+fn targets(r: &BenchReport, f: &mut Formatter<'_>) -> fmt::Result {
     let cycle = &r.kernels.cycle;
     writeln!(f, "| target | measured | |")?;
     writeln!(f, "|---|---:|---|")?;

@@ -113,7 +113,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             args.quick,
         )?),
     };
-    let report = report::Report {
+    let report = report::BenchReport {
         mechanism: mechanism.name,
         spec: name,
         compiled,

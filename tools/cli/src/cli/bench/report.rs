@@ -1,5 +1,5 @@
-//! Everything a `parakin bench` run measured, as one value ([`Report`]): what was timed,
-//! the kernel and control tables, the whole-program timings and the machine, which
+//! Everything a `parakin bench` run measured, as one value ([`BenchReport`]): what was
+//! timed, the kernel and control tables, the whole-program timings and the machine, which
 //! [`super::markdown`] and [`super::json`] render.
 
 use super::control::Control;
@@ -9,7 +9,7 @@ use super::timer::Timer;
 
 /// The figures of one run and what they are of.
 #[derive(Debug, Clone)]
-pub(super) struct Report {
+pub(super) struct BenchReport {
     /// The mechanism's name.
     pub(super) mechanism: String,
     /// The spec it was read from, as reported.
@@ -48,7 +48,7 @@ pub(super) struct CasadiFigure {
     pub(super) deviation: f64,
 }
 
-impl Report {
+impl BenchReport {
     /// The figure that stands for a row: the compiled kernels' where they were timed, else
     /// the interpreted tapes'.
     pub(super) fn primary(&self, row: &KernelTimes) -> Option<f64> {
