@@ -45,7 +45,7 @@ use std::path::{Path, PathBuf};
 
 /// Compiles `specs` into `OUT_DIR`, each module named after its mechanism: the shorthand of
 /// [`Builder`] for the common case.
-pub fn compile<P: AsRef<Path>>(specs: &[P]) -> Result<Vec<Compiled>, BuildError> {
+pub fn compile<P: AsRef<Path>>(specs: &[P]) -> Result<Vec<CompiledSpec>, BuildError> {
     specs
         .iter()
         .fold(Builder::new(), |b, p| b.spec(p.as_ref()))
@@ -71,7 +71,7 @@ struct Entry {
 
 /// One compiled spec.
 #[derive(Debug, Clone)]
-pub struct Compiled {
+pub struct CompiledSpec {
     /// The spec file.
     pub spec: PathBuf,
     /// The module name.
@@ -159,7 +159,7 @@ impl Builder {
 
     /// Parses, validates and generates every spec, then writes the modules and the index.
     /// Nothing is written unless every spec succeeds.
-    pub fn compile(self) -> Result<Vec<Compiled>, BuildError> {
+    pub fn compile(self) -> Result<Vec<CompiledSpec>, BuildError> {
         let out_dir = match &self.out_dir {
             Some(dir) => dir.clone(),
             None => std::env::var_os("OUT_DIR")
@@ -196,7 +196,7 @@ impl Builder {
         for (spec, module) in &generated {
             let file = out_dir.join(format!("{}.rs", module.name));
             write_if_changed(&file, &module.source)?;
-            compiled.push(Compiled {
+            compiled.push(CompiledSpec {
                 spec: spec.clone(),
                 module: module.name.clone(),
                 type_name: type_name(&module.name),

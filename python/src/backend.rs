@@ -180,12 +180,12 @@ fn row<const N: usize>(x: &[f64], state: usize) -> [f64; N] {
 
 /// The compiled kernels of `M` (a function pointer marker, so `Send` and `Sync` for any
 /// `M`).
-pub struct Compiled<M, const N: usize, const A: usize, const P: usize, const R: usize>(
+pub struct CompiledKernels<M, const N: usize, const A: usize, const P: usize, const R: usize>(
     core::marker::PhantomData<fn() -> M>,
 );
 
 impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize, const R: usize> Kernels
-    for Compiled<M, N, A, P, R>
+    for CompiledKernels<M, N, A, P, R>
 {
     fn dims(&self) -> Dims {
         Dims {
@@ -322,7 +322,7 @@ impl MechanismVisitor for CompiledVisitor {
     >(
         self,
     ) -> Self::Output {
-        Box::new(Compiled::<M, N, A, P, R>(core::marker::PhantomData))
+        Box::new(CompiledKernels::<M, N, A, P, R>(core::marker::PhantomData))
     }
 }
 

@@ -6,7 +6,7 @@ use nalgebra::DMatrix;
 use parakin_codegen::emit::{generate, spec_hash};
 use parakin_generated::{Mechanism, Role};
 use parakin_model::{REFERENCE_SPEC, REFERENCE_SPEC_NAME};
-use parakin_sim::evaluator::{Compiled, Evaluator, Interpreted, Reference};
+use parakin_sim::evaluator::{CompiledEvaluator, Evaluator, Interpreted, Reference};
 use parakin_tests::{A, N, P, QD_MAX, QDD_MAX, Rng, Robot, three_platform};
 use std::path::{Path, PathBuf};
 
@@ -162,7 +162,7 @@ impl parakin_kernel::MechanismVisitor for AgainstInterpreter {
     ) {
         let interpreted = Interpreted::new(spec(M::SPEC_FILE));
         assert_compiled_equals_interpreted(
-            &Compiled::<M, N, A, P>::default(),
+            &CompiledEvaluator::<M, N, A, P>::default(),
             &interpreted,
             self.0,
         );
@@ -184,7 +184,7 @@ fn specs_compiled_by_another_crate_agree_with_the_interpreter() {
     // parakin-generated; the same check as for the reference robot.
     use parakin_generated::hexapod;
     use parakin_tests::test_mechanisms::{embed_robot, oracle_general, tutorial_pan_tilt};
-    let hexapod_kernels = Compiled::<
+    let hexapod_kernels = CompiledEvaluator::<
         hexapod::Hexapod,
         { hexapod::DOF },
         { hexapod::ACTUATORS },
@@ -195,7 +195,7 @@ fn specs_compiled_by_another_crate_agree_with_the_interpreter() {
         &Interpreted::new(spec("model/specs/hexapod.toml")),
         0x3002,
     );
-    let general = Compiled::<
+    let general = CompiledEvaluator::<
         oracle_general::OracleGeneral,
         { oracle_general::DOF },
         { oracle_general::ACTUATORS },
@@ -206,7 +206,7 @@ fn specs_compiled_by_another_crate_agree_with_the_interpreter() {
         &Interpreted::new(spec("codegen/tests/oracle/general.toml")),
         0x3003,
     );
-    let robot = Compiled::<
+    let robot = CompiledEvaluator::<
         embed_robot::EmbedRobot,
         { embed_robot::DOF },
         { embed_robot::ACTUATORS },
@@ -217,7 +217,7 @@ fn specs_compiled_by_another_crate_agree_with_the_interpreter() {
         &Interpreted::new(spec("examples/embed/robot.toml")),
         0x3004,
     );
-    let pan_tilt = Compiled::<
+    let pan_tilt = CompiledEvaluator::<
         tutorial_pan_tilt::TutorialPanTilt,
         { tutorial_pan_tilt::DOF },
         { tutorial_pan_tilt::ACTUATORS },

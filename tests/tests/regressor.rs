@@ -6,7 +6,7 @@
 
 use nalgebra::DVector;
 use parakin_generated::hexapod;
-use parakin_sim::evaluator::{Compiled, Evaluator, Interpreted, Reference};
+use parakin_sim::evaluator::{CompiledEvaluator, Evaluator, Interpreted, Reference};
 use parakin_tests::test_mechanisms::{embed_robot, oracle_general};
 use parakin_tests::{QD_MAX, QDD_MAX, Rng};
 use std::path::{Path, PathBuf};
@@ -68,7 +68,7 @@ fn regressor_times_parameters_is_the_inverse_dynamics() {
         (Box::new(Reference::default()), reference.clone()),
         (Box::new(Interpreted::new(reference.clone())), reference),
         (
-            Box::new(Compiled::<
+            Box::new(CompiledEvaluator::<
                 hexapod::Hexapod,
                 { hexapod::DOF },
                 { hexapod::ACTUATORS },
@@ -77,7 +77,7 @@ fn regressor_times_parameters_is_the_inverse_dynamics() {
             spec("model/specs/hexapod.toml"),
         ),
         (
-            Box::new(Compiled::<
+            Box::new(CompiledEvaluator::<
                 oracle_general::OracleGeneral,
                 { oracle_general::DOF },
                 { oracle_general::ACTUATORS },
@@ -86,7 +86,7 @@ fn regressor_times_parameters_is_the_inverse_dynamics() {
             spec("codegen/tests/oracle/general.toml"),
         ),
         (
-            Box::new(Compiled::<
+            Box::new(CompiledEvaluator::<
                 embed_robot::EmbedRobot,
                 { embed_robot::DOF },
                 { embed_robot::ACTUATORS },
@@ -116,7 +116,11 @@ impl parakin_kernel::MechanismVisitor for RegressorCheck {
     >(
         self,
     ) -> f64 {
-        worst_error(&Compiled::<M, N, A, P>::default(), &M::RANGES, self.0)
+        worst_error(
+            &CompiledEvaluator::<M, N, A, P>::default(),
+            &M::RANGES,
+            self.0,
+        )
     }
 }
 

@@ -75,11 +75,11 @@ pub trait Evaluator {
 
 /// The compiled kernels of a generated mechanism `K` (`PhantomData<fn() -> K>`: the
 /// kernels are functions, so the evaluator is `Send` and `Sync` for any `K`).
-pub struct Compiled<K, const N: usize, const A: usize, const P: usize>(
+pub struct CompiledEvaluator<K, const N: usize, const A: usize, const P: usize>(
     std::marker::PhantomData<fn() -> K>,
 );
 
-impl<K, const N: usize, const A: usize, const P: usize> Default for Compiled<K, N, A, P> {
+impl<K, const N: usize, const A: usize, const P: usize> Default for CompiledEvaluator<K, N, A, P> {
     fn default() -> Self {
         Self(std::marker::PhantomData)
     }
@@ -94,7 +94,7 @@ fn array<const N: usize>(v: &[f64]) -> [f64; N] {
 }
 
 impl<K: Kernels<N, A, P>, const N: usize, const A: usize, const P: usize> Evaluator
-    for Compiled<K, N, A, P>
+    for CompiledEvaluator<K, N, A, P>
 {
     fn name(&self) -> &str {
         K::NAME
@@ -398,7 +398,7 @@ impl Evaluator for Interpreted {
 }
 
 /// The reference robot's compiled kernels.
-pub type Reference = Compiled<
+pub type Reference = CompiledEvaluator<
     parakin_generated::three_platform::ThreePlatform,
     { parakin_generated::three_platform::DOF },
     { parakin_generated::three_platform::ACTUATORS },

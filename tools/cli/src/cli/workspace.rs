@@ -63,7 +63,7 @@ impl parakin_kernel::MechanismVisitor for CompiledKernels {
     >(
         self,
     ) -> Self::Output {
-        Box::new(parakin_sim::evaluator::Compiled::<M, N, A, P>::default())
+        Box::new(parakin_sim::evaluator::CompiledEvaluator::<M, N, A, P>::default())
     }
 }
 
