@@ -278,7 +278,7 @@ pub enum JointKind {
 /// One elementary motion of a joint: a rotation about or a translation along a unit axis
 /// (in the frame before it) by one coordinate.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Motion {
+pub struct ElementaryMotion {
     /// A rotation (else a translation).
     pub rotation: bool,
     /// The unit axis.
@@ -291,17 +291,17 @@ impl JointKind {
     /// The joint's elementary motions in the order they compose (parent side first): one
     /// for a revolute or prismatic joint, two rotations for a universal joint, three
     /// translations then the rotations x, y, z for a free joint.
-    pub fn motions(&self) -> Vec<Motion> {
+    pub fn motions(&self) -> Vec<ElementaryMotion> {
         self.each_motion().collect()
     }
 
     /// [`JointKind::motions`] one by one, without allocating (the numeric tree kinematics
     /// runs through them at every configuration).
-    pub fn each_motion(&self) -> impl Iterator<Item = Motion> {
+    pub fn each_motion(&self) -> impl Iterator<Item = ElementaryMotion> {
         const X: [f64; 3] = [1.0, 0.0, 0.0];
         const Y: [f64; 3] = [0.0, 1.0, 0.0];
         const Z: [f64; 3] = [0.0, 0.0, 1.0];
-        let motion = |rotation, axis, coordinate| Motion {
+        let motion = |rotation, axis, coordinate| ElementaryMotion {
             rotation,
             axis,
             coordinate,

@@ -23,7 +23,7 @@
 //! assert_eq!(poses[0], parakin_model::tree_kinematics::RigidTransform::IDENTITY);
 //! ```
 
-use crate::mechanism::{Body, Joint, Mechanism, Motion};
+use crate::mechanism::{Body, ElementaryMotion, Joint, Mechanism};
 use std::fmt;
 
 /// A 3×3 matrix by rows.
@@ -155,7 +155,7 @@ fn unit(v: [f64; 3]) -> Option<[f64; 3]> {
     (norm.is_finite() && norm > 1e-12).then(|| [x / norm, y / norm, z / norm])
 }
 
-impl Motion {
+impl ElementaryMotion {
     /// The motion by `value`: the rotation by `value` about the axis, or the translation by
     /// `value` along it (the axis taken as a unit vector).
     #[inline]
@@ -258,7 +258,11 @@ impl std::error::Error for TreeError {}
 
 /// `motion` of `joint` as the kinematics applies it: its axis normalised, its coordinate
 /// one of `dof`.
-fn checked(joint: &Joint, motion: Motion, dof: usize) -> Result<Motion, TreeError> {
+fn checked(
+    joint: &Joint,
+    motion: ElementaryMotion,
+    dof: usize,
+) -> Result<ElementaryMotion, TreeError> {
     let axis = unit(motion.axis).ok_or_else(|| TreeError::NoDirection {
         joint: joint.name.clone(),
         axis: motion.axis,
@@ -270,12 +274,12 @@ fn checked(joint: &Joint, motion: Motion, dof: usize) -> Result<Motion, TreeErro
             of: dof,
         });
     }
-    Ok(Motion { axis, ..motion })
+    Ok(ElementaryMotion { axis, ..motion })
 }
 
 /// The elementary motions of `joint` in the order they compose, as the kinematics applies
 /// them: unit axes, each coordinate one of `dof`.
-pub fn joint_motions(joint: &Joint, dof: usize) -> Result<Vec<Motion>, TreeError> {
+pub fn joint_motions(joint: &Joint, dof: usize) -> Result<Vec<ElementaryMotion>, TreeError> {
     joint
         .kind
         .each_motion()

@@ -29,7 +29,7 @@ use crate::symbolic::linalg::{
     vec3_cross, vec3_scale, vec3_sub,
 };
 use crate::symbolic::{Graph, Id};
-use parakin_model::{Mechanism, Motion};
+use parakin_model::{ElementaryMotion, Mechanism};
 
 /// One elementary step from a frame to its child.
 #[derive(Debug, Clone)]
@@ -231,7 +231,7 @@ impl Frames {
             let mut current = body_frame[joint.parent];
             let mut offset = vec3_const(g, joint.parent_point);
             let mut prismatic = Vec::new();
-            for Motion {
+            for ElementaryMotion {
                 rotation: rotate,
                 axis,
                 coordinate: k,

@@ -7,12 +7,15 @@ use super::options::MjcfOptions;
 use crate::ExportError;
 use nalgebra::{Matrix3, Rotation3, Vector3};
 use parakin_model::tree_kinematics::{RigidTransform, body_poses, joint_motions, joint_pose};
-use parakin_model::{Driven, Joint, Mechanism, Motion};
+use parakin_model::{Driven, ElementaryMotion, Joint, Mechanism};
 use std::collections::HashSet;
 
 /// The elementary motions of `joint`, in the order MuJoCo applies its scalar joints, each
 /// with its coordinate's home value.
-pub(super) fn elements(m: &Mechanism, joint: &Joint) -> Result<Vec<(Motion, f64)>, ExportError> {
+pub(super) fn elements(
+    m: &Mechanism,
+    joint: &Joint,
+) -> Result<Vec<(ElementaryMotion, f64)>, ExportError> {
     // joint_motions checked every coordinate against the mechanism's.
     let home = |c: usize| m.coordinates.get(c).map_or(f64::NAN, |c| c.home);
     Ok(joint_motions(joint, m.dof())?
