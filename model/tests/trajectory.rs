@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use parakin_model::trajectory::{self, DEFAULT_DURATION, Motion};
+use parakin_model::trajectory::{self, CoordinateMotion, DEFAULT_DURATION};
 use parakin_model::{Mechanism, SpecError, Trajectory};
 
 const FILE: &str = "lift.toml";
@@ -95,8 +95,11 @@ fn the_example_file_parses_as_documented() {
     assert_eq!(t.names(), ["beta", "phi", "s", "psi", "theta"]);
     let m = t.motions();
     // φ and ψ are not listed: held at home.
-    assert_eq!((&m[1], &m[3]), (&Motion::Hold(0.0), &Motion::Hold(0.0)));
-    let Motion::Sinusoid(beta) = &m[0] else {
+    assert_eq!(
+        (&m[1], &m[3]),
+        (&CoordinateMotion::Hold(0.0), &CoordinateMotion::Hold(0.0))
+    );
+    let CoordinateMotion::Sinusoid(beta) = &m[0] else {
         panic!("beta: {:?}", m[0])
     };
     // Expressions: pi/60 and its negative, pi/2.
@@ -106,14 +109,14 @@ fn the_example_file_parses_as_documented() {
         (beta.period, beta.phase),
         (8.0, std::f64::consts::FRAC_PI_2)
     );
-    let Motion::Waypoints(s) = &m[2] else {
+    let CoordinateMotion::Waypoints(s) = &m[2] else {
         panic!("s: {:?}", m[2])
     };
     assert_eq!(
         s.points(),
         [(0.0, 0.30), (4.0, 0.32), (8.0, 0.32), (12.0, 0.30)]
     );
-    let Motion::Sinusoid(theta) = &m[4] else {
+    let CoordinateMotion::Sinusoid(theta) = &m[4] else {
         panic!("theta: {:?}", m[4])
     };
     // offset defaults to home, phase to 0.
@@ -251,7 +254,7 @@ fn non_finite_numbers_are_refused() {
 fn expressions_use_the_specs_parameters() {
     let src = "[[coordinate]]\nname = \"theta\"\namplitude = \"a1/10\"\nperiod = \"2*pi\"\n";
     let t = parse(src).expect("parses");
-    let Motion::Sinusoid(s) = &t.motions()[4] else {
+    let CoordinateMotion::Sinusoid(s) = &t.motions()[4] else {
         panic!("{:?}", t.motions()[4])
     };
     let a1 = reference().parameter("a1").expect("a1");
@@ -389,21 +392,23 @@ fn jerk_and_snap(t: &Trajectory) -> (f64, f64) {
     let mut bounds: (f64, f64) = (0.0, 0.0);
     for m in t.motions() {
         let (jerk, snap) = match m {
-            Motion::Hold(_) => (0.0, 0.0),
-            Motion::Sinusoid(s) => {
+            CoordinateMotion::Hold(_) => (0.0, 0.0),
+            CoordinateMotion::Sinusoid(s) => {
                 let omega = std::f64::consts::TAU / s.period;
                 (
                     s.amplitude.abs() * omega.powi(3),
                     s.amplitude.abs() * omega.powi(4),
                 )
             }
-            Motion::Waypoints(w) => w.points().windows(2).fold((0.0, 0.0), |(j, q), p| {
-                let (h, delta) = (p[1].0 - p[0].0, (p[1].1 - p[0].1).abs());
-                (
-                    f64::max(j, 60.0 * delta / h.powi(3)),
-                    f64::max(q, 360.0 * delta / h.powi(4)),
-                )
-            }),
+            CoordinateMotion::Waypoints(w) => {
+                w.points().windows(2).fold((0.0, 0.0), |(j, q), p| {
+                    let (h, delta) = (p[1].0 - p[0].0, (p[1].1 - p[0].1).abs());
+                    (
+                        f64::max(j, 60.0 * delta / h.powi(3)),
+                        f64::max(q, 360.0 * delta / h.powi(4)),
+                    )
+                })
+            }
         };
         bounds = (bounds.0.max(jerk), bounds.1.max(snap));
     }

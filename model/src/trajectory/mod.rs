@@ -65,7 +65,7 @@ mod motion;
 mod parse;
 mod whole;
 
-pub use motion::{Motion, Point, Sinusoid, Waypoints};
+pub use motion::{CoordinateMotion, Point, Sinusoid, Waypoints};
 pub use whole::{DEFAULT_DURATION, DEFAULT_FRACTION, Sample, Trajectory};
 
 use crate::diagnostic::{Diags, Source, SpecError};

@@ -16,7 +16,7 @@ pub struct Point {
 
 /// How one coordinate moves.
 #[derive(Debug, Clone, PartialEq)]
-pub enum Motion {
+pub enum CoordinateMotion {
     /// Stays at this value (the coordinate's home when the trajectory does not list it).
     Hold(f64),
     /// q = offset + amplitude·sin(2π·t/period + phase).
@@ -139,17 +139,17 @@ impl Sinusoid {
     }
 }
 
-impl Motion {
+impl CoordinateMotion {
     /// q, q̇, q̈ at time `t` (s), for any t.
     pub fn at(&self, t: f64) -> Point {
         match self {
-            Motion::Hold(q) => Point {
+            CoordinateMotion::Hold(q) => Point {
                 q: *q,
                 qd: 0.0,
                 qdd: 0.0,
             },
-            Motion::Sinusoid(s) => s.at(t),
-            Motion::Waypoints(w) => w.at(t),
+            CoordinateMotion::Sinusoid(s) => s.at(t),
+            CoordinateMotion::Waypoints(w) => w.at(t),
         }
     }
 
@@ -157,9 +157,11 @@ impl Motion {
     /// sinusoid, the extreme waypoints for waypoints (each quintic segment is monotone).
     pub fn extremes(&self) -> (f64, f64) {
         match self {
-            Motion::Hold(q) => (*q, *q),
-            Motion::Sinusoid(s) => (s.offset - s.amplitude.abs(), s.offset + s.amplitude.abs()),
-            Motion::Waypoints(w) => w
+            CoordinateMotion::Hold(q) => (*q, *q),
+            CoordinateMotion::Sinusoid(s) => {
+                (s.offset - s.amplitude.abs(), s.offset + s.amplitude.abs())
+            }
+            CoordinateMotion::Waypoints(w) => w
                 .points
                 .iter()
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &(_, q)| {
@@ -172,9 +174,9 @@ impl Motion {
     /// none for a held coordinate.
     pub fn natural_duration(&self) -> Option<f64> {
         match self {
-            Motion::Hold(_) => None,
-            Motion::Sinusoid(s) => Some(s.period),
-            Motion::Waypoints(w) => Some(w.last_time()),
+            CoordinateMotion::Hold(_) => None,
+            CoordinateMotion::Sinusoid(s) => Some(s.period),
+            CoordinateMotion::Waypoints(w) => Some(w.last_time()),
         }
     }
 }
@@ -186,7 +188,7 @@ mod tests {
     #[test]
     fn quintic_segments_are_rest_to_rest() {
         let w = Waypoints::new(vec![(1.0, 0.3), (3.0, 0.5), (4.0, 0.2)]).expect("valid");
-        let m = Motion::Waypoints(w);
+        let m = CoordinateMotion::Waypoints(w);
         for (t, q) in [(0.0, 0.3), (1.0, 0.3), (3.0, 0.5), (4.0, 0.2), (9.0, 0.2)] {
             assert_eq!(
                 m.at(t),
@@ -224,7 +226,7 @@ mod tests {
                 period: 4.0,
                 phase,
             };
-            let (lo, hi) = Motion::Sinusoid(s).extremes();
+            let (lo, hi) = CoordinateMotion::Sinusoid(s).extremes();
             let t_hi = s.time_of_extreme(true);
             let t_lo = s.time_of_extreme(false);
             assert!((0.0..4.0).contains(&t_hi) && (0.0..4.0).contains(&t_lo));

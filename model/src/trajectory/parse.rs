@@ -6,7 +6,7 @@ use std::collections::HashMap;
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::motion::{Motion, Sinusoid, Waypoints};
+use super::motion::{CoordinateMotion, Sinusoid, Waypoints};
 use super::whole::{Trajectory, coordinate_names};
 use crate::diagnostic::{Diags, Source, Span};
 use crate::expr;
@@ -95,11 +95,11 @@ impl Resolver<'_, '_, '_> {
             Some(value) => self.positive(value, "duration").map(Some),
         };
 
-        let mut motions: Vec<Motion> = self
+        let mut motions: Vec<CoordinateMotion> = self
             .mechanism
             .coordinates
             .iter()
-            .map(|c| Motion::Hold(c.home))
+            .map(|c| CoordinateMotion::Hold(c.home))
             .collect();
         let mut listed: HashMap<usize, Span> = HashMap::new();
         let mut ok = true;
@@ -123,7 +123,7 @@ impl Resolver<'_, '_, '_> {
             None => {
                 let natural = motions
                     .iter()
-                    .filter_map(Motion::natural_duration)
+                    .filter_map(CoordinateMotion::natural_duration)
                     .fold(0.0, f64::max);
                 if !(natural > 0.0) && ok {
                     let at = section.map_or(0..0, |s| s.span());
@@ -177,7 +177,11 @@ impl Resolver<'_, '_, '_> {
     }
 
     /// The motion of one entry, checked against its coordinate's range where known.
-    fn motion(&mut self, entry: &RawCoordinate, coordinate: Option<&Coordinate>) -> Option<Motion> {
+    fn motion(
+        &mut self,
+        entry: &RawCoordinate,
+        coordinate: Option<&Coordinate>,
+    ) -> Option<CoordinateMotion> {
         let name = entry.name.get_ref();
         let sinusoid_fields = [
             ("amplitude", &entry.amplitude),
@@ -203,9 +207,11 @@ impl Resolver<'_, '_, '_> {
                 if clash {
                     return None;
                 }
-                waypoints.map(Motion::Waypoints)
+                waypoints.map(CoordinateMotion::Waypoints)
             }
-            None => self.sinusoid(entry, coordinate).map(Motion::Sinusoid),
+            None => self
+                .sinusoid(entry, coordinate)
+                .map(CoordinateMotion::Sinusoid),
         }
     }
 
@@ -255,7 +261,7 @@ impl Resolver<'_, '_, '_> {
             phase: phase?,
         };
         let coordinate = coordinate?;
-        let (lo, hi) = Motion::Sinusoid(sinusoid).extremes();
+        let (lo, hi) = CoordinateMotion::Sinusoid(sinusoid).extremes();
         let [min, max] = coordinate.range;
         let (bad, reached, highest) = if hi > max {
             (true, hi, true)

@@ -3,7 +3,7 @@
 //! parser (`parse`) builds it, and the parse and load of `super` return it; it knows
 //! neither.
 
-use super::motion::{Motion, Point, Sinusoid};
+use super::motion::{CoordinateMotion, Point, Sinusoid};
 use crate::mechanism::Mechanism;
 
 /// The length of the default trajectory's cycle, s.
@@ -17,7 +17,7 @@ pub const DEFAULT_FRACTION: f64 = 0.5;
 pub struct Trajectory {
     pub(super) duration: f64,
     pub(super) names: Vec<String>,
-    pub(super) motions: Vec<Motion>,
+    pub(super) motions: Vec<CoordinateMotion>,
 }
 
 /// q, q̇ and q̈ of every coordinate at one time.
@@ -41,7 +41,7 @@ impl Trajectory {
             .enumerate()
             .map(|(i, c)| {
                 let room = (c.home - c.range[0]).min(c.range[1] - c.home).max(0.0);
-                Motion::Sinusoid(Sinusoid {
+                CoordinateMotion::Sinusoid(Sinusoid {
                     offset: c.home,
                     amplitude: DEFAULT_FRACTION * room,
                     period: DEFAULT_DURATION / (i + 1) as f64,
@@ -64,7 +64,7 @@ impl Trajectory {
             motions: mechanism
                 .coordinates
                 .iter()
-                .map(|c| Motion::Hold(c.home))
+                .map(|c| CoordinateMotion::Hold(c.home))
                 .collect(),
         }
     }
@@ -85,7 +85,7 @@ impl Trajectory {
     }
 
     /// The motion of each coordinate, in the order of q.
-    pub fn motions(&self) -> &[Motion] {
+    pub fn motions(&self) -> &[CoordinateMotion] {
         &self.motions
     }
 
