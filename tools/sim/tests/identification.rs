@@ -8,8 +8,8 @@ use parakin_runtime::DriveSet;
 use parakin_sim::experiment::Scenario;
 use parakin_sim::identification::excitation::{self, motor_motion};
 use parakin_sim::identification::{
-    IdentificationError, Motion, Options, column_values, full_parameters, identify, regression,
-    report, signal, truth,
+    EstimatedMotion, IdentificationError, Options, column_values, full_parameters, identify,
+    regression, report, signal, truth,
 };
 use parakin_sim::trajectory::Trajectory;
 
@@ -29,7 +29,7 @@ fn exact_data_recover_the_base_parameters() {
         excitation::design::<Robot, N, A, P>(&layout, &drives, &options.excitation, v_c).unwrap();
     let truth = truth::<Robot, N, A, P>(&Scenario::MISMATCH).unwrap();
     let kf = drives.torque_per_force();
-    let mut motion = Motion {
+    let mut motion = EstimatedMotion {
         cutoff: options.cutoff,
         times: Vec::new(),
         states: Vec::new(),
@@ -214,7 +214,7 @@ fn data_that_do_not_fit_are_errors() {
         .trajectory
         .sample(0.3);
     let (v, a) = motor_motion::<Robot, N, A, P>(&s, &drives);
-    let motion = Motion {
+    let motion = EstimatedMotion {
         cutoff: options.cutoff,
         times: vec![0.0, 0.01],
         states: vec![s; 2],

@@ -3,7 +3,7 @@
 //! the column values of a model ([`column_values`], [`full_parameters`]), the drive forces
 //! it predicts and its prediction error on a motion ([`prediction_error`]).
 
-use super::motion::{Instant, Motion};
+use super::motion::{EstimatedMotion, Instant};
 use super::options::Options;
 use super::regression::{self, ColumnLayout, Fit};
 use crate::dense::{self, Matrix};
@@ -55,7 +55,7 @@ fn transposed_times<const N: usize, const A: usize>(
 /// The joint-space problem over `motion`: all columns of the layout (rows N per instant)
 /// and the right-hand side J_rᵀ·f.
 fn joint_problem<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
-    motion: &Motion<N, A>,
+    motion: &EstimatedMotion<N, A>,
     layout: &ColumnLayout,
     drives: &DriveSet<A>,
 ) -> Result<(Vec<Vec<f64>>, Vec<f64>), IdentificationError> {
@@ -71,7 +71,7 @@ fn joint_problem<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P:
 
 /// The motor-equation problem of force drive `i`: rows φ_i, right-hand side τm − K_f·f.
 fn motor_problem<const N: usize, const A: usize>(
-    motion: &Motion<N, A>,
+    motion: &EstimatedMotion<N, A>,
     i: usize,
     drives: &DriveSet<A>,
 ) -> Result<(Vec<Vec<f64>>, Vec<f64>), IdentificationError> {
@@ -184,7 +184,7 @@ fn with_prior_rows(
 /// Solves the identification over `motion` (see the module doc), with the spec's base
 /// parameters `prior` as the prior of [`Options::prior_relative`].
 pub fn identify<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
-    motion: &Motion<N, A>,
+    motion: &EstimatedMotion<N, A>,
     layout: &ColumnLayout,
     drives: &DriveSet<A>,
     prior: &[f64],
@@ -300,7 +300,7 @@ pub fn predicted_drive_forces<
     const A: usize,
     const P: usize,
 >(
-    motion: &Motion<N, A>,
+    motion: &EstimatedMotion<N, A>,
     layout: &ColumnLayout,
     drives: &DriveSet<A>,
     theta: &[f64],
@@ -366,7 +366,7 @@ pub struct PredictionError {
 /// layout) and force-drive values `force_drive` ((J_m, B_m, F_c) per force drive) on
 /// `motion`.
 pub fn prediction_error<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
-    motion: &Motion<N, A>,
+    motion: &EstimatedMotion<N, A>,
     layout: &ColumnLayout,
     drives: &DriveSet<A>,
     theta: &[f64],

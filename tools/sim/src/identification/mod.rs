@@ -59,7 +59,7 @@ pub use estimate::{
 };
 pub use excitation::{Excitation, ExcitationOptions, FourierTrajectory};
 pub use model::{PlantIdentification, identified_model, identify_plant};
-pub use motion::{Motion, cutoff, estimate_motion};
+pub use motion::{EstimatedMotion, cutoff, estimate_motion};
 pub use options::Options;
 pub use recording::{Record, Truth, record, truth};
 pub use regression::{ColumnLayout, Fit};

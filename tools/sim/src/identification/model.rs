@@ -4,7 +4,7 @@
 use super::consistency::{self, Consistency, consistent_parameters};
 use super::estimate::{Identified, column_values, identify};
 use super::excitation::{self, Excitation};
-use super::motion::{Motion, estimate_motion};
+use super::motion::{EstimatedMotion, estimate_motion};
 use super::options::Options;
 use super::recording::record;
 use super::regression::{self, ColumnLayout};
@@ -31,7 +31,7 @@ pub struct PlantIdentification<const N: usize, const A: usize> {
     /// the rigid rows reproduce only in part.
     pub saturated_samples: usize,
     /// The estimated motion the solve used.
-    pub motion: Motion<N, A>,
+    pub motion: EstimatedMotion<N, A>,
     /// The fits.
     pub identified: Identified,
     /// The spec's column values (π, then the position drives' friction columns).

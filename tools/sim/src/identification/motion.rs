@@ -1,6 +1,6 @@
 //! Step 3 of the identification: the motion from a record ([`estimate_motion`] →
-//! [`Motion`]): q from the drive positions by Gauss–Newton on L(q), then q, q̇, q̈, the
-//! motor velocities and accelerations, the forces and the commands through one
+//! [`EstimatedMotion`]): q from the drive positions by Gauss–Newton on L(q), then q, q̇,
+//! q̈, the motor velocities and accelerations, the forces and the commands through one
 //! zero-phase Fourier low-pass ([`super::signal`]) of the [`cutoff`] the data need.
 
 use super::options::Options;
@@ -14,7 +14,7 @@ use parakin_runtime::{DriveModel, DriveSet, Measurement};
 
 /// The estimated motion and signals at the regression instants.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Motion<const N: usize, const A: usize> {
+pub struct EstimatedMotion<const N: usize, const A: usize> {
     /// The cut-off of the low-pass the signals went through, Hz ([`cutoff`]).
     pub cutoff: f64,
     /// The instants, s.
@@ -172,7 +172,7 @@ pub fn estimate_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, co
     drives: &DriveSet<A>,
     guess: &[f64; N],
     options: &Options,
-) -> Result<Motion<N, A>, IdentificationError> {
+) -> Result<EstimatedMotion<N, A>, IdentificationError> {
     let n = record.measurements.len();
     let deflections = deflections::<M, N, A, P>(record, drives, options.coulomb_velocity);
     let mut q = *guess;
@@ -229,7 +229,7 @@ pub fn estimate_motion<M: Mechanism<N, A, P>, const N: usize, const A: usize, co
     let coulomb = measurements
         .map(|m| regression::coulomb_column(&motor_velocity(m), options.coulomb_velocity));
     let c_series = low_pass.project(&channels(coulomb), -0.5, "the Coulomb columns")?;
-    let mut motion = Motion {
+    let mut motion = EstimatedMotion {
         cutoff,
         times: Vec::new(),
         states: Vec::new(),
@@ -301,7 +301,7 @@ fn evaluate<const C: usize>(low_pass: &LowPass, series: &[FourierSeries], t: f64
     out
 }
 
-/// One instant of a [`Motion`].
+/// One instant of an [`EstimatedMotion`].
 pub(super) struct Instant<'a, const N: usize, const A: usize> {
     pub(super) state: &'a State<N>,
     pub(super) motor_velocity: &'a [f64; A],
@@ -311,7 +311,7 @@ pub(super) struct Instant<'a, const N: usize, const A: usize> {
     pub(super) coulomb: &'a [f64; A],
 }
 
-impl<const N: usize, const A: usize> Motion<N, A> {
+impl<const N: usize, const A: usize> EstimatedMotion<N, A> {
     /// Its instants in order, or an error if a series is not as long as `times`.
     pub(super) fn instants(
         &self,

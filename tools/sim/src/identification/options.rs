@@ -37,11 +37,11 @@ pub struct Options {
     pub layout_states: usize,
     /// Instants at which any drive's motor turns slower than this (rad/s) are left out
     /// (0, the default: keep every instant). The Coulomb column is the low-passed tanh of
-    /// the sampled velocity ([`Motion::coulomb`](super::Motion::coulomb)), so a reversal
-    /// needs no special care; an absolute threshold, 3 rad/s before, left out 95 % of the
-    /// instants of a geared machine (its motors turn slowly through the gear, and any one
-    /// of them reversing excluded the instant), and the reference robot's figures are the
-    /// same without it.
+    /// the sampled velocity ([`EstimatedMotion::coulomb`](super::EstimatedMotion::coulomb)),
+    /// so a reversal needs no special care; an absolute threshold, 3 rad/s before, left out
+    /// 95 % of the instants of a geared machine (its motors turn slowly through the gear,
+    /// and any one of them reversing excluded the instant), and the reference robot's
+    /// figures are the same without it.
     pub reversal_velocity: f64,
     /// ρ of the spec's values as the identification's prior: each base parameter's
     /// standard deviation a priori as a fraction of its spec value (1: the spec knows each

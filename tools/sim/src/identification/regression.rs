@@ -161,7 +161,7 @@ pub(super) fn value(
 /// q̈), then J_r,iᵀ/K_f,i·φ_i per friction drive, φ_i = (θ̈m, θ̇m, c) from the motor
 /// acceleration and velocity of drive i and its Coulomb column c (tanh(θ̇m/v_c) along a
 /// planned motion, its low-passed measured value along a recorded one, see
-/// [`super::Motion::coulomb`]).
+/// [`super::EstimatedMotion::coulomb`]).
 pub fn joint_rows<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
     s: &State<N>,
     motor_velocity: &[f64; A],

@@ -26,7 +26,7 @@ pub struct ForceComparison {
 
 impl ForceComparison {
     fn new<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
-        motion: &Motion<N, A>,
+        motion: &EstimatedMotion<N, A>,
         layout: &ColumnLayout,
         drives: &DriveSet<A>,
         identified: &[f64],
@@ -176,7 +176,7 @@ pub struct Report {
 
 /// The sensors' σ in the rows of `motion` ([`Report::noise_sigma`]).
 fn noise_sigma<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize>(
-    motion: &Motion<N, A>,
+    motion: &EstimatedMotion<N, A>,
 ) -> Result<f64, IdentificationError> {
     let sensors = Plant::<M, N, A, P>::default_config().sensors;
     let sigma: [f64; A] = core::array::from_fn(|i| match M::ROLES.get(i) {
