@@ -44,7 +44,7 @@ pub use diagnostic::{Diagnostic, SpecError};
 pub use limits::{MAX_ACTUATORS, MAX_COORDINATES, MAX_LIMBS, MAX_SPEC_BYTES};
 pub use mechanism::*;
 pub use text::spec_text;
-pub use trajectory::Trajectory;
+pub use trajectory::TrajectoryDescription;
 
 use diagnostic::{Diags, Source};
 use text::check_text;

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use parakin_model::trajectory::{self, CoordinateMotion, DEFAULT_DURATION};
-use parakin_model::{Mechanism, SpecError, Trajectory};
+use parakin_model::{Mechanism, SpecError, TrajectoryDescription};
 
 const FILE: &str = "lift.toml";
 
@@ -46,7 +46,7 @@ fn every_spec() -> Vec<(PathBuf, Mechanism)> {
         .collect()
 }
 
-fn parse(src: &str) -> Result<Trajectory, SpecError> {
+fn parse(src: &str) -> Result<TrajectoryDescription, SpecError> {
     trajectory::parse(src, FILE, &reference())
 }
 
@@ -141,7 +141,7 @@ fn the_duration_defaults_to_the_longest_motion() {
     let still = parse("[trajectory]\nduration = 3\n").expect("parses");
     assert_eq!(still.duration(), 3.0);
     assert_eq!(still.sample(1.0).q, reference().home());
-    assert_eq!(still, Trajectory::at_home(&reference(), 3.0));
+    assert_eq!(still, TrajectoryDescription::at_home(&reference(), 3.0));
 }
 
 // ---- located errors ---------------------------------------------------------------------
@@ -388,7 +388,7 @@ const TIMES: [f64; 14] = [
 
 /// Bounds on |q⃛| and |q⁗| over a trajectory: A·ω³ and A·ω⁴ for a sinusoid,
 /// 60·|Δq|/h³ and 360·|Δq|/h⁴ for a quintic segment of duration h (|s‴| ≤ 60, |s⁗| ≤ 360).
-fn jerk_and_snap(t: &Trajectory) -> (f64, f64) {
+fn jerk_and_snap(t: &TrajectoryDescription) -> (f64, f64) {
     let mut bounds: (f64, f64) = (0.0, 0.0);
     for m in t.motions() {
         let (jerk, snap) = match m {
@@ -421,7 +421,7 @@ fn jerk_and_snap(t: &Trajectory) -> (f64, f64) {
 /// 1e-8 + h·J/2 + h²·S/6 — the jerk of a quintic jumps at a waypoint (by up to 2J), where
 /// the central difference of q̇ is off by up to h·J/2, and elsewhere by h²/6·|q⁗|.
 #[track_caller]
-fn assert_exact_derivatives(t: &Trajectory, what: &str) {
+fn assert_exact_derivatives(t: &TrajectoryDescription, what: &str) {
     let h = 1e-5;
     let (jerk, snap) = jerk_and_snap(t);
     let tolerance_qd = 1e-10 + h * h * jerk / 6.0;
@@ -458,7 +458,10 @@ fn derivatives_are_exact() {
                [[coordinate]]\nname = \"beta\"\namplitude = 0.15\nperiod = 1.3\nphase = 2.2\n";
     assert_exact_derivatives(&parse(src).expect("parses"), "fast");
     for (path, m) in every_spec() {
-        assert_exact_derivatives(&Trajectory::default_for(&m), &path.display().to_string());
+        assert_exact_derivatives(
+            &TrajectoryDescription::default_for(&m),
+            &path.display().to_string(),
+        );
     }
 }
 
@@ -505,7 +508,7 @@ fn the_default_trajectory_stays_inside_the_ranges_of_every_spec() {
     assert!(specs.len() >= 4, "{} specs", specs.len());
     for (path, m) in specs {
         let name = path.display().to_string();
-        let t = Trajectory::default_for(&m);
+        let t = TrajectoryDescription::default_for(&m);
         assert_eq!(t.dof(), m.dof(), "{name}");
         assert_eq!(t.duration(), DEFAULT_DURATION, "{name}");
         assert!(
@@ -559,7 +562,7 @@ fn the_default_trajectory_stays_inside_the_ranges_of_every_spec() {
 fn a_home_on_a_range_bound_stays_home() {
     let mut m = reference();
     m.coordinates[0].home = m.coordinates[0].range[1];
-    let t = Trajectory::default_for(&m);
+    let t = TrajectoryDescription::default_for(&m);
     assert!(t.range_violations(&m).is_empty());
     for k in 0..=16 {
         assert_eq!(t.sample(k as f64).q[0], m.coordinates[0].home);

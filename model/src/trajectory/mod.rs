@@ -45,8 +45,8 @@
 //!
 //! # The default trajectory
 //!
-//! [`Trajectory::default_for`] moves every coordinate, so that any spec has a trajectory:
-//! coordinate i (0-based, in the order of q) follows
+//! [`TrajectoryDescription::default_for`] moves every coordinate, so that any spec has a
+//! trajectory: coordinate i (0-based, in the order of q) follows
 //!
 //! ```text
 //!     q_i(t) = home_i + a_i·sin(2π·(i + 1)·t / 16 s),   a_i = ½·min(home_i − min_i, max_i − home_i),
@@ -66,7 +66,7 @@ mod parse;
 mod whole;
 
 pub use motion::{CoordinateMotion, Point, Sinusoid, Waypoints};
-pub use whole::{DEFAULT_DURATION, DEFAULT_FRACTION, Sample, Trajectory};
+pub use whole::{DEFAULT_DURATION, DEFAULT_FRACTION, Sample, TrajectoryDescription};
 
 use crate::diagnostic::{Diags, Source, SpecError};
 use crate::mechanism::Mechanism;
@@ -78,7 +78,7 @@ pub fn parse(
     source: &str,
     file_name: &str,
     mechanism: &Mechanism,
-) -> Result<Trajectory, SpecError> {
+) -> Result<TrajectoryDescription, SpecError> {
     let src = Source::new(source, file_name);
     check_text(&src)?;
     let mut diags = Diags::default();
@@ -90,7 +90,10 @@ pub fn parse(
 
 /// Reads and parses a trajectory file for `mechanism`; an unreadable file is a
 /// [`SpecError`] naming the path.
-pub fn load(path: &std::path::Path, mechanism: &Mechanism) -> Result<Trajectory, SpecError> {
+pub fn load(
+    path: &std::path::Path,
+    mechanism: &Mechanism,
+) -> Result<TrajectoryDescription, SpecError> {
     let bytes =
         std::fs::read(path).map_err(|e| SpecError::unreadable_file(path, "trajectory", &e))?;
     let name = path.display().to_string();

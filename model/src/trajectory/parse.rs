@@ -7,7 +7,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::motion::{CoordinateMotion, Sinusoid, Waypoints};
-use super::whole::{Trajectory, coordinate_names};
+use super::whole::{TrajectoryDescription, coordinate_names};
 use crate::diagnostic::{Diags, Source, Span};
 use crate::expr;
 use crate::mechanism::{Coordinate, Mechanism};
@@ -60,7 +60,7 @@ pub(super) fn resolve(
     raw: &RawTrajectory,
     source: &Source,
     mechanism: &Mechanism,
-) -> Result<Trajectory, Diags> {
+) -> Result<TrajectoryDescription, Diags> {
     let mut r = Resolver {
         source,
         mechanism,
@@ -88,7 +88,7 @@ struct Resolver<'s, 't, 'm> {
 }
 
 impl Resolver<'_, '_, '_> {
-    fn trajectory(&mut self, raw: &RawTrajectory) -> Option<Trajectory> {
+    fn trajectory(&mut self, raw: &RawTrajectory) -> Option<TrajectoryDescription> {
         let section = raw.trajectory.as_ref();
         let duration = match section.and_then(|s| s.get_ref().duration.as_ref()) {
             None => Some(None),
@@ -137,7 +137,7 @@ impl Resolver<'_, '_, '_> {
                 natural
             }
         };
-        ok.then(|| Trajectory {
+        ok.then(|| TrajectoryDescription {
             duration,
             names: coordinate_names(self.mechanism),
             motions,

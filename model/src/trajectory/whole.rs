@@ -1,7 +1,7 @@
-//! The trajectory itself ([`Trajectory`]): the motion of every coordinate of a mechanism,
-//! in the order of q, and its samples; the default one of any mechanism. The description's
-//! parser (`parse`) builds it, and the parse and load of `super` return it; it knows
-//! neither.
+//! The trajectory itself ([`TrajectoryDescription`]): the motion of every coordinate of a
+//! mechanism, in the order of q, and its samples; the default one of any mechanism. The
+//! description's parser (`parse`) builds it, and the parse and load of `super` return it;
+//! it knows neither.
 
 use super::motion::{CoordinateMotion, Point, Sinusoid};
 use crate::mechanism::Mechanism;
@@ -14,7 +14,7 @@ pub const DEFAULT_FRACTION: f64 = 0.5;
 
 /// A trajectory in every coordinate of a mechanism, in the order of q.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Trajectory {
+pub struct TrajectoryDescription {
     pub(super) duration: f64,
     pub(super) names: Vec<String>,
     pub(super) motions: Vec<CoordinateMotion>,
@@ -31,10 +31,10 @@ pub struct Sample {
     pub qdd: Vec<f64>,
 }
 
-impl Trajectory {
+impl TrajectoryDescription {
     /// The default trajectory of `mechanism` (see the [module documentation](super)): every
     /// coordinate a sinusoid about home of a distinct frequency, within its range.
-    pub fn default_for(mechanism: &Mechanism) -> Trajectory {
+    pub fn default_for(mechanism: &Mechanism) -> TrajectoryDescription {
         let motions = mechanism
             .coordinates
             .iter()
@@ -49,7 +49,7 @@ impl Trajectory {
                 })
             })
             .collect();
-        Trajectory {
+        TrajectoryDescription {
             duration: DEFAULT_DURATION,
             names: coordinate_names(mechanism),
             motions,
@@ -57,8 +57,8 @@ impl Trajectory {
     }
 
     /// Every coordinate held at home for `duration` seconds.
-    pub fn at_home(mechanism: &Mechanism, duration: f64) -> Trajectory {
-        Trajectory {
+    pub fn at_home(mechanism: &Mechanism, duration: f64) -> TrajectoryDescription {
+        TrajectoryDescription {
             duration,
             names: coordinate_names(mechanism),
             motions: mechanism

@@ -2,7 +2,7 @@
 //! its refusals; other specs along their default trajectory, trajectory files, and the
 //! errors of either.
 
-use parakin_model::{Mechanism, Trajectory};
+use parakin_model::{Mechanism, TrajectoryDescription};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -258,7 +258,7 @@ fn expect_table(out: &Output) -> (String, Vec<Vec<f64>>) {
 /// The q columns of every row are the trajectory's q at the row's t, exactly (the CSV
 /// prints shortest round-trip floats).
 #[track_caller]
-fn assert_follows(rows: &[Vec<f64>], trajectory: &Trajectory) {
+fn assert_follows(rows: &[Vec<f64>], trajectory: &TrajectoryDescription) {
     let n = trajectory.dof();
     for row in rows {
         assert_eq!(
@@ -283,7 +283,7 @@ fn the_embed_example_swings_along_its_default_trajectory() {
          f_r1_leg1,f_r2_leg2,f_r3_leg3,f_r4_leg4"
     );
     assert_eq!(rows.len(), 17);
-    assert_follows(&rows, &Trajectory::default_for(&mechanism));
+    assert_follows(&rows, &TrajectoryDescription::default_for(&mechanism));
     // Starts at home, every coordinate moves, and one whole cycle returns to the start.
     assert_eq!(&rows[0][1..4], &mechanism.home()[..]);
     for c in 1..4 {
@@ -308,7 +308,7 @@ fn a_spec_with_other_coordinates_gets_the_default_trajectory() {
     let (header, rows) = expect_table(&out);
     assert_eq!(header.split(',').count(), 1 + 2 * (6 + 7));
     assert_eq!(rows.len(), 9);
-    assert_follows(&rows, &Trajectory::default_for(&mechanism));
+    assert_follows(&rows, &TrajectoryDescription::default_for(&mechanism));
 }
 
 #[test]

@@ -6,15 +6,15 @@
 //!
 //! [`DescribedTrajectory`] is a trajectory description of `parakin_model::trajectory` (a
 //! TOML file, or the default trajectory of any spec) at the compile-time size of a generated
-//! mechanism; interpreted specs sample the description itself (`Trajectory::sample` there,
-//! run-time sized).
+//! mechanism; interpreted specs sample the description itself
+//! (`TrajectoryDescription::sample`, run-time sized).
 
 use core::f64::consts::PI;
 
 pub use parakin_runtime::State;
 
 #[cfg(feature = "host")]
-use parakin_model::trajectory::Trajectory as Description;
+use parakin_model::trajectory::TrajectoryDescription;
 
 /// A trajectory in the N generalised coordinates, defined at every time.
 pub trait Trajectory<const N: usize> {
@@ -107,7 +107,7 @@ impl Trajectory<5> for SwingTrajectory {
 #[cfg(feature = "host")]
 #[derive(Debug, Clone, PartialEq)]
 pub struct DescribedTrajectory<const N: usize> {
-    description: Description,
+    description: TrajectoryDescription,
 }
 
 /// A description whose number of coordinates is not the mechanism's.
@@ -134,7 +134,7 @@ impl std::error::Error for DofMismatch {}
 #[cfg(feature = "host")]
 impl<const N: usize> DescribedTrajectory<N> {
     /// The description, when it has `N` coordinates.
-    pub fn new(description: Description) -> Result<Self, DofMismatch> {
+    pub fn new(description: TrajectoryDescription) -> Result<Self, DofMismatch> {
         if description.dof() == N {
             Ok(Self { description })
         } else {
@@ -146,7 +146,7 @@ impl<const N: usize> DescribedTrajectory<N> {
     }
 
     /// The description.
-    pub fn description(&self) -> &Description {
+    pub fn description(&self) -> &TrajectoryDescription {
         &self.description
     }
 }
@@ -291,7 +291,7 @@ mod tests {
     #[test]
     fn a_described_trajectory_samples_its_description() {
         let reference = parakin_model::reference();
-        let description = Description::default_for(&reference);
+        let description = TrajectoryDescription::default_for(&reference);
         let fixed = DescribedTrajectory::<5>::new(description.clone()).expect("5 coordinates");
         for t in TIMES {
             let (a, b) = (fixed.sample(t), description.sample(t));

@@ -3,7 +3,7 @@
 
 use super::shared::CliError;
 use parakin_model::trajectory::{self, Sample};
-use parakin_model::{Mechanism, Trajectory as Description};
+use parakin_model::{Mechanism, TrajectoryDescription};
 use parakin_sim::trajectory::{SwingTrajectory, Trajectory};
 use std::path::Path;
 
@@ -18,7 +18,7 @@ pub enum Desired {
     /// A trajectory description, with what to call it.
     Described {
         /// The trajectory.
-        trajectory: Description,
+        trajectory: TrajectoryDescription,
         /// `the default trajectory` or `trajectory FILE`.
         label: String,
     },
@@ -43,7 +43,7 @@ impl Desired {
             return Ok(Desired::Swing(SwingTrajectory::default()));
         }
         Ok(Desired::Described {
-            trajectory: Description::default_for(mechanism),
+            trajectory: TrajectoryDescription::default_for(mechanism),
             label: "the default trajectory".to_string(),
         })
     }
@@ -107,7 +107,7 @@ mod tests {
         let Ok(Desired::Described { trajectory, label }) = Desired::choose(&renamed, None) else {
             panic!("not the default trajectory");
         };
-        assert_eq!(trajectory, Description::default_for(&renamed));
+        assert_eq!(trajectory, TrajectoryDescription::default_for(&renamed));
         assert_eq!(label, "the default trajectory");
     }
 }

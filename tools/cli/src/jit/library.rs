@@ -36,9 +36,9 @@ impl Sampler for SwingTrajectory {
     }
 }
 
-impl Sampler for parakin_model::trajectory::Trajectory {
+impl Sampler for parakin_model::trajectory::TrajectoryDescription {
     fn dof(&self) -> usize {
-        parakin_model::trajectory::Trajectory::dof(self)
+        parakin_model::trajectory::TrajectoryDescription::dof(self)
     }
     fn sample_into(&self, t: f64, q: &mut [f64], qd: &mut [f64], qdd: &mut [f64]) {
         let s = self.sample(t);
