@@ -6,8 +6,8 @@ use std::collections::HashMap;
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::motion::{Motion, Sinusoid, Waypoints};
-use super::whole::{Trajectory, coordinate_names};
+use super::motion::{CoordinateMotion, Sinusoid, Waypoints};
+use super::whole::{TrajectoryDescription, coordinate_names};
 use crate::diagnostic::{Diags, Source, Span};
 use crate::expr;
 use crate::mechanism::{Coordinate, Mechanism};
@@ -60,7 +60,7 @@ pub(super) fn resolve(
     raw: &RawTrajectory,
     source: &Source,
     mechanism: &Mechanism,
-) -> Result<Trajectory, Diags> {
+) -> Result<TrajectoryDescription, Diags> {
     let mut r = Resolver {
         source,
         mechanism,
@@ -88,18 +88,18 @@ struct Resolver<'s, 't, 'm> {
 }
 
 impl Resolver<'_, '_, '_> {
-    fn trajectory(&mut self, raw: &RawTrajectory) -> Option<Trajectory> {
+    fn trajectory(&mut self, raw: &RawTrajectory) -> Option<TrajectoryDescription> {
         let section = raw.trajectory.as_ref();
         let duration = match section.and_then(|s| s.get_ref().duration.as_ref()) {
             None => Some(None),
             Some(value) => self.positive(value, "duration").map(Some),
         };
 
-        let mut motions: Vec<Motion> = self
+        let mut motions: Vec<CoordinateMotion> = self
             .mechanism
             .coordinates
             .iter()
-            .map(|c| Motion::Hold(c.home))
+            .map(|c| CoordinateMotion::Hold(c.home))
             .collect();
         let mut listed: HashMap<usize, Span> = HashMap::new();
         let mut ok = true;
@@ -123,7 +123,7 @@ impl Resolver<'_, '_, '_> {
             None => {
                 let natural = motions
                     .iter()
-                    .filter_map(Motion::natural_duration)
+                    .filter_map(CoordinateMotion::natural_duration)
                     .fold(0.0, f64::max);
                 if !(natural > 0.0) && ok {
                     let at = section.map_or(0..0, |s| s.span());
@@ -137,7 +137,7 @@ impl Resolver<'_, '_, '_> {
                 natural
             }
         };
-        ok.then(|| Trajectory {
+        ok.then(|| TrajectoryDescription {
             duration,
             names: coordinate_names(self.mechanism),
             motions,
@@ -177,7 +177,11 @@ impl Resolver<'_, '_, '_> {
     }
 
     /// The motion of one entry, checked against its coordinate's range where known.
-    fn motion(&mut self, entry: &RawCoordinate, coordinate: Option<&Coordinate>) -> Option<Motion> {
+    fn motion(
+        &mut self,
+        entry: &RawCoordinate,
+        coordinate: Option<&Coordinate>,
+    ) -> Option<CoordinateMotion> {
         let name = entry.name.get_ref();
         let sinusoid_fields = [
             ("amplitude", &entry.amplitude),
@@ -203,9 +207,11 @@ impl Resolver<'_, '_, '_> {
                 if clash {
                     return None;
                 }
-                waypoints.map(Motion::Waypoints)
+                waypoints.map(CoordinateMotion::Waypoints)
             }
-            None => self.sinusoid(entry, coordinate).map(Motion::Sinusoid),
+            None => self
+                .sinusoid(entry, coordinate)
+                .map(CoordinateMotion::Sinusoid),
         }
     }
 
@@ -255,7 +261,7 @@ impl Resolver<'_, '_, '_> {
             phase: phase?,
         };
         let coordinate = coordinate?;
-        let (lo, hi) = Motion::Sinusoid(sinusoid).extremes();
+        let (lo, hi) = CoordinateMotion::Sinusoid(sinusoid).extremes();
         let [min, max] = coordinate.range;
         let (bad, reached, highest) = if hi > max {
             (true, hi, true)

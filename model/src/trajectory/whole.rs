@@ -1,9 +1,9 @@
-//! The trajectory itself ([`Trajectory`]): the motion of every coordinate of a mechanism,
-//! in the order of q, and its samples; the default one of any mechanism. The description's
-//! parser (`parse`) builds it, and the parse and load of `super` return it; it knows
-//! neither.
+//! The trajectory itself ([`TrajectoryDescription`]): the motion of every coordinate of a
+//! mechanism, in the order of q, and its samples; the default one of any mechanism. The
+//! description's parser (`parse`) builds it, and the parse and load of `super` return it;
+//! it knows neither.
 
-use super::motion::{Motion, Point, Sinusoid};
+use super::motion::{CoordinateMotion, Point, Sinusoid};
 use crate::mechanism::Mechanism;
 
 /// The length of the default trajectory's cycle, s.
@@ -14,10 +14,10 @@ pub const DEFAULT_FRACTION: f64 = 0.5;
 
 /// A trajectory in every coordinate of a mechanism, in the order of q.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Trajectory {
+pub struct TrajectoryDescription {
     pub(super) duration: f64,
     pub(super) names: Vec<String>,
-    pub(super) motions: Vec<Motion>,
+    pub(super) motions: Vec<CoordinateMotion>,
 }
 
 /// q, q̇ and q̈ of every coordinate at one time.
@@ -31,17 +31,17 @@ pub struct Sample {
     pub qdd: Vec<f64>,
 }
 
-impl Trajectory {
+impl TrajectoryDescription {
     /// The default trajectory of `mechanism` (see the [module documentation](super)): every
     /// coordinate a sinusoid about home of a distinct frequency, within its range.
-    pub fn default_for(mechanism: &Mechanism) -> Trajectory {
+    pub fn default_for(mechanism: &Mechanism) -> TrajectoryDescription {
         let motions = mechanism
             .coordinates
             .iter()
             .enumerate()
             .map(|(i, c)| {
                 let room = (c.home - c.range[0]).min(c.range[1] - c.home).max(0.0);
-                Motion::Sinusoid(Sinusoid {
+                CoordinateMotion::Sinusoid(Sinusoid {
                     offset: c.home,
                     amplitude: DEFAULT_FRACTION * room,
                     period: DEFAULT_DURATION / (i + 1) as f64,
@@ -49,7 +49,7 @@ impl Trajectory {
                 })
             })
             .collect();
-        Trajectory {
+        TrajectoryDescription {
             duration: DEFAULT_DURATION,
             names: coordinate_names(mechanism),
             motions,
@@ -57,14 +57,14 @@ impl Trajectory {
     }
 
     /// Every coordinate held at home for `duration` seconds.
-    pub fn at_home(mechanism: &Mechanism, duration: f64) -> Trajectory {
-        Trajectory {
+    pub fn at_home(mechanism: &Mechanism, duration: f64) -> TrajectoryDescription {
+        TrajectoryDescription {
             duration,
             names: coordinate_names(mechanism),
             motions: mechanism
                 .coordinates
                 .iter()
-                .map(|c| Motion::Hold(c.home))
+                .map(|c| CoordinateMotion::Hold(c.home))
                 .collect(),
         }
     }
@@ -85,7 +85,7 @@ impl Trajectory {
     }
 
     /// The motion of each coordinate, in the order of q.
-    pub fn motions(&self) -> &[Motion] {
+    pub fn motions(&self) -> &[CoordinateMotion] {
         &self.motions
     }
 
