@@ -77,10 +77,17 @@ pub(crate) fn check_finite(
     tau: &[f64],
 ) -> Result<(), DistributionError> {
     let jr = jr.get(..dims.actuators * dims.dof).unwrap_or(jr);
+    let tau = tau.get(..dims.dof).unwrap_or(tau);
+    first_non_finite(jr, tau)
+}
+
+/// [`DistributionError::NonFinite`] naming the first value of `jr` (row-major), else of
+/// `tau`, that is not finite; `Ok` where every value is.
+#[inline(always)]
+pub(crate) fn first_non_finite(jr: &[f64], tau: &[f64]) -> Result<(), DistributionError> {
     if let Some(index) = jr.iter().position(|x| !x.is_finite()) {
         return Err(DistributionError::NonFinite { what: "J_r", index });
     }
-    let tau = tau.get(..dims.dof).unwrap_or(tau);
     if let Some(index) = tau.iter().position(|x| !x.is_finite()) {
         return Err(DistributionError::NonFinite {
             what: "tau_req",

@@ -24,8 +24,9 @@
 // size, or a partition index checked against A on entry.
 #![allow(clippy::indexing_slicing)]
 
+use crate::dims::first_non_finite;
 use crate::error::DistributionError;
-use crate::linalg::inverse;
+use crate::linalg::inverse::{self, dot, multiply_vector, transpose};
 use crate::partition::Partition;
 use crate::settings::{DistributionSettings, SINGULARITY_ITERATIONS};
 
@@ -111,14 +112,7 @@ fn check_finite<const N: usize, const A: usize>(
     if sum == 0.0 {
         return Ok(());
     }
-    let (what, index) = match jr.as_flattened().iter().position(|x| !x.is_finite()) {
-        Some(index) => ("J_r", index),
-        None => (
-            "tau_req",
-            tau.iter().position(|x| !x.is_finite()).unwrap_or(0),
-        ),
-    };
-    Err(DistributionError::NonFinite { what, index })
+    first_non_finite(jr.as_flattened(), tau)
 }
 
 /// J_nr⁻¹ (J_nr the `position` rows of `jr`) by LU with partial pivoting, checked for
@@ -226,21 +220,4 @@ fn synchronous<const N: usize, const R: usize>(
         }
     }
     Ok(())
-}
-
-/// a·x.
-#[inline(always)]
-fn multiply_vector<const N: usize>(a: &[[f64; N]; N], x: &[f64; N]) -> [f64; N] {
-    core::array::from_fn(|i| dot(&a[i], x))
-}
-
-/// aᵀ.
-#[inline(always)]
-fn transpose<const N: usize>(a: &[[f64; N]; N]) -> [[f64; N]; N] {
-    core::array::from_fn(|i| core::array::from_fn(|j| a[j][i]))
-}
-
-#[inline(always)]
-fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }

@@ -175,11 +175,18 @@ fn upper_times_lower<const N: usize>(u: &[[f64; N]; N], l: &[[f64; N]; N]) -> [[
 
 /// a·x.
 #[inline(always)]
-fn multiply_vector<const N: usize>(a: &[[f64; N]; N], x: &[f64; N]) -> [f64; N] {
+pub(crate) fn multiply_vector<const N: usize>(a: &[[f64; N]; N], x: &[f64; N]) -> [f64; N] {
     core::array::from_fn(|i| dot(&a[i], x))
 }
 
+/// aᵀ.
 #[inline(always)]
-fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
+pub(crate) fn transpose<const N: usize>(a: &[[f64; N]; N]) -> [[f64; N]; N] {
+    core::array::from_fn(|i| core::array::from_fn(|j| a[j][i]))
+}
+
+/// a·b.
+#[inline(always)]
+pub(crate) fn dot<const N: usize>(a: &[f64; N], b: &[f64; N]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }

@@ -457,20 +457,8 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
 
     /// The LDLᵀ factor of M(q) and c(q, q̇) + G(q) at `s`.
     fn rigid_terms(&self, s: &PlantState<N, A>, t: f64) -> Result<RigidTerms<N>, PlantError> {
-        let mut l = [0.0; A];
-        let mut jac = [[0.0; N]; A];
-        let mut mass = [[0.0; N]; N];
-        let mut bias = [0.0; N];
-        M::forward_dynamics_terms(
-            &s.q,
-            &s.qd,
-            &self.params,
-            &mut l,
-            &mut jac,
-            &mut mass,
-            &mut bias,
-        );
-        rigid_terms_from(mass, bias, t)
+        let node = self.rigid_node(s, t);
+        rigid_terms_from(node.mass, node.bias, t)
     }
 
     /// Limb forces F at `s` given L and L̇: k·(x − L) + d·(ẋ − L̇) for a drive, the
