@@ -165,7 +165,7 @@ pub struct RunResult {
 
 /// Runs `strategy` in `scenario` along `trajectory` for mechanism `M`: with the nominal
 /// model, or for [`Strategy::IdentifiedModel`] with the model identified on the plant of
-/// `scenario` (default identification options, `options`' sensor noise).
+/// `scenario` (default identification options, `options`' sensor noise and gains).
 pub fn run<M, const N: usize, const A: usize, const P: usize, const R: usize>(
     strategy: Strategy,
     scenario: Scenario,
@@ -179,6 +179,7 @@ where
     let model = if strategy == Strategy::IdentifiedModel {
         let identification = identification::Options {
             noise: options.noise,
+            gains: options.gains,
             ..identification::Options::default()
         };
         identification::identified_model::<M, N, A, P, R>(&scenario, &identification)

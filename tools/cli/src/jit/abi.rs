@@ -45,7 +45,7 @@ use parakin_sim::identification::Options;
 use run::{get_run_options, run_options};
 
 /// Version of this interface; a library of another is rebuilt.
-pub const ABI: u32 = 3;
+pub const ABI: u32 = 4;
 
 /// `parakin_jit_call` succeeded.
 pub const OK: i32 = 0;

@@ -2,12 +2,18 @@
 //! recording run, the low-pass, the rows and the prior.
 
 use super::excitation::ExcitationOptions;
+use crate::scenario::GainRule;
 
 /// Everything an identification run is set up with.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Options {
     /// The excitation search.
     pub excitation: ExcitationOptions,
+    /// The gains of the force–position hybrid controller that runs the excitation
+    /// (synthesised from the spec; `parakin paper` runs it with the paper's). A loop with
+    /// too little margin rings in a limit cycle of tens of hertz, and the record then
+    /// carries content that no low-pass leaves consistent with the rigid rows.
+    pub gains: GainRule,
     /// Control period and sampling interval, s (1 ms).
     pub dt: f64,
     /// RK4 substeps of the plant per period.
@@ -53,6 +59,7 @@ impl Default for Options {
     fn default() -> Self {
         Self {
             excitation: ExcitationOptions::default(),
+            gains: GainRule::Synthesised,
             dt: 1e-3,
             substeps: 10,
             start: -1.0,

@@ -6,9 +6,10 @@
 use super::options::Options;
 use crate::error::{ExperimentError, IdentificationError};
 use crate::plant::{Plant, PlantError};
-use crate::scenario::{RunOptions, Scenario, ideal_source_inertia, scenario_plant};
+use crate::scenario::{GainRule, RunOptions, Scenario, ideal_source_inertia, scenario_plant};
 use crate::trajectory::Trajectory;
 use parakin_kernel::Mechanism;
+use parakin_runtime::tuning::reflected_inertia;
 use parakin_runtime::{
     ControlConfig, Controller, DriveSet, HybridController, Measurement, Planner, Strategy,
 };
@@ -86,17 +87,27 @@ where
     };
     // The controller's drive model is the spec's (what it knows), not the plant's.
     let drives = DriveSet::<A>::of::<M, N, P>().map_err(PlantError::from)?;
-    let mut controller = HybridController::<N, A, R>::new(
-        Strategy::ForcePositionHybrid,
-        control,
-        &drives,
-        &M::ROLES,
-    )
-    .map_err(ExperimentError::Roles)?
-    .with_ideal_source_inertia(&ideal_source_inertia::<M, N, A, P>(
-        &plan.state.q,
-        &M::NOMINAL_PARAMETERS,
-    )?);
+    let strategy = Strategy::ForcePositionHybrid;
+    let mut controller = match options.gains {
+        GainRule::Paper => HybridController::<N, A, R>::new(strategy, control, &drives, &M::ROLES)
+            .map_err(ExperimentError::Roles)?
+            .with_ideal_source_inertia(&ideal_source_inertia::<M, N, A, P>(
+                &plan.state.q,
+                &M::NOMINAL_PARAMETERS,
+            )?),
+        GainRule::Synthesised => {
+            let reflected = reflected_inertia::<M, N, A, P>(&M::HOME, &M::NOMINAL_PARAMETERS);
+            let synthesis = control.synthesise(&drives, &M::ROLES, &reflected, options.dt);
+            HybridController::<N, A, R>::with_gains(
+                strategy,
+                synthesis.config,
+                &synthesis.gains,
+                &drives,
+                &M::ROLES,
+            )
+            .map_err(ExperimentError::Roles)?
+        }
+    };
     let mut measurement = *plant.measurement();
     let steps = ((options.duration - options.start) / options.dt).round() as usize;
     let mut out = Record {

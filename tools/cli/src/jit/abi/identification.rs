@@ -2,6 +2,7 @@
 //! of the identification's `Options` and of its `Report`.
 
 use super::codec::{Decoder, Encoder, static_name};
+use parakin_sim::experiment::GainRule;
 use parakin_sim::identification::consistency::Consistency;
 use parakin_sim::identification::report::{Estimate, ForceComparison, Report};
 use parakin_sim::identification::{ExcitationOptions, Options, PredictionError};
@@ -9,6 +10,7 @@ use parakin_sim::identification::{ExcitationOptions, Options, PredictionError};
 pub(super) fn identification_options(e: &mut Encoder, o: &Options) {
     let Options {
         excitation,
+        gains,
         dt,
         substeps,
         start,
@@ -55,7 +57,11 @@ pub(super) fn identification_options(e: &mut Encoder, o: &Options) {
         .f64(reversal_velocity)
         .f64(prior_relative)
         .f64(max_cutoff)
-        .f64(band_fraction);
+        .f64(band_fraction)
+        .u64(match gains {
+            GainRule::Synthesised => 0,
+            GainRule::Paper => 1,
+        });
 }
 
 pub(super) fn get_identification_options(d: &mut Decoder<'_>) -> Result<Options, String> {
@@ -85,6 +91,11 @@ pub(super) fn get_identification_options(d: &mut Decoder<'_>) -> Result<Options,
         prior_relative: d.f64()?,
         max_cutoff: d.f64()?,
         band_fraction: d.f64()?,
+        gains: match d.u64()? {
+            0 => GainRule::Synthesised,
+            1 => GainRule::Paper,
+            v => return Err(format!("unknown gain rule {v}")),
+        },
     })
 }
 
