@@ -63,6 +63,10 @@ pub struct ControlConfig {
     /// does not know their Coulomb friction (`friction::CoulombEstimate::cancel`;
     /// 0: none, the paper's).
     pub force_friction_adaptation: f64,
+    /// The per-period rate at which the force loop's output, where it follows the
+    /// friction's sign, moves into that feed-forward (`force::Branch::transfer_friction`;
+    /// only with `force_friction_adaptation`; 0: none, the paper's).
+    pub force_friction_transfer: f64,
     /// v_c of the friction model's tanh, rad/s (0.1).
     pub coulomb_velocity: f64,
     /// Network learning rate η (paper: 0.01).
@@ -114,6 +118,7 @@ impl Default for ControlConfig {
             known_friction: true,
             friction_adaptation: 0.0,
             force_friction_adaptation: 0.0,
+            force_friction_transfer: 0.0,
             coulomb_velocity: 0.1,
             learning_rate: 0.01,
             momentum: 0.9,

@@ -305,9 +305,11 @@ impl<const N: usize, const A: usize, const R: usize> Controller<N, A, R>
                 continue;
             }
             let before = branch.save();
-            if force_loop && !c.known_friction && c.force_friction_adaptation != 0.0 {
+            let learns_friction =
+                force_loop && !c.known_friction && c.force_friction_adaptation != 0.0;
+            let s = d.coulomb_shape(&input, c.coulomb_velocity);
+            if learns_friction {
                 // The force error of the last command, whose feed-forward held ĉ·s.
-                let s = d.coulomb_shape(&input, c.coulomb_velocity);
                 let error = set - input.measured_force;
                 force += branch
                     .friction
@@ -343,6 +345,8 @@ impl<const N: usize, const A: usize, const R: usize> Controller<N, A, R>
             if refused && force_loop {
                 branch.restore(before);
                 bump(&mut self.counts.integrator_clamped);
+            } else if learns_friction {
+                branch.transfer_friction(s, c.force_friction_transfer);
             }
             self.watchdog
                 .observe(branch.actuator, 0.0, f64::INFINITY, refused, &self.guards);

@@ -134,6 +134,28 @@ impl Branch {
         self.output
     }
 
+    /// Moves the part of the PID's output that follows the friction's shape `s` into the
+    /// friction feed-forward, at the rate `rate` per period:
+    ///
+    /// ```text
+    ///     δ = rate·s·u,   ĉ ← ĉ + δ,   u ← u − δ·s,
+    /// ```
+    ///
+    /// which leaves the command u + ĉ·s unchanged. The drive model knows all of the force
+    /// drive's motor equation but its Coulomb friction, so what the loop's output holds
+    /// while the motor turns one way is that friction (and the small errors of the plan's
+    /// velocity and acceleration against the motion's). Moved into ĉ, it flips with the
+    /// velocity at the next reversal instead of waiting for the integral: a drive that
+    /// reverses twice in a run learns its friction between the reversals, where the
+    /// jumps alone ([`CoulombEstimate::cancel`]) would see only the first one, unprepared.
+    pub fn transfer_friction(&mut self, s: f64, rate: f64) {
+        let moved = rate * s * self.output;
+        if moved.is_finite() {
+            self.friction.friction += moved;
+            self.output -= moved * s;
+        }
+    }
+
     /// Lets the output decay towards 0 by the factor `keep` per period (the watchdog's safe
     /// law), forgetting the errors.
     pub fn relax(&mut self, keep: f64) {
@@ -160,4 +182,60 @@ pub(super) fn diverged<const I: usize, const H: usize, const O: usize, const A: 
     network.clamp_weights(bound);
     bump(&mut counts.network_fallback);
     true
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A force loop (PI at 10 rad/s, K_p = 0.5) on a drive whose force is its command less
+    /// an unknown friction of 5, reversing once, at t = 6 s: the jumps alone have nothing to
+    /// learn from before it, the transfer (rate 1e-3 per period, a time constant of 1 s)
+    /// has moved the friction into the feed-forward by then, and the reversal leaves under
+    /// a fifth of the peak error it leaves without (measured: 0.011 against 3.6, 0.3 %).
+    #[test]
+    fn the_transfer_prepares_the_first_reversal() {
+        let guards = GuardConfig::<1> {
+            position_sigma: [f64::INFINITY],
+            velocity_sigma: [f64::INFINITY],
+            force_sigma: [f64::INFINITY],
+            spike_sigmas: 25.0,
+            spike_warm_up: 500,
+            spike_hold_periods: 200,
+            force_limit: [f64::INFINITY],
+            torque_limit: [f64::INFINITY],
+            weight_bound: 20.0,
+            divergence_error: 200.0,
+            watchdog_tracking: 5.0,
+            watchdog_periods: 20,
+        };
+        let gains = AxisGains {
+            force_pid: [0.5, 10.0, 0.0],
+            force_gain_scale: 1.0,
+            ..AxisGains::ZERO
+        };
+        let peak_after_reversal = |rate: f64| {
+            let (c, dt) = (5.0, 1e-3);
+            let mut branch = Branch::new(0, &mut SplitMix64::new(1), 0.01, 0.9);
+            let mut counts = GuardCounts::default();
+            let mut measured = 0.0;
+            let mut peak = 0.0f64;
+            for k in 0..10_000 {
+                let t = k as f64 * dt;
+                let s = (((6.0 - t) / 6.0) / 0.01).tanh();
+                let error = 0.0 - measured;
+                let feedforward = branch.friction.cancel(error, s, 0.02);
+                let output =
+                    branch.force_loop(false, &gains, &guards, &mut counts, (0.0, measured), dt);
+                branch.transfer_friction(s, rate);
+                measured = output + feedforward - c * s;
+                if t > 6.0 {
+                    peak = peak.max(error.abs());
+                }
+            }
+            peak
+        };
+        let (with, without) = (peak_after_reversal(1e-3), peak_after_reversal(0.0));
+        assert!(with < 0.2 * without, "{with} with, {without} without");
+    }
 }

@@ -65,7 +65,9 @@
 //! force, and no redistribution can remove it. The force drives' own unknown Coulomb
 //! friction, a step of 2·F_c at each reversal that the force loop's integral removes only
 //! at ω_f, is fed forward from an estimate that the jumps of the force error drive to
-//! zero ([`FORCE_FRICTION_ADAPTATION`]).
+//! zero ([`FORCE_FRICTION_ADAPTATION`]), and into which the part of the force loop's output
+//! that persists while the motor turns one way is moved ([`FRICTION_TRANSFER_SEPARATION`]):
+//! a drive that reverses twice in a run has learnt its friction before the first reversal.
 //!
 //! Measured on the machines of `model/specs` in `mismatch` (docs/control.md, `parakin simulate
 //! --scenario mismatch`): with the paper's integrating update and W_u = 10·W_e the
@@ -73,7 +75,12 @@
 //! with the redundant drive at 69–206 % of its peak; tracking with W_u = W_e brings the
 //! all-drive error to the least-squares floor (63 %/70 % of peak/RMS on the Delta) with
 //! the redundant drive at 131–317 %, W_u = 2·W_e the all-drive peak to 69–94 % with the
-//! redundant drive at 114–276 %, W_u = 3·W_e to 74–94 % with 99–248 %.
+//! redundant drive at 114–276 %, W_u = 3·W_e to 74–94 % with 99–248 %. With the force
+//! drives' friction transfer, W_u = 2·W_e leaves 52–94 % with the redundant drive at
+//! 66–236 %; on the reference robot, the Delta and the Tricept (redundant drives' peak /
+//! all drives' peak, of the baseline's) 178/35, 236/61, 144/94 % at W_u = 2·W_e,
+//! 152/45, 176/69, 96/93 % at 4·W_e and 120/56, 120/76, 63/93 % at 8·W_e, where the Delta's
+//! all-drive RMS is 82 % (its floor 70 %): no one weight meets both targets on the Delta.
 
 pub mod complex;
 pub mod margins;
@@ -106,6 +113,12 @@ pub const FRICTION_ADAPTATION: f64 = 0.1;
 /// force loop's immediate gain g ≤ 1 on the jump, so 0.02 closes at most 80 % of the gap
 /// per reversal: converging in a few, never overshooting.
 pub const FORCE_FRICTION_ADAPTATION: f64 = 0.02;
+/// The force drives' friction transfer ([`crate::control::ControlConfig::force_friction_transfer`])
+/// runs this factor slower than the slowest force loop settles (a²/ω_f): rate
+/// T·ω_f/(a²·4), a time constant of 4·a²/ω_f (1.25 s at the reference robot's ω_f =
+/// 12.8 rad/s), so it takes the part of the loop's output that persists between reversals,
+/// not its transients.
+pub const FRICTION_TRANSFER_SEPARATION: f64 = 4.0;
 /// The velocity feedback's low-pass corner, where it is used, over ω_v.
 pub const FILTER_SEPARATION: f64 = 4.0;
 /// The phase margin every synthesised loop is placed for (degrees); the requirement is 45°.
@@ -621,6 +634,11 @@ pub fn synthesise<const A: usize>(
         coordination_update: CoordinationUpdate::Tracking,
         friction_adaptation: FRICTION_ADAPTATION,
         force_friction_adaptation: FORCE_FRICTION_ADAPTATION,
+        force_friction_transfer: if slowest_force.is_finite() {
+            period * slowest_force / (SYMMETRY * SYMMETRY * FRICTION_TRANSFER_SEPARATION)
+        } else {
+            0.0
+        },
         ..*base
     };
     Synthesis {

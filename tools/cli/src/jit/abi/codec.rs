@@ -213,6 +213,7 @@ pub(super) fn control(e: &mut Encoder, c: &ControlConfig) {
         computation_delay,
         friction_adaptation,
         force_friction_adaptation,
+        force_friction_transfer,
         coordination_update,
     } = *c;
     e.f64(position_bandwidth)
@@ -238,6 +239,7 @@ pub(super) fn control(e: &mut Encoder, c: &ControlConfig) {
         .f64(computation_delay)
         .f64(friction_adaptation)
         .f64(force_friction_adaptation)
+        .f64(force_friction_transfer)
         .bool(coordination_update == CoordinationUpdate::Tracking);
 }
 
@@ -266,6 +268,7 @@ pub(super) fn get_control(d: &mut Decoder<'_>) -> Result<ControlConfig, String> 
         computation_delay: d.f64()?,
         friction_adaptation: d.f64()?,
         force_friction_adaptation: d.f64()?,
+        force_friction_transfer: d.f64()?,
         coordination_update: if d.bool()? {
             CoordinationUpdate::Tracking
         } else {
