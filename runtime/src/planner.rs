@@ -35,4 +35,31 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize, cons
             mechanism: core::marker::PhantomData,
         })
     }
+
+    /// Wu = w·diag(K_cᵀ·We·K_c) of K_c at `q`: each redundant drive's correction weighed
+    /// against its own image in the position drives. With one redundant drive, K_c = k,
+    /// K_sync·e₀ = kᵀ·We·e₀/((1 + w)·kᵀ·We·k): the share 1/(1 + w) of the least-squares
+    /// correction, whatever the units of its force and however strongly the geometry
+    /// couples it (an absolute Wu weighs N against N·m, and a drive that K_c maps onto the
+    /// position drives by |k|² = 6.3, as on the reference robot, takes 76 % of the
+    /// least-squares correction at Wu = 2, one with |k|² = 0.47, as on the hexapod, 19 %).
+    /// Where a column of K_c vanishes (a redundant drive the position drives do not see),
+    /// its weight is w.
+    pub fn relative_coordination_weights(
+        &self,
+        q: &[f64; N],
+        w: f64,
+    ) -> Result<[f64; R], DistributionError> {
+        let mut jr = [[0.0; N]; A];
+        M::actuator_jacobian(q, &mut jr);
+        let kc = self.distributor.coordination(&jr)?;
+        Ok(core::array::from_fn(|j| {
+            let image: f64 = kc
+                .iter()
+                .zip(&self.we)
+                .map(|(row, we)| we * row.get(j).map_or(0.0, |k| k * k))
+                .sum();
+            if image > 0.0 { w * image } else { w }
+        }))
+    }
 }

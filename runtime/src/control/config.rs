@@ -43,10 +43,13 @@ pub struct ControlConfig {
     pub coordination_leak: f64,
     /// |Δτ_R| ≤ bound (N or N·m, typ. 20).
     pub coordination_bound: f64,
-    /// W_u/W_e, the weight of the redundant drives' corrections against the position
-    /// drives' errors in K_sync = (K_cᵀ·W_e·K_c + W_u)⁻¹·K_cᵀ·W_e (the planner's weights;
-    /// the paper's 1e-3 puts nearly all of the position drives' error on the redundant
-    /// drives, 1 splits it over all drives by least squares).
+    /// The weight of the redundant drives' corrections in K_sync = (K_cᵀ·W_e·K_c +
+    /// W_u)⁻¹·K_cᵀ·W_e. The paper's planner keeps W_u = 1e-3 (nearly all of the position
+    /// drives' error on the redundant drives); the synthesised gains take this as w of
+    /// W_u = w·diag(K_cᵀ·W_e·K_c) at home
+    /// ([`Planner::relative_coordination_weights`](crate::Planner::relative_coordination_weights)):
+    /// each redundant drive's correction weighed against its own image in the position
+    /// drives, the share 1/(1 + w) of the least-squares correction.
     pub coordination_regularisation: f64,
     /// The computation delay the synthesis's margins include, in control periods (typ. 0:
     /// the command computed from a sample applies from that sample on).

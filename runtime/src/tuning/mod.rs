@@ -54,11 +54,15 @@
 //! correction's bound a quarter of each redundant drive's limit. The correction tracks the
 //! regularised optimum ([`CoordinationUpdate::Tracking`]) rather than integrating e_d, whose
 //! fixed point is the unregularised least squares whatever W_u and puts everything K_c
-//! reaches on the redundant drives (see [`crate::control::coordination`]); the redundant
-//! drives' corrections weigh [`COORDINATION_WEIGHT`] times the position drives' errors
-//! (W_u = 2·W_e). W_u = W_e would be the least-squares split of the model error over all
-//! drives, the smallest error vector that still delivers the generalised force the plant
-//! needs; the factor 2 leans towards the redundant drives, which the plan sized for less.
+//! reaches on the redundant drives (see [`crate::control::coordination`]). Each redundant
+//! drive's correction is weighed against its own image in the position drives, W_u =
+//! w·diag(K_cᵀ·W_e·K_c) at home with w = [`COORDINATION_WEIGHT`]
+//! ([`crate::Planner::relative_coordination_weights`]): for one redundant drive, K_sync·e₀
+//! is the share 1/(1 + w) of the least-squares correction kᵀ·W_e·e₀/(kᵀ·W_e·k), a third,
+//! whatever the units of its force and however strongly K_c couples it. The least-squares
+//! split (w → 0) gives the smallest all-drive error, and puts the position drives' excess on
+//! the redundant drives in the proportion the geometry allows; w = 2 leans towards the
+//! redundant drives, which the plan sized for less.
 //! The position drives' Coulomb friction, where the drive model does not know it, is
 //! estimated online from the jumps it leaves in e_d at velocity reversals
 //! ([`FRICTION_ADAPTATION`]), since it is in the current estimate but not in the limb
@@ -70,17 +74,20 @@
 //! a drive that reverses twice in a run has learnt its friction before the first reversal.
 //!
 //! Measured on the machines of `model/specs` in `mismatch` (docs/control.md, `parakin simulate
-//! --scenario mismatch`): with the paper's integrating update and W_u = 10·W_e the
-//! all-drive peak stayed at 83–95 % of the baseline's on the single-redundant machines,
-//! with the redundant drive at 69–206 % of its peak; tracking with W_u = W_e brings the
-//! all-drive error to the least-squares floor (63 %/70 % of peak/RMS on the Delta) with
-//! the redundant drive at 131–317 %, W_u = 2·W_e the all-drive peak to 69–94 % with the
-//! redundant drive at 114–276 %, W_u = 3·W_e to 74–94 % with 99–248 %. With the force
-//! drives' friction transfer, W_u = 2·W_e leaves 52–94 % with the redundant drive at
-//! 66–236 %; on the reference robot, the Delta and the Tricept (redundant drives' peak /
-//! all drives' peak, of the baseline's) 178/35, 236/61, 144/94 % at W_u = 2·W_e,
-//! 152/45, 176/69, 96/93 % at 4·W_e and 120/56, 120/76, 63/93 % at 8·W_e, where the Delta's
-//! all-drive RMS is 82 % (its floor 70 %): no one weight meets both targets on the Delta.
+//! --scenario mismatch`; redundant drives' peak / all drives' peak, of the baseline's):
+//! with the paper's integrating update and an absolute W_u = 10·W_e the all-drive peak
+//! stayed at 83–95 % on the single-redundant machines, the redundant drive at 69–206 %;
+//! tracking with W_u = W_e brings the all-drive error to the least-squares floor (63 %/70 %
+//! of peak/RMS on the Delta) with the redundant drive at 131–317 %. With the force drives'
+//! friction transfer, on the reference robot, the Delta and the Tricept: absolute W_u =
+//! 2·W_e 178/35, 236/61, 144/94 %; 4·W_e 152/45, 176/69, 96/93 %; 8·W_e 120/56, 120/76,
+//! 63/93 % (the Delta's all-drive RMS 82 %, its floor 70 %), no one absolute weight meeting
+//! both targets on all three. Relative, W_u = w·diag(K_cᵀ·W_e·K_c) at the trajectory's
+//! start, over the six machines other than the five-bar (whose baseline F_R is too small
+//! to compare): w = 1
+//! 99–214 % with the all-drive peak at 52–103 %, w = 2 76–144 % with 49–94 %, w = 3 63–114 %
+//! with 53–94 % (the Delta's all-drive RMS 74, 80, 84 %). At home with w = 2 (the
+//! synthesis): 73–145 % with 50–94 %, the Delta's all-drive RMS 80 %.
 
 pub mod complex;
 pub mod margins;
@@ -102,8 +109,8 @@ pub const SYMMETRY: f64 = 2.0;
 pub const RESONANCE_SEPARATION: f64 = 1.25;
 /// The velocity loop's upper bound from sampling: this over T (rad/s).
 pub const DELAY_BANDWIDTH: f64 = 0.5;
-/// W_u/W_e of the synthesised coordination: the weight of a redundant drive's correction
-/// against the position drives' errors in K_sync.
+/// w of the synthesised coordination, W_u = w·diag(K_cᵀ·W_e·K_c) at home: each redundant
+/// drive's correction takes a third of the least-squares correction it could give.
 pub const COORDINATION_WEIGHT: f64 = 2.0;
 /// γ of the position drives' online Coulomb friction estimate (per period; see
 /// [`crate::control::coordination`]): converges within a few reversals.

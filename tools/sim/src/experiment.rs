@@ -223,7 +223,10 @@ where
         GainRule::Synthesised => {
             let reflected = reflected_inertia::<M, N, A, P>(&M::HOME, &model.parameters);
             let synthesis = control.synthesise(&model.drives, &M::ROLES, &reflected, options.dt);
-            planner.wu = [synthesis.config.coordination_regularisation; R];
+            planner.wu = planner.relative_coordination_weights(
+                &M::HOME,
+                synthesis.config.coordination_regularisation,
+            )?;
             plan = planner.plan_guarded(&trajectory.sample(options.start), &mut plan_guard)?;
             HybridController::<N, A, R>::with_gains(
                 strategy,

@@ -93,13 +93,14 @@ fn in_mismatch_the_synthesised_strategies_relieve_the_drives() {
     // docs/control.md's table and docs/experiment.md claim, each against the baseline
     // (force_position_hybrid: internal force error peak 6.11 N, RMS 5.61 N; all-drive error
     // peak 34.5 N, RMS 17.3 N), with the margin over the measured ratio:
-    // - active_internal_force leaves < 20 % of the internal RMS (measured 9.8 %, ×2.0);
-    // - synchronous_coordination leaves < 60 % of the all-drive peak and RMS (measured
-    //   38.5 % and 37.7 %, ×1.6), and moves that load onto the redundant drives: their
-    //   internal RMS rises above 120 % of the baseline's (measured 145.8 %, ×1.2);
+    // - active_internal_force leaves < 20 % of the internal RMS (measured 4.8 %, ×4.2);
+    // - synchronous_coordination leaves < 80 % of the all-drive peak and RMS (measured
+    //   64.3 % and 59.6 %, ×1.24 and ×1.34), with the redundant drives' internal peak under
+    //   150 % of the baseline's (measured 99.4 %, ×1.5): it relieves the position drives
+    //   without concentrating their excess on the redundant ones;
     // - identified_model removes nearly all of both: < 2 % of the internal peak and 0.5 %
-    //   of its RMS, < 0.6 % of the all-drive peak and 0.25 % of its RMS (measured 0.90 %,
-    //   0.25 %, 0.28 %, 0.11 %: the noise level, ×2.2, ×2.0, ×2.1, ×2.3).
+    //   of its RMS, < 0.6 % of the all-drive peak and 0.25 % of its RMS (measured 1.06 %,
+    //   0.25 %, 0.31 %, 0.11 %: the noise level, ×1.9, ×2.0, ×1.9, ×2.3).
     let base = mismatch(Strategy::ForcePositionHybrid);
     let active = mismatch(Strategy::ActiveInternalForce);
     let coordinated = mismatch(Strategy::SynchronousCoordination);
@@ -113,14 +114,14 @@ fn in_mismatch_the_synthesised_strategies_relieve_the_drives() {
     let peak = coordinated.drive_error_peak / base.drive_error_peak;
     let rms = coordinated.drive_error_rms / base.drive_error_rms;
     assert!(
-        peak < 0.6 && rms < 0.6,
+        peak < 0.8 && rms < 0.8,
         "coordination: {peak:.3} of the peak, {rms:.3} of the RMS"
     );
-    let moved = coordinated.internal_force_error_rms / base.internal_force_error_rms;
+    let redundant = coordinated.internal_force_error_peak / base.internal_force_error_peak;
     assert!(
-        moved > 1.2,
-        "coordination: {:.1} % of the internal RMS",
-        100.0 * moved
+        redundant < 1.5,
+        "coordination: {:.1} % of the internal peak",
+        100.0 * redundant
     );
     for (what, ratio, bound) in [
         (
