@@ -45,8 +45,8 @@ pub mod state;
 pub mod tuning;
 
 pub use control::{
-    AxisGains, ControlConfig, Controller, CoordinationUpdate, Gains, HybridController, RolesError,
-    Strategy,
+    AxisGains, ControlConfig, Controller, CoordinationUpdate, ForcePidForm, Gains,
+    HybridController, RolesError, Strategy,
 };
 pub use cycle::{KernelCycle, kernel_cycle};
 pub use drive::{DriveError, DriveModel, DriveSet};

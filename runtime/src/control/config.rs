@@ -70,6 +70,9 @@ pub struct ControlConfig {
     /// friction's sign, moves into that feed-forward (`force::Branch::transfer_friction`;
     /// only with `force_friction_adaptation`; 0: none, the paper's).
     pub force_friction_transfer: f64,
+    /// The force PID's form (the paper's incremental one, or the positional one the
+    /// synthesis takes; `force::Branch::force_loop`).
+    pub force_pid_form: ForcePidForm,
     /// v_c of the friction model's tanh, rad/s (0.1).
     pub coulomb_velocity: f64,
     /// Network learning rate η (paper: 0.01).
@@ -86,6 +89,17 @@ pub struct ControlConfig {
     pub network_error_scale: f64,
     /// λ_max of the coordination weights.
     pub network_lambda_max: f64,
+}
+
+/// The form of the force PID ([`crate::control`]'s force branch): the same PID for
+/// constant gains, different sums when the network moves the gains with the error.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ForcePidForm {
+    /// The paper's: u(k) = u(k−1) + K_p·(e − e₁) + K_i·dt·e + K_d·(e − 2e₁ + e₂)/dt.
+    Incremental,
+    /// u(k) = K_p·e + K_d·(e − e₁)/dt + I(k), I(k) = I(k−1) + K_i·dt·e: no sum of
+    /// K_p(k)·(e_k − e_{k−1}) to drift when K_p follows e.
+    Positional,
 }
 
 /// How the coordination moves Δτ_R each period ([`crate::control::coordination`]).
@@ -122,6 +136,7 @@ impl Default for ControlConfig {
             friction_adaptation: 0.0,
             force_friction_adaptation: 0.0,
             force_friction_transfer: 0.0,
+            force_pid_form: ForcePidForm::Incremental,
             coulomb_velocity: 0.1,
             learning_rate: 0.01,
             momentum: 0.9,

@@ -318,6 +318,7 @@ impl<const N: usize, const A: usize, const R: usize> Controller<N, A, R>
             if force_loop {
                 let sample = (set, input.measured_force);
                 force += branch.force_loop(
+                    c.force_pid_form,
                     networked,
                     &axis.gains,
                     &self.guards,
@@ -334,7 +335,7 @@ impl<const N: usize, const A: usize, const R: usize> Controller<N, A, R>
                 bump(&mut self.counts.command_saturated);
                 if force_loop {
                     // Back-calculation: the PID's output keeps the set-point at the limit.
-                    branch.output = limited - set;
+                    branch.set_output(limited - set);
                     bump(&mut self.counts.integrator_clamped);
                 }
             }

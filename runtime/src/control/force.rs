@@ -1,10 +1,21 @@
 //! The force branch of a redundant drive: its force PID (fixed gains or a network's) and
 //! the network's divergence guard.
 //!
-//! The PID runs in the incremental form u(k) = u(k−1) + s·[K_p·(e − e₁) + K_i·dt·e +
-//! K_d·(e − 2e₁ + e₂)/dt] (e₁, e₂ the errors of the last two periods, s the gains' scale
-//! [`AxisGains::force_gain_scale`]): the same as the positional PID for constant gains,
-//! and without jumps of K_i·∫e when the network changes K_i. Its output u (N) is added to
+//! The PID runs in one of two forms ([`ForcePidForm`]; e₁, e₂ the errors of the last two
+//! periods, s the gains' scale [`AxisGains::force_gain_scale`]):
+//! * the paper's incremental form u(k) = u(k−1) + s·[K_p·(e − e₁) + K_i·dt·e +
+//!   K_d·(e − 2e₁ + e₂)/dt];
+//! * the positional form u(k) = s·[K_p·e + K_d·(e − e₁)/dt] + I(k), I(k) = I(k−1) +
+//!   s·K_i·dt·e.
+//!
+//! Both are the same PID for constant gains, and neither jumps by K_i·∫e when the network
+//! changes K_i. They differ when K_p moves with the error, as the network's does (its
+//! inputs hold e): the increments K_p(k)·(e_k − e_{k−1}) then no longer telescope, and on a
+//! noisy force sensor their sum drifts by the correlation of K_p with e, a bias that only
+//! the integral removes (on the geared 4-RRR in `nominal`, a steady −0.046 N·m against the
+//! error's own spread of 0.011 N·m, the network's internal peak at 484 % of the baseline's;
+//! 168 % in the positional form). The positional form has no such sum. Its output u (N) is
+//! added to
 //! the force set-point of the drive's feed-forward, τ = K_f·(F_set + u) + …, so the loop's
 //! plant is the force per unit set-point: unity below the drivetrain mode, whatever the
 //! stiffness. Where the drive model does not know the drive's Coulomb friction, an
@@ -12,6 +23,7 @@
 //! (`friction::CoulombEstimate::cancel`), so that a reversal's friction step does
 //! not wait for the integral.
 
+use super::config::ForcePidForm;
 use super::friction::CoulombEstimate;
 use super::gains::AxisGains;
 use crate::guard::{GuardConfig, GuardCounts, bump};
@@ -29,6 +41,9 @@ pub(super) struct Branch {
     pub actuator: usize,
     /// The force PID's output (N), and its errors of the last two periods.
     pub output: f64,
+    /// I, the positional form's integral (N; moved with the output by the changes from
+    /// outside the loop, unused by the incremental form).
+    integral: f64,
     previous_error: f64,
     older_error: f64,
     /// The network of the PID's gains, and the terms the gains multiplied last period.
@@ -43,7 +58,7 @@ pub(super) struct Branch {
 }
 
 /// The state the branch saves before a period and restores when its command is refused.
-pub(super) type Saved = (f64, f64, f64, [f64; 3]);
+pub(super) type Saved = (f64, f64, f64, f64, [f64; 3]);
 
 impl Branch {
     /// The branch of `actuator`, its network drawn from `rng`.
@@ -51,6 +66,7 @@ impl Branch {
         Self {
             actuator,
             output: 0.0,
+            integral: 0.0,
             previous_error: 0.0,
             older_error: 0.0,
             network: Network::new(rng, learning_rate, momentum),
@@ -65,6 +81,7 @@ impl Branch {
     pub fn save(&self) -> Saved {
         (
             self.output,
+            self.integral,
             self.previous_error,
             self.older_error,
             self.gradient,
@@ -75,6 +92,7 @@ impl Branch {
     pub fn restore(&mut self, saved: Saved) {
         (
             self.output,
+            self.integral,
             self.previous_error,
             self.older_error,
             self.gradient,
@@ -88,9 +106,11 @@ impl Branch {
 
     /// The force loop's output (N) at set-point `set` and measured force `measured`, with
     /// `gains`' fixed PID or, with `networked`, the branch network's gains until it falls
-    /// back.
+    /// back, in the PID's `form`.
+    #[allow(clippy::too_many_arguments)]
     pub fn force_loop<const A: usize>(
         &mut self,
+        form: ForcePidForm,
         networked: bool,
         gains: &AxisGains,
         guards: &GuardConfig<A>,
@@ -100,7 +120,11 @@ impl Branch {
     ) -> f64 {
         let e = set - measured;
         let (e1, e2) = (self.previous_error, self.older_error);
-        let terms = [e - e1, e * dt, (e - 2.0 * e1 + e2) / dt];
+        // What u depends on through each gain this period (∂u/∂K).
+        let terms = match form {
+            ForcePidForm::Incremental => [e - e1, e * dt, (e - 2.0 * e1 + e2) / dt],
+            ForcePidForm::Positional => [e, e * dt, (e - e1) / dt],
+        };
         let mut networked = networked && !self.fallback;
         if networked {
             let s = gains.network_error_scale;
@@ -127,7 +151,14 @@ impl Branch {
             gains.force_pid
         };
         let [dp, di, dd] = terms;
-        self.output += gains.force_gain_scale * (kp * dp + ki * di + kd * dd);
+        let scale = gains.force_gain_scale;
+        match form {
+            ForcePidForm::Incremental => self.output += scale * (kp * dp + ki * di + kd * dd),
+            ForcePidForm::Positional => {
+                self.integral += scale * ki * di;
+                self.output = scale * (kp * dp + kd * dd) + self.integral;
+            }
+        }
         self.gradient = terms;
         self.older_error = e1;
         self.previous_error = e;
@@ -153,13 +184,22 @@ impl Branch {
         if moved.is_finite() {
             self.friction.friction += moved;
             self.output -= moved * s;
+            self.integral -= moved * s;
         }
+    }
+
+    /// Sets the output to `value` (the back-calculation at a force limit), the positional
+    /// form's integral moving with it so that the next period starts from there.
+    pub fn set_output(&mut self, value: f64) {
+        self.integral += value - self.output;
+        self.output = value;
     }
 
     /// Lets the output decay towards 0 by the factor `keep` per period (the watchdog's safe
     /// law), forgetting the errors.
     pub fn relax(&mut self, keep: f64) {
         self.output *= keep;
+        self.integral *= keep;
         self.previous_error = 0.0;
         self.older_error = 0.0;
     }
@@ -225,8 +265,16 @@ mod tests {
                 let s = (((6.0 - t) / 6.0) / 0.01).tanh();
                 let error = 0.0 - measured;
                 let feedforward = branch.friction.cancel(error, s, 0.02);
-                let output =
-                    branch.force_loop(false, &gains, &guards, &mut counts, (0.0, measured), dt);
+                let sample = (0.0, measured);
+                let output = branch.force_loop(
+                    ForcePidForm::Positional,
+                    false,
+                    &gains,
+                    &guards,
+                    &mut counts,
+                    sample,
+                    dt,
+                );
                 branch.transfer_friction(s, rate);
                 measured = output + feedforward - c * s;
                 if t > 6.0 {
@@ -237,5 +285,70 @@ mod tests {
         };
         let (with, without) = (peak_after_reversal(1e-3), peak_after_reversal(0.0));
         assert!(with < 0.2 * without, "{with} with, {without} without");
+    }
+}
+
+#[cfg(test)]
+mod form_tests {
+    use super::*;
+
+    fn guards() -> GuardConfig<1> {
+        GuardConfig::<1> {
+            position_sigma: [f64::INFINITY],
+            velocity_sigma: [f64::INFINITY],
+            force_sigma: [f64::INFINITY],
+            spike_sigmas: 25.0,
+            spike_warm_up: 500,
+            spike_hold_periods: 200,
+            force_limit: [f64::INFINITY],
+            torque_limit: [f64::INFINITY],
+            weight_bound: 20.0,
+            divergence_error: 200.0,
+            watchdog_tracking: 5.0,
+            watchdog_periods: 20,
+        }
+    }
+
+    /// With constant gains the two forms are one PID: the same outputs along a seeded
+    /// sequence of measurements, to 1e-12 relative of the largest output.
+    #[test]
+    fn with_constant_gains_both_forms_agree() {
+        let gains = AxisGains {
+            force_pid: [0.8, 12.8, 1e-3],
+            force_gain_scale: 1.0,
+            ..AxisGains::ZERO
+        };
+        let mut rng = SplitMix64::new(5);
+        let mut counts = GuardCounts::default();
+        let mut incremental = Branch::new(0, &mut SplitMix64::new(1), 0.01, 0.9);
+        let mut positional = incremental;
+        let mut worst = 0.0f64;
+        let mut largest = 0.0f64;
+        for k in 0..5_000 {
+            let set = (k as f64 * 1e-3).sin();
+            let measured = set + rng.uniform() - 0.5;
+            let sample = (set, measured);
+            let a = incremental.force_loop(
+                ForcePidForm::Incremental,
+                false,
+                &gains,
+                &guards(),
+                &mut counts,
+                sample,
+                1e-3,
+            );
+            let b = positional.force_loop(
+                ForcePidForm::Positional,
+                false,
+                &gains,
+                &guards(),
+                &mut counts,
+                sample,
+                1e-3,
+            );
+            worst = worst.max((a - b).abs());
+            largest = largest.max(a.abs());
+        }
+        assert!(worst <= 1e-12 * largest, "{worst} of {largest}");
     }
 }

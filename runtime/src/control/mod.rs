@@ -45,7 +45,7 @@ pub mod servo;
 pub mod strategy;
 pub mod watchdog;
 
-pub use config::{ControlConfig, CoordinationUpdate};
+pub use config::{ControlConfig, CoordinationUpdate, ForcePidForm};
 pub use controller::{Controller, HybridController, RolesError};
 pub use gains::{AxisGains, Gains};
 pub use strategy::{Coordination, ForceLoop, Law, Strategy};

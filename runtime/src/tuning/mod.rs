@@ -87,14 +87,15 @@
 //! to compare): w = 1
 //! 99–214 % with the all-drive peak at 52–103 %, w = 2 76–144 % with 49–94 %, w = 3 63–114 %
 //! with 53–94 % (the Delta's all-drive RMS 74, 80, 84 %). At home with w = 2 (the
-//! synthesis): 73–145 % with 50–94 %, the Delta's all-drive RMS 80 %.
+//! synthesis): 73–145 % with 50–94 %, the Delta's all-drive RMS 80 % (with the positional
+//! force PID since, 72–145 %).
 
 pub mod complex;
 pub mod margins;
 pub mod plant;
 pub mod response;
 
-use crate::control::{AxisGains, ControlConfig, CoordinationUpdate, Gains};
+use crate::control::{AxisGains, ControlConfig, CoordinationUpdate, ForcePidForm, Gains};
 use crate::drive::DriveSet;
 use margins::{Margins, margins};
 use parakin_distribution::linalg::Cholesky;
@@ -641,6 +642,7 @@ pub fn synthesise<const A: usize>(
         coordination_update: CoordinationUpdate::Tracking,
         friction_adaptation: FRICTION_ADAPTATION,
         force_friction_adaptation: FORCE_FRICTION_ADAPTATION,
+        force_pid_form: ForcePidForm::Positional,
         force_friction_transfer: if slowest_force.is_finite() {
             period * slowest_force / (SYMMETRY * SYMMETRY * FRICTION_TRANSFER_SEPARATION)
         } else {

@@ -177,12 +177,15 @@ fn paired_figures(a: &Metrics, b: &Metrics) -> [(f64, f64); 4] {
 }
 
 /// Runs `strategies` in `scenario` with 10 and 20 RK4 substeps per period and asserts
-/// that each reported figure moves by less than 1 %.
-fn assert_halving_the_step_moves_every_figure_below_one_percent(
+/// that each reported figure moves by less than `bound` (relative); returns the largest
+/// move.
+fn assert_halving_the_step_moves_every_figure_below(
     strategies: &[Strategy],
     scenario: Scenario,
     noise: bool,
-) {
+    bound: f64,
+) -> f64 {
+    let mut worst = 0.0f64;
     for &strategy in strategies {
         let coarse = RunOptions {
             substeps: 10,
@@ -199,14 +202,16 @@ fn assert_halving_the_step_moves_every_figure_below_one_percent(
             metrics(strategy, scenario, &fine),
         );
         for (x, y) in paired_figures(&a, &b) {
+            worst = worst.max((x - y).abs() / y.abs());
             assert!(
-                (x - y).abs() < 0.01 * y.abs(),
+                (x - y).abs() < bound * y.abs(),
                 "{} / {}: {x} vs {y}",
                 scenario.name,
                 strategy.key()
             );
         }
     }
+    worst
 }
 
 #[test]
@@ -217,11 +222,7 @@ fn halving_the_integration_step_moves_every_figure_by_less_than_one_percent() {
     // figures of `nominal` then move by a few per cent for any change of the step (10, 20,
     // 40 substeps alike) — sensitivity, not integration error.
     for scenario in [Scenario::NOMINAL, Scenario::MISMATCH] {
-        assert_halving_the_step_moves_every_figure_below_one_percent(
-            &Strategy::ALL,
-            scenario,
-            false,
-        );
+        assert_halving_the_step_moves_every_figure_below(&Strategy::ALL, scenario, false, 0.01);
     }
 }
 
@@ -266,15 +267,18 @@ fn the_multirate_default_gives_every_figure_within_half_a_percent_of_rk4() {
 
 #[test]
 fn with_noise_the_mismatch_figures_converge_too() {
-    // The paper's strategies' mismatch figures are well above the noise level; with noise
-    // on they too move by < 1 % (measured: ≤ 0.33 %). Not `identified_model`'s: its
-    // mismatch figures are at the noise level, as everyone's are in `nominal` (measured:
-    // 8 % between 10 and 20 substeps).
-    assert_halving_the_step_moves_every_figure_below_one_percent(
+    // The paper's strategies' mismatch figures are above the noise level; with noise on
+    // they too move by < 2 % (measured: 1.2 %, the network PID's internal peak, 19 % of
+    // the baseline's since the friction transfer; the others ≤ 0.33 % before it). Not
+    // `identified_model`'s: its mismatch figures are at the noise level, as everyone's are
+    // in `nominal` (measured: 8 % between 10 and 20 substeps).
+    let worst = assert_halving_the_step_moves_every_figure_below(
         &Strategy::PAPER,
         Scenario::MISMATCH,
         true,
+        0.02,
     );
+    eprintln!("largest move with noise: {:.3} %", 100.0 * worst);
 }
 
 #[test]

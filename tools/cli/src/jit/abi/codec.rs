@@ -4,7 +4,7 @@
 //! actuator's role, the controllers' settings, the strategy and the scenario.
 
 use parakin_kernel::Role;
-use parakin_runtime::{ControlConfig, CoordinationUpdate, Strategy};
+use parakin_runtime::{ControlConfig, CoordinationUpdate, ForcePidForm, Strategy};
 use parakin_sim::dense::Matrix;
 use parakin_sim::experiment::Scenario;
 
@@ -214,6 +214,7 @@ pub(super) fn control(e: &mut Encoder, c: &ControlConfig) {
         friction_adaptation,
         force_friction_adaptation,
         force_friction_transfer,
+        force_pid_form,
         coordination_update,
     } = *c;
     e.f64(position_bandwidth)
@@ -240,6 +241,7 @@ pub(super) fn control(e: &mut Encoder, c: &ControlConfig) {
         .f64(friction_adaptation)
         .f64(force_friction_adaptation)
         .f64(force_friction_transfer)
+        .bool(force_pid_form == ForcePidForm::Positional)
         .bool(coordination_update == CoordinationUpdate::Tracking);
 }
 
@@ -269,6 +271,11 @@ pub(super) fn get_control(d: &mut Decoder<'_>) -> Result<ControlConfig, String> 
         friction_adaptation: d.f64()?,
         force_friction_adaptation: d.f64()?,
         force_friction_transfer: d.f64()?,
+        force_pid_form: if d.bool()? {
+            ForcePidForm::Positional
+        } else {
+            ForcePidForm::Incremental
+        },
         coordination_update: if d.bool()? {
             CoordinationUpdate::Tracking
         } else {
