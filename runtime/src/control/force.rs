@@ -14,14 +14,15 @@
 //! noisy force sensor their sum drifts by the correlation of K_p with e, a bias that only
 //! the integral removes (on the geared 4-RRR in `nominal`, a steady −0.046 N·m against the
 //! error's own spread of 0.011 N·m, the network's internal peak at 484 % of the baseline's;
-//! 168 % in the positional form). The positional form has no such sum. Its output u (N) is
-//! added to
-//! the force set-point of the drive's feed-forward, τ = K_f·(F_set + u) + …, so the loop's
-//! plant is the force per unit set-point: unity below the drivetrain mode, whatever the
-//! stiffness. Where the drive model does not know the drive's Coulomb friction, an
-//! estimate of it is fed forward with the measured velocity's sign
-//! (`friction::CoulombEstimate::cancel`), so that a reversal's friction step does
-//! not wait for the integral.
+//! 168 % in the positional form). The positional form has no such sum.
+//!
+//! The output u (N) is added to the force set-point of the drive's feed-forward,
+//! τ = K_f·(F_set + u) + …, so the loop's plant is the force per unit set-point: unity
+//! below the drivetrain mode, whatever the stiffness. Where the drive model does not know
+//! the drive's Coulomb friction, an estimate of it is fed forward with the measured
+//! velocity's sign (`friction::CoulombEstimate::cancel`, and
+//! `Branch::transfer_friction`), so that a reversal's friction step does not wait for
+//! the integral.
 
 use super::config::ForcePidForm;
 use super::friction::CoulombEstimate;
