@@ -27,16 +27,14 @@ use crate::plant::Plant;
 use crate::trajectory::Trajectory;
 use parakin_kernel::{Mechanism, Role};
 use parakin_runtime::distribution::linalg::Cholesky;
-use parakin_runtime::tuning::reflected_inertia;
 use parakin_runtime::{
-    ControlConfig, Controller, GuardConfig, GuardCounts, HybridController, PlanGuard, Planner,
-    Strategy,
+    ControlConfig, Controller, GuardConfig, GuardCounts, PlanGuard, Planner, Strategy,
 };
 
 pub use crate::error::ExperimentError;
 pub use crate::scenario::{
-    ControllerModel, GainRule, MISMATCH_PAYLOAD_SHARE, RunOptions, Scenario, ideal_source_inertia,
-    plant_parameters, scenario_plant,
+    ControllerModel, GainRule, MISMATCH_PAYLOAD_SHARE, RunOptions, Scenario, hybrid_controller,
+    ideal_source_inertia, plant_parameters, scenario_plant,
 };
 
 /// Peak and RMS of the errors over the measured cycle.
@@ -212,32 +210,20 @@ where
     let mut plan = planner.plan_guarded(&trajectory.sample(options.start), &mut plan_guard)?;
     let mut plant = scenario_plant::<M, N, A, P, R>(&scenario, options, &plan)?;
     let guards = guard_config::<M, N, A, P>(&plant);
-    let mut controller = match options.gains {
-        GainRule::Paper => {
-            HybridController::<N, A, R>::new(strategy, control, &model.drives, &M::ROLES)?
-                .with_ideal_source_inertia(&ideal_source_inertia::<M, N, A, P>(
-                    &plan.state.q,
-                    &model.parameters,
-                )?)
-        }
-        GainRule::Synthesised => {
-            let reflected = reflected_inertia::<M, N, A, P>(&M::HOME, &model.parameters);
-            let synthesis = control.synthesise(&model.drives, &M::ROLES, &reflected, options.dt);
-            planner.wu = planner.relative_coordination_weights(
-                &M::HOME,
-                synthesis.config.coordination_regularisation,
-            )?;
-            plan = planner.plan_guarded(&trajectory.sample(options.start), &mut plan_guard)?;
-            HybridController::<N, A, R>::with_gains(
-                strategy,
-                synthesis.config,
-                &synthesis.gains,
-                &model.drives,
-                &M::ROLES,
-            )?
-        }
-    }
+    let mut controller = hybrid_controller::<M, N, A, P, R>(
+        options.gains,
+        strategy,
+        control,
+        &model.drives,
+        &mut planner,
+        &plan.state.q,
+        options.dt,
+    )?
     .with_guards(guards);
+    if options.gains == GainRule::Synthesised {
+        // The synthesis set the planner's W_u.
+        plan = planner.plan_guarded(&trajectory.sample(options.start), &mut plan_guard)?;
+    }
     let force_drives: Vec<usize> = M::ROLES
         .iter()
         .enumerate()

@@ -1,8 +1,9 @@
 //! The plant run that the experiment and the identification share: a [`Scenario`] (what
 //! differs between the plant and the controllers' model), the plant of a scenario
 //! ([`plant_parameters`], [`scenario_plant`]) with the [`RunOptions`] of a run, what the
-//! controllers believe of the plant ([`ControllerModel`]) and the inertia an ideal
-//! source's position loop moves ([`ideal_source_inertia`]). Re-exported by
+//! controllers believe of the plant ([`ControllerModel`]), the inertia an ideal source's
+//! position loop moves ([`ideal_source_inertia`]) and the controller a [`GainRule`] gives
+//! ([`hybrid_controller`]). Re-exported by
 //! `crate::experiment`, which runs the strategies on it; the identification records its
 //! runs on it too. This module knows neither.
 
@@ -10,7 +11,8 @@ use crate::dense::{self, Matrix};
 use crate::error::ExperimentError;
 use crate::plant::{Integrator, ParameterError, Plant, PlantError, add_point_mass, scale_masses};
 use parakin_kernel::Mechanism;
-use parakin_runtime::{DriveSet, Plan};
+use parakin_runtime::tuning::reflected_inertia;
+use parakin_runtime::{ControlConfig, DriveSet, HybridController, Plan, Planner, Strategy};
 
 /// What differs between the plant and the controllers' model.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -229,4 +231,55 @@ pub fn ideal_source_inertia<
         Some(&mobility) if mobility > 0.0 && mobility.is_finite() => 1.0 / mobility,
         _ => 0.0,
     }))
+}
+
+/// The hybrid controller of `strategy` on `drives` with the gains of `rule`:
+/// * [`GainRule::Paper`]: the paper's rule of `control`, the ideal sources' position loops
+///   set with their inertia at `q` ([`ideal_source_inertia`]);
+/// * [`GainRule::Synthesised`]: synthesised from the spec at home
+///   ([`ControlConfig::synthesise`](parakin_runtime::ControlConfig::synthesise)), and
+///   `planner.wu` set to the synthesis's relative coordination weights
+///   ([`Planner::relative_coordination_weights`]), so a plan made before needs making again.
+///
+/// Both read the inertia of `planner.parameters`, what the controllers believe.
+#[allow(clippy::too_many_arguments)]
+pub fn hybrid_controller<
+    M: Mechanism<N, A, P>,
+    const N: usize,
+    const A: usize,
+    const P: usize,
+    const R: usize,
+>(
+    rule: GainRule,
+    strategy: Strategy,
+    control: ControlConfig,
+    drives: &DriveSet<A>,
+    planner: &mut Planner<M, N, A, P, R>,
+    q: &[f64; N],
+    dt: f64,
+) -> Result<HybridController<N, A, R>, ExperimentError> {
+    match rule {
+        GainRule::Paper => Ok(HybridController::<N, A, R>::new(
+            strategy,
+            control,
+            drives,
+            &M::ROLES,
+        )?
+        .with_ideal_source_inertia(&ideal_source_inertia::<M, N, A, P>(q, &planner.parameters)?)),
+        GainRule::Synthesised => {
+            let reflected = reflected_inertia::<M, N, A, P>(&M::HOME, &planner.parameters);
+            let synthesis = control.synthesise(drives, &M::ROLES, &reflected, dt);
+            planner.wu = planner.relative_coordination_weights(
+                &M::HOME,
+                synthesis.config.coordination_regularisation,
+            )?;
+            Ok(HybridController::<N, A, R>::with_gains(
+                strategy,
+                synthesis.config,
+                &synthesis.gains,
+                drives,
+                &M::ROLES,
+            )?)
+        }
+    }
 }

@@ -4,15 +4,12 @@
 //! values, for the report's truth error only ([`truth`]).
 
 use super::options::Options;
-use crate::error::{ExperimentError, IdentificationError};
+use crate::error::IdentificationError;
 use crate::plant::{Plant, PlantError};
-use crate::scenario::{GainRule, RunOptions, Scenario, ideal_source_inertia, scenario_plant};
+use crate::scenario::{RunOptions, Scenario, hybrid_controller, scenario_plant};
 use crate::trajectory::Trajectory;
 use parakin_kernel::Mechanism;
-use parakin_runtime::tuning::reflected_inertia;
-use parakin_runtime::{
-    ControlConfig, Controller, DriveSet, HybridController, Measurement, Planner, Strategy,
-};
+use parakin_runtime::{ControlConfig, Controller, DriveSet, Measurement, Planner, Strategy};
 
 /// What was recorded of one run: sample k at `first + k·dt`.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,7 +64,7 @@ pub fn record<M, const N: usize, const A: usize, const P: usize, const R: usize>
 where
     M: Mechanism<N, A, P>,
 {
-    let planner = Planner::<M, N, A, P, R>::new()?;
+    let mut planner = Planner::<M, N, A, P, R>::new()?;
     let mut plan = planner.plan(&trajectory.sample(options.start))?;
     let run = RunOptions {
         dt: options.dt,
@@ -87,27 +84,15 @@ where
     };
     // The controller's drive model is the spec's (what it knows), not the plant's.
     let drives = DriveSet::<A>::of::<M, N, P>().map_err(PlantError::from)?;
-    let strategy = Strategy::ForcePositionHybrid;
-    let mut controller = match options.gains {
-        GainRule::Paper => HybridController::<N, A, R>::new(strategy, control, &drives, &M::ROLES)
-            .map_err(ExperimentError::Roles)?
-            .with_ideal_source_inertia(&ideal_source_inertia::<M, N, A, P>(
-                &plan.state.q,
-                &M::NOMINAL_PARAMETERS,
-            )?),
-        GainRule::Synthesised => {
-            let reflected = reflected_inertia::<M, N, A, P>(&M::HOME, &M::NOMINAL_PARAMETERS);
-            let synthesis = control.synthesise(&drives, &M::ROLES, &reflected, options.dt);
-            HybridController::<N, A, R>::with_gains(
-                strategy,
-                synthesis.config,
-                &synthesis.gains,
-                &drives,
-                &M::ROLES,
-            )
-            .map_err(ExperimentError::Roles)?
-        }
-    };
+    let mut controller = hybrid_controller::<M, N, A, P, R>(
+        options.gains,
+        Strategy::ForcePositionHybrid,
+        control,
+        &drives,
+        &mut planner,
+        &plan.state.q,
+        options.dt,
+    )?;
     let mut measurement = *plant.measurement();
     let steps = ((options.duration - options.start) / options.dt).round() as usize;
     let mut out = Record {
