@@ -305,10 +305,10 @@ impl<const N: usize, const A: usize, const R: usize> Controller<N, A, R>
                 continue;
             }
             let before = branch.save();
-            let learns_friction =
-                force_loop && !c.known_friction && c.force_friction_adaptation != 0.0;
-            let s = d.coulomb_shape(&input, c.coulomb_velocity);
-            if learns_friction {
+            // s = tanh(ω/v_c) where the branch learns its drive's friction.
+            let shape = (force_loop && !c.known_friction && c.force_friction_adaptation != 0.0)
+                .then(|| d.coulomb_shape(&input, c.coulomb_velocity));
+            if let Some(s) = shape {
                 // The force error of the last command, whose feed-forward held ĉ·s.
                 let error = set - input.measured_force;
                 force += branch
@@ -346,7 +346,7 @@ impl<const N: usize, const A: usize, const R: usize> Controller<N, A, R>
             if refused && force_loop {
                 branch.restore(before);
                 bump(&mut self.counts.integrator_clamped);
-            } else if learns_friction {
+            } else if let Some(s) = shape {
                 branch.transfer_friction(s, c.force_friction_transfer);
             }
             self.watchdog

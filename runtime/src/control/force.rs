@@ -236,20 +236,7 @@ mod tests {
     /// a fifth of the peak error it leaves without (measured: 0.011 against 3.6, 0.3 %).
     #[test]
     fn the_transfer_prepares_the_first_reversal() {
-        let guards = GuardConfig::<1> {
-            position_sigma: [f64::INFINITY],
-            velocity_sigma: [f64::INFINITY],
-            force_sigma: [f64::INFINITY],
-            spike_sigmas: 25.0,
-            spike_warm_up: 500,
-            spike_hold_periods: 200,
-            force_limit: [f64::INFINITY],
-            torque_limit: [f64::INFINITY],
-            weight_bound: 20.0,
-            divergence_error: 200.0,
-            watchdog_tracking: 5.0,
-            watchdog_periods: 20,
-        };
+        let guards = guards();
         let gains = AxisGains {
             force_pid: [0.5, 10.0, 0.0],
             force_gain_scale: 1.0,
@@ -287,12 +274,8 @@ mod tests {
         let (with, without) = (peak_after_reversal(1e-3), peak_after_reversal(0.0));
         assert!(with < 0.2 * without, "{with} with, {without} without");
     }
-}
 
-#[cfg(test)]
-mod form_tests {
-    use super::*;
-
+    /// Guards that never act: one branch, no limits, no spike check.
     fn guards() -> GuardConfig<1> {
         GuardConfig::<1> {
             position_sigma: [f64::INFINITY],
@@ -319,6 +302,7 @@ mod form_tests {
             force_gain_scale: 1.0,
             ..AxisGains::ZERO
         };
+        let guards = guards();
         let mut rng = SplitMix64::new(5);
         let mut counts = GuardCounts::default();
         let mut incremental = Branch::new(0, &mut SplitMix64::new(1), 0.01, 0.9);
@@ -333,7 +317,7 @@ mod form_tests {
                 ForcePidForm::Incremental,
                 false,
                 &gains,
-                &guards(),
+                &guards,
                 &mut counts,
                 sample,
                 1e-3,
@@ -342,7 +326,7 @@ mod form_tests {
                 ForcePidForm::Positional,
                 false,
                 &gains,
-                &guards(),
+                &guards,
                 &mut counts,
                 sample,
                 1e-3,
