@@ -255,7 +255,7 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
             },
             _mechanism: PhantomData,
         };
-        plant.limb_forces = plant.drivetrain_forces(&plant.state, &applied, &l, &ld);
+        plant.limb_forces = plant.stage.forces(&plant.state, &applied, &l, &ld);
         plant.sample(None);
         Ok(plant)
     }
@@ -288,7 +288,7 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
         let (l, ld) = coordinates_and_rates::<M, N, A, P>(&self.state.q, &self.state.qd);
         self.coordinates = l;
         self.coordinate_rates = ld;
-        self.limb_forces = self.drivetrain_forces(&self.state, &tau, &l, &ld);
+        self.limb_forces = self.stage.forces(&self.state, &tau, &l, &ld);
         self.sample(Some(dt_control));
         Ok(self.measurement)
     }
@@ -459,19 +459,6 @@ impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize> Plan
     fn rigid_terms(&self, s: &PlantState<N, A>, t: f64) -> Result<RigidTerms<N>, PlantError> {
         let node = self.rigid_node(s, t);
         rigid_terms_from(node.mass, node.bias, t)
-    }
-
-    /// Limb forces F at `s` given L and L̇: k·(x − L) + d·(ẋ − L̇) for a drive, the
-    /// command for an ideal source.
-    #[inline]
-    fn drivetrain_forces(
-        &self,
-        s: &PlantState<N, A>,
-        tau: &[f64; A],
-        l: &[f64; A],
-        ld: &[f64; A],
-    ) -> [f64; A] {
-        self.stage.forces(s, tau, l, ld)
     }
 
     /// Takes the sensor sample of the current state; `dt` is the period since the last
