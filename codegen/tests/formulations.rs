@@ -221,8 +221,8 @@ fn compare(m: &Mechanism, samples: usize, seed: u64) -> Vec<(&'static str, f64)>
             worst[i].1 = worst[i].1.max(e);
             outputs.push(a);
         }
-        // The combined kernel: L, J_r, M, c, G exactly the separate kernels' values (the
-        // same expressions), τ = M·q̈ + c + G to rounding.
+        // The combined kernel: L, J_r, J̇_r·q̇, M, c, G exactly the separate kernels' values
+        // (the same expressions), τ = M·q̈ + c + G to rounding.
         let all = cycle.eval(&ours_in);
         let (n, na) = (m.dof(), m.actuators.len());
         let mut at = 0;
@@ -234,6 +234,7 @@ fn compare(m: &Mechanism, samples: usize, seed: u64) -> Vec<(&'static str, f64)>
         let parts = [
             (take(na), &outputs[6]),
             (take(na * n), &outputs[7]),
+            (take(na), &outputs[8]),
             (take(n * n), &outputs[0]),
             (take(n), &outputs[1]),
             (take(n), &outputs[2]),

@@ -21,6 +21,10 @@ pub struct Distributor<const N: usize, const A: usize, const R: usize> {
     pub partition: Partition<N, R>,
     /// Singularity threshold.
     pub settings: DistributionSettings,
+    /// The order in which the kernel cycle's distribution takes J_nr's rows as pivots
+    /// ([`fixed::cycle_forces`]): the natural order from [`Distributor::new`], partial
+    /// pivoting's at a configuration from [`Distributor::with_pivots_at`].
+    pub pivots: [usize; N],
 }
 
 impl<const N: usize, const A: usize, const R: usize> Distributor<N, A, R> {
@@ -32,7 +36,18 @@ impl<const N: usize, const A: usize, const R: usize> Distributor<N, A, R> {
         Ok(Self {
             partition: Partition::from_roles(force_controlled)?,
             settings,
+            pivots: core::array::from_fn(|r| r),
         })
+    }
+
+    /// The same distributor with the pivot order partial pivoting takes at `jr`
+    /// ([`fixed::pivot_order`]): the kernel cycle then factorises J_nr without row
+    /// exchanges wherever that order stands (near that configuration).
+    pub fn with_pivots_at(self, jr: &[[f64; N]; A]) -> Self {
+        Self {
+            pivots: fixed::pivot_order(jr, &self.partition.position),
+            ..self
+        }
     }
 
     pub(crate) fn dims(&self) -> Dims<'_> {
@@ -136,6 +151,7 @@ impl<const N: usize, const A: usize, const R: usize> Distributor<N, A, R> {
             jr,
             tau,
             &self.partition,
+            &self.pivots,
             &self.settings,
             we,
             wu,

@@ -151,8 +151,9 @@ pub trait Mechanism<const N: usize, const A: usize, const P: usize>: 'static {
         regressor: &mut [[f64; P]; N],
     );
     /// The kernel cycle in one call, sharing all common work: L(q) (A), J_r(q) (A×N),
-    /// M(q, π) (N×N), c(q, q̇, π) (N), G(q, π) (N) and τ = M·q̈ + c + G (N), equal to what
-    /// the separate kernels compute (τ to rounding).
+    /// J̇_r·q̇ (A), M(q, π) (N×N), c(q, q̇, π) (N), G(q, π) (N) and τ = M·q̈ + c + G (N),
+    /// equal to what the separate kernels compute (τ to rounding; J̇_r·q̇ shares the
+    /// velocity pass of c).
     #[allow(clippy::too_many_arguments)]
     fn dynamics_cycle(
         q: &[f64; N],
@@ -161,6 +162,7 @@ pub trait Mechanism<const N: usize, const A: usize, const P: usize>: 'static {
         params: &[f64; P],
         coordinates: &mut [f64; A],
         jacobian: &mut [[f64; N]; A],
+        rate: &mut [f64; A],
         mass_matrix: &mut [[f64; N]; N],
         coriolis: &mut [f64; N],
         gravity: &mut [f64; N],

@@ -1,12 +1,12 @@
 //! The kernel cycle — everything the distribution and coordination need from the compiled
 //! kernels at one state (q, q̇, q̈) — into a caller-owned [`KernelCycle`], allocation-free.
 //!
-//! The set is exactly L, J_r, M, c, G, τ_req = M·q̈ + c + G, f_nr = J_nr⁻ᵀ·τ_req,
+//! The set is exactly L, J_r, J̇_r·q̇, M, c, G, τ_req = M·q̈ + c + G, f_nr = J_nr⁻ᵀ·τ_req,
 //! f_r = J_r·(J_rᵀ·J_r)⁻¹·τ_req (unclipped), K_c = J_d⁻ᵀ·J_Rᵀ and
 //! K_sync = (K_cᵀ·We·K_c + Wu)⁻¹·K_cᵀ·We, with the planner's inertial parameters and
-//! weights. ([`crate::Planner::plan`] builds the controllers' plan on it: it adds J̇_r·q̇
-//! and the clipping.) The tools crate `parakin-sim` has the same set interpreted and
-//! naive, as baselines.
+//! weights. ([`crate::Planner::plan`] builds the controllers' plan on it: it adds the
+//! actuator rates and accelerations and the clipping.) The tools crate `parakin-sim` has
+//! the same set interpreted and naive, as baselines.
 
 use crate::planner::Planner;
 use crate::state::State;
@@ -22,6 +22,8 @@ pub struct KernelCycle<const N: usize, const A: usize, const R: usize> {
     pub l: [f64; A],
     /// Actuator Jacobian J_r (A×N).
     pub jr: [[f64; N]; A],
+    /// J̇_r·q̇ (A).
+    pub jdot_qd: [f64; A],
     /// Mass matrix M (N×N).
     pub m: [[f64; N]; N],
     /// Coriolis and centrifugal forces c = C·q̇.
@@ -46,6 +48,7 @@ impl<const N: usize, const A: usize, const R: usize> KernelCycle<N, A, R> {
         Self {
             l: [0.0; A],
             jr: [[0.0; N]; A],
+            jdot_qd: [0.0; A],
             m: [[0.0; N]; N],
             c: [0.0; N],
             g: [0.0; N],
@@ -67,8 +70,8 @@ impl<const N: usize, const A: usize, const R: usize> Default for KernelCycle<N, 
 /// The kernel cycle of mechanism `M` at `state` with `planner`'s roles, singularity
 /// threshold, inertial parameters and weights, into `out`: the kernels by
 /// [`Mechanism::dynamics_cycle`], then f_nr, K_c, f_r and K_sync by the distribution
-/// specialised to the mechanism's sizes ([`cycle_forces`]: one factorisation of J_nr, one of
-/// J_rᵀ·J_r, explicit inverses of the factors). Allocates nothing.
+/// specialised to the mechanism's sizes ([`cycle_forces`]: one factorisation of J_nr in the
+/// planner's pivot order, an R×R system for f_r and one for K_sync). Allocates nothing.
 ///
 /// Errors are the distribution's (a singular J_nr or J_r, a bad weight); `out` is then
 /// partly written.
@@ -82,7 +85,7 @@ where
 {
     let (q, qd, qdd) = (&state.q, &state.qd, &state.qdd);
     let params = &planner.parameters;
-    // L, J_r, M, c, G and τ_req in one generated call that shares their common work.
+    // L, J_r, J̇_r·q̇, M, c, G and τ_req in one generated call that shares their common work.
     M::dynamics_cycle(
         q,
         qd,
@@ -90,6 +93,7 @@ where
         params,
         &mut out.l,
         &mut out.jr,
+        &mut out.jdot_qd,
         &mut out.m,
         &mut out.c,
         &mut out.g,
@@ -100,6 +104,7 @@ where
         &out.jr,
         &out.tau_req,
         &planner.distributor.partition,
+        &planner.distributor.pivots,
         &planner.distributor.settings,
         &planner.we,
         &planner.wu,

@@ -1,7 +1,8 @@
 //! The plan of one control period ([`Planner::plan`] → [`Plan`]): what every controller
 //! needs from the generated kernels, evaluated at the *desired* state (q, q̇, q̈) of the
 //! trajectory with the controller's own (nominal) inertial parameters — the kernel cycle
-//! ([`crate::kernel_cycle`]) plus J̇_r·q̇ and the desired forces clipped to the limits. The plan is
+//! ([`crate::kernel_cycle`]), the actuator rates and accelerations, and the desired forces
+//! clipped to the limits. The plan is
 //! a feed-forward, independent of the noisy measurements; [`PlanGuard`] refuses a
 //! near-singular one.
 //!
@@ -44,17 +45,15 @@ pub struct Plan<const N: usize, const A: usize, const R: usize> {
 impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize, const R: usize>
     Planner<M, N, A, P, R>
 {
-    /// The plan at `state`: the kernel cycle ([`kernel_cycle`]: L, J_r, M, c, G, τ_req,
-    /// f_nr, f_r, K_c, K_sync), plus J̇_r·q̇ for the actuator accelerations and the
-    /// clipping of f_r to the limits.
+    /// The plan at `state`: the kernel cycle ([`kernel_cycle`]: L, J_r, J̇_r·q̇, M, c, G,
+    /// τ_req, f_nr, f_r, K_c, K_sync), the actuator rates J_r·q̇ and accelerations
+    /// J_r·q̈ + J̇_r·q̇, and the clipping of f_r to the limits.
     pub fn plan(&self, state: &State<N>) -> Result<Plan<N, A, R>, DistributionError> {
         let mut cycle = KernelCycle::zeros();
         kernel_cycle(self, state, &mut cycle)?;
-        let mut bias = [0.0; A];
-        M::actuator_jacobian_rate_times_qd(&state.q, &state.qd, &mut bias);
         let rate = cycle.jr.map(|row| dot(&row, &state.qd));
         // L̈ = J_r·q̈ + J̇_r·q̇, row by row onto the bias J̇_r·q̇.
-        let mut acceleration = bias;
+        let mut acceleration = cycle.jdot_qd;
         for (a, row) in acceleration.iter_mut().zip(&cycle.jr) {
             *a += dot(row, &state.qdd);
         }

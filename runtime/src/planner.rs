@@ -24,11 +24,14 @@ pub struct Planner<M, const N: usize, const A: usize, const P: usize, const R: u
 impl<M: Mechanism<N, A, P>, const N: usize, const A: usize, const P: usize, const R: usize>
     Planner<M, N, A, P, R>
 {
-    /// A planner with the spec's roles and nominal parameters, We = I, Wu = 1e-3·I.
+    /// A planner with the spec's roles and nominal parameters, We = I, Wu = 1e-3·I, and
+    /// J_nr's pivot order of the home configuration.
     pub fn new() -> Result<Self, DistributionError> {
         let roles = M::ROLES.map(|r| r == Role::Force);
+        let mut home = [[0.0; N]; A];
+        M::actuator_jacobian(&M::HOME, &mut home);
         Ok(Self {
-            distributor: Distributor::new(&roles, Default::default())?,
+            distributor: Distributor::new(&roles, Default::default())?.with_pivots_at(&home),
             parameters: M::NOMINAL_PARAMETERS,
             we: [1.0; N],
             wu: [1e-3; R],

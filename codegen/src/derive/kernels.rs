@@ -487,14 +487,16 @@ fn combined_kernels(m: &Mechanism, a: &ActuatorKinematics, dynamics: &Dynamics) 
             name: "dynamics_cycle".into(),
             doc: format!(
                 "The kernel cycle in one pass, sharing every common subexpression: L(q) ({na}), \
-                 J_r(q) ({na}×{n}), M(q, π) ({n}×{n}), c(q, q̇, π) ({n}), G(q, π) ({n}) and \
-                 τ = M·q̈ + c + G ({n}), each as the kernel of the same name computes it (τ to \
-                 rounding: here it is formed from M, c and G)."
+                 J_r(q) ({na}×{n}), J̇_r·q̇ ({na}), M(q, π) ({n}×{n}), c(q, q̇, π) ({n}), \
+                 G(q, π) ({n}) and τ = M·q̈ + c + G ({n}), each as the kernel of the same name \
+                 computes it (τ to rounding: here it is formed from M, c and G). J̇_r·q̇ shares \
+                 the velocity pass of c."
             ),
             inputs: vec![Input::Q, Input::Qd, Input::Qdd, Input::Param],
             outputs: vec![
                 coordinates(),
                 jacobian(),
+                output("rate", Shape::Vector(na), a.rate_times_qd.clone()),
                 mass_matrix_output(n, dynamics),
                 output("coriolis", Shape::Vector(n), dynamics.coriolis.clone()),
                 output("gravity", Shape::Vector(n), dynamics.gravity.clone()),

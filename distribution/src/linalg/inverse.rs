@@ -15,30 +15,33 @@
 use super::error::{MAX_DIM, NotPositiveDefinite, Singular};
 use super::shared::{iteration_start, positive_finite};
 
-/// A⁻¹ by P·A = L·U with partial pivoting: A⁻¹ = U⁻¹·L⁻¹·P, with
-/// (U⁻¹)_ij = −(Σ_{i<k≤j} U_ik·(U⁻¹)_kj)/U_ii and (L⁻¹)_ij = −Σ_{j≤k<i} L_ik·(L⁻¹)_kj,
-/// multiplied without the zeros of either triangle. [`Singular`] as [`Lu`](super::Lu)
-/// decides it: a column whose largest remaining entry is at most n·ε·max|A_ij| or not
-/// finite.
+/// P·A = L·U with partial pivoting: the factors in one array (L below the diagonal, its
+/// unit diagonal implied; U on and above it), the reciprocals 1/U_kk, and P as `order`
+/// (row r of P·A is row `order[r]` of A). [`Singular`] as [`Lu`](super::Lu) decides it: a
+/// column whose largest remaining entry is at most n·ε·max|A_ij| or not finite.
 #[inline(always)]
-pub fn lu_inverse<const N: usize>(mut lu: [[f64; N]; N]) -> Result<[[f64; N]; N], Singular> {
-    // Row r of P·A is row order[r] of A.
+#[allow(clippy::type_complexity)]
+pub fn lu_factor<const N: usize>(
+    mut lu: [[f64; N]; N],
+) -> Result<([[f64; N]; N], [f64; N], [usize; N]), Singular> {
     let mut order: [usize; N] = core::array::from_fn(|r| r);
     let scale = lu.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
     let tiny = scale * f64::EPSILON * N as f64;
     let mut reciprocal = [0.0; N];
     for k in 0..N {
-        let mut p = k;
+        // The pivot: the first largest |entry| of column k from row k down, brought to row k
+        // by a swap with each larger row in turn (the same choice as a search then one swap,
+        // and the rows below keep the same set, so the factors agree; fixed indices keep
+        // the rows in registers).
         for i in (k + 1)..N {
-            if lu[i][k].abs() > lu[p][k].abs() {
-                p = i;
+            if lu[i][k].abs() > lu[k][k].abs() {
+                lu.swap(k, i);
+                order.swap(k, i);
             }
         }
-        if lu[p][k].abs() <= tiny || !lu[p][k].is_finite() {
+        if !(lu[k][k].abs() > tiny) || !lu[k][k].is_finite() {
             return Err(Singular { index: k });
         }
-        lu.swap(k, p);
-        order.swap(k, p);
         let d = 1.0 / lu[k][k];
         reciprocal[k] = d;
         for i in (k + 1)..N {
@@ -49,6 +52,16 @@ pub fn lu_inverse<const N: usize>(mut lu: [[f64; N]; N]) -> Result<[[f64; N]; N]
             }
         }
     }
+    Ok((lu, reciprocal, order))
+}
+
+/// A⁻¹ by P·A = L·U ([`lu_factor`]): A⁻¹ = U⁻¹·L⁻¹·P, with
+/// (U⁻¹)_ij = −(Σ_{i<k≤j} U_ik·(U⁻¹)_kj)/U_ii and (L⁻¹)_ij = −Σ_{j≤k<i} L_ik·(L⁻¹)_kj,
+/// multiplied without the zeros of either triangle; [`Singular`] where the factorisation
+/// is.
+#[inline(always)]
+pub fn lu_inverse<const N: usize>(a: [[f64; N]; N]) -> Result<[[f64; N]; N], Singular> {
+    let (lu, reciprocal, order) = lu_factor(a)?;
     let lower = unit_lower_inverse(&lu);
     let upper = upper_inverse(&lu, &reciprocal);
     // (U⁻¹·L⁻¹)·P = A⁻¹: column r of U⁻¹·L⁻¹ is column order[r] of A⁻¹.
@@ -101,6 +114,45 @@ pub fn cholesky_factor_inverse<const N: usize>(
     Ok(inverse)
 }
 
+/// A⁻¹ of the symmetric positive definite matrix whose lower triangle is `a`, by
+/// A = L·D·Lᵀ (L unit lower): d_j = A_jj − Σ_k L_jk²·d_k,
+/// L_ij = (A_ij − Σ_k L_ik·L_jk·d_k)/d_j, then A⁻¹ = L⁻ᵀ·D⁻¹·L⁻¹,
+/// (A⁻¹)_ab = Σ_{k ≥ max(a, b)} (L⁻¹)_ka·(L⁻¹)_kb/d_k — no square roots, one reciprocal per
+/// pivot. [`NotPositiveDefinite`] at the first pivot d_j that is not positive and finite,
+/// as [`Cholesky`](super::Cholesky) decides (its pivots are √d_j).
+#[inline(always)]
+pub fn symmetric_inverse<const N: usize>(
+    mut a: [[f64; N]; N],
+) -> Result<[[f64; N]; N], NotPositiveDefinite> {
+    let mut reciprocal = [0.0; N];
+    let mut pivot = [0.0; N];
+    for j in 0..N {
+        let d = a[j][j] - (0..j).map(|k| a[j][k] * a[j][k] * pivot[k]).sum::<f64>();
+        if !positive_finite(d) {
+            return Err(NotPositiveDefinite { index: j, pivot: d });
+        }
+        pivot[j] = d;
+        reciprocal[j] = 1.0 / d;
+        for i in (j + 1)..N {
+            let s = a[i][j] - (0..j).map(|k| a[i][k] * a[j][k] * pivot[k]).sum::<f64>();
+            a[i][j] = s * reciprocal[j];
+        }
+    }
+    let lower = unit_lower_inverse(&a);
+    // The lower triangle, mirrored: the inverse is exactly symmetric.
+    let mut inverse = [[0.0; N]; N];
+    for i in 0..N {
+        for j in 0..=i {
+            let v = (i..N)
+                .map(|k| lower[k][i] * reciprocal[k] * lower[k][j])
+                .sum();
+            inverse[i][j] = v;
+            inverse[j][i] = v;
+        }
+    }
+    Ok(inverse)
+}
+
 /// ‖a‖_F² = Σ_ij a_ij².
 #[inline(always)]
 pub fn frobenius_squared<const N: usize>(a: &[[f64; N]; N]) -> f64 {
@@ -137,7 +189,8 @@ pub fn smallest_eigenvalue_from_inverse<const N: usize>(
     lambda
 }
 
-/// The inverse of the unit lower triangle of `lu` (its diagonal taken as 1).
+/// The inverse of the unit lower triangle of `lu` (its diagonal taken as 1; the entries
+/// on and above it are not read).
 #[inline(always)]
 fn unit_lower_inverse<const N: usize>(lu: &[[f64; N]; N]) -> [[f64; N]; N] {
     let mut inverse = [[0.0; N]; N];

@@ -490,6 +490,16 @@ fn explicit_inverses_invert_their_matrices() {
             core::array::from_fn(|j| (0..5).map(|k| c_inverse[k][i] * c_inverse[k][j]).sum())
         });
         assert!(inverse_residual(&s, &s_inverse) <= 1e3 * EPS, "seed {seed}");
+        // A⁻¹ by L·D·Lᵀ from the lower triangle alone: symmetric, and it inverts A.
+        let mut lower_only = s;
+        for i in 0..5 {
+            for j in (i + 1)..5 {
+                lower_only[i][j] = f64::NAN;
+            }
+        }
+        let symmetric = inverse::symmetric_inverse(lower_only).unwrap();
+        assert_eq!(symmetric, transpose(&symmetric), "seed {seed}");
+        assert!(inverse_residual(&s, &symmetric) <= 1e3 * EPS, "seed {seed}");
         // ‖A⁻¹‖_F² from the helper against the sum written out.
         let f: f64 = x.as_flattened().iter().map(|v| v * v).sum();
         assert_eq!(inverse::frobenius_squared(&x), f);
@@ -510,9 +520,14 @@ fn explicit_inverses_fail_where_the_factorisations_do() {
         inverse::cholesky_factor_inverse(indefinite).unwrap_err(),
         Cholesky::factor(indefinite).unwrap_err()
     );
+    assert_eq!(
+        inverse::symmetric_inverse(indefinite).unwrap_err().index,
+        Cholesky::factor(indefinite).unwrap_err().index
+    );
     let mut nan = spd::<4>(7);
     nan[0][0] = f64::NAN;
     assert!(inverse::cholesky_factor_inverse(nan).is_err());
+    assert!(inverse::symmetric_inverse(nan).is_err());
 }
 
 #[test]

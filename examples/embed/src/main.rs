@@ -34,7 +34,7 @@ fn report() -> Result<String, Box<dyn Error>> {
     let planner = Planner::<Robot, N, A, P, R>::new()?;
     let home = State::at_rest(Robot::HOME);
 
-    // L, J_r, M, c, G, τ_req, f_nr, f_r, K_c and K_sync in one allocation-free call.
+    // L, J_r, J̇_r·q̇, M, c, G, τ_req, f_nr, f_r, K_c and K_sync in one allocation-free call.
     let mut cycle = KernelCycle::<N, A, R>::zeros();
     kernel_cycle(&planner, &home, &mut cycle)?;
 

@@ -111,6 +111,7 @@ fn generated(group: &str, s: &parakin_sim::trajectory::State<DOF>) {
             let mut o = (
                 [0.0; ACTUATORS],
                 [[0.0; DOF]; ACTUATORS],
+                [0.0; ACTUATORS],
                 [[0.0; DOF]; DOF],
                 [0.0; DOF],
                 [0.0; DOF],
@@ -118,6 +119,7 @@ fn generated(group: &str, s: &parakin_sim::trajectory::State<DOF>) {
             );
             K::dynamics_cycle(
                 &s.q, &s.qd, &s.qdd, p, &mut o.0, &mut o.1, &mut o.2, &mut o.3, &mut o.4, &mut o.5,
+                &mut o.6,
             );
             black_box(o);
         }

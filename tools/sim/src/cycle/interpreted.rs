@@ -55,7 +55,7 @@ impl TapeKernel {
 }
 
 /// The kernel cycle of [`super::kernel_cycle`] for any mechanism, interpreted: the tape of
-/// `dynamics_cycle` (L, J_r, M, c, G, τ_req), then f_nr, f_r, K_c, K_sync at the spec's
+/// `dynamics_cycle` (L, J_r, J̇_r·q̇, M, c, G, τ_req), then f_nr, f_r, K_c, K_sync at the spec's
 /// nominal parameters with We = I, Wu = 1e-3·I. [`InterpretedCycle::run`] allocates
 /// nothing.
 #[derive(Debug, Clone)]
@@ -154,8 +154,8 @@ impl InterpretedCycle {
             position: &self.position,
             force: &self.force,
         };
-        let jr = part(self.dynamics.output(), n, self.actuators, 1);
-        let tau = part(self.dynamics.output(), n, self.actuators, 5);
+        let jr = part(self.dynamics.output(), n, self.actuators, Part::Jacobian);
+        let tau = part(self.dynamics.output(), n, self.actuators, Part::Tau);
         non_redundant_and_coordination(
             jr,
             &dims,
@@ -170,36 +170,40 @@ impl InterpretedCycle {
 
     /// Output `index` of the last run's `dynamics_cycle` (see [`part`]); empty when the
     /// tape does not fit the mechanism.
-    fn part(&self, index: usize) -> &[f64] {
+    fn part(&self, which: Part) -> &[f64] {
         match self.unfit {
             Some(_) => &[],
-            None => part(self.dynamics.output(), self.dof, self.actuators, index),
+            None => part(self.dynamics.output(), self.dof, self.actuators, which),
         }
     }
 
     /// L of the last run.
     pub fn l(&self) -> &[f64] {
-        self.part(0)
+        self.part(Part::Coordinates)
     }
     /// J_r (row-major, actuators × dof).
     pub fn jr(&self) -> &[f64] {
-        self.part(1)
+        self.part(Part::Jacobian)
+    }
+    /// J̇_r·q̇.
+    pub fn jdot_qd(&self) -> &[f64] {
+        self.part(Part::Rate)
     }
     /// M (row-major).
     pub fn m(&self) -> &[f64] {
-        self.part(2)
+        self.part(Part::MassMatrix)
     }
     /// c.
     pub fn c(&self) -> &[f64] {
-        self.part(3)
+        self.part(Part::Coriolis)
     }
     /// G.
     pub fn g(&self) -> &[f64] {
-        self.part(4)
+        self.part(Part::Gravity)
     }
     /// τ_req.
     pub fn tau_req(&self) -> &[f64] {
-        self.part(5)
+        self.part(Part::Tau)
     }
     /// f_nr.
     pub fn f_nr(&self) -> &[f64] {
@@ -219,10 +223,22 @@ impl InterpretedCycle {
     }
 }
 
-/// The sizes of the outputs of `dynamics_cycle` (L, J_r, M, c, G, τ_req in that order),
-/// for n coordinates and a actuators.
-fn output_sizes(n: usize, a: usize) -> [usize; 6] {
-    [a, a * n, n * n, n, n, n]
+/// The outputs of `dynamics_cycle`, in their order.
+#[derive(Debug, Clone, Copy)]
+enum Part {
+    Coordinates,
+    Jacobian,
+    Rate,
+    MassMatrix,
+    Coriolis,
+    Gravity,
+    Tau,
+}
+
+/// The sizes of the outputs of `dynamics_cycle` (in [`Part`]'s order: L, J_r, J̇_r·q̇, M,
+/// c, G, τ_req), for n coordinates and a actuators.
+fn output_sizes(n: usize, a: usize) -> [usize; 7] {
+    [a, a * n, a, n * n, n, n, n]
 }
 
 /// The number of outputs of `dynamics_cycle` for n coordinates and a actuators.
@@ -230,10 +246,10 @@ fn output_len(n: usize, a: usize) -> usize {
     output_sizes(n, a).iter().sum()
 }
 
-/// Output `index` (L, J_r, M, c, G, τ_req in that order) of the outputs of
-/// `dynamics_cycle`, for n coordinates and a actuators; empty where `outputs` is too short
-/// (or `index` > 5).
-fn part(outputs: &[f64], n: usize, a: usize, index: usize) -> &[f64] {
+/// Output `which` of the outputs of `dynamics_cycle`, for n coordinates and a actuators;
+/// empty where `outputs` is too short.
+fn part(outputs: &[f64], n: usize, a: usize, which: Part) -> &[f64] {
+    let index = which as usize;
     let sizes = output_sizes(n, a);
     let start: usize = sizes.iter().take(index).sum();
     sizes

@@ -9,11 +9,11 @@
 //! * [`naive::NaiveModel`]: a straightforward implementation with nalgebra's dynamic
 //!   matrices and finite-difference Jacobians, the baseline of the benchmarks.
 //!
-//! The set is exactly L, J_r, M, c, G, τ_req = M·q̈ + c + G, f_nr = J_nr⁻ᵀ·τ_req,
+//! The set is exactly L, J_r, J̇_r·q̇, M, c, G, τ_req = M·q̈ + c + G, f_nr = J_nr⁻ᵀ·τ_req,
 //! f_r = J_r·(J_rᵀ·J_r)⁻¹·τ_req (unclipped), K_c = J_d⁻ᵀ·J_Rᵀ and
 //! K_sync = (K_cᵀ·We·K_c + Wu)⁻¹·K_cᵀ·We, with the planner's inertial parameters and
 //! weights. (`parakin_runtime::Planner::plan` builds the controllers' plan on it: it adds
-//! J̇_r·q̇ and the clipping.)
+//! the actuator rates and accelerations and the clipping.)
 
 mod interpreted;
 pub mod naive;

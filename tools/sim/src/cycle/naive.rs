@@ -100,13 +100,15 @@ impl Placement {
     }
 }
 
-/// L, J_r, M, c, G and τ_req of [`NaiveModel::dynamics`].
+/// L, J_r, J̇_r·q̇, M, c, G and τ_req of [`NaiveModel::dynamics`].
 #[derive(Debug, Clone)]
 pub struct NaiveDynamics {
     /// L(q).
     pub l: DVector<f64>,
     /// J_r (actuators × dof).
     pub jr: DMatrix<f64>,
+    /// J̇_r·q̇.
+    pub jdot_qd: DVector<f64>,
     /// M.
     pub m: DMatrix<f64>,
     /// c.
@@ -120,7 +122,7 @@ pub struct NaiveDynamics {
 /// Everything the naive kernel cycle computes.
 #[derive(Debug, Clone)]
 pub struct NaiveCycle {
-    /// L, J_r, M, c, G and τ_req.
+    /// L, J_r, J̇_r·q̇, M, c, G and τ_req.
     pub dynamics: NaiveDynamics,
     /// f_nr.
     pub f_nr: DVector<f64>,
@@ -422,9 +424,18 @@ impl NaiveModel {
 
     /// J̇_r·q̇ by the second difference of L along q̇.
     pub fn actuator_jacobian_rate_times_qd(&self, q: &[f64], qd: &[f64]) -> DVector<f64> {
+        self.second_difference_along(q, qd, &self.actuator_coordinates(q))
+    }
+
+    /// (L(q + h·q̇) + L(q − h·q̇) − 2·L(q))/h², h = [`SECOND_STEP`], with L(q) = `centre`.
+    fn second_difference_along(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        centre: &DVector<f64>,
+    ) -> DVector<f64> {
         let plus = self.actuator_coordinates(&self.shifted(q, qd, SECOND_STEP));
         let minus = self.actuator_coordinates(&self.shifted(q, qd, -SECOND_STEP));
-        let centre = self.actuator_coordinates(q);
         (plus + minus - centre * 2.0) / (SECOND_STEP * SECOND_STEP)
     }
 
@@ -592,8 +603,9 @@ impl NaiveModel {
             + self.assemble_gravity(&jacobians)
     }
 
-    /// L, J_r, M, c, G and τ_req = M·q̈ + c + G, the kinematics evaluated 2N + 3 times and
-    /// shared by all of them (the naive counterpart of `dynamics_cycle`).
+    /// L, J_r, J̇_r·q̇, M, c, G and τ_req = M·q̈ + c + G, the kinematics evaluated 2N + 3
+    /// times and shared by all of them, J̇_r·q̇ by two more along q̇ (the naive counterpart
+    /// of `dynamics_cycle`).
     pub fn dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> NaiveDynamics {
         let n = self.dof();
         let a = self.mechanism.actuators.len();
@@ -625,9 +637,11 @@ impl NaiveModel {
         let c = self.assemble_coriolis(q, qd, &centre, &jacobians);
         let g = self.assemble_gravity(&jacobians);
         let tau_req = &m * self.padded(qdd) + &c + &g;
+        let jdot_qd = self.second_difference_along(q, qd, &l);
         NaiveDynamics {
             l,
             jr,
+            jdot_qd,
             m,
             c,
             g,

@@ -38,6 +38,17 @@ fn the_cycle_agrees_with_the_planner() {
     let s = state();
     let plan = ReferencePlanner::new().unwrap().plan(&s).unwrap();
     assert_eq!(out.l, plan.position);
+    // The plan's accelerations are J_r·q̈ + the cycle's J̇_r·q̇, which is the separate
+    // kernel's value exactly (the same expressions).
+    let mut rate = [0.0; 7];
+    <ThreePlatform as parakin_generated::Mechanism<N, 7, { robot::PARAMETERS }>>::actuator_jacobian_rate_times_qd(
+        &s.q, &s.qd, &mut rate,
+    );
+    assert_eq!(out.jdot_qd, rate);
+    for ((a, row), bias) in plan.acceleration.iter().zip(&out.jr).zip(&rate) {
+        let jr_qdd: f64 = row.iter().zip(&s.qdd).map(|(j, x)| j * x).sum();
+        assert_eq!(*a, bias + jr_qdd);
+    }
     assert!(error(&out.tau_req, &plan.tau_req) < 1e-12);
     assert!(error(&out.f_nr, &plan.non_redundant) < 1e-11);
     assert!(error(out.kc.as_flattened(), plan.kc.as_flattened()) < 1e-14);
@@ -63,9 +74,10 @@ fn the_interpreted_cycle_computes_the_same_set() {
     let s = state();
     cycle.run(&s.q, &s.qd, &s.qdd).unwrap();
     let out = compiled();
-    let pairs: [(&[f64], &[f64]); 10] = [
+    let pairs: [(&[f64], &[f64]); 11] = [
         (cycle.l(), &out.l),
         (cycle.jr(), out.jr.as_flattened()),
+        (cycle.jdot_qd(), &out.jdot_qd),
         (cycle.m(), out.m.as_flattened()),
         (cycle.c(), &out.c),
         (cycle.g(), &out.g),
@@ -89,13 +101,19 @@ fn the_naive_baseline_computes_the_same_set() {
     let row_major = |m: &nalgebra::DMatrix<f64>| -> Vec<f64> { m.transpose().as_slice().to_vec() };
     // Central differences of step 1e-6 (≈1e-10) and second differences of step 1e-4
     // (≈1e-8 relative): the forces agree to 1e-6 of their scale.
-    let pairs: [(&str, Vec<f64>, &[f64], f64); 10] = [
+    let pairs: [(&str, Vec<f64>, &[f64], f64); 11] = [
         ("L", naive.dynamics.l.as_slice().to_vec(), &out.l, 1e-14),
         (
             "J_r",
             row_major(&naive.dynamics.jr),
             out.jr.as_flattened(),
             1e-8,
+        ),
+        (
+            "J̇_r·q̇",
+            naive.dynamics.jdot_qd.as_slice().to_vec(),
+            &out.jdot_qd,
+            1e-6,
         ),
         (
             "M",
@@ -162,6 +180,7 @@ fn the_naive_baseline_computes_the_same_set() {
         error(naive_rate.as_slice(), &rate) < 1e-6,
         "{naive_rate:?} vs {rate:?}"
     );
+    assert_eq!(naive_rate, naive.dynamics.jdot_qd);
 }
 
 #[test]

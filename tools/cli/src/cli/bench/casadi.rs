@@ -4,9 +4,9 @@
 //! CasADi function loaded back ([`Baseline`], by `libloading`) and timed beside the
 //! generated kernels, in the same round-robin.
 //!
-//! The set is the kernel cycle plus J̇_r·q̇: L, J_r, J̇_r·q̇, M, c, G, τ_req, f_nr, f_r,
-//! K_c, K_sync. The graph is the one the Rust kernels are emitted from (after the symbolic
-//! engine's folding and CSE), with the energies T(q, q̇, π) and V(q, π) beside it; the
+//! The set is the kernel cycle: L, J_r, J̇_r·q̇, M, c, G, τ_req, f_nr, f_r, K_c, K_sync.
+//! The graph is the one the Rust kernels are emitted from (after the symbolic engine's
+//! folding and CSE), with the energies T(q, q̇, π) and V(q, π) beside it; the
 //! script builds two CasADi functions from it: `lagrange` derives J_r, J̇_r·q̇, M, c and G
 //! from L, T and V with CasADi's own AD (the way a CasADi user writes a model), `graph`
 //! takes every kernel node for node (so that comparison is of the evaluation only).
@@ -14,8 +14,7 @@
 use crate::cli::CliError;
 use parakin_codegen::derive::KernelSet;
 use parakin_codegen::symbolic::{Input, Node, Schedule};
-use parakin_generated::Mechanism as _;
-use parakin_generated::three_platform::{ACTUATORS, DOF, ThreePlatform};
+use parakin_generated::three_platform::{ACTUATORS, DOF};
 use parakin_sim::cycle::{ReferenceCycle, ReferencePlanner, kernel_cycle};
 use parakin_sim::trajectory::State;
 use serde_json::{Value, json};
@@ -36,16 +35,12 @@ pub(super) const OUTPUTS: [(&str, usize, usize); 11] = [
     ("K_sync", ACTUATORS - DOF, DOF),
 ];
 
-/// The kernel cycle's outputs and J̇_r·q̇ at one state, row-major per output, in
-/// [`OUTPUTS`] order.
-pub(super) fn reference_outputs(
-    cycle: &ReferenceCycle,
-    jdot_qd: &[f64; ACTUATORS],
-) -> Vec<Vec<f64>> {
+/// The kernel cycle's outputs at one state, row-major per output, in [`OUTPUTS`] order.
+pub(super) fn reference_outputs(cycle: &ReferenceCycle) -> Vec<Vec<f64>> {
     vec![
         cycle.l.to_vec(),
         cycle.jr.as_flattened().to_vec(),
-        jdot_qd.to_vec(),
+        cycle.jdot_qd.to_vec(),
         cycle.m.as_flattened().to_vec(),
         cycle.c.to_vec(),
         cycle.g.to_vec(),
@@ -125,9 +120,7 @@ pub(super) fn export_graph(
         let mut c = ReferenceCycle::zeros();
         kernel_cycle(planner, s, &mut c)
             .map_err(|e| CliError::Message(format!("kernel cycle: {e}")))?;
-        let mut jdot = [0.0; ACTUATORS];
-        ThreePlatform::actuator_jacobian_rate_times_qd(&s.q, &s.qd, &mut jdot);
-        expected.push(reference_outputs(&c, &jdot));
+        expected.push(reference_outputs(&c));
     }
     let value = json!({
         "dof": DOF,
@@ -264,8 +257,8 @@ impl CasadiCycle {
     }
 }
 
-/// A CasADi baseline of the kernel cycle + J̇_r·q̇: the loaded function, where it came from
-/// and how far its outputs are from the kernel cycle's.
+/// A CasADi baseline of the kernel cycle (J̇_r·q̇ included): the loaded function, where it
+/// came from and how far its outputs are from the kernel cycle's.
 pub(super) struct Baseline {
     /// The library's file stem (`lagrange`, `graph`).
     pub(super) name: String,
@@ -277,8 +270,8 @@ pub(super) struct Baseline {
     pub(super) deviation: f64,
 }
 
-/// The CasADi function of `path`, checked against the kernel cycle and J̇_r·q̇ at every
-/// benchmark state (`cycles` at `states`): an error above 1e-9 relative.
+/// The CasADi function of `path`, checked against the kernel cycle at every benchmark
+/// state (`cycles` at `states`): an error above 1e-9 relative.
 pub(super) fn baseline(
     path: &Path,
     planner: &ReferencePlanner,
@@ -294,9 +287,7 @@ pub(super) fn baseline(
                 path.display()
             )));
         }
-        let mut jdot = [0.0; ACTUATORS];
-        ThreePlatform::actuator_jacobian_rate_times_qd(&s.q, &s.qd, &mut jdot);
-        worst = worst.max(function.deviation(&reference_outputs(c, &jdot)));
+        worst = worst.max(function.deviation(&reference_outputs(c)));
     }
     if !(worst <= 1e-9) {
         return Err(CliError::Message(format!(

@@ -84,6 +84,7 @@ fn job<'a>(
             let mut o = (
                 [0.0; ACTUATORS],
                 [[0.0; DOF]; ACTUATORS],
+                [0.0; ACTUATORS],
                 [[0.0; DOF]; DOF],
                 [0.0; DOF],
                 [0.0; DOF],
@@ -100,6 +101,7 @@ fn job<'a>(
                 &mut o.3,
                 &mut o.4,
                 &mut o.5,
+                &mut o.6,
             );
             black_box(o);
         }),
@@ -122,15 +124,6 @@ fn job<'a>(
                 black_box(&c);
             })
         }
-        KernelRow::KernelCycleWithJdot => {
-            let mut c = ReferenceCycle::zeros();
-            cycling(states, move |s| {
-                let _ = black_box(kernel_cycle(planner, s, &mut c));
-                let mut jdot = [0.0; ACTUATORS];
-                K::actuator_jacobian_rate_times_qd(&s.q, &s.qd, &mut jdot);
-                black_box((&c, jdot));
-            })
-        }
     }
 }
 
@@ -150,6 +143,7 @@ fn distribution<'a>(cycles: &'a [ReferenceCycle], planner: &'a ReferencePlanner)
             &c.jr,
             &c.tau_req,
             &partition,
+            &planner.distributor.pivots,
             &settings,
             &planner.we,
             &planner.wu,

@@ -23,9 +23,7 @@ pub(super) fn jobs<'a>(
     let mut jobs: Vec<(KernelRow, Job<'a>)> = Vec::new();
     for row in KernelRow::all() {
         match row {
-            KernelRow::Distribution
-            | KernelRow::DistributionGeneral
-            | KernelRow::KernelCycleWithJdot => {}
+            KernelRow::Distribution | KernelRow::DistributionGeneral => {}
             KernelRow::KernelCycle => jobs.push((row, cycle(mechanism, set, states)?)),
             kernels => {
                 let mut tapes: Vec<TapeKernel> = kernels

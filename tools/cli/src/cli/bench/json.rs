@@ -131,9 +131,10 @@ fn plant(c: &Control, p: &PlantFigures) -> Value {
     })
 }
 
-/// The CasADi baselines against the kernel cycle + J̇_r·q̇, timed in the same run.
+/// The CasADi baselines against the kernel cycle (which includes J̇_r·q̇), timed in the
+/// same run.
 fn casadi(r: &BenchReport) -> Value {
-    let ours = r.kernels.cycle_with_jdot.generated;
+    let ours = r.kernels.cycle.generated;
     let baselines: serde_json::Map<String, Value> = r
         .casadi
         .iter()

@@ -159,11 +159,11 @@ fn targets(r: &BenchReport, f: &mut Formatter<'_>) -> fmt::Result {
             )?;
         }
     }
-    if let Some(ours) = r.kernels.cycle_with_jdot.generated {
+    if let Some(ours) = r.kernels.cycle.generated {
         for b in &r.casadi {
             writeln!(
                 f,
-                "| kernel cycle + J̇_r·q̇ ≤ 0.25× CasADi's C (`{}`: {} there, outputs within {:.0e}) | {} = {:.2}× | {} |",
+                "| kernel cycle ≤ 0.25× CasADi's C (`{}`: {} there, outputs within {:.0e}) | {} = {:.2}× | {} |",
                 b.name,
                 ns_text(Some(b.ns)),
                 b.deviation,

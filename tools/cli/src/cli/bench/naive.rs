@@ -31,7 +31,6 @@ fn job<'a>(row: KernelRow, model: &'a NaiveModel, states: &'a [DynamicState]) ->
     Some(match row {
         KernelRow::Distribution
         | KernelRow::DistributionGeneral
-        | KernelRow::KernelCycleWithJdot
         | KernelRow::ForwardDynamicsTerms => return None,
         KernelRow::Poses => on(model, states, |m, q, _, _| {
             let k = m.kinematics(q);

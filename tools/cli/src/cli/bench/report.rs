@@ -42,7 +42,7 @@ pub(super) struct CasadiFigure {
     pub(super) name: String,
     /// The library.
     pub(super) path: std::path::PathBuf,
-    /// Its kernel cycle + J̇_r·q̇, ns.
+    /// Its kernel cycle (J̇_r·q̇ included), ns.
     pub(super) ns: f64,
     /// Its outputs' largest relative deviation from the kernel cycle's.
     pub(super) deviation: f64,

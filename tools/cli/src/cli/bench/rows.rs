@@ -34,10 +34,9 @@ pub(super) enum KernelRow {
     /// The same by the general slice functions (any size known at run time), the
     /// baseline of the fixed-size one.
     DistributionGeneral,
-    /// The kernel cycle: L, J_r, M, c, G, τ_req, f_nr, f_r, K_c, K_sync.
+    /// The kernel cycle: L, J_r, J̇_r·q̇, M, c, G, τ_req, f_nr, f_r, K_c, K_sync (the set
+    /// of the CasADi comparison).
     KernelCycle,
-    /// The kernel cycle and J̇_r·q̇: the set of the CasADi comparison.
-    KernelCycleWithJdot,
 }
 
 impl KernelRow {
@@ -57,12 +56,9 @@ impl KernelRow {
         Self::DistributionGeneral,
     ];
 
-    /// Every row in the table's order: the parts, then the kernel cycle and the CasADi
-    /// comparison's set.
+    /// Every row in the table's order: the parts, then the kernel cycle.
     pub(super) fn all() -> impl Iterator<Item = Self> {
-        Self::PARTS
-            .into_iter()
-            .chain([Self::KernelCycle, Self::KernelCycleWithJdot])
+        Self::PARTS.into_iter().chain([Self::KernelCycle])
     }
 
     /// The row's key in the JSON report.
@@ -81,7 +77,6 @@ impl KernelRow {
             Self::Distribution => "distribution",
             Self::DistributionGeneral => "distribution_general",
             Self::KernelCycle => "kernel_cycle",
-            Self::KernelCycleWithJdot => "kernel_cycle_jdot",
         }
     }
 
@@ -96,7 +91,7 @@ impl KernelRow {
             Self::CoriolisForces => "c — coriolis_forces",
             Self::GravityForces => "G — gravity_forces",
             Self::InverseDynamics => "τ = M·q̈ + c + G — inverse_dynamics",
-            Self::DynamicsCycle => "L, J_r, M, c, G, τ in one call — dynamics_cycle",
+            Self::DynamicsCycle => "L, J_r, J̇_r·q̇, M, c, G, τ in one call — dynamics_cycle",
             Self::ForwardDynamicsTerms => {
                 "L, J_r, M, c + G for the plant's RK4 stages — forward_dynamics_terms"
             }
@@ -104,8 +99,9 @@ impl KernelRow {
                 "distribution, fixed sizes (the kernel cycle's): f_nr + K_c, f_r, K_sync from J_r, τ_req"
             }
             Self::DistributionGeneral => "distribution, general slice code: the same",
-            Self::KernelCycle => "**kernel cycle**: L, J_r, M, c, G, τ_req, f_nr, f_r, K_c, K_sync",
-            Self::KernelCycleWithJdot => "kernel cycle + J̇_r·q̇ (the CasADi comparison's set)",
+            Self::KernelCycle => {
+                "**kernel cycle** (the CasADi comparison's set): L, J_r, J̇_r·q̇, M, c, G, τ_req, f_nr, f_r, K_c, K_sync"
+            }
         }
     }
 
@@ -121,11 +117,9 @@ impl KernelRow {
             Self::InverseDynamics => Some("inverse_dynamics"),
             Self::DynamicsCycle => Some("dynamics_cycle"),
             Self::ForwardDynamicsTerms => Some("forward_dynamics_terms"),
-            Self::Poses
-            | Self::Distribution
-            | Self::DistributionGeneral
-            | Self::KernelCycle
-            | Self::KernelCycleWithJdot => None,
+            Self::Poses | Self::Distribution | Self::DistributionGeneral | Self::KernelCycle => {
+                None
+            }
         }
     }
 
@@ -142,14 +136,10 @@ impl KernelRow {
             Self::KernelCycle if names.iter().any(|n| n == "dynamics_cycle") => {
                 vec!["dynamics_cycle".into()]
             }
-            Self::KernelCycleWithJdot => {
-                let mut kernels = Self::KernelCycle.kernels(names);
-                kernels.push("actuator_jacobian_rate_times_qd".into());
-                kernels
-            }
             Self::KernelCycle => [
                 "actuator_coordinates",
                 "actuator_jacobian",
+                "actuator_jacobian_rate_times_qd",
                 "mass_matrix",
                 "coriolis_forces",
                 "gravity_forces",
@@ -225,10 +215,8 @@ fn ratio(a: Option<f64>, b: Option<f64>) -> Option<f64> {
 pub(super) struct KernelTable {
     /// The rows above the kernel cycle, in the table's order.
     pub(super) parts: [KernelTimes; KernelRow::PARTS.len()],
-    /// The kernel cycle's row.
+    /// The kernel cycle's row (the CasADi comparison's set), the table's last.
     pub(super) cycle: KernelTimes,
-    /// The kernel cycle + J̇_r·q̇ (the CasADi comparison's set), the table's last.
-    pub(super) cycle_with_jdot: KernelTimes,
 }
 
 impl KernelTable {
@@ -248,15 +236,12 @@ impl KernelTable {
         Self {
             parts: KernelRow::PARTS.map(&times),
             cycle: times(KernelRow::KernelCycle),
-            cycle_with_jdot: times(KernelRow::KernelCycleWithJdot),
         }
     }
 
     /// Every row in the table's order.
     pub(super) fn rows(&self) -> impl Iterator<Item = &KernelTimes> {
-        self.parts
-            .iter()
-            .chain([&self.cycle, &self.cycle_with_jdot])
+        self.parts.iter().chain([&self.cycle])
     }
 }
 
@@ -267,8 +252,8 @@ mod tests {
     #[test]
     fn every_row_has_its_own_key_and_label() {
         let rows: Vec<KernelRow> = KernelRow::all().collect();
-        assert_eq!(rows.len(), 14);
-        assert_eq!(rows.last(), Some(&KernelRow::KernelCycleWithJdot));
+        assert_eq!(rows.len(), 13);
+        assert_eq!(rows.last(), Some(&KernelRow::KernelCycle));
         for (i, a) in rows.iter().enumerate() {
             for b in &rows[i + 1..] {
                 assert_ne!(a.key(), b.key());
@@ -293,12 +278,8 @@ mod tests {
         );
         assert_eq!(KernelRow::MassMatrix.kernels(&names), ["mass_matrix"]);
         assert_eq!(KernelRow::KernelCycle.kernels(&names), ["dynamics_cycle"]);
-        assert_eq!(KernelRow::KernelCycle.kernels(&names[..3]).len(), 5);
+        assert_eq!(KernelRow::KernelCycle.kernels(&names[..3]).len(), 6);
         assert!(KernelRow::Distribution.kernels(&names).is_empty());
         assert!(KernelRow::DistributionGeneral.kernels(&names).is_empty());
-        assert_eq!(
-            KernelRow::KernelCycleWithJdot.kernels(&names),
-            ["dynamics_cycle", "actuator_jacobian_rate_times_qd"]
-        );
     }
 }
