@@ -38,7 +38,13 @@ pub(super) fn report(r: &BenchReport) -> Value {
         ("clock", json!(super::timer::CLOCK)),
         (
             "machine",
-            json!({ "cpu": r.machine.cpu, "cpus": r.machine.cpus, "date": r.machine.date }),
+            json!({
+                "cpu": r.machine.cpu,
+                "generation": r.machine.generation,
+                "cpus": r.machine.cpus,
+                "date": r.machine.date,
+                "target_features": r.machine.target_features,
+            }),
         ),
     ];
     if r.compiled {

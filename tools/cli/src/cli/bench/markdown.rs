@@ -38,10 +38,20 @@ fn header(r: &BenchReport, f: &mut Formatter<'_>) -> fmt::Result {
     )?;
     writeln!(
         f,
-        "Measured on {} on this machine ({} CPUs, {}){}; median of {} batches of ≈{} ms ({CLOCK}), inputs cycling through {STATES} seeded states.",
+        "Measured on {} on this machine ({} CPUs, {}{}; built for {}){}; median of {} batches of ≈{} ms ({CLOCK}), inputs cycling through {STATES} seeded states.",
         r.machine.date,
         r.machine.cpus,
         r.machine.cpu,
+        if r.machine.generation.is_empty() {
+            String::new()
+        } else {
+            format!(", {}", r.machine.generation)
+        },
+        if r.machine.target_features.is_empty() {
+            "the target's baseline".to_string()
+        } else {
+            format!("the baseline + {}", r.machine.target_features.join(", "))
+        },
         if r.quick { ", --quick (noisy)" } else { "" },
         r.timer.batches,
         r.timer.batch.as_secs_f64() * 1e3
