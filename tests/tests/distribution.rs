@@ -68,10 +68,19 @@ impl MechanismVisitor for Visit {
                 qdd: core::array::from_fn(|_| rng.uniform(-1.0, 1.0)),
             };
             let mut general = parakin_runtime::KernelCycle::<N, A, R>::zeros();
-            let Ok(()) = kernel_cycle(&home, &state, &mut general) else {
-                continue; // a singular sample: the general code refuses it too (below)
-            };
             let d = &home.distributor;
+            if kernel_cycle(&home, &state, &mut general).is_err() {
+                // A singular sample (J_r and τ_req are written before the distribution
+                // refuses): the general code must refuse it too.
+                assert!(
+                    d.non_redundant_and_coordination(&general.jr, &general.tau_req)
+                        .is_err()
+                        || d.minimum_norm(&general.jr, &general.tau_req).is_err(),
+                    "{}: the kernel cycle refused a state the general code accepts",
+                    M::NAME
+                );
+                continue;
+            }
             let (f_nr, kc) = d
                 .non_redundant_and_coordination(&general.jr, &general.tau_req)
                 .expect("the kernel cycle accepted this J_r");
